@@ -1,0 +1,246 @@
+//! Form closure and relative form closure (Xiong, Ding & Wang, Defs 3–4, Thms 1, 3, 4).
+//!
+//! With G the wrench matrix (n × m, rank r) and L[G] = span G:
+//!
+//! * **form closure**: the wrenches positively span Rⁿ (r = n and 0 ∈ int conv G);
+//! * **relative form closure** in the r-dimensional subspace L[G]: they
+//!   positively span L[G] (0 ∈ rint conv G), equivalently Gλ = 0 has a
+//!   solution λ > 0 (Stiemke);
+//! * **C-determinacy**: r = n, the locating equations Gᵀd = ε fix d.
+//!
+//! One LP decides both and measures how well: the **margin**
+//!
+//! > t* = max t  s.t.  Gλ = 0,  Σλ = 1,  λ ≥ t·1,
+//!
+//! posed in coordinates of L[G] (an orthonormal basis from a column-pivoted
+//! QR). t* is invariant under any invertible linear map of wrench space (so
+//! under rotating and translating the contacts and changing the torque scale)
+//! and under relabelling. It is `None` when no λ ≥ 0 balances (0 ∉ conv G).
+//!
+//! When the grasp is not closed, the LP dual is the **escape twist**: a d ≠ 0
+//! with `w_i·d ≥ 0` for every wrench, a motion that no contact resists (every
+//! contact separates or slides). Both certificates are re-checked against the
+//! original wrenches before they are returned.
+
+use crate::linalg::{Span, dot, span};
+use crate::lp::{Columns, MAX_ROWS, Outcome, minimize};
+use crate::real::Tol;
+use crate::wrench::{MAX_DIM, Wrenches};
+use crate::{Error, Real};
+
+/// The closure verdict.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Verdict {
+    /// Form closure: the wrenches positively span the whole wrench space.
+    Form,
+    /// Relative form closure: they positively span their own span, of dimension `rank` < n.
+    Relative {
+        /// Dimension r of the subspace in which the part is restrained.
+        rank: usize,
+    },
+    /// Not even relatively closed.
+    NotClosed,
+}
+
+/// The result of [`closure`].
+#[derive(Clone, Copy, Debug)]
+pub struct Closure<T, const W: usize> {
+    /// The verdict.
+    pub verdict: Verdict,
+    /// Wrench-space dimension n.
+    pub dim: usize,
+    /// Rank r of G.
+    pub rank: usize,
+    /// r = n: the part's position is determined by the contacts.
+    pub c_determinate: bool,
+    /// t*, or `None` when 0 ∉ conv G (no non-negative equilibrium exists).
+    pub margin: Option<T>,
+    /// The maximizing λ (Σλ = 1, Gλ = 0), one per wrench, when `margin` is `Some`.
+    pub forces: Option<[T; W]>,
+    /// A unit twist no contact resists, when the grasp is not form closed:
+    /// in the span of G when not even relatively closed, in ker Gᵀ when
+    /// relatively closed. Physical units: (v, ω) for contacts, d for raw wrenches.
+    pub escape_twist: Option<[T; MAX_DIM]>,
+}
+
+impl<T, const W: usize> Closure<T, W> {
+    /// `true` for form closure.
+    pub fn is_form_closed(&self) -> bool {
+        self.verdict == Verdict::Form
+    }
+    /// `true` for form or relative form closure.
+    pub fn is_relatively_closed(&self) -> bool {
+        self.verdict != Verdict::NotClosed
+    }
+}
+
+/// G expressed in the first r basis vectors of its span: column i is Q_rᵀ w_i.
+pub(crate) fn projected<T: Real, const W: usize>(
+    g: &Wrenches<T, W>,
+    s: &Span<T>,
+) -> [[T; MAX_DIM]; W] {
+    let mut out = [[T::zero(); MAX_DIM]; W];
+    for (o, w) in out.iter_mut().zip(g.columns().iter()) {
+        *o = s.project(g.dim(), w);
+    }
+    out
+}
+
+/// The margin LP in standard form: columns μ_1..μ_m (λ = μ + t·1) and t.
+struct MarginLp<'a, T> {
+    gr: &'a [[T; MAX_DIM]],
+    r: usize,
+    row_scale: [T; MAX_DIM],
+    sum: [T; MAX_DIM],
+}
+
+impl<T: Real> Columns<T> for MarginLp<'_, T> {
+    fn rows(&self) -> usize {
+        self.r + 1
+    }
+    fn cols(&self) -> usize {
+        self.gr.len() + 1
+    }
+    fn column(&self, j: usize, out: &mut [T; MAX_ROWS]) {
+        let m = self.gr.len();
+        let (src, last) = match self.gr.get(j) {
+            Some(c) => (c, T::one()),
+            None => (&self.sum, T::c(m as f64)),
+        };
+        for k in 0..self.r {
+            if let (Some(o), Some(x), Some(s)) = (out.get_mut(k), src.get(k), self.row_scale.get(k)) {
+                *o = *x * *s;
+            }
+        }
+        if let Some(o) = out.get_mut(self.r) {
+            *o = last;
+        }
+    }
+    fn cost(&self, j: usize) -> T {
+        if j == self.gr.len() { -T::one() } else { T::zero() }
+    }
+}
+
+/// Decides form / relative form closure, with margin, forces and escape twist.
+pub fn closure<T: Real, const W: usize>(g: &Wrenches<T, W>) -> Result<Closure<T, W>, Error> {
+    let s = span::<T, W>(g.columns(), g.dim());
+    closure_with(g, &s)
+}
+
+/// [`closure`] with the span already computed.
+pub(crate) fn closure_with<T: Real, const W: usize>(
+    g: &Wrenches<T, W>,
+    s: &Span<T>,
+) -> Result<Closure<T, W>, Error> {
+    let n = g.dim();
+    let m = g.len();
+    if m == 0 {
+        return Err(Error::Empty);
+    }
+    let r = s.rank;
+    let mut out = Closure {
+        verdict: Verdict::NotClosed,
+        dim: n,
+        rank: r,
+        c_determinate: r == n,
+        margin: None,
+        forces: None,
+        escape_twist: None,
+    };
+    let complement = if r < n { s.q.get(r).copied() } else { None };
+    if r == 0 {
+        out.escape_twist = complement.map(|d| g.twist_from_dual(d));
+        return Ok(out);
+    }
+    let gr_all = projected(g, s);
+    let gr = gr_all.get(..m).ok_or(Error::Numerical)?;
+    let mut row_scale = [T::one(); MAX_DIM];
+    let mut sum = [T::zero(); MAX_DIM];
+    for (k, rs) in row_scale.iter_mut().enumerate().take(r) {
+        let mut mx = T::zero();
+        for c in gr {
+            let v = c.get(k).copied().unwrap_or(T::zero());
+            mx = mx.max(v.abs());
+            if let Some(sk) = sum.get_mut(k) {
+                *sk += v;
+            }
+        }
+        if mx > T::zero() {
+            *rs = T::one() / mx;
+        }
+    }
+    let lp = MarginLp { gr, r, row_scale, sum };
+    let mut b = [T::zero(); MAX_ROWS];
+    if let Some(x) = b.get_mut(r) {
+        *x = T::one();
+    }
+    let scale = g
+        .columns()
+        .iter()
+        .map(|c| dot(n, c, c).sqrt())
+        .fold(T::zero(), |a, x| a.max(x));
+    let tol_res = Tol::lp::<T>() * T::c(10.0 * (m as f64 + 1.0)) * scale.max(T::one());
+    // Escape from the dual z (coordinates of L[G], unscaled rows): d = −Q_r z.
+    let escape_from = |y: &[T; MAX_ROWS]| -> [T; MAX_DIM] {
+        let mut z = [T::zero(); MAX_DIM];
+        for ((zk, yk), sk) in z.iter_mut().zip(y.iter()).zip(row_scale.iter()).take(r) {
+            *zk = -*yk * *sk;
+        }
+        s.lift(n, &z)
+    };
+    match minimize(&lp, b.get(..=r).ok_or(Error::Numerical)?)? {
+        Outcome::Optimal { basis, duals, .. } => {
+            let t = basis.value(m).max(T::zero());
+            let mut forces = [T::zero(); W];
+            for (i, f) in forces.iter_mut().enumerate().take(m) {
+                *f = basis.value(i) + t;
+            }
+            verify_equilibrium(g, &forces, tol_res)?;
+            out.margin = Some(t);
+            out.forces = Some(forces);
+            if t > Tol::margin::<T>() {
+                out.verdict = if r == n { Verdict::Form } else { Verdict::Relative { rank: r } };
+                out.escape_twist = complement.map(|d| g.twist_from_dual(d));
+            } else {
+                let d = escape_from(&duals);
+                out.escape_twist = Some(g.twist_from_dual(verify_escape(g, d, tol_res)?));
+            }
+        }
+        Outcome::Infeasible { farkas } => {
+            let d = escape_from(&farkas);
+            out.escape_twist = Some(g.twist_from_dual(verify_escape(g, d, tol_res)?));
+        }
+        Outcome::Unbounded => return Err(Error::Numerical),
+    }
+    Ok(out)
+}
+
+/// Checks Σλ_i w_i ≈ 0 on the original wrenches.
+fn verify_equilibrium<T: Real, const W: usize>(
+    g: &Wrenches<T, W>,
+    forces: &[T; W],
+    tol: T,
+) -> Result<(), Error> {
+    let mut res = [T::zero(); MAX_DIM];
+    for (w, l) in g.columns().iter().zip(forces.iter()) {
+        for (r, x) in res.iter_mut().zip(w.iter()) {
+            *r += *l * *x;
+        }
+    }
+    if res.iter().all(|x| x.abs() <= tol) { Ok(()) } else { Err(Error::Numerical) }
+}
+
+/// Normalizes d and checks w_i·d ≥ −tol for every wrench (and d ≠ 0).
+fn verify_escape<T: Real, const W: usize>(
+    g: &Wrenches<T, W>,
+    d: [T; MAX_DIM],
+    tol: T,
+) -> Result<[T; MAX_DIM], Error> {
+    let n = g.dim();
+    let norm = dot(n, &d, &d).sqrt();
+    if !(norm > T::zero()) || !norm.finite() {
+        return Err(Error::Numerical);
+    }
+    let d: [T; MAX_DIM] = core::array::from_fn(|i| d.get(i).copied().unwrap_or(T::zero()) / norm);
+    if g.columns().iter().all(|w| dot(n, w, &d) >= -tol) { Ok(d) } else { Err(Error::Numerical) }
+}

@@ -1,0 +1,116 @@
+//! # fixel-core
+//!
+//! The closure tests and grasp quality metrics a gripper controller runs on
+//! line: `#![no_std]`, no heap, no panics, bounded time, in `f32` or `f64`.
+//!
+//! ## Layers
+//! * [`contact`]: contact points, inward normals, contact models
+//!   (frictionless, Coulomb with a linearized cone, soft finger).
+//! * [`wrench`]: the wrench matrix G as a fixed-capacity set ([`Wrenches`]),
+//!   built from contacts in a [`Frame`] (torque reference point and length
+//!   scale) or from raw wrench vectors of dimension 1..=6.
+//! * [`closure`]: form / relative form closure, rank, C-determinacy, the
+//!   margin t*, and an escape twist when closure fails (one small LP, [`lp`]).
+//! * [`inner`]: simplex grasps: inner-force distribution, minimax index, volume measure.
+//! * [`quality`]: Ferrari–Canny epsilon, singular values of G.
+//! * [`analyze`]: everything above in one call, as `fixel closure` reports it.
+//!
+//! ## Conventions (fixed once for all of fixel)
+//! * A contact normal `n` points **into the part**: it is the direction of the
+//!   force the contact applies on the part. (Xiong et al. use outer normals;
+//!   closure verdicts do not depend on the choice, escape twists flip sign.)
+//! * A wrench is `[f; (p − c) × f / L]` with reference point `c` and torque
+//!   length scale `L` ([`Frame`]); planar wrenches are `(f_x, f_y, m_z / L)`.
+//! * A twist d is a motion of the part; wrench `w` does power `w·d`. An escape
+//!   twist has `w_i·d ≥ 0` for every contact wrench: each contact separates or slides.
+//!
+//! ## Discipline
+//! Every public function validates its input and answers with a typed
+//! [`Error`]; iterations are bounded and a hit bound is an error. Clippy denies
+//! `unwrap`, `expect`, `panic!` and slice indexing in this crate.
+
+#![no_std]
+// `!(x > 0)` is deliberate throughout: it is true for NaN, which must fail a check.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing,
+        clippy::unreachable
+    )
+)]
+
+#[cfg(any(test, feature = "std"))]
+extern crate std;
+
+pub mod closure;
+pub mod contact;
+pub mod error;
+pub mod inner;
+pub mod linalg;
+pub mod lp;
+pub mod quality;
+mod real;
+pub mod wrench;
+
+pub use closure::{Closure, Verdict, closure};
+pub use contact::{Contact2, Contact3, ContactModel};
+pub use error::Error;
+pub use inner::{SimplexGrasp, simplex_grasp};
+pub use quality::{DEFAULT_EPSILON_BUDGET, Epsilon, Singular, epsilon, singular_values};
+pub use real::Real;
+pub use wrench::{Frame, MAX_DIM, Origin, Wrenches};
+
+/// The capacity used by the host tools: 64 wrenches (16 contacts × 4 edges,
+/// 8 contacts × 8 edges, or 64 frictionless contacts).
+pub const DEFAULT_CAPACITY: usize = 64;
+
+/// What [`analyze`] computes.
+#[derive(Clone, Copy, Debug)]
+pub struct Options {
+    /// Compute the Ferrari–Canny epsilon (the costliest part for many wrenches).
+    pub epsilon: bool,
+    /// Bound on the facet candidates the epsilon may examine.
+    pub epsilon_budget: u64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options { epsilon: true, epsilon_budget: DEFAULT_EPSILON_BUDGET }
+    }
+}
+
+/// The full rigid-body analysis of one grasp.
+#[derive(Clone, Copy, Debug)]
+pub struct Analysis<T, const W: usize> {
+    /// Verdict, rank, margin, forces, escape twist.
+    pub closure: Closure<T, W>,
+    /// Inner forces, MMI and volume when the grasp is a simplex grasp.
+    pub simplex: Option<SimplexGrasp<T, W>>,
+    /// Singular-value measures of G.
+    pub singular: Singular<T>,
+    /// Epsilon: `None` when not requested, `Some(Err(Budget))` when over budget.
+    pub epsilon: Option<Result<Epsilon<T>, Error>>,
+}
+
+/// Closure, simplex-grasp measures and quality of one grasp, sharing one QR.
+pub fn analyze<T: Real, const W: usize>(
+    g: &Wrenches<T, W>,
+    opts: &Options,
+) -> Result<Analysis<T, W>, Error> {
+    let s = linalg::span::<T, W>(g.columns(), g.dim());
+    let closure = closure::closure_with(g, &s)?;
+    let simplex = inner::simplex_with(g, &s);
+    let singular = singular_values(g)?;
+    let epsilon = if !opts.epsilon {
+        None
+    } else if closure.is_form_closed() {
+        Some(quality::epsilon_of_closed(g, opts.epsilon_budget))
+    } else {
+        Some(Ok(Epsilon { value: T::zero(), direction: [T::zero(); MAX_DIM] }))
+    };
+    Ok(Analysis { closure, simplex, singular, epsilon })
+}

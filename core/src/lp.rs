@@ -1,0 +1,435 @@
+//! A small, bounded, dense LP solver on stack arrays.
+//!
+//! Solves `min cᵀx  s.t.  A x = b,  x ≥ 0` for at most [`MAX_ROWS`] equality
+//! rows and any number of columns, which are read through [`Columns`] (so the
+//! grasp matrix is never copied into a tableau). It is a two-phase revised
+//! simplex method with an explicit basis inverse (at most 8 × 8), Dantzig
+//! pricing that falls back to Bland's rule on degenerate streaks (so it cannot
+//! cycle), a fresh refactorization before every verdict, and a hard iteration
+//! bound: hitting it is [`Error::IterationLimit`], never a guess.
+//!
+//! Both outcomes come with the dual vector `y`, the certificate the closure
+//! test turns into an escape twist:
+//! * optimal: `c_j − yᵀa_j ≥ 0` for every column and `bᵀy` = optimum;
+//! * infeasible (Farkas): `yᵀa_j ≤ 0` for every column and `bᵀy > 0`.
+
+use crate::linalg::{MAX_SQ, solve};
+use crate::real::Tol;
+use crate::{Error, Real};
+
+/// Largest number of equality rows.
+pub const MAX_ROWS: usize = 8;
+
+/// The constraint matrix, column by column.
+pub trait Columns<T> {
+    /// Number of rows (≤ [`MAX_ROWS`]).
+    fn rows(&self) -> usize;
+    /// Number of columns (variables).
+    fn cols(&self) -> usize;
+    /// Writes column `j` (entries 0..rows) into `out`.
+    fn column(&self, j: usize, out: &mut [T; MAX_ROWS]);
+    /// Objective coefficient of column `j`.
+    fn cost(&self, j: usize) -> T;
+}
+
+/// A basic solution: which columns are basic, at which values.
+#[derive(Clone, Copy, Debug)]
+pub struct Basis<T> {
+    /// Number of rows.
+    pub rows: usize,
+    /// Column index of each basic variable; `usize::MAX` marks an artificial
+    /// left in the basis at zero (a redundant row).
+    pub cols: [usize; MAX_ROWS],
+    /// Values of the basic variables.
+    pub values: [T; MAX_ROWS],
+}
+
+impl<T: Real> Basis<T> {
+    /// Value of column `j` in this solution (0 when non-basic).
+    pub fn value(&self, j: usize) -> T {
+        self.cols
+            .iter()
+            .zip(self.values.iter())
+            .take(self.rows)
+            .find(|(c, _)| **c == j)
+            .map_or(T::zero(), |(_, v)| *v)
+    }
+}
+
+/// How an LP ended.
+#[derive(Clone, Copy, Debug)]
+pub enum Outcome<T> {
+    /// An optimal basic solution, its objective value and the duals.
+    Optimal {
+        /// The solution.
+        basis: Basis<T>,
+        /// cᵀx.
+        objective: T,
+        /// Optimal duals: c_j − yᵀa_j ≥ 0 for all j.
+        duals: [T; MAX_ROWS],
+    },
+    /// No x ≥ 0 solves A x = b; `farkas` has yᵀa_j ≤ 0 for all j and bᵀy > 0.
+    Infeasible {
+        /// The Farkas certificate.
+        farkas: [T; MAX_ROWS],
+    },
+    /// The objective is unbounded below.
+    Unbounded,
+}
+
+const ARTIFICIAL: usize = usize::MAX;
+
+struct Simplex<'a, T, C: Columns<T>> {
+    a: &'a C,
+    rows: usize,
+    /// basis inverse, row-major
+    binv: [[T; MAX_ROWS]; MAX_ROWS],
+    /// basic column of each row; artificial i is ARTIFICIAL - i
+    basis: [usize; MAX_ROWS],
+    xb: [T; MAX_ROWS],
+    b: [T; MAX_ROWS],
+    tol: T,
+    iters: usize,
+    max_iters: usize,
+}
+
+fn is_art(j: usize) -> bool {
+    j > ARTIFICIAL - MAX_ROWS
+}
+
+impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
+    fn column(&self, j: usize) -> [T; MAX_ROWS] {
+        let mut out = [T::zero(); MAX_ROWS];
+        if is_art(j) {
+            if let Some(x) = out.get_mut(ARTIFICIAL - j) {
+                *x = T::one();
+            }
+        } else {
+            self.a.column(j, &mut out);
+        }
+        out
+    }
+
+    fn phase_cost(&self, j: usize, phase1: bool) -> T {
+        match (phase1, is_art(j)) {
+            (true, true) => T::one(),
+            (true, false) => T::zero(),
+            (false, true) => T::zero(),
+            (false, false) => self.a.cost(j),
+        }
+    }
+
+    /// y = c_Bᵀ B⁻¹
+    fn duals(&self, phase1: bool) -> [T; MAX_ROWS] {
+        let mut y = [T::zero(); MAX_ROWS];
+        for (k, row) in self.binv.iter().enumerate().take(self.rows) {
+            let cb = self.phase_cost(self.basis.get(k).copied().unwrap_or(0), phase1);
+            if cb != T::zero() {
+                for (yi, bi) in y.iter_mut().zip(row.iter()).take(self.rows) {
+                    *yi += cb * *bi;
+                }
+            }
+        }
+        y
+    }
+
+    /// B⁻¹ a
+    fn ftran(&self, a: &[T; MAX_ROWS]) -> [T; MAX_ROWS] {
+        let mut out = [T::zero(); MAX_ROWS];
+        for (o, row) in out.iter_mut().zip(self.binv.iter()).take(self.rows) {
+            *o = row.iter().zip(a.iter()).take(self.rows).fold(T::zero(), |s, (x, y)| s + *x * *y);
+        }
+        out
+    }
+
+    /// Rebuilds B⁻¹ and x_B from the basis columns.
+    fn refactor(&mut self) -> Result<(), Error> {
+        let r = self.rows;
+        let mut bm = [[T::zero(); MAX_SQ]; MAX_SQ];
+        // bm[row][k] = column basis[k]
+        for k in 0..r {
+            let col = self.column(self.basis.get(k).copied().unwrap_or(0));
+            for (i, v) in col.iter().enumerate().take(r) {
+                if let Some(slot) = bm.get_mut(i).and_then(|row| row.get_mut(k)) {
+                    *slot = *v;
+                }
+            }
+        }
+        if r > MAX_SQ {
+            return Err(Error::Numerical);
+        }
+        // Invert column by column: B X = I.
+        let rel = T::eps() * T::c(16.0);
+        for j in 0..r {
+            let mut e = [T::zero(); MAX_SQ];
+            if let Some(x) = e.get_mut(j) {
+                *x = T::one();
+            }
+            let (x, _) = solve(r, bm, e, rel).ok_or(Error::Numerical)?;
+            for (i, xi) in x.iter().enumerate().take(r) {
+                if let Some(slot) = self.binv.get_mut(i).and_then(|row| row.get_mut(j)) {
+                    *slot = *xi;
+                }
+            }
+        }
+        let b = self.b;
+        self.xb = self.ftran(&b);
+        Ok(())
+    }
+
+    fn pivot(&mut self, p: usize, q: usize, alpha: &[T; MAX_ROWS]) {
+        let ap = alpha.get(p).copied().unwrap_or(T::one());
+        let Some(prow) = self.binv.get(p).copied() else { return };
+        let prow: [T; MAX_ROWS] = core::array::from_fn(|i| prow.get(i).copied().unwrap_or(T::zero()) / ap);
+        let xp = self.xb.get(p).copied().unwrap_or(T::zero()) / ap;
+        for i in 0..self.rows {
+            let ai = alpha.get(i).copied().unwrap_or(T::zero());
+            if i == p {
+                if let Some(row) = self.binv.get_mut(i) {
+                    *row = prow;
+                }
+                if let Some(x) = self.xb.get_mut(i) {
+                    *x = xp;
+                }
+            } else if ai != T::zero() {
+                if let Some(row) = self.binv.get_mut(i) {
+                    for (x, y) in row.iter_mut().zip(prow.iter()) {
+                        *x -= ai * *y;
+                    }
+                }
+                if let Some(x) = self.xb.get_mut(i) {
+                    *x -= ai * xp;
+                    if *x < T::zero() && *x > -self.tol {
+                        *x = T::zero();
+                    }
+                }
+            }
+        }
+        if let Some(slot) = self.basis.get_mut(p) {
+            *slot = q;
+        }
+    }
+
+    fn in_basis(&self, j: usize) -> bool {
+        self.basis.iter().take(self.rows).any(|b| *b == j)
+    }
+
+    /// Runs simplex iterations on the current phase until optimal or unbounded.
+    /// Returns `Ok(true)` when optimal, `Ok(false)` when unbounded.
+    fn run(&mut self, phase1: bool) -> Result<bool, Error> {
+        let ncols = self.a.cols();
+        let mut degenerate_streak = 0usize;
+        let mut since_refactor = 0usize;
+        loop {
+            if self.iters >= self.max_iters {
+                return Err(Error::IterationLimit);
+            }
+            let y = self.duals(phase1);
+            let bland = degenerate_streak > 2 * self.rows + 2;
+            // pricing
+            let mut entering = None;
+            let mut best = -self.tol;
+            for j in 0..ncols {
+                if self.in_basis(j) {
+                    continue;
+                }
+                let col = self.column(j);
+                let d = self.phase_cost(j, phase1)
+                    - y.iter().zip(col.iter()).take(self.rows).fold(T::zero(), |s, (a, b)| s + *a * *b);
+                if d < best {
+                    entering = Some(j);
+                    if bland {
+                        break;
+                    }
+                    best = d;
+                }
+            }
+            let Some(q) = entering else {
+                // Verify optimality on a fresh factorization before answering.
+                if since_refactor == 0 {
+                    return Ok(true);
+                }
+                self.refactor()?;
+                since_refactor = 0;
+                continue;
+            };
+            let alpha = self.ftran(&self.column(q));
+            // ratio test (ties: smallest basic column index, Bland)
+            let mut leave: Option<(usize, T)> = None;
+            for i in 0..self.rows {
+                let ai = alpha.get(i).copied().unwrap_or(T::zero());
+                if ai > self.tol {
+                    let ratio = self.xb.get(i).copied().unwrap_or(T::zero()).max(T::zero()) / ai;
+                    let better = match leave {
+                        None => true,
+                        Some((p, best_ratio)) => {
+                            ratio < best_ratio - self.tol
+                                || (ratio <= best_ratio + self.tol
+                                    && self.basis.get(i) < self.basis.get(p))
+                        }
+                    };
+                    if better {
+                        leave = Some((i, ratio));
+                    }
+                }
+            }
+            let Some((p, ratio)) = leave else {
+                return Ok(false);
+            };
+            if ratio <= self.tol {
+                degenerate_streak += 1;
+            } else {
+                degenerate_streak = 0;
+            }
+            self.pivot(p, q, &alpha);
+            self.iters += 1;
+            since_refactor += 1;
+            if since_refactor >= 32 {
+                self.refactor()?;
+                since_refactor = 0;
+            }
+        }
+    }
+}
+
+/// Solves `min cᵀx s.t. A x = b, x ≥ 0`. Rows with negative `b` are negated
+/// internally (the duals returned refer to the rows as given).
+pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Error> {
+    let rows = a.rows();
+    if rows == 0 || rows > MAX_ROWS || b.len() != rows {
+        return Err(Error::Dimension { index: 0, expected: MAX_ROWS, found: rows });
+    }
+    // Scale of the data, for the tolerances.
+    let mut scale = T::zero();
+    let mut col = [T::zero(); MAX_ROWS];
+    for j in 0..a.cols() {
+        a.column(j, &mut col);
+        for x in col.iter().take(rows) {
+            if !x.finite() {
+                return Err(Error::NonFinite { index: j });
+            }
+            scale = scale.max(x.abs());
+        }
+    }
+    for x in b {
+        scale = scale.max(x.abs());
+    }
+    let scale = if scale > T::zero() { scale } else { T::one() };
+    let mut sign = [T::one(); MAX_ROWS];
+    let mut bb = [T::zero(); MAX_ROWS];
+    for ((s, bi), x) in sign.iter_mut().zip(bb.iter_mut()).zip(b.iter()) {
+        if *x < T::zero() {
+            *s = -T::one();
+        }
+        *bi = *x * *s;
+    }
+    let signed = Signed { inner: a, sign };
+    let mut binv = [[T::zero(); MAX_ROWS]; MAX_ROWS];
+    let mut basis = [0usize; MAX_ROWS];
+    for i in 0..rows {
+        if let Some(row) = binv.get_mut(i) {
+            if let Some(x) = row.get_mut(i) {
+                *x = T::one();
+            }
+        }
+        if let Some(bs) = basis.get_mut(i) {
+            *bs = ARTIFICIAL - i;
+        }
+    }
+    let mut s = Simplex {
+        a: &signed,
+        rows,
+        binv,
+        basis,
+        xb: bb,
+        b: bb,
+        tol: Tol::lp::<T>() * scale,
+        iters: 0,
+        max_iters: 64 + 16 * (rows + a.cols()),
+    };
+    // Phase 1: minimize the sum of artificials.
+    s.run(true)?;
+    let infeas = s
+        .basis
+        .iter()
+        .zip(s.xb.iter())
+        .take(rows)
+        .filter(|(j, _)| is_art(**j))
+        .fold(T::zero(), |acc, (_, x)| acc + *x);
+    if infeas > s.tol {
+        let y = s.duals(true);
+        // y for the phase-1 objective has c_j - yᵀa_j >= 0, i.e. yᵀa_j <= 0 for
+        // structural columns, and bᵀy = infeasibility > 0. Undo the row signs.
+        let farkas = core::array::from_fn(|i| y.get(i).copied().unwrap_or(T::zero()) * sign.get(i).copied().unwrap_or(T::one()));
+        return Ok(Outcome::Infeasible { farkas });
+    }
+    // Drive artificials out of the basis where a structural column can replace them.
+    for p in 0..rows {
+        if !s.basis.get(p).is_some_and(|j| is_art(*j)) {
+            continue;
+        }
+        let row = s.binv.get(p).copied().unwrap_or([T::zero(); MAX_ROWS]);
+        let mut found = None;
+        let mut best = s.tol;
+        for j in 0..signed.cols() {
+            if s.in_basis(j) {
+                continue;
+            }
+            let c = s.column(j);
+            let v = row.iter().zip(c.iter()).take(rows).fold(T::zero(), |acc, (a, b)| acc + *a * *b);
+            if v.abs() > best {
+                best = v.abs();
+                found = Some(j);
+            }
+        }
+        if let Some(q) = found {
+            let alpha = s.ftran(&s.column(q));
+            s.pivot(p, q, &alpha);
+        }
+    }
+    s.refactor()?;
+    // Phase 2 (remaining artificials stay at zero: their rows are redundant).
+    if !s.run(false)? {
+        return Ok(Outcome::Unbounded);
+    }
+    let y = s.duals(false);
+    let duals = core::array::from_fn(|i| y.get(i).copied().unwrap_or(T::zero()) * sign.get(i).copied().unwrap_or(T::one()));
+    let mut basis = Basis { rows, cols: [0; MAX_ROWS], values: [T::zero(); MAX_ROWS] };
+    let mut objective = T::zero();
+    for k in 0..rows {
+        let j = s.basis.get(k).copied().unwrap_or(ARTIFICIAL);
+        let v = s.xb.get(k).copied().unwrap_or(T::zero()).max(T::zero());
+        if let (Some(c), Some(x)) = (basis.cols.get_mut(k), basis.values.get_mut(k)) {
+            *c = if is_art(j) { ARTIFICIAL } else { j };
+            *x = v;
+        }
+        if !is_art(j) {
+            objective += a.cost(j) * v;
+        }
+    }
+    Ok(Outcome::Optimal { basis, objective, duals })
+}
+
+/// The constraint matrix with some rows negated (so that b ≥ 0).
+struct Signed<'a, T, C> {
+    inner: &'a C,
+    sign: [T; MAX_ROWS],
+}
+
+impl<T: Real, C: Columns<T>> Columns<T> for Signed<'_, T, C> {
+    fn rows(&self) -> usize {
+        self.inner.rows()
+    }
+    fn cols(&self) -> usize {
+        self.inner.cols()
+    }
+    fn column(&self, j: usize, out: &mut [T; MAX_ROWS]) {
+        self.inner.column(j, out);
+        for (o, s) in out.iter_mut().zip(self.sign.iter()) {
+            *o *= *s;
+        }
+    }
+    fn cost(&self, j: usize) -> T {
+        self.inner.cost(j)
+    }
+}

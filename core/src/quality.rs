@@ -1,0 +1,192 @@
+//! Grasp quality: the Ferrari–Canny epsilon and the singular values of G.
+//!
+//! * **Epsilon (L1)**: with the grasp wrench space GWS = conv{w_i} (unit
+//!   contact forces, the "sum of forces ≤ 1" model), ε is the distance from
+//!   the origin to the boundary of the GWS: the largest disturbance of any
+//!   direction the grasp resists with unit total force. It is 0 unless the
+//!   grasp is form closed. It depends on the torque reference point and
+//!   length scale of the [`crate::Frame`].
+//!
+//!   Computed exactly by facet enumeration: every facet of conv W contains n
+//!   affinely independent wrenches, so ε = min over n-subsets S whose
+//!   hyperplane aᵀx = 1 (a = W_S⁻ᵀ 1) supports all wrenches (aᵀw_i ≤ 1)
+//!   of 1/‖a‖. This is exact for degenerate (coplanar) inputs too, costs
+//!   C(m, n) small solves, and is bounded by a caller-given budget.
+//! * **Singular values** of G (σ_min, σ_max, isotropy σ_min/σ_max), from the
+//!   symmetric eigenvalues of G Gᵀ (n × n) by nalgebra's bounded Jacobi-free
+//!   iteration (`SymmetricEigen::try_new`).
+
+use crate::linalg::{MAX_SQ, dot, solve};
+use crate::wrench::{MAX_DIM, Wrenches};
+use crate::{Error, Real};
+use nalgebra::{Matrix6, SymmetricEigen};
+
+/// Singular-value measures of G.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Singular<T> {
+    /// Smallest singular value σ_n (0 when rank < n).
+    pub min: T,
+    /// Largest singular value σ_1.
+    pub max: T,
+    /// σ_min / σ_max in [0, 1] (1 = isotropic).
+    pub isotropy: T,
+}
+
+/// Singular values of G (n × m).
+pub fn singular_values<T: Real, const W: usize>(g: &Wrenches<T, W>) -> Result<Singular<T>, Error> {
+    let n = g.dim();
+    let mut ggt = Matrix6::<T>::zeros();
+    for w in g.columns() {
+        for i in 0..n {
+            for j in 0..n {
+                if let (Some(a), Some(b)) = (w.get(i), w.get(j)) {
+                    if let Some(e) = ggt.get_mut((i, j)) {
+                        *e += *a * *b;
+                    }
+                }
+            }
+        }
+    }
+    let eig = SymmetricEigen::try_new(ggt, T::eps(), 200).ok_or(Error::IterationLimit)?;
+    // Eigenvalues of the zero-padded 6 × 6 matrix are those of the n × n block
+    // plus 6 − n zeros: the n largest belong to G Gᵀ.
+    let mut ev = [T::zero(); MAX_DIM];
+    for (e, v) in ev.iter_mut().zip(eig.eigenvalues.iter()) {
+        *e = v.max(T::zero());
+    }
+    // sort descending (6 entries: insertion sort)
+    for i in 1..MAX_DIM {
+        let mut j = i;
+        while j > 0 {
+            let (Some(a), Some(b)) = (ev.get(j - 1).copied(), ev.get(j).copied()) else { break };
+            if a >= b {
+                break;
+            }
+            ev.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    let max = ev.first().copied().unwrap_or(T::zero()).sqrt();
+    let min = ev.get(n.saturating_sub(1)).copied().unwrap_or(T::zero()).sqrt();
+    // Round-off floor: eigenvalues below eps·λ_max are zero.
+    let min = if min * min <= T::eps() * T::c(64.0) * max * max { T::zero() } else { min };
+    let isotropy = if max > T::zero() { min / max } else { T::zero() };
+    Ok(Singular { min, max, isotropy })
+}
+
+/// The facet of the GWS nearest the origin.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Epsilon<T> {
+    /// ε, the distance from the origin to that facet.
+    pub value: T,
+    /// Unit outward normal of the facet: the weakest disturbance direction.
+    pub direction: [T; MAX_DIM],
+}
+
+/// Default budget of facet candidates (n-subsets) for [`epsilon`].
+pub const DEFAULT_EPSILON_BUDGET: u64 = 1 << 22;
+
+/// C(m, k), saturating.
+pub fn binomial(m: usize, k: usize) -> u64 {
+    if k > m {
+        return 0;
+    }
+    let k = k.min(m - k);
+    let mut c: u64 = 1;
+    for i in 0..k {
+        c = c.saturating_mul((m - i) as u64) / (i as u64 + 1);
+    }
+    c
+}
+
+/// The Ferrari–Canny epsilon (see the module docs): ε = 0 (with a zero
+/// direction) unless the grasp is form closed, which this checks first with
+/// the closure LP. `budget` bounds the number of n-subsets examined.
+pub fn epsilon<T: Real, const W: usize>(g: &Wrenches<T, W>, budget: u64) -> Result<Epsilon<T>, Error> {
+    if !crate::closure::closure(g)?.is_form_closed() {
+        return Ok(Epsilon { value: T::zero(), direction: [T::zero(); MAX_DIM] });
+    }
+    epsilon_of_closed(g, budget)
+}
+
+/// [`epsilon`] for a grasp already known to be form closed (0 ∈ int conv W).
+pub(crate) fn epsilon_of_closed<T: Real, const W: usize>(
+    g: &Wrenches<T, W>,
+    budget: u64,
+) -> Result<Epsilon<T>, Error> {
+    let n = g.dim();
+    let cols = g.columns();
+    let m = cols.len();
+    let zero = Epsilon { value: T::zero(), direction: [T::zero(); MAX_DIM] };
+    if m <= n {
+        return Ok(zero);
+    }
+    let needed = binomial(m, n);
+    if needed > budget {
+        return Err(Error::Budget { needed, budget });
+    }
+    let tol = T::eps().sqrt();
+    let mut best: Option<(T, [T; MAX_DIM])> = None; // (‖a‖², a)
+    let mut idx = [0usize; MAX_DIM];
+    for (k, x) in idx.iter_mut().enumerate().take(n) {
+        *x = k;
+    }
+    loop {
+        // Solve W_Sᵀ a = 1.
+        let mut a = [[T::zero(); MAX_SQ]; MAX_SQ];
+        for (row, &i) in a.iter_mut().zip(idx.iter()).take(n) {
+            let w = cols.get(i).ok_or(Error::Numerical)?;
+            for (x, y) in row.iter_mut().zip(w.iter()).take(n) {
+                *x = *y;
+            }
+        }
+        let mut rhs = [T::zero(); MAX_SQ];
+        for x in rhs.iter_mut().take(n) {
+            *x = T::one();
+        }
+        if let Some((sol, _)) = solve(n, a, rhs, T::eps() * T::c(1e3)) {
+            let mut av = [T::zero(); MAX_DIM];
+            for (x, y) in av.iter_mut().zip(sol.iter()).take(n) {
+                *x = *y;
+            }
+            let norm2 = dot(n, &av, &av);
+            let improves = best.is_none_or(|(b, _)| norm2 > b);
+            if improves && cols.iter().all(|w| dot(n, w, &av) <= T::one() + tol) {
+                best = Some((norm2, av));
+            }
+        }
+        if !next_combination(&mut idx, n, m) {
+            break;
+        }
+    }
+    match best {
+        Some((norm2, a)) if norm2 > T::zero() => {
+            let norm = norm2.sqrt();
+            let direction = core::array::from_fn(|i| a.get(i).copied().unwrap_or(T::zero()) / norm);
+            Ok(Epsilon { value: T::one() / norm, direction })
+        }
+        _ => Ok(zero),
+    }
+}
+
+/// Advances `idx[0..k]` to the next k-combination of 0..m; `false` at the end.
+fn next_combination(idx: &mut [usize; MAX_DIM], k: usize, m: usize) -> bool {
+    let mut i = k;
+    while i > 0 {
+        i -= 1;
+        let Some(&v) = idx.get(i) else { return false };
+        if v < m - k + i {
+            if let Some(x) = idx.get_mut(i) {
+                *x = v + 1;
+            }
+            for j in (i + 1)..k {
+                let prev = idx.get(j - 1).copied().unwrap_or(0);
+                if let Some(x) = idx.get_mut(j) {
+                    *x = prev + 1;
+                }
+            }
+            return true;
+        }
+    }
+    false
+}

@@ -1,0 +1,87 @@
+//! The scalar type: everything in fixel-core is generic over `f32` and `f64`.
+
+use nalgebra::RealField;
+
+/// A floating-point scalar fixel-core can compute in: `f32` (what a Cortex-M4F
+/// has in hardware) or `f64` (what a workstation uses).
+///
+/// It is nalgebra's [`RealField`] (so `sqrt`, `abs`, `max` … resolve through
+/// libm on `no_std`) plus the few constants the algorithms need.
+pub trait Real: RealField + Copy + core::fmt::Debug + Default {
+    /// Converts a literal (exact for the constants used here).
+    fn c(x: f64) -> Self;
+    /// Widens to `f64` (for reports and tests).
+    fn to_f64(self) -> f64;
+    /// Machine epsilon of the type.
+    fn eps() -> Self;
+    /// `true` when the number is neither NaN nor infinite.
+    fn finite(self) -> bool;
+}
+
+impl Real for f32 {
+    #[inline]
+    fn c(x: f64) -> Self {
+        x as f32
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
+    #[inline]
+    fn eps() -> Self {
+        f32::EPSILON
+    }
+    #[inline]
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+}
+
+impl Real for f64 {
+    #[inline]
+    fn c(x: f64) -> Self {
+        x
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        self
+    }
+    #[inline]
+    fn eps() -> Self {
+        f64::EPSILON
+    }
+    #[inline]
+    fn finite(self) -> bool {
+        self.is_finite()
+    }
+}
+
+/// Numerical tolerances derived from the scalar type, in one place so that
+/// every module decides "zero" the same way.
+pub(crate) struct Tol;
+
+impl Tol {
+    /// eps^(2/3): about 2.4e-5 in f32 and 3.7e-11 in f64. Used for pivots,
+    /// optimality and feasibility of the small LPs (relative to the data's scale).
+    #[inline]
+    pub(crate) fn lp<T: Real>() -> T {
+        // eps^(2/3), written out so that no cube root runs per call.
+        if T::eps().to_f64() < 1e-10 {
+            T::c(3.666852862501036e-11)
+        } else {
+            T::c(2.4221817870423747e-5)
+        }
+    }
+    /// Relative rank tolerance for the column-pivoted QR, times max(n, m).
+    #[inline]
+    pub(crate) fn rank<T: Real>() -> T {
+        T::eps() * T::c(64.0)
+    }
+    /// Tolerance on the closure margin t* (dimensionless, t* ≤ 1/m): a grasp
+    /// whose margin is at or below this is reported as not closed.
+    #[inline]
+    pub(crate) fn margin<T: Real>() -> T {
+        Self::lp::<T>() * T::c(10.0)
+    }
+}
+

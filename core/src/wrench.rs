@@ -1,0 +1,304 @@
+//! Contact wrenches: the columns of the grasp matrix G.
+//!
+//! A contact at point `p` with inward unit normal `n` (see [`crate::contact`])
+//! pushing with unit force along a direction `f` applies the wrench
+//!
+//! * in 3-D: `w = [f ; (p − c) × f / L]` (6 numbers: force, then moment),
+//! * in the plane: `w = [f_x, f_y, ((p − c) × f)_z / L]` (3 numbers),
+//!
+//! where `c` is the torque **reference point** and `L` the torque **length
+//! scale** of the [`Frame`]. Closure verdicts and the margin t* do not depend
+//! on `c` or `L`; the epsilon metric, the volume measure and singular values do,
+//! so reports state both. Raw wrenches of any dimension 1..=6 are taken as given.
+
+use crate::contact::{Contact2, Contact3, ContactModel, cross, tangent_angle, tangent_basis};
+use crate::{Error, Real};
+
+/// Largest wrench-space dimension.
+pub const MAX_DIM: usize = 6;
+
+/// Where torques are taken about, and in which length unit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame<T> {
+    /// Torque reference point `c` (the z entry is ignored for planar contacts).
+    pub reference: [T; 3],
+    /// Torque length scale `L` > 0: moments are divided by it so that all
+    /// wrench coordinates share the unit of force.
+    pub torque_scale: T,
+}
+
+impl<T: Real> Default for Frame<T> {
+    /// The papers' frame: torques about the origin, `L = 1`.
+    fn default() -> Self {
+        Frame { reference: [T::zero(); 3], torque_scale: T::one() }
+    }
+}
+
+impl<T: Real> Frame<T> {
+    fn validate(&self) -> Result<(), Error> {
+        if !self.reference.iter().all(|x| x.finite()) {
+            return Err(Error::Parameter("reference point must be finite"));
+        }
+        if !(self.torque_scale.finite() && self.torque_scale > T::zero()) {
+            return Err(Error::Parameter("torque_scale must be finite and > 0"));
+        }
+        Ok(())
+    }
+}
+
+/// What the wrenches were built from, so that twists can be reported in
+/// physical units.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Origin {
+    /// Planar contacts: wrench `(f_x, f_y, m_z/L)`, twist `(v_x, v_y, ω_z)`.
+    Planar,
+    /// Spatial contacts: wrench `(f, m/L)`, twist `(v, ω)`.
+    Spatial,
+    /// Raw wrench vectors: the twist is the dual vector `d` with `w·d`.
+    Raw,
+}
+
+/// A set of at most `W` wrenches of one dimension: the grasp matrix G, one
+/// column per wrench, stored on the stack.
+#[derive(Clone, Debug)]
+pub struct Wrenches<T, const W: usize> {
+    dim: usize,
+    len: usize,
+    cols: [[T; MAX_DIM]; W],
+    owner: [u8; W],
+    origin: Origin,
+    torque_scale: T,
+}
+
+impl<T: Real, const W: usize> Wrenches<T, W> {
+    /// An empty set of the given dimension (1..=6), for raw wrenches pushed one by one.
+    pub fn new(dim: usize) -> Result<Self, Error> {
+        if dim == 0 || dim > MAX_DIM {
+            return Err(Error::Dimension { index: 0, expected: MAX_DIM, found: dim });
+        }
+        Ok(Wrenches {
+            dim,
+            len: 0,
+            cols: [[T::zero(); MAX_DIM]; W],
+            owner: [0; W],
+            origin: Origin::Raw,
+            torque_scale: T::one(),
+        })
+    }
+
+    /// Raw wrenches, all of one dimension in 1..=6 (as the papers state their
+    /// examples, e.g. Xiong's planar P1..P4).
+    pub fn from_raw(wrenches: &[&[T]]) -> Result<Self, Error> {
+        let first = wrenches.first().ok_or(Error::Empty)?;
+        let mut set = Self::new(first.len())?;
+        for w in wrenches {
+            set.push_raw(w)?;
+        }
+        Ok(set)
+    }
+
+    /// Appends one raw wrench; its owner (contact index) is its own index.
+    pub fn push_raw(&mut self, w: &[T]) -> Result<(), Error> {
+        let index = self.len;
+        if w.len() != self.dim {
+            return Err(Error::Dimension { index, expected: self.dim, found: w.len() });
+        }
+        if !w.iter().all(|x| x.finite()) {
+            return Err(Error::NonFinite { index });
+        }
+        let mut col = [T::zero(); MAX_DIM];
+        for (c, x) in col.iter_mut().zip(w.iter()) {
+            *c = *x;
+        }
+        self.push_col(col, index)
+    }
+
+    fn push_col(&mut self, col: [T; MAX_DIM], owner: usize) -> Result<(), Error> {
+        let slot = self
+            .cols
+            .get_mut(self.len)
+            .ok_or(Error::TooMany { given: self.len + 1, capacity: W })?;
+        *slot = col;
+        if let Some(o) = self.owner.get_mut(self.len) {
+            *o = u8::try_from(owner).unwrap_or(u8::MAX);
+        }
+        self.len += 1;
+        Ok(())
+    }
+
+    /// Wrenches of planar contacts under a contact model, in the given frame.
+    pub fn from_planar(
+        contacts: &[Contact2<T>],
+        model: ContactModel<T>,
+        frame: Frame<T>,
+    ) -> Result<Self, Error> {
+        model.validate()?;
+        frame.validate()?;
+        if let ContactModel::SoftFinger { .. } = model {
+            return Err(Error::SoftFingerInPlane);
+        }
+        if contacts.is_empty() {
+            return Err(Error::Empty);
+        }
+        let needed = contacts.len().saturating_mul(model.wrenches_per_contact(false));
+        if needed > W || contacts.len() > usize::from(u8::MAX) {
+            return Err(Error::TooMany { given: needed, capacity: W.min(usize::from(u8::MAX)) });
+        }
+        let mut set = Self::new(3)?;
+        set.origin = Origin::Planar;
+        set.torque_scale = frame.torque_scale;
+        let l = frame.torque_scale;
+        let [cx, cy, _] = frame.reference;
+        for (i, c) in contacts.iter().enumerate() {
+            let n = check_normal(i, &c.p, &c.n)?;
+            let (rx, ry) = (c.p[0] - cx, c.p[1] - cy);
+            let mut push = |fx: T, fy: T| {
+                let mut col = [T::zero(); MAX_DIM];
+                col[0] = fx;
+                col[1] = fy;
+                col[2] = (rx * fy - ry * fx) / l;
+                set.push_col(col, i)
+            };
+            match model {
+                ContactModel::Coulomb { mu, .. } if mu > T::zero() => {
+                    let (tx, ty) = (-n[1], n[0]);
+                    push(n[0] + mu * tx, n[1] + mu * ty)?;
+                    push(n[0] - mu * tx, n[1] - mu * ty)?;
+                }
+                _ => push(n[0], n[1])?,
+            }
+        }
+        Ok(set)
+    }
+
+    /// Wrenches of spatial contacts under a contact model, in the given frame.
+    pub fn from_spatial(
+        contacts: &[Contact3<T>],
+        model: ContactModel<T>,
+        frame: Frame<T>,
+    ) -> Result<Self, Error> {
+        model.validate()?;
+        frame.validate()?;
+        if contacts.is_empty() {
+            return Err(Error::Empty);
+        }
+        let needed = contacts.len().saturating_mul(model.wrenches_per_contact(true));
+        if needed > W || contacts.len() > usize::from(u8::MAX) {
+            return Err(Error::TooMany { given: needed, capacity: W.min(usize::from(u8::MAX)) });
+        }
+        let mut set = Self::new(6)?;
+        set.origin = Origin::Spatial;
+        set.torque_scale = frame.torque_scale;
+        let l = frame.torque_scale;
+        let c0 = frame.reference;
+        for (i, c) in contacts.iter().enumerate() {
+            let n = check_normal(i, &c.p, &c.n)?;
+            let n = [n[0], n[1], n.get(2).copied().unwrap_or(T::zero())];
+            let r = [c.p[0] - c0[0], c.p[1] - c0[1], c.p[2] - c0[2]];
+            let mut push = |f: [T; 3], extra: [T; 3]| {
+                let m = cross(r, f);
+                let col = [
+                    f[0],
+                    f[1],
+                    f[2],
+                    (m[0] + extra[0]) / l,
+                    (m[1] + extra[1]) / l,
+                    (m[2] + extra[2]) / l,
+                ];
+                set.push_col(col, i)
+            };
+            let zero = [T::zero(); 3];
+            let (mu, edges, torsion) = match model {
+                ContactModel::Frictionless => (T::zero(), 0, None),
+                ContactModel::Coulomb { mu, edges } => (mu, edges, None),
+                ContactModel::SoftFinger { mu, edges, torsion } => (mu, edges, Some(torsion)),
+            };
+            if mu > T::zero() {
+                let (t1, t2) = tangent_basis(n);
+                for j in 0..edges {
+                    let (ca, sa) = tangent_angle::<T>(edges, j);
+                    let f = [
+                        n[0] + mu * (ca * t1[0] + sa * t2[0]),
+                        n[1] + mu * (ca * t1[1] + sa * t2[1]),
+                        n[2] + mu * (ca * t1[2] + sa * t2[2]),
+                    ];
+                    push(f, zero)?;
+                }
+            } else {
+                push(n, zero)?;
+            }
+            if let Some(g) = torsion {
+                push(n, [g * n[0], g * n[1], g * n[2]])?;
+                push(n, [-g * n[0], -g * n[1], -g * n[2]])?;
+            }
+        }
+        Ok(set)
+    }
+
+    /// Wrench-space dimension n (3 planar, 6 spatial, or the raw dimension).
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+    /// Number of wrenches m.
+    pub fn len(&self) -> usize {
+        self.len
+    }
+    /// `true` when there are no wrenches.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+    /// What the wrenches were built from.
+    pub fn origin(&self) -> Origin {
+        self.origin
+    }
+    /// Torque length scale L of the frame the wrenches were built in (1 for raw).
+    pub fn torque_scale(&self) -> T {
+        self.torque_scale
+    }
+    /// The wrenches, each padded with zeros to 6 entries (only the first `dim` matter).
+    pub fn columns(&self) -> &[[T; MAX_DIM]] {
+        self.cols.get(..self.len).unwrap_or(&[])
+    }
+    /// For each wrench, the index of the contact that generated it.
+    pub fn owners(&self) -> &[u8] {
+        self.owner.get(..self.len).unwrap_or(&[])
+    }
+
+    /// Converts a dual vector `d` (with `w·d` the power of wrench `w`) into a
+    /// physical twist: moment entries divided by nothing, rotational entries
+    /// divided by L, so that `n·(v + ω × (p − c)) = w·d`.
+    pub(crate) fn twist_from_dual(&self, d: [T; MAX_DIM]) -> [T; MAX_DIM] {
+        let l = self.torque_scale;
+        let mut t = d;
+        let rot = match self.origin {
+            Origin::Planar => 2..3,
+            Origin::Spatial => 3..6,
+            Origin::Raw => 0..0,
+        };
+        for k in rot {
+            if let Some(x) = t.get_mut(k) {
+                *x /= l;
+            }
+        }
+        t
+    }
+}
+
+/// Validates a contact's numbers and normal; returns the normal padded to 3.
+fn check_normal<T: Real>(index: usize, p: &[T], n: &[T]) -> Result<[T; 3], Error> {
+    if !p.iter().chain(n.iter()).all(|x| x.finite()) {
+        return Err(Error::NonFinite { index });
+    }
+    let norm2 = n.iter().fold(T::zero(), |a, x| a + *x * *x);
+    if norm2 == T::zero() {
+        return Err(Error::ZeroNormal { index });
+    }
+    if (norm2.sqrt() - T::one()).abs() > T::c(1e-3) {
+        return Err(Error::NonUnitNormal { index });
+    }
+    let mut out = [T::zero(); 3];
+    for (o, x) in out.iter_mut().zip(n.iter()) {
+        *o = *x;
+    }
+    Ok(out)
+}

@@ -1,0 +1,1 @@
+//! fixel-host
