@@ -108,7 +108,8 @@ impl<T: Real> Columns<T> for MarginLp<'_, T> {
             None => (&self.sum, T::c(m as f64)),
         };
         for k in 0..self.r {
-            if let (Some(o), Some(x), Some(s)) = (out.get_mut(k), src.get(k), self.row_scale.get(k)) {
+            if let (Some(o), Some(x), Some(s)) = (out.get_mut(k), src.get(k), self.row_scale.get(k))
+            {
                 *o = *x * *s;
             }
         }
@@ -117,7 +118,11 @@ impl<T: Real> Columns<T> for MarginLp<'_, T> {
         }
     }
     fn cost(&self, j: usize) -> T {
-        if j == self.gr.len() { -T::one() } else { T::zero() }
+        if j == self.gr.len() {
+            -T::one()
+        } else {
+            T::zero()
+        }
     }
 }
 
@@ -169,7 +174,12 @@ pub(crate) fn closure_with<T: Real, const W: usize>(
             *rs = T::one() / mx;
         }
     }
-    let lp = MarginLp { gr, r, row_scale, sum };
+    let lp = MarginLp {
+        gr,
+        r,
+        row_scale,
+        sum,
+    };
     let mut b = [T::zero(); MAX_ROWS];
     if let Some(x) = b.get_mut(r) {
         *x = T::one();
@@ -199,7 +209,11 @@ pub(crate) fn closure_with<T: Real, const W: usize>(
             out.margin = Some(t);
             out.forces = Some(forces);
             if t > Tol::margin::<T>() {
-                out.verdict = if r == n { Verdict::Form } else { Verdict::Relative { rank: r } };
+                out.verdict = if r == n {
+                    Verdict::Form
+                } else {
+                    Verdict::Relative { rank: r }
+                };
                 out.escape_twist = complement.map(|d| g.twist_from_dual(d));
             } else {
                 let d = escape_from(&duals);
@@ -227,7 +241,11 @@ fn verify_equilibrium<T: Real, const W: usize>(
             *r += *l * *x;
         }
     }
-    if res.iter().all(|x| x.abs() <= tol) { Ok(()) } else { Err(Error::Numerical) }
+    if res.iter().all(|x| x.abs() <= tol) {
+        Ok(())
+    } else {
+        Err(Error::Numerical)
+    }
 }
 
 /// Normalizes d and checks w_i·d ≥ −tol for every wrench (and d ≠ 0).
@@ -242,5 +260,9 @@ fn verify_escape<T: Real, const W: usize>(
         return Err(Error::Numerical);
     }
     let d: [T; MAX_DIM] = core::array::from_fn(|i| d.get(i).copied().unwrap_or(T::zero()) / norm);
-    if g.columns().iter().all(|w| dot(n, w, &d) >= -tol) { Ok(d) } else { Err(Error::Numerical) }
+    if g.columns().iter().all(|w| dot(n, w, &d) >= -tol) {
+        Ok(d)
+    } else {
+        Err(Error::Numerical)
+    }
 }

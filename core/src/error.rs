@@ -65,13 +65,20 @@ impl fmt::Display for Error {
             Error::NonFinite { index } => write!(f, "item {index}: a number is NaN or infinite"),
             Error::ZeroNormal { index } => write!(f, "contact {index}: the normal has zero length"),
             Error::NonUnitNormal { index } => {
-                write!(f, "contact {index}: the normal is not a unit vector (|‖n‖-1| > 1e-3)")
+                write!(
+                    f,
+                    "contact {index}: the normal is not a unit vector (|‖n‖-1| > 1e-3)"
+                )
             }
             Error::TooMany { given, capacity } => {
                 write!(f, "{given} items given but the capacity is {capacity}")
             }
             Error::Empty => write!(f, "no contacts or wrenches given"),
-            Error::Dimension { index, expected, found } => write!(
+            Error::Dimension {
+                index,
+                expected,
+                found,
+            } => write!(
                 f,
                 "item {index}: dimension {found}, expected {expected} (dimensions must agree and lie in 1..=6)"
             ),
@@ -80,7 +87,10 @@ impl fmt::Display for Error {
             Error::IterationLimit => write!(f, "the LP hit its iteration bound"),
             Error::Numerical => write!(f, "a computed certificate failed its numerical check"),
             Error::Budget { needed, budget } => {
-                write!(f, "epsilon needs {needed} facet candidates, over the budget of {budget}")
+                write!(
+                    f,
+                    "epsilon needs {needed} facet candidates, over the budget of {budget}"
+                )
             }
         }
     }

@@ -98,5 +98,11 @@ pub(crate) fn simplex_with<T: Real, const W: usize>(
     for k in 2..=r {
         fact *= T::c(k as f64);
     }
-    Some(SimplexGrasp { lambda, len: m, max, min, volume: det.abs() / fact })
+    Some(SimplexGrasp {
+        lambda,
+        len: m,
+        max,
+        min,
+        volume: det.abs() / fact,
+    })
 }

@@ -79,7 +79,10 @@ pub struct Options {
 
 impl Default for Options {
     fn default() -> Self {
-        Options { epsilon: true, epsilon_budget: DEFAULT_EPSILON_BUDGET }
+        Options {
+            epsilon: true,
+            epsilon_budget: DEFAULT_EPSILON_BUDGET,
+        }
     }
 }
 
@@ -110,7 +113,15 @@ pub fn analyze<T: Real, const W: usize>(
     } else if closure.is_form_closed() {
         Some(quality::epsilon_of_closed(g, opts.epsilon_budget))
     } else {
-        Some(Ok(Epsilon { value: T::zero(), direction: [T::zero(); MAX_DIM] }))
+        Some(Ok(Epsilon {
+            value: T::zero(),
+            direction: [T::zero(); MAX_DIM],
+        }))
     };
-    Ok(Analysis { closure, simplex, singular, epsilon })
+    Ok(Analysis {
+        closure,
+        simplex,
+        singular,
+        epsilon,
+    })
 }

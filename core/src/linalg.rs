@@ -76,7 +76,11 @@ pub fn span<T: Real, const W: usize>(cols: &[[T; MAX_DIM]], n: usize) -> Span<T>
         let mut best = T::zero();
         let mut piv = None;
         for (j, col) in a.iter().enumerate().take(m).skip(k) {
-            let s = col.iter().take(n).skip(k).fold(T::zero(), |acc, x| acc + *x * *x);
+            let s = col
+                .iter()
+                .take(n)
+                .skip(k)
+                .fold(T::zero(), |acc, x| acc + *x * *x);
             if s > best {
                 best = s;
                 piv = Some(j);
@@ -93,7 +97,11 @@ pub fn span<T: Real, const W: usize>(cols: &[[T; MAX_DIM]], n: usize) -> Span<T>
         a.swap(k, piv);
         // Householder vector for column k, rows k..n.
         let Some(col) = a.get(k).copied() else { break };
-        let alpha = if col.get(k).copied().unwrap_or(T::zero()) >= T::zero() { -norm } else { norm };
+        let alpha = if col.get(k).copied().unwrap_or(T::zero()) >= T::zero() {
+            -norm
+        } else {
+            norm
+        };
         let mut v = [T::zero(); MAX_DIM];
         for i in k..n {
             if let (Some(vi), Some(ci)) = (v.get_mut(i), col.get(i)) {
@@ -135,7 +143,10 @@ pub fn span<T: Real, const W: usize>(cols: &[[T; MAX_DIM]], n: usize) -> Span<T>
 /// x ← (I − 2 v vᵀ / vᵀv) x
 #[inline]
 fn reflect<T: Real>(v: &[T; MAX_DIM], vtv: T, x: &mut [T; MAX_DIM]) {
-    let s = v.iter().zip(x.iter()).fold(T::zero(), |acc, (a, b)| acc + *a * *b);
+    let s = v
+        .iter()
+        .zip(x.iter())
+        .fold(T::zero(), |acc, (a, b)| acc + *a * *b);
     let f = T::c(2.0) * s / vtv;
     for (xi, vi) in x.iter_mut().zip(v.iter()) {
         *xi -= f * *vi;

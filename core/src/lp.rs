@@ -137,7 +137,11 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
     fn ftran(&self, a: &[T; MAX_ROWS]) -> [T; MAX_ROWS] {
         let mut out = [T::zero(); MAX_ROWS];
         for (o, row) in out.iter_mut().zip(self.binv.iter()).take(self.rows) {
-            *o = row.iter().zip(a.iter()).take(self.rows).fold(T::zero(), |s, (x, y)| s + *x * *y);
+            *o = row
+                .iter()
+                .zip(a.iter())
+                .take(self.rows)
+                .fold(T::zero(), |s, (x, y)| s + *x * *y);
         }
         out
     }
@@ -179,8 +183,11 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
 
     fn pivot(&mut self, p: usize, q: usize, alpha: &[T; MAX_ROWS]) {
         let ap = alpha.get(p).copied().unwrap_or(T::one());
-        let Some(prow) = self.binv.get(p).copied() else { return };
-        let prow: [T; MAX_ROWS] = core::array::from_fn(|i| prow.get(i).copied().unwrap_or(T::zero()) / ap);
+        let Some(prow) = self.binv.get(p).copied() else {
+            return;
+        };
+        let prow: [T; MAX_ROWS] =
+            core::array::from_fn(|i| prow.get(i).copied().unwrap_or(T::zero()) / ap);
         let xp = self.xb.get(p).copied().unwrap_or(T::zero()) / ap;
         for i in 0..self.rows {
             let ai = alpha.get(i).copied().unwrap_or(T::zero());
@@ -235,7 +242,10 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
                 }
                 let col = self.column(j);
                 let d = self.phase_cost(j, phase1)
-                    - y.iter().zip(col.iter()).take(self.rows).fold(T::zero(), |s, (a, b)| s + *a * *b);
+                    - y.iter()
+                        .zip(col.iter())
+                        .take(self.rows)
+                        .fold(T::zero(), |s, (a, b)| s + *a * *b);
                 if d < best {
                     entering = Some(j);
                     if bland {
@@ -297,7 +307,11 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
 pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Error> {
     let rows = a.rows();
     if rows == 0 || rows > MAX_ROWS || b.len() != rows {
-        return Err(Error::Dimension { index: 0, expected: MAX_ROWS, found: rows });
+        return Err(Error::Dimension {
+            index: 0,
+            expected: MAX_ROWS,
+            found: rows,
+        });
     }
     // Scale of the data, for the tolerances.
     let mut scale = T::zero();
@@ -360,7 +374,9 @@ pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Er
         let y = s.duals(true);
         // y for the phase-1 objective has c_j - yᵀa_j >= 0, i.e. yᵀa_j <= 0 for
         // structural columns, and bᵀy = infeasibility > 0. Undo the row signs.
-        let farkas = core::array::from_fn(|i| y.get(i).copied().unwrap_or(T::zero()) * sign.get(i).copied().unwrap_or(T::one()));
+        let farkas = core::array::from_fn(|i| {
+            y.get(i).copied().unwrap_or(T::zero()) * sign.get(i).copied().unwrap_or(T::one())
+        });
         return Ok(Outcome::Infeasible { farkas });
     }
     // Drive artificials out of the basis where a structural column can replace them.
@@ -376,7 +392,11 @@ pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Er
                 continue;
             }
             let c = s.column(j);
-            let v = row.iter().zip(c.iter()).take(rows).fold(T::zero(), |acc, (a, b)| acc + *a * *b);
+            let v = row
+                .iter()
+                .zip(c.iter())
+                .take(rows)
+                .fold(T::zero(), |acc, (a, b)| acc + *a * *b);
             if v.abs() > best {
                 best = v.abs();
                 found = Some(j);
@@ -393,8 +413,14 @@ pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Er
         return Ok(Outcome::Unbounded);
     }
     let y = s.duals(false);
-    let duals = core::array::from_fn(|i| y.get(i).copied().unwrap_or(T::zero()) * sign.get(i).copied().unwrap_or(T::one()));
-    let mut basis = Basis { rows, cols: [0; MAX_ROWS], values: [T::zero(); MAX_ROWS] };
+    let duals = core::array::from_fn(|i| {
+        y.get(i).copied().unwrap_or(T::zero()) * sign.get(i).copied().unwrap_or(T::one())
+    });
+    let mut basis = Basis {
+        rows,
+        cols: [0; MAX_ROWS],
+        values: [T::zero(); MAX_ROWS],
+    };
     let mut objective = T::zero();
     for k in 0..rows {
         let j = s.basis.get(k).copied().unwrap_or(ARTIFICIAL);
@@ -407,7 +433,11 @@ pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Er
             objective += a.cost(j) * v;
         }
     }
-    Ok(Outcome::Optimal { basis, objective, duals })
+    Ok(Outcome::Optimal {
+        basis,
+        objective,
+        duals,
+    })
 }
 
 /// The constraint matrix with some rows negated (so that b ≥ 0).

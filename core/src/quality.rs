@@ -58,7 +58,9 @@ pub fn singular_values<T: Real, const W: usize>(g: &Wrenches<T, W>) -> Result<Si
     for i in 1..MAX_DIM {
         let mut j = i;
         while j > 0 {
-            let (Some(a), Some(b)) = (ev.get(j - 1).copied(), ev.get(j).copied()) else { break };
+            let (Some(a), Some(b)) = (ev.get(j - 1).copied(), ev.get(j).copied()) else {
+                break;
+            };
             if a >= b {
                 break;
             }
@@ -67,10 +69,22 @@ pub fn singular_values<T: Real, const W: usize>(g: &Wrenches<T, W>) -> Result<Si
         }
     }
     let max = ev.first().copied().unwrap_or(T::zero()).sqrt();
-    let min = ev.get(n.saturating_sub(1)).copied().unwrap_or(T::zero()).sqrt();
+    let min = ev
+        .get(n.saturating_sub(1))
+        .copied()
+        .unwrap_or(T::zero())
+        .sqrt();
     // Round-off floor: eigenvalues below eps·λ_max are zero.
-    let min = if min * min <= T::eps() * T::c(64.0) * max * max { T::zero() } else { min };
-    let isotropy = if max > T::zero() { min / max } else { T::zero() };
+    let min = if min * min <= T::eps() * T::c(64.0) * max * max {
+        T::zero()
+    } else {
+        min
+    };
+    let isotropy = if max > T::zero() {
+        min / max
+    } else {
+        T::zero()
+    };
     Ok(Singular { min, max, isotropy })
 }
 
@@ -102,9 +116,15 @@ pub fn binomial(m: usize, k: usize) -> u64 {
 /// The Ferrari–Canny epsilon (see the module docs): ε = 0 (with a zero
 /// direction) unless the grasp is form closed, which this checks first with
 /// the closure LP. `budget` bounds the number of n-subsets examined.
-pub fn epsilon<T: Real, const W: usize>(g: &Wrenches<T, W>, budget: u64) -> Result<Epsilon<T>, Error> {
+pub fn epsilon<T: Real, const W: usize>(
+    g: &Wrenches<T, W>,
+    budget: u64,
+) -> Result<Epsilon<T>, Error> {
     if !crate::closure::closure(g)?.is_form_closed() {
-        return Ok(Epsilon { value: T::zero(), direction: [T::zero(); MAX_DIM] });
+        return Ok(Epsilon {
+            value: T::zero(),
+            direction: [T::zero(); MAX_DIM],
+        });
     }
     epsilon_of_closed(g, budget)
 }
@@ -117,7 +137,10 @@ pub(crate) fn epsilon_of_closed<T: Real, const W: usize>(
     let n = g.dim();
     let cols = g.columns();
     let m = cols.len();
-    let zero = Epsilon { value: T::zero(), direction: [T::zero(); MAX_DIM] };
+    let zero = Epsilon {
+        value: T::zero(),
+        direction: [T::zero(); MAX_DIM],
+    };
     if m <= n {
         return Ok(zero);
     }
@@ -163,7 +186,10 @@ pub(crate) fn epsilon_of_closed<T: Real, const W: usize>(
         Some((norm2, a)) if norm2 > T::zero() => {
             let norm = norm2.sqrt();
             let direction = core::array::from_fn(|i| a.get(i).copied().unwrap_or(T::zero()) / norm);
-            Ok(Epsilon { value: T::one() / norm, direction })
+            Ok(Epsilon {
+                value: T::one() / norm,
+                direction,
+            })
         }
         _ => Ok(zero),
     }

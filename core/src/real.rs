@@ -84,4 +84,3 @@ impl Tol {
         Self::lp::<T>() * T::c(10.0)
     }
 }
-

@@ -30,7 +30,10 @@ pub struct Frame<T> {
 impl<T: Real> Default for Frame<T> {
     /// The papers' frame: torques about the origin, `L = 1`.
     fn default() -> Self {
-        Frame { reference: [T::zero(); 3], torque_scale: T::one() }
+        Frame {
+            reference: [T::zero(); 3],
+            torque_scale: T::one(),
+        }
     }
 }
 
@@ -74,7 +77,11 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
     /// An empty set of the given dimension (1..=6), for raw wrenches pushed one by one.
     pub fn new(dim: usize) -> Result<Self, Error> {
         if dim == 0 || dim > MAX_DIM {
-            return Err(Error::Dimension { index: 0, expected: MAX_DIM, found: dim });
+            return Err(Error::Dimension {
+                index: 0,
+                expected: MAX_DIM,
+                found: dim,
+            });
         }
         Ok(Wrenches {
             dim,
@@ -101,7 +108,11 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
     pub fn push_raw(&mut self, w: &[T]) -> Result<(), Error> {
         let index = self.len;
         if w.len() != self.dim {
-            return Err(Error::Dimension { index, expected: self.dim, found: w.len() });
+            return Err(Error::Dimension {
+                index,
+                expected: self.dim,
+                found: w.len(),
+            });
         }
         if !w.iter().all(|x| x.finite()) {
             return Err(Error::NonFinite { index });
@@ -114,10 +125,10 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
     }
 
     fn push_col(&mut self, col: [T; MAX_DIM], owner: usize) -> Result<(), Error> {
-        let slot = self
-            .cols
-            .get_mut(self.len)
-            .ok_or(Error::TooMany { given: self.len + 1, capacity: W })?;
+        let slot = self.cols.get_mut(self.len).ok_or(Error::TooMany {
+            given: self.len + 1,
+            capacity: W,
+        })?;
         *slot = col;
         if let Some(o) = self.owner.get_mut(self.len) {
             *o = u8::try_from(owner).unwrap_or(u8::MAX);
@@ -140,9 +151,14 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         if contacts.is_empty() {
             return Err(Error::Empty);
         }
-        let needed = contacts.len().saturating_mul(model.wrenches_per_contact(false));
+        let needed = contacts
+            .len()
+            .saturating_mul(model.wrenches_per_contact(false));
         if needed > W || contacts.len() > usize::from(u8::MAX) {
-            return Err(Error::TooMany { given: needed, capacity: W.min(usize::from(u8::MAX)) });
+            return Err(Error::TooMany {
+                given: needed,
+                capacity: W.min(usize::from(u8::MAX)),
+            });
         }
         let mut set = Self::new(3)?;
         set.origin = Origin::Planar;
@@ -182,9 +198,14 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         if contacts.is_empty() {
             return Err(Error::Empty);
         }
-        let needed = contacts.len().saturating_mul(model.wrenches_per_contact(true));
+        let needed = contacts
+            .len()
+            .saturating_mul(model.wrenches_per_contact(true));
         if needed > W || contacts.len() > usize::from(u8::MAX) {
-            return Err(Error::TooMany { given: needed, capacity: W.min(usize::from(u8::MAX)) });
+            return Err(Error::TooMany {
+                given: needed,
+                capacity: W.min(usize::from(u8::MAX)),
+            });
         }
         let mut set = Self::new(6)?;
         set.origin = Origin::Spatial;

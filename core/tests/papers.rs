@@ -34,13 +34,21 @@ fn xiong_planar_three_contacts_not_closed_with_escape_twist() {
     }
     // d is a non-negative combination of (0,0,1), (1,0,0), (0,1,-1).
     // In that basis the coefficients are (d2 + d1, d0, d1); all must be >= 0.
-    assert!(d[0] >= -1e-12 && d[1] >= -1e-12 && d[2] + d[1] >= -1e-12, "{d:?}");
+    assert!(
+        d[0] >= -1e-12 && d[1] >= -1e-12 && d[2] + d[1] >= -1e-12,
+        "{d:?}"
+    );
 }
 
 #[test]
 fn xiong_planar_four_contacts_simplex_grasp() {
     // Adding P4 = (-1,-2,-1) = -(P1+P2+P3) completes form closure.
-    let g = raw(&[&[0.0, 1.0, 0.0], &[0.0, 1.0, 1.0], &[1.0, 0.0, 0.0], &[-1.0, -2.0, -1.0]]);
+    let g = raw(&[
+        &[0.0, 1.0, 0.0],
+        &[0.0, 1.0, 1.0],
+        &[1.0, 0.0, 0.0],
+        &[-1.0, -2.0, -1.0],
+    ]);
     let a = analyze(&g, &Options::default()).unwrap();
     assert_eq!(a.closure.verdict, Verdict::Form);
     assert!(a.closure.escape_twist.is_none());
@@ -63,7 +71,10 @@ fn sphere_contacts(points: &[[f64; 3]]) -> G {
         .map(|p| {
             let l = (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt();
             let u = [p[0] / l, p[1] / l, p[2] / l];
-            Contact3 { p: u, n: [-u[0], -u[1], -u[2]] }
+            Contact3 {
+                p: u,
+                n: [-u[0], -u[1], -u[2]],
+            }
         })
         .collect();
     G::from_spatial(&cs, ContactModel::Frictionless, Frame::default()).unwrap()
@@ -80,7 +91,11 @@ fn sphere_tetrahedron_relative_closure_in_3d() {
     assert!(d[..3].iter().all(|x| x.abs() < 1e-12), "{d:?}");
     let s = a.simplex.unwrap();
     assert!(s.lambda[..4].iter().all(|l| close(*l, 0.25, 1e-12)));
-    assert!(close(s.volume, 8.0 * 3f64.sqrt() / 27.0, 1e-12), "{}", s.volume);
+    assert!(
+        close(s.volume, 8.0 * 3f64.sqrt() / 27.0, 1e-12),
+        "{}",
+        s.volume
+    );
     assert!(close(a.closure.margin.unwrap(), 0.25, 1e-12));
 }
 
@@ -92,7 +107,11 @@ fn sphere_great_circle_triangle_relative_closure_in_2d() {
     assert_eq!(a.closure.verdict, Verdict::Relative { rank: 2 });
     let s = a.simplex.unwrap();
     assert!(s.lambda[..3].iter().all(|l| close(*l, 1.0 / 3.0, 1e-12)));
-    assert!(close(s.volume, 3.0 * 3f64.sqrt() / 4.0, 1e-12), "{}", s.volume);
+    assert!(
+        close(s.volume, 3.0 * 3f64.sqrt() / 4.0, 1e-12),
+        "{}",
+        s.volume
+    );
 }
 
 #[test]
@@ -102,7 +121,11 @@ fn sphere_antipodal_pair_relative_closure_in_1d() {
     assert_eq!(a.closure.verdict, Verdict::Relative { rank: 1 });
     let s = a.simplex.unwrap();
     assert!(s.lambda[..2].iter().all(|l| close(*l, 0.5, 1e-12)));
-    assert!(close(s.volume, 2.0, 1e-12), "segment [-1, 1] has length 2: {}", s.volume);
+    assert!(
+        close(s.volume, 2.0, 1e-12),
+        "segment [-1, 1] has length 2: {}",
+        s.volume
+    );
 }
 
 /// Xiong §3.5 cylinder: raw 4-D wrenches (f_x, f_y, m_x, m_y) of five
@@ -132,7 +155,9 @@ fn cylinder_g1_uniform_at_corrected_ratio_not_printed_one() {
     let r = 0.381_966_011_250_105_1;
     assert_uniform(&cylinder([0.0, 1.0, r, r, 1.0]));
     // The printed 0.62 does not give a uniform distribution.
-    let s = simplex_grasp(&cylinder([0.0, 1.0, 0.62, 0.62, 1.0])).unwrap().unwrap();
+    let s = simplex_grasp(&cylinder([0.0, 1.0, 0.62, 0.62, 1.0]))
+        .unwrap()
+        .unwrap();
     assert!(s.lambda[..5].iter().any(|l| (l - 0.2).abs() > 1e-3));
 }
 
@@ -146,9 +171,13 @@ fn cylinder_g2_and_g3_uniform_as_printed() {
 #[test]
 fn cylinder_volume_matches_the_reproducible_printed_value() {
     // §4.5: 3.0781/4! with the printed pattern (0.62) scaled to z2 = z5 = 2.
-    let s = simplex_grasp(&cylinder([0.0, 2.0, 1.24, 1.24, 2.0])).unwrap().unwrap();
+    let s = simplex_grasp(&cylinder([0.0, 2.0, 1.24, 1.24, 2.0]))
+        .unwrap()
+        .unwrap();
     assert!(close(s.volume * 24.0, 3.0781, 2e-4), "{}", s.volume * 24.0);
     // Scaling z by 2 scales det by exactly 4 (two moment rows).
-    let s1 = simplex_grasp(&cylinder([0.0, 1.0, 0.62, 0.62, 1.0])).unwrap().unwrap();
+    let s1 = simplex_grasp(&cylinder([0.0, 1.0, 0.62, 0.62, 1.0]))
+        .unwrap()
+        .unwrap();
     assert!(close(s.volume / s1.volume, 4.0, 1e-9));
 }

@@ -10,10 +10,22 @@ fn main() {
     // A square held by four frictionless fingers, two on opposite faces with
     // offsets so that rotation is also blocked.
     let contacts = [
-        Contact2 { p: [-1.0f32, 0.5], n: [1.0, 0.0] },
-        Contact2 { p: [1.0, -0.5], n: [-1.0, 0.0] },
-        Contact2 { p: [0.5, -1.0], n: [0.0, 1.0] },
-        Contact2 { p: [-0.5, 1.0], n: [0.0, -1.0] },
+        Contact2 {
+            p: [-1.0f32, 0.5],
+            n: [1.0, 0.0],
+        },
+        Contact2 {
+            p: [1.0, -0.5],
+            n: [-1.0, 0.0],
+        },
+        Contact2 {
+            p: [0.5, -1.0],
+            n: [0.0, 1.0],
+        },
+        Contact2 {
+            p: [-0.5, 1.0],
+            n: [0.0, -1.0],
+        },
     ];
     match Wrenches::<f32, 16>::from_planar(&contacts, ContactModel::Frictionless, Frame::default())
         .and_then(|g| closure(&g))

@@ -1,0 +1,239 @@
+//! The grasp input shared by `fixel closure`, `fixel elastic` and the planners:
+//! contacts (with a contact model and frame) or raw wrenches, and its
+//! conversion into fixel-core's wrench matrix with field-named errors.
+
+use crate::error::{CliError, input_err};
+use fixel_core::{Contact2, Contact3, ContactModel, Error, Frame, Wrenches};
+use serde::{Deserialize, Serialize};
+
+/// Wrench capacity of the host tools (see [`fixel_core::DEFAULT_CAPACITY`]).
+pub const CAPACITY: usize = fixel_core::DEFAULT_CAPACITY;
+
+/// The wrench matrix type the host uses: f64, [`CAPACITY`] wrenches.
+pub type HostWrenches = Wrenches<f64, CAPACITY>;
+
+/// One contact: point and inward unit normal, 2 or 3 numbers each.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ContactIn {
+    /// Contact point.
+    pub p: Vec<f64>,
+    /// Inward unit normal: the direction the contact pushes the part.
+    pub n: Vec<f64>,
+}
+
+/// The contact model as written in input files:
+/// `"frictionless"`, `{"coulomb": {"mu": 0.5, "edges": 8}}` or
+/// `{"soft_finger": {"mu": 0.5, "edges": 8, "torsion": 0.01}}`.
+#[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Default)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ModelIn {
+    /// Frictionless point contacts.
+    #[default]
+    Frictionless,
+    /// Coulomb point contacts, cone linearized by `edges` (default 8) in 3-D.
+    Coulomb {
+        /// Friction coefficient.
+        mu: f64,
+        /// Cone edges in 3-D (3..=16, default 8).
+        #[serde(default = "default_edges")]
+        edges: u8,
+    },
+    /// Soft fingers (3-D only).
+    SoftFinger {
+        /// Friction coefficient.
+        mu: f64,
+        /// Cone edges (3..=16, default 8).
+        #[serde(default = "default_edges")]
+        edges: u8,
+        /// Torsional friction coefficient (a length).
+        torsion: f64,
+    },
+}
+
+fn default_edges() -> u8 {
+    8
+}
+
+impl From<ModelIn> for ContactModel<f64> {
+    fn from(m: ModelIn) -> Self {
+        match m {
+            ModelIn::Frictionless => ContactModel::Frictionless,
+            ModelIn::Coulomb { mu, edges } => ContactModel::Coulomb { mu, edges },
+            ModelIn::SoftFinger { mu, edges, torsion } => {
+                ContactModel::SoftFinger { mu, edges, torsion }
+            }
+        }
+    }
+}
+
+/// A grasp as given in a file: either `contacts` (with `model`,
+/// `torque_scale`, `reference_point`) or raw `wrenches`.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq, Default)]
+pub struct GraspIn {
+    /// Contacts, all planar (2 numbers) or all spatial (3 numbers).
+    #[serde(default)]
+    pub contacts: Option<Vec<ContactIn>>,
+    /// Raw wrench vectors, all of one dimension in 1..=6.
+    #[serde(default)]
+    pub wrenches: Option<Vec<Vec<f64>>>,
+    /// Contact model (default frictionless).
+    #[serde(default)]
+    pub model: ModelIn,
+    /// Torque length scale L (default 1).
+    #[serde(default)]
+    pub torque_scale: Option<f64>,
+    /// Torque reference point (default the origin).
+    #[serde(default)]
+    pub reference_point: Option<Vec<f64>>,
+}
+
+impl GraspIn {
+    /// The frame of the contacts, validated.
+    pub fn frame(&self) -> Result<Frame<f64>, CliError> {
+        let mut frame = Frame::default();
+        if let Some(l) = self.torque_scale {
+            if !(l.is_finite() && l > 0.0) {
+                return Err(input_err(format!(
+                    "field `torque_scale`: must be a finite number > 0, got {l}"
+                )));
+            }
+            frame.torque_scale = l;
+        }
+        if let Some(c) = &self.reference_point {
+            if !(c.len() == 2 || c.len() == 3) || !c.iter().all(|x| x.is_finite()) {
+                return Err(input_err(
+                    "field `reference_point`: must be 2 or 3 finite numbers".to_string(),
+                ));
+            }
+            for (dst, src) in frame.reference.iter_mut().zip(c) {
+                *dst = *src;
+            }
+        }
+        Ok(frame)
+    }
+
+    /// Builds the wrench matrix. With `normalize`, contact normals are scaled
+    /// to unit length first (a zero normal is still an error).
+    pub fn wrenches(&self, normalize: bool) -> Result<HostWrenches, CliError> {
+        match (&self.contacts, &self.wrenches) {
+            (Some(_), Some(_)) => {
+                Err(input_err("give either `contacts` or `wrenches`, not both".to_string()))
+            }
+            (None, None) => Err(input_err(
+                "missing field: give `contacts` ([{\"p\": [...], \"n\": [...]}, ...]) or `wrenches` ([[...], ...])"
+                    .to_string(),
+            )),
+            (None, Some(ws)) => {
+                let refs: Vec<&[f64]> = ws.iter().map(|w| w.as_slice()).collect();
+                HostWrenches::from_raw(&refs).map_err(|e| core_input_error(e, "wrenches"))
+            }
+            (Some(cs), None) => self.contact_wrenches(cs, normalize),
+        }
+    }
+
+    fn contact_wrenches(
+        &self,
+        cs: &[ContactIn],
+        normalize: bool,
+    ) -> Result<HostWrenches, CliError> {
+        let first = cs
+            .first()
+            .ok_or_else(|| input_err("field `contacts`: is empty"))?;
+        let dim = first.p.len();
+        if dim != 2 && dim != 3 {
+            return Err(input_err(format!(
+                "field `contacts[0].p`: must have 2 (planar) or 3 (spatial) numbers, has {dim}"
+            )));
+        }
+        for (i, c) in cs.iter().enumerate() {
+            if c.p.len() != dim {
+                return Err(input_err(format!(
+                    "field `contacts[{i}].p`: has {} numbers but contacts[0].p has {dim}: all contacts must be planar or all spatial",
+                    c.p.len()
+                )));
+            }
+            if c.n.len() != dim {
+                return Err(input_err(format!(
+                    "field `contacts[{i}].n`: has {} numbers, expected {dim}",
+                    c.n.len()
+                )));
+            }
+        }
+        let unit = |n: &[f64]| -> Vec<f64> {
+            let l = n.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if normalize && l > 0.0 && l.is_finite() {
+                n.iter().map(|x| x / l).collect()
+            } else {
+                n.to_vec()
+            }
+        };
+        let model: ContactModel<f64> = self.model.into();
+        let frame = self.frame()?;
+        let res = if dim == 2 {
+            let v: Vec<Contact2<f64>> = cs
+                .iter()
+                .map(|c| {
+                    let n = unit(&c.n);
+                    Contact2 {
+                        p: [c.p[0], c.p[1]],
+                        n: [n[0], n[1]],
+                    }
+                })
+                .collect();
+            HostWrenches::from_planar(&v, model, frame)
+        } else {
+            let v: Vec<Contact3<f64>> = cs
+                .iter()
+                .map(|c| {
+                    let n = unit(&c.n);
+                    Contact3 {
+                        p: [c.p[0], c.p[1], c.p[2]],
+                        n: [n[0], n[1], n[2]],
+                    }
+                })
+                .collect();
+            HostWrenches::from_spatial(&v, model, frame)
+        };
+        res.map_err(|e| match e {
+            Error::NonUnitNormal { index } => {
+                let l = cs
+                    .get(index)
+                    .map(|c| c.n.iter().map(|x| x * x).sum::<f64>().sqrt())
+                    .unwrap_or(f64::NAN);
+                input_err(format!(
+                    "field `contacts[{index}].n`: not a unit vector (length {l}); give a unit normal or pass --normalize"
+                ))
+            }
+            e => core_input_error(e, "contacts"),
+        })
+    }
+}
+
+/// Turns a fixel-core validation error into a field-named input error.
+pub fn core_input_error(e: Error, field: &str) -> CliError {
+    match e {
+        Error::NonFinite { index } => input_err(format!(
+            "field `{field}[{index}]`: a number is NaN or infinite"
+        )),
+        Error::ZeroNormal { index } => input_err(format!(
+            "field `{field}[{index}].n`: the normal has zero length"
+        )),
+        Error::Dimension {
+            index,
+            expected,
+            found,
+        } => input_err(format!(
+            "field `{field}[{index}]`: has {found} numbers, expected {expected} (all wrenches must have one dimension in 1..=6)"
+        )),
+        Error::TooMany { given, capacity } => input_err(format!(
+            "field `{field}`: {given} wrenches would be generated, the capacity is {capacity}"
+        )),
+        Error::Empty => input_err(format!("field `{field}`: is empty")),
+        Error::Parameter(what) => input_err(format!("field `model`: {what}")),
+        Error::SoftFingerInPlane => {
+            input_err("field `model`: soft_finger needs 3-D contacts".to_string())
+        }
+        other => CliError::Internal(other.to_string()),
+    }
+}

@@ -1,0 +1,60 @@
+//! Reading input files: JSON or TOML, chosen by the file extension, into typed
+//! structs, with errors that name the file and the field path (`contacts[2].n`).
+
+use crate::error::{CliError, input_err};
+use serde::de::DeserializeOwned;
+use std::path::Path;
+
+/// The format of an input file.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// `.json` (and anything that is not `.toml`).
+    Json,
+    /// `.toml`.
+    Toml,
+}
+
+impl Format {
+    /// The format a path's extension selects.
+    pub fn of(path: &Path) -> Format {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("toml") => Format::Toml,
+            _ => Format::Json,
+        }
+    }
+}
+
+/// Parses a JSON string into `T`, naming the field path on error.
+pub fn from_json_str<T: DeserializeOwned>(text: &str) -> Result<T, CliError> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        if path == "." || path.is_empty() {
+            input_err(inner.to_string())
+        } else {
+            input_err(format!("field `{path}`: {inner}"))
+        }
+    })
+}
+
+/// Parses a TOML string into `T`, naming the field path on error.
+pub fn from_toml_str<T: DeserializeOwned>(text: &str) -> Result<T, CliError> {
+    let de = toml::Deserializer::parse(text).map_err(|e| input_err(e.to_string()))?;
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        input_err(format!("field `{path}`: {}", inner.message()))
+    })
+}
+
+/// Reads and parses a JSON or TOML file into `T`.
+pub fn load<T: DeserializeOwned>(path: &Path) -> Result<T, CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| input_err(format!("{}: cannot read: {e}", path.display())))?;
+    let parsed = match Format::of(path) {
+        Format::Json => from_json_str(&text),
+        Format::Toml => from_toml_str(&text),
+    };
+    parsed.map_err(|e| e.at(&path.display().to_string()))
+}
