@@ -79,8 +79,9 @@ impl<T: Real> ContactModel<T> {
         }
     }
 
-    /// Checks the parameters: `mu`, `torsion` finite and ≥ 0, `edges` in 3..=16.
-    pub fn validate(&self) -> Result<(), crate::Error> {
+    /// Checks the parameters: `mu`, `torsion` finite and ≥ 0, `edges` in
+    /// 3..=16 (3-D only: a planar cone always has two edges).
+    pub fn validate(&self, spatial: bool) -> Result<(), crate::Error> {
         let ok_mu = |mu: T| mu.finite() && mu >= T::zero();
         match *self {
             ContactModel::Frictionless => Ok(()),
@@ -88,7 +89,7 @@ impl<T: Real> ContactModel<T> {
                 if !ok_mu(mu) {
                     return Err(crate::Error::Parameter("mu must be finite and >= 0"));
                 }
-                if !(3..=MAX_EDGES).contains(&edges) {
+                if spatial && !(3..=MAX_EDGES).contains(&edges) {
                     return Err(crate::Error::Parameter("edges must lie in 3..=16"));
                 }
                 Ok(())

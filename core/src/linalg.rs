@@ -94,7 +94,7 @@ pub fn span<T: Real, const W: usize>(cols: &[[T; MAX_DIM]], n: usize) -> Span<T>
         if norm <= tol_factor * scale {
             break;
         }
-        a.swap(k, piv);
+        swap(&mut a, k, piv);
         // Householder vector for column k, rows k..n.
         let Some(col) = a.get(k).copied() else { break };
         let alpha = if col.get(k).copied().unwrap_or(T::zero()) >= T::zero() {
@@ -190,8 +190,8 @@ pub fn solve<T: Real>(
             return None;
         }
         if p != c {
-            a.swap(p, c);
-            b.swap(p, c);
+            swap(&mut a, p, c);
+            swap(&mut b, p, c);
             det = -det;
         }
         let prow = *a.get(c)?;
@@ -221,4 +221,120 @@ pub fn solve<T: Real>(
         *x.get_mut(r)? = s / *row.get(r)?;
     }
     Some((x, det))
+}
+
+/// Swaps two entries without a panic path (out-of-range indices do nothing).
+#[inline]
+pub fn swap<E: Copy, const N: usize>(a: &mut [E; N], i: usize, j: usize) {
+    if let (Some(x), Some(y)) = (a.get(i).copied(), a.get(j).copied()) {
+        if let Some(s) = a.get_mut(i) {
+            *s = y;
+        }
+        if let Some(s) = a.get_mut(j) {
+            *s = x;
+        }
+    }
+}
+
+/// Eigenvalues of the symmetric n × n block (n ≤ 6) of `a`, in descending
+/// order, by the cyclic Jacobi method: at most 32 sweeps (each zeroes every
+/// off-diagonal entry once; convergence is quadratic and 6 × 6 matrices need
+/// fewer than 10), ending when the off-diagonal mass is below eps² of the
+/// total. Written here rather than taken from nalgebra because nalgebra's
+/// `SymmetricEigen` keeps panic paths in a linked firmware image.
+pub fn symmetric_eigenvalues<T: Real>(
+    n: usize,
+    mut a: [[T; MAX_DIM]; MAX_DIM],
+) -> Result<[T; MAX_DIM], crate::Error> {
+    let n = n.min(MAX_DIM);
+    let get = |a: &[[T; MAX_DIM]; MAX_DIM], i: usize, j: usize| {
+        a.get(i).and_then(|r| r.get(j)).copied().unwrap_or(T::zero())
+    };
+    let total = {
+        let mut s = T::zero();
+        for i in 0..n {
+            for j in 0..n {
+                let v = get(&a, i, j);
+                s += v * v;
+            }
+        }
+        s
+    };
+    let target = total * T::eps() * T::eps();
+    let mut converged = false;
+    for _sweep in 0..32 {
+        let mut off = T::zero();
+        for i in 0..n {
+            for j in (i + 1)..n {
+                let v = get(&a, i, j);
+                off += v * v;
+            }
+        }
+        if off <= target {
+            converged = true;
+            break;
+        }
+        for p in 0..n {
+            for q in (p + 1)..n {
+                let apq = get(&a, p, q);
+                if apq == T::zero() {
+                    continue;
+                }
+                let app = get(&a, p, p);
+                let aqq = get(&a, q, q);
+                // Rotation angle: tan(2θ) = 2 a_pq / (a_qq − a_pp), stable form.
+                let theta = (aqq - app) / (T::c(2.0) * apq);
+                let sign = if theta >= T::zero() { T::one() } else { -T::one() };
+                let t = sign / (theta.abs() + (theta * theta + T::one()).sqrt());
+                let c = T::one() / (t * t + T::one()).sqrt();
+                let s = t * c;
+                for k in 0..n {
+                    let akp = get(&a, k, p);
+                    let akq = get(&a, k, q);
+                    if let Some(r) = a.get_mut(k) {
+                        if let Some(x) = r.get_mut(p) {
+                            *x = c * akp - s * akq;
+                        }
+                        if let Some(x) = r.get_mut(q) {
+                            *x = s * akp + c * akq;
+                        }
+                    }
+                }
+                for k in 0..n {
+                    let apk = get(&a, p, k);
+                    let aqk = get(&a, q, k);
+                    if let Some(r) = a.get_mut(p) {
+                        if let Some(x) = r.get_mut(k) {
+                            *x = c * apk - s * aqk;
+                        }
+                    }
+                    if let Some(r) = a.get_mut(q) {
+                        if let Some(x) = r.get_mut(k) {
+                            *x = s * apk + c * aqk;
+                        }
+                    }
+                }
+            }
+        }
+    }
+    if !converged {
+        return Err(crate::Error::IterationLimit);
+    }
+    let mut ev = [T::zero(); MAX_DIM];
+    for (i, e) in ev.iter_mut().enumerate().take(n) {
+        *e = get(&a, i, i);
+    }
+    // Descending insertion sort of the n entries.
+    for i in 1..n {
+        let mut j = i;
+        while j > 0 {
+            let (Some(x), Some(y)) = (ev.get(j - 1).copied(), ev.get(j).copied()) else { break };
+            if x >= y {
+                break;
+            }
+            swap(&mut ev, j - 1, j);
+            j -= 1;
+        }
+    }
+    Ok(ev)
 }

@@ -13,13 +13,11 @@
 //!   of 1/‖a‖. This is exact for degenerate (coplanar) inputs too, costs
 //!   C(m, n) small solves, and is bounded by a caller-given budget.
 //! * **Singular values** of G (σ_min, σ_max, isotropy σ_min/σ_max), from the
-//!   symmetric eigenvalues of G Gᵀ (n × n) by nalgebra's bounded Jacobi-free
-//!   iteration (`SymmetricEigen::try_new`).
+//!   symmetric eigenvalues of G Gᵀ (n × n, bounded cyclic Jacobi in [`crate::linalg`]).
 
-use crate::linalg::{MAX_SQ, dot, solve};
+use crate::linalg::{MAX_SQ, dot, solve, symmetric_eigenvalues};
 use crate::wrench::{MAX_DIM, Wrenches};
 use crate::{Error, Real};
-use nalgebra::{Matrix6, SymmetricEigen};
 
 /// Singular-value measures of G.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -32,59 +30,23 @@ pub struct Singular<T> {
     pub isotropy: T,
 }
 
-/// Singular values of G (n × m).
+/// Singular values of G (n × m), from the eigenvalues of G Gᵀ.
 pub fn singular_values<T: Real, const W: usize>(g: &Wrenches<T, W>) -> Result<Singular<T>, Error> {
     let n = g.dim();
-    let mut ggt = Matrix6::<T>::zeros();
+    let mut ggt = [[T::zero(); MAX_DIM]; MAX_DIM];
     for w in g.columns() {
-        for i in 0..n {
-            for j in 0..n {
-                if let (Some(a), Some(b)) = (w.get(i), w.get(j)) {
-                    if let Some(e) = ggt.get_mut((i, j)) {
-                        *e += *a * *b;
-                    }
-                }
+        for (row, wi) in ggt.iter_mut().zip(w.iter()).take(n) {
+            for (e, wj) in row.iter_mut().zip(w.iter()).take(n) {
+                *e += *wi * *wj;
             }
         }
     }
-    let eig = SymmetricEigen::try_new(ggt, T::eps(), 200).ok_or(Error::IterationLimit)?;
-    // Eigenvalues of the zero-padded 6 × 6 matrix are those of the n × n block
-    // plus 6 − n zeros: the n largest belong to G Gᵀ.
-    let mut ev = [T::zero(); MAX_DIM];
-    for (e, v) in ev.iter_mut().zip(eig.eigenvalues.iter()) {
-        *e = v.max(T::zero());
-    }
-    // sort descending (6 entries: insertion sort)
-    for i in 1..MAX_DIM {
-        let mut j = i;
-        while j > 0 {
-            let (Some(a), Some(b)) = (ev.get(j - 1).copied(), ev.get(j).copied()) else {
-                break;
-            };
-            if a >= b {
-                break;
-            }
-            ev.swap(j - 1, j);
-            j -= 1;
-        }
-    }
-    let max = ev.first().copied().unwrap_or(T::zero()).sqrt();
-    let min = ev
-        .get(n.saturating_sub(1))
-        .copied()
-        .unwrap_or(T::zero())
-        .sqrt();
-    // Round-off floor: eigenvalues below eps·λ_max are zero.
-    let min = if min * min <= T::eps() * T::c(64.0) * max * max {
-        T::zero()
-    } else {
-        min
-    };
-    let isotropy = if max > T::zero() {
-        min / max
-    } else {
-        T::zero()
-    };
+    let ev = symmetric_eigenvalues(n, ggt)?;
+    let max = ev.first().copied().unwrap_or(T::zero()).max(T::zero()).sqrt();
+    let min = ev.get(n.saturating_sub(1)).copied().unwrap_or(T::zero()).max(T::zero()).sqrt();
+    // Round-off floor: eigenvalues below 64·eps·λ_max count as zero.
+    let min = if min * min <= T::eps() * T::c(64.0) * max * max { T::zero() } else { min };
+    let isotropy = if max > T::zero() { min / max } else { T::zero() };
     Ok(Singular { min, max, isotropy })
 }
 

@@ -143,7 +143,7 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         model: ContactModel<T>,
         frame: Frame<T>,
     ) -> Result<Self, Error> {
-        model.validate()?;
+        model.validate(false)?;
         frame.validate()?;
         if let ContactModel::SoftFinger { .. } = model {
             return Err(Error::SoftFingerInPlane);
@@ -193,7 +193,7 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         model: ContactModel<T>,
         frame: Frame<T>,
     ) -> Result<Self, Error> {
-        model.validate()?;
+        model.validate(true)?;
         frame.validate()?;
         if contacts.is_empty() {
             return Err(Error::Empty);
