@@ -22,6 +22,7 @@
 //! contact separates or slides). Both certificates are re-checked against the
 //! original wrenches before they are returned.
 
+use crate::inner::{SimplexFacets, SimplexGrasp};
 use crate::linalg::{Span, dot, span};
 use crate::lp::{Columns, MAX_ROWS, Outcome, minimize};
 use crate::real::Tol;
@@ -137,6 +138,19 @@ pub(crate) fn closure_with<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
     s: &Span<T>,
 ) -> Result<Closure<T, W>, Error> {
+    let simplex = crate::inner::simplex_facets(g, s);
+    closure_from(g, s, simplex.as_ref())
+}
+
+/// [`closure`] with the span and (for m = r + 1) the simplex analysis
+/// already computed. A simplex grasp is decided in closed form: its forces
+/// are unique, so t* = min λ, and the escape twist comes from two rows of
+/// G̃⁻¹ ([`crate::inner::SimplexFacets::escape`]); everything else goes to the LP.
+pub(crate) fn closure_from<T: Real, const W: usize>(
+    g: &Wrenches<T, W>,
+    s: &Span<T>,
+    simplex: Option<&(SimplexGrasp<T, W>, SimplexFacets<T>)>,
+) -> Result<Closure<T, W>, Error> {
     let n = g.dim();
     let m = g.len();
     if m == 0 {
@@ -155,6 +169,35 @@ pub(crate) fn closure_with<T: Real, const W: usize>(
     let complement = if r < n { s.q.get(r).copied() } else { None };
     if r == 0 {
         out.escape_twist = complement.map(|d| g.twist_from_dual(d));
+        return Ok(out);
+    }
+    let scale = g
+        .columns()
+        .iter()
+        .map(|c| dot(n, c, c).sqrt())
+        .fold(T::zero(), |a, x| a.max(x));
+    let tol_res = Tol::lp::<T>() * T::c(10.0 * (m as f64 + 1.0)) * scale.max(T::one());
+    if let Some((sg, facets)) = simplex {
+        let tol = Tol::margin::<T>();
+        let lam = sg.lambda;
+        if sg.min > tol {
+            verify_equilibrium(g, &lam, tol_res)?;
+            out.margin = Some(sg.min);
+            out.forces = Some(lam);
+            out.verdict = if r == n { Verdict::Form } else { Verdict::Relative { rank: r } };
+            out.escape_twist = complement.map(|d| g.twist_from_dual(d));
+        } else {
+            if sg.min >= -tol {
+                let mut forces = lam;
+                for f in forces.iter_mut().take(m) {
+                    *f = f.max(T::zero());
+                }
+                out.margin = Some(sg.min.max(T::zero()));
+                out.forces = Some(forces);
+            }
+            let d = s.lift(n, &facets.escape(sg, r));
+            out.escape_twist = Some(g.twist_from_dual(verify_escape(g, d, tol_res)?));
+        }
         return Ok(out);
     }
     let gr_all = projected(g, s);
@@ -184,12 +227,6 @@ pub(crate) fn closure_with<T: Real, const W: usize>(
     if let Some(x) = b.get_mut(r) {
         *x = T::one();
     }
-    let scale = g
-        .columns()
-        .iter()
-        .map(|c| dot(n, c, c).sqrt())
-        .fold(T::zero(), |a, x| a.max(x));
-    let tol_res = Tol::lp::<T>() * T::c(10.0 * (m as f64 + 1.0)) * scale.max(T::one());
     // Escape from the dual z (coordinates of L[G], unscaled rows): d = −Q_r z.
     let escape_from = |y: &[T; MAX_ROWS]| -> [T; MAX_DIM] {
         let mut z = [T::zero(); MAX_DIM];
@@ -204,6 +241,14 @@ pub(crate) fn closure_with<T: Real, const W: usize>(
             let mut forces = [T::zero(); W];
             for (i, f) in forces.iter_mut().enumerate().take(m) {
                 *f = basis.value(i) + t;
+            }
+            // t is clamped at 0 (an optimum within tolerance below 0 on the
+            // boundary), and basic values at 0: renormalize so that Σλ = 1 holds.
+            let total = forces.iter().take(m).fold(T::zero(), |a, f| a + *f);
+            if total > T::zero() {
+                for f in forces.iter_mut().take(m) {
+                    *f /= total;
+                }
             }
             verify_equilibrium(g, &forces, tol_res)?;
             out.margin = Some(t);

@@ -57,6 +57,42 @@ pub enum Error {
         /// The budget.
         budget: u64,
     },
+    /// A per-wrench array (stiffnesses, preload, limits) or a wrench/twist
+    /// vector has the wrong length.
+    Length {
+        /// The length expected (m wrenches or n wrench coordinates).
+        expected: usize,
+        /// The length given.
+        found: usize,
+    },
+    /// An entry that must be > 0 (a contact stiffness, a force limit) is not.
+    NonPositive {
+        /// Index of the entry (the wrench, for per-wrench arrays).
+        index: usize,
+    },
+    /// The grasp is not (relatively) form closed, as an elastic grasp requires.
+    NotClosed,
+    /// A matrix that must be invertible (the system stiffness G K Gᵀ) is
+    /// singular to working precision.
+    Singular,
+    /// A preload force is negative (contacts can only push).
+    NegativePreload {
+        /// Index of the wrench.
+        index: usize,
+    },
+    /// A preload is not in equilibrium: G λ0 ≠ 0 (largest residual in this
+    /// wrench coordinate).
+    Unbalanced {
+        /// The wrench coordinate (row of G) with the largest residual.
+        row: usize,
+    },
+    /// A preload force exceeds its force limit.
+    PreloadOverLimit {
+        /// Index of the wrench.
+        index: usize,
+    },
+    /// A load has a component outside span G: no contact force can balance it.
+    OutsideSpan,
 }
 
 impl fmt::Display for Error {
@@ -92,6 +128,28 @@ impl fmt::Display for Error {
                     "epsilon needs {needed} facet candidates, over the budget of {budget}"
                 )
             }
+            Error::Length { expected, found } => {
+                write!(f, "wrong length: {found} entries given, {expected} expected")
+            }
+            Error::NonPositive { index } => write!(f, "item {index}: must be > 0"),
+            Error::NotClosed => write!(f, "the grasp is not (relatively) form closed"),
+            Error::Singular => {
+                write!(f, "the system stiffness G K G^T is singular to working precision")
+            }
+            Error::NegativePreload { index } => {
+                write!(f, "wrench {index}: negative preload force")
+            }
+            Error::Unbalanced { row } => write!(
+                f,
+                "the preload is not in equilibrium (G lambda0 != 0, worst in row {row})"
+            ),
+            Error::PreloadOverLimit { index } => {
+                write!(f, "wrench {index}: the preload exceeds the force limit")
+            }
+            Error::OutsideSpan => write!(
+                f,
+                "the load has a component outside span G that no contact can balance"
+            ),
         }
     }
 }

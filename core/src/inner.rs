@@ -10,7 +10,8 @@
 //! and the **volume measure** is m[G] = |det G̃| / r! (15).
 
 use crate::closure::projected;
-use crate::linalg::{MAX_SQ, Span, solve, span};
+use crate::linalg::{MAX_SQ, Span, invert, span};
+use crate::wrench::MAX_DIM;
 use crate::wrench::Wrenches;
 use crate::{Error, Real};
 
@@ -60,10 +61,97 @@ pub fn simplex_grasp<T: Real, const W: usize>(
     Ok(simplex_with(g, &s))
 }
 
+/// What one inverse of G̃ gives beyond λ: the rows a_i of G̃⁻¹ = [a_iᵀ, λ_i]
+/// in coordinates of L[G]. The affine function f_i(x) = a_iᵀx + λ_i is 1 at
+/// wrench i and 0 at the others, so the facet of the simplex opposite wrench i
+/// is {f_i = 0} and lies at distance λ_i / ‖a_i‖ from the origin.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SimplexFacets<T> {
+    /// a_i, i = 0..m (r entries each).
+    pub a: [[T; MAX_SQ]; MAX_SQ],
+}
+
+impl<T: Real> SimplexFacets<T> {
+    /// A twist (in coordinates of L[G]) that no wrench resists, for a simplex
+    /// grasp that is not closed: with i = argmin λ (λ_i ≤ 0) and j = argmax λ
+    /// (λ_j > 0, since Σλ = 1), d = λ_j a_i − λ_i a_j has g_k·d = λ_j δ_ik − λ_i δ_jk ≥ 0.
+    pub(crate) fn escape<const W: usize>(&self, s: &SimplexGrasp<T, W>, r: usize) -> [T; MAX_DIM] {
+        let lam = s.lambda.get(..s.len).unwrap_or(&[]);
+        let (mut i, mut j) = (0, 0);
+        for (k, l) in lam.iter().enumerate() {
+            if *l < lam.get(i).copied().unwrap_or(T::zero()) {
+                i = k;
+            }
+            if *l > lam.get(j).copied().unwrap_or(T::zero()) {
+                j = k;
+            }
+        }
+        let li = lam.get(i).copied().unwrap_or(T::zero());
+        let lj = lam.get(j).copied().unwrap_or(T::zero());
+        let zero = [T::zero(); MAX_SQ];
+        let ai = self.a.get(i).unwrap_or(&zero);
+        let aj = self.a.get(j).unwrap_or(&zero);
+        core::array::from_fn(|k| {
+            if k < r {
+                lj * ai.get(k).copied().unwrap_or(T::zero())
+                    - li * aj.get(k).copied().unwrap_or(T::zero())
+            } else {
+                T::zero()
+            }
+        })
+    }
+
+    /// The facet nearest the origin of a closed simplex grasp: (distance,
+    /// outward unit normal in coordinates of L[G]).
+    pub(crate) fn nearest_facet<const W: usize>(
+        &self,
+        s: &SimplexGrasp<T, W>,
+        r: usize,
+    ) -> Option<(T, [T; MAX_DIM])> {
+        let mut best: Option<(T, usize, T)> = None;
+        for (i, (a, l)) in self.a.iter().zip(s.lambda.iter()).enumerate().take(s.len) {
+            let norm = a
+                .iter()
+                .take(r)
+                .fold(T::zero(), |acc, x| acc + *x * *x)
+                .sqrt();
+            if !(norm > T::zero()) {
+                return None;
+            }
+            let dist = *l / norm;
+            if best.is_none_or(|(b, _, _)| dist < b) {
+                best = Some((dist, i, norm));
+            }
+        }
+        let (dist, i, norm) = best?;
+        let a = self.a.get(i)?;
+        Some((
+            dist,
+            core::array::from_fn(|k| {
+                if k < r {
+                    -a.get(k).copied().unwrap_or(T::zero()) / norm
+                } else {
+                    T::zero()
+                }
+            }),
+        ))
+    }
+}
+
+/// The simplex analysis from the shared QR: `None` unless m = r + 1 and G̃ is
+/// nonsingular.
 pub(crate) fn simplex_with<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
     s: &Span<T>,
 ) -> Option<SimplexGrasp<T, W>> {
+    simplex_facets(g, s).map(|(sg, _)| sg)
+}
+
+/// [`simplex_with`] plus the facet data of G̃⁻¹.
+pub(crate) fn simplex_facets<T: Real, const W: usize>(
+    g: &Wrenches<T, W>,
+    s: &Span<T>,
+) -> Option<(SimplexGrasp<T, W>, SimplexFacets<T>)> {
     let r = s.rank;
     let m = g.len();
     if r == 0 || m != r + 1 || m > MAX_SQ {
@@ -81,28 +169,40 @@ pub(crate) fn simplex_with<T: Real, const W: usize>(
             *x = T::one();
         }
     }
-    let mut b = [T::zero(); MAX_SQ];
-    if let Some(x) = b.get_mut(r) {
-        *x = T::one();
-    }
-    let (x, det) = solve(m, a, b, T::eps() * T::c(1e3))?;
+    let (inv, det) = invert(m, a, T::eps() * T::c(1e3))?;
     let mut lambda = [T::zero(); W];
     let mut max = -T::max_value()?;
     let mut min = T::max_value()?;
-    for (l, xi) in lambda.iter_mut().zip(x.iter()).take(m) {
-        *l = *xi;
-        max = max.max(*xi);
-        min = min.min(*xi);
+    let mut facets = SimplexFacets {
+        a: [[T::zero(); MAX_SQ]; MAX_SQ],
+    };
+    for ((l, row), fa) in lambda
+        .iter_mut()
+        .zip(inv.iter())
+        .zip(facets.a.iter_mut())
+        .take(m)
+    {
+        // λ = G̃⁻¹ e_{r+1}: the last column of the inverse.
+        let li = row.get(r).copied()?;
+        *l = li;
+        max = max.max(li);
+        min = min.min(li);
+        for (x, y) in fa.iter_mut().zip(row.iter()).take(r) {
+            *x = *y;
+        }
     }
     let mut fact = T::one();
     for k in 2..=r {
         fact *= T::c(k as f64);
     }
-    Some(SimplexGrasp {
-        lambda,
-        len: m,
-        max,
-        min,
-        volume: det.abs() / fact,
-    })
+    Some((
+        SimplexGrasp {
+            lambda,
+            len: m,
+            max,
+            min,
+            volume: det.abs() / fact,
+        },
+        facets,
+    ))
 }

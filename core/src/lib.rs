@@ -48,12 +48,16 @@ extern crate std;
 
 pub mod closure;
 pub mod contact;
+pub mod elastic;
 pub mod error;
 pub mod inner;
 pub mod linalg;
 pub mod lp;
+pub mod planar4;
 pub mod quality;
 mod real;
+pub mod vgrip;
+pub mod wire;
 pub mod wrench;
 
 pub use closure::{Closure, Verdict, closure};
@@ -105,19 +109,13 @@ pub fn analyze<T: Real, const W: usize>(
     opts: &Options,
 ) -> Result<Analysis<T, W>, Error> {
     let s = linalg::span::<T, W>(g.columns(), g.dim());
-    let closure = closure::closure_with(g, &s)?;
-    let simplex = inner::simplex_with(g, &s);
+    let facets = inner::simplex_facets(g, &s);
+    let closure = closure::closure_from(g, &s, facets.as_ref())?;
+    let simplex = facets.map(|(sg, _)| sg);
     let singular = singular_values(g)?;
-    let epsilon = if !opts.epsilon {
-        None
-    } else if closure.is_form_closed() {
-        Some(quality::epsilon_of_closed(g, opts.epsilon_budget))
-    } else {
-        Some(Ok(Epsilon {
-            value: T::zero(),
-            direction: [T::zero(); MAX_DIM],
-        }))
-    };
+    let epsilon = opts.epsilon.then(|| {
+        quality::epsilon_with(g, &s, facets.as_ref(), closure.is_form_closed(), opts.epsilon_budget)
+    });
     Ok(Analysis {
         closure,
         simplex,

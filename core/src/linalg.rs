@@ -237,104 +237,248 @@ pub fn swap<E: Copy, const N: usize>(a: &mut [E; N], i: usize, j: usize) {
 }
 
 /// Eigenvalues of the symmetric n × n block (n ≤ 6) of `a`, in descending
-/// order, by the cyclic Jacobi method: at most 32 sweeps (each zeroes every
-/// off-diagonal entry once; convergence is quadratic and 6 × 6 matrices need
-/// fewer than 10), ending when the off-diagonal mass is below eps² of the
-/// total. Written here rather than taken from nalgebra because nalgebra's
-/// `SymmetricEigen` keeps panic paths in a linked firmware image.
+/// order: Householder reduction to tridiagonal form, then the implicit QL
+/// method with Wilkinson-type shifts (eigenvalues only; Golub & Van Loan
+/// §8.3, EISPACK tql1). At most 30 QL iterations per eigenvalue (2–3 are
+/// typical); hitting the bound is [`crate::Error::IterationLimit`]. Written
+/// here rather than taken from nalgebra because nalgebra's `SymmetricEigen`
+/// keeps panic paths in a linked firmware image.
 pub fn symmetric_eigenvalues<T: Real>(
     n: usize,
     mut a: [[T; MAX_DIM]; MAX_DIM],
 ) -> Result<[T; MAX_DIM], crate::Error> {
     let n = n.min(MAX_DIM);
-    let get = |a: &[[T; MAX_DIM]; MAX_DIM], i: usize, j: usize| {
+    let at = |a: &[[T; MAX_DIM]; MAX_DIM], i: usize, j: usize| {
         a.get(i).and_then(|r| r.get(j)).copied().unwrap_or(T::zero())
     };
-    let total = {
-        let mut s = T::zero();
-        for i in 0..n {
-            for j in 0..n {
-                let v = get(&a, i, j);
-                s += v * v;
+    let mut d = [T::zero(); MAX_DIM];
+    let mut e = [T::zero(); MAX_DIM];
+    // Householder tridiagonalization of the lower triangle (rows n−1 … 1).
+    for i in (1..n).rev() {
+        let l = i - 1;
+        let mut h = T::zero();
+        if l > 0 {
+            let mut scale = T::zero();
+            for k in 0..=l {
+                scale += at(&a, i, k).abs();
             }
-        }
-        s
-    };
-    let target = total * T::eps() * T::eps();
-    let mut converged = false;
-    for _sweep in 0..32 {
-        let mut off = T::zero();
-        for i in 0..n {
-            for j in (i + 1)..n {
-                let v = get(&a, i, j);
-                off += v * v;
-            }
-        }
-        if off <= target {
-            converged = true;
-            break;
-        }
-        for p in 0..n {
-            for q in (p + 1)..n {
-                let apq = get(&a, p, q);
-                if apq == T::zero() {
-                    continue;
-                }
-                let app = get(&a, p, p);
-                let aqq = get(&a, q, q);
-                // Rotation angle: tan(2θ) = 2 a_pq / (a_qq − a_pp), stable form.
-                let theta = (aqq - app) / (T::c(2.0) * apq);
-                let sign = if theta >= T::zero() { T::one() } else { -T::one() };
-                let t = sign / (theta.abs() + (theta * theta + T::one()).sqrt());
-                let c = T::one() / (t * t + T::one()).sqrt();
-                let s = t * c;
-                for k in 0..n {
-                    let akp = get(&a, k, p);
-                    let akq = get(&a, k, q);
-                    if let Some(r) = a.get_mut(k) {
-                        if let Some(x) = r.get_mut(p) {
-                            *x = c * akp - s * akq;
-                        }
-                        if let Some(x) = r.get_mut(q) {
-                            *x = s * akp + c * akq;
-                        }
+            if scale == T::zero() {
+                set(&mut e, i, at(&a, i, l));
+            } else {
+                if let Some(row) = a.get_mut(i) {
+                    for x in row.iter_mut().take(l + 1) {
+                        *x /= scale;
+                        h += *x * *x;
                     }
                 }
-                for k in 0..n {
-                    let apk = get(&a, p, k);
-                    let aqk = get(&a, q, k);
-                    if let Some(r) = a.get_mut(p) {
-                        if let Some(x) = r.get_mut(k) {
-                            *x = c * apk - s * aqk;
-                        }
+                let f = at(&a, i, l);
+                let g = if f >= T::zero() { -h.sqrt() } else { h.sqrt() };
+                set(&mut e, i, scale * g);
+                h -= f * g;
+                set2(&mut a, i, l, f - g);
+                let mut ff = T::zero();
+                for j in 0..=l {
+                    let mut g = T::zero();
+                    for k in 0..=j {
+                        g += at(&a, j, k) * at(&a, i, k);
                     }
-                    if let Some(r) = a.get_mut(q) {
-                        if let Some(x) = r.get_mut(k) {
-                            *x = s * apk + c * aqk;
-                        }
+                    for k in (j + 1)..=l {
+                        g += at(&a, k, j) * at(&a, i, k);
+                    }
+                    let ej = g / h;
+                    set(&mut e, j, ej);
+                    ff += ej * at(&a, i, j);
+                }
+                let hh = ff / (h + h);
+                for j in 0..=l {
+                    let f = at(&a, i, j);
+                    let g = get(&e, j) - hh * f;
+                    set(&mut e, j, g);
+                    for k in 0..=j {
+                        let v = at(&a, j, k) - (f * get(&e, k) + g * at(&a, i, k));
+                        set2(&mut a, j, k, v);
                     }
                 }
             }
+        } else {
+            set(&mut e, i, at(&a, i, l));
         }
+        let _ = h;
     }
-    if !converged {
-        return Err(crate::Error::IterationLimit);
+    for (i, di) in d.iter_mut().enumerate().take(n) {
+        *di = at(&a, i, i);
     }
-    let mut ev = [T::zero(); MAX_DIM];
-    for (i, e) in ev.iter_mut().enumerate().take(n) {
-        *e = get(&a, i, i);
+    // Implicit QL on (d, e): e[i] is the subdiagonal entry (i, i−1); shift down.
+    for i in 1..n {
+        let v = get(&e, i);
+        set(&mut e, i - 1, v);
+    }
+    set(&mut e, n.saturating_sub(1), T::zero());
+    for l in 0..n {
+        let mut iter = 0;
+        loop {
+            let mut m = l;
+            while m + 1 < n {
+                let dd = get(&d, m).abs() + get(&d, m + 1).abs();
+                if get(&e, m).abs() <= T::eps() * dd {
+                    break;
+                }
+                m += 1;
+            }
+            if m == l {
+                break;
+            }
+            iter += 1;
+            if iter > 30 {
+                return Err(crate::Error::IterationLimit);
+            }
+            let el = get(&e, l);
+            let mut g = (get(&d, l + 1) - get(&d, l)) / (T::c(2.0) * el);
+            let mut r = (g * g + T::one()).sqrt();
+            let sr = if g >= T::zero() { r } else { -r };
+            g = get(&d, m) - get(&d, l) + el / (g + sr);
+            let (mut s, mut c, mut p) = (T::one(), T::one(), T::zero());
+            let mut underflow = false;
+            let mut i = m;
+            while i > l {
+                i -= 1;
+                let f = s * get(&e, i);
+                let b = c * get(&e, i);
+                r = (f * f + g * g).sqrt();
+                set(&mut e, i + 1, r);
+                if r == T::zero() {
+                    let v = get(&d, i + 1) - p;
+                    set(&mut d, i + 1, v);
+                    set(&mut e, m, T::zero());
+                    underflow = true;
+                    break;
+                }
+                s = f / r;
+                c = g / r;
+                let gg = get(&d, i + 1) - p;
+                r = (get(&d, i) - gg) * s + T::c(2.0) * c * b;
+                p = s * r;
+                set(&mut d, i + 1, gg + p);
+                g = c * r - b;
+            }
+            if underflow {
+                continue;
+            }
+            let v = get(&d, l) - p;
+            set(&mut d, l, v);
+            set(&mut e, l, g);
+            set(&mut e, m, T::zero());
+        }
     }
     // Descending insertion sort of the n entries.
     for i in 1..n {
         let mut j = i;
         while j > 0 {
-            let (Some(x), Some(y)) = (ev.get(j - 1).copied(), ev.get(j).copied()) else { break };
+            let (Some(x), Some(y)) = (d.get(j - 1).copied(), d.get(j).copied()) else { break };
             if x >= y {
                 break;
             }
-            swap(&mut ev, j - 1, j);
+            swap(&mut d, j - 1, j);
             j -= 1;
         }
     }
-    Ok(ev)
+    Ok(d)
+}
+
+#[inline]
+fn get<T: Copy + Default>(v: &[T; MAX_DIM], i: usize) -> T {
+    v.get(i).copied().unwrap_or_default()
+}
+
+#[inline]
+fn set<T>(v: &mut [T; MAX_DIM], i: usize, x: T) {
+    if let Some(s) = v.get_mut(i) {
+        *s = x;
+    }
+}
+
+#[inline]
+fn set2<T>(a: &mut [[T; MAX_DIM]; MAX_DIM], i: usize, j: usize, x: T) {
+    if let Some(s) = a.get_mut(i).and_then(|r| r.get_mut(j)) {
+        *s = x;
+    }
+}
+
+/// Inverts the k × k matrix `a` (row-major) by Gauss–Jordan elimination with
+/// partial pivoting. Returns `(a⁻¹, det a)`, or `None` when a pivot is at or
+/// below `rel_tol` times the largest entry (singular to working precision).
+pub fn invert<T: Real>(
+    k: usize,
+    mut a: [[T; MAX_SQ]; MAX_SQ],
+    rel_tol: T,
+) -> Option<([[T; MAX_SQ]; MAX_SQ], T)> {
+    let k = k.min(MAX_SQ);
+    let mut inv = [[T::zero(); MAX_SQ]; MAX_SQ];
+    let mut amax = T::zero();
+    for (i, (row, irow)) in a.iter().zip(inv.iter_mut()).enumerate().take(k) {
+        for x in row.iter().take(k) {
+            amax = amax.max(x.abs());
+        }
+        if let Some(x) = irow.get_mut(i) {
+            *x = T::one();
+        }
+    }
+    if amax == T::zero() {
+        return None;
+    }
+    let tol = rel_tol * amax;
+    let mut det = T::one();
+    for c in 0..k {
+        let mut p = c;
+        let mut best = T::zero();
+        for (r, row) in a.iter().enumerate().take(k).skip(c) {
+            let v = row.get(c).copied().unwrap_or(T::zero()).abs();
+            if v > best {
+                best = v;
+                p = r;
+            }
+        }
+        if best <= tol {
+            return None;
+        }
+        if p != c {
+            swap(&mut a, p, c);
+            swap(&mut inv, p, c);
+            det = -det;
+        }
+        let piv = a.get(c)?.get(c).copied()?;
+        det *= piv;
+        let f = T::one() / piv;
+        let prow: [T; MAX_SQ] = core::array::from_fn(|j| {
+            a.get(c)
+                .and_then(|r| r.get(j))
+                .copied()
+                .unwrap_or(T::zero())
+                * f
+        });
+        let pinv: [T; MAX_SQ] = core::array::from_fn(|j| {
+            inv.get(c)
+                .and_then(|r| r.get(j))
+                .copied()
+                .unwrap_or(T::zero())
+                * f
+        });
+        for (r, (row, irow)) in a.iter_mut().zip(inv.iter_mut()).enumerate().take(k) {
+            if r == c {
+                *row = prow;
+                *irow = pinv;
+                continue;
+            }
+            let m = row.get(c).copied().unwrap_or(T::zero());
+            if m != T::zero() {
+                for (x, y) in row.iter_mut().zip(prow.iter()).take(k) {
+                    *x -= m * *y;
+                }
+                for (x, y) in irow.iter_mut().zip(pinv.iter()).take(k) {
+                    *x -= m * *y;
+                }
+            }
+        }
+    }
+    Some((inv, det))
 }

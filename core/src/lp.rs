@@ -227,6 +227,14 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
         let ncols = self.a.cols();
         let mut degenerate_streak = 0usize;
         let mut since_refactor = 0usize;
+        // The column that left at the last pivot has reduced cost −d_q/α_p > 0:
+        // it cannot re-enter at once in exact arithmetic. When rounding says it
+        // can (a nearly singular basis, near-duplicate wrenches), taking it
+        // would start a 2-cycle, so it is not priced until the next pivot.
+        let mut just_left = usize::MAX;
+        // Harris' relaxation: a feasibility tolerance on the basic values,
+        // which are on the scale of b (self.tol is on the scale of A).
+        let relax = Tol::lp::<T>() * self.b.iter().take(self.rows).fold(T::zero(), |m, x| m.max(x.abs()));
         loop {
             if self.iters >= self.max_iters {
                 return Err(Error::IterationLimit);
@@ -237,7 +245,7 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
             let mut entering = None;
             let mut best = -self.tol;
             for j in 0..ncols {
-                if self.in_basis(j) {
+                if self.in_basis(j) || j == just_left {
                     continue;
                 }
                 let col = self.column(j);
@@ -264,33 +272,50 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
                 continue;
             };
             let alpha = self.ftran(&self.column(q));
-            // ratio test (ties: smallest basic column index, Bland)
-            let mut leave: Option<(usize, T)> = None;
+            // Ratio test in Harris' two passes: the step may take each basic
+            // value `relax` below zero; within that bound the largest pivot leaves
+            // (in Bland mode the smallest basic column index, so that it cannot
+            // cycle). A tiny pivot, from a column nearly parallel to a basic one
+            // (near-duplicate wrenches), is then never taken while a larger one
+            // is eligible: it would make the basis nearly singular.
+            let xb_of = |i: usize| self.xb.get(i).copied().unwrap_or(T::zero()).max(T::zero());
+            let mut bound: Option<T> = None;
             for i in 0..self.rows {
                 let ai = alpha.get(i).copied().unwrap_or(T::zero());
                 if ai > self.tol {
-                    let ratio = self.xb.get(i).copied().unwrap_or(T::zero()).max(T::zero()) / ai;
+                    let r = (xb_of(i) + relax) / ai;
+                    bound = Some(bound.map_or(r, |b| b.min(r)));
+                }
+            }
+            let mut leave: Option<(usize, T)> = None;
+            for i in 0..self.rows {
+                let ai = alpha.get(i).copied().unwrap_or(T::zero());
+                if ai > self.tol && bound.is_some_and(|b| xb_of(i) / ai <= b) {
                     let better = match leave {
                         None => true,
-                        Some((p, best_ratio)) => {
-                            ratio < best_ratio - self.tol
-                                || (ratio <= best_ratio + self.tol
-                                    && self.basis.get(i) < self.basis.get(p))
+                        Some((p, ap)) => {
+                            if bland {
+                                self.basis.get(i) < self.basis.get(p)
+                            } else {
+                                ai > ap
+                            }
                         }
                     };
                     if better {
-                        leave = Some((i, ratio));
+                        leave = Some((i, ai));
                     }
                 }
             }
-            let Some((p, ratio)) = leave else {
+            let Some((p, ap)) = leave else {
                 return Ok(false);
             };
+            let ratio = xb_of(p) / ap;
             if ratio <= self.tol {
                 degenerate_streak += 1;
             } else {
                 degenerate_streak = 0;
             }
+            just_left = self.basis.get(p).copied().unwrap_or(usize::MAX);
             self.pivot(p, q, &alpha);
             self.iters += 1;
             since_refactor += 1;

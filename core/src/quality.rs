@@ -82,13 +82,29 @@ pub fn epsilon<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
     budget: u64,
 ) -> Result<Epsilon<T>, Error> {
-    if !crate::closure::closure(g)?.is_form_closed() {
-        return Ok(Epsilon {
-            value: T::zero(),
-            direction: [T::zero(); MAX_DIM],
-        });
+    let s = crate::linalg::span::<T, W>(g.columns(), g.dim());
+    let facets = crate::inner::simplex_facets(g, &s);
+    let closed = crate::closure::closure_from(g, &s, facets.as_ref())?.is_form_closed();
+    epsilon_with(g, &s, facets.as_ref(), closed, budget)
+}
+
+/// Epsilon from the shared QR and simplex analysis: 0 unless `closed`; a
+/// closed simplex grasp's GWS is the simplex itself, whose nearest facet comes
+/// from G̃⁻¹ in closed form; otherwise facet enumeration.
+pub(crate) fn epsilon_with<T: Real, const W: usize>(
+    g: &Wrenches<T, W>,
+    s: &crate::linalg::Span<T>,
+    facets: Option<&(crate::inner::SimplexGrasp<T, W>, crate::inner::SimplexFacets<T>)>,
+    closed: bool,
+    budget: u64,
+) -> Result<Epsilon<T>, Error> {
+    if !closed {
+        return Ok(Epsilon { value: T::zero(), direction: [T::zero(); MAX_DIM] });
     }
-    epsilon_of_closed(g, budget)
+    match facets.and_then(|(sg, f)| f.nearest_facet(sg, s.rank)) {
+        Some((value, dir)) => Ok(Epsilon { value, direction: s.lift(g.dim(), &dir) }),
+        None => epsilon_of_closed(g, budget),
+    }
 }
 
 /// [`epsilon`] for a grasp already known to be form closed (0 ∈ int conv W).

@@ -1,0 +1,934 @@
+//! The controller link protocol: what a controller and the planner say to each other.
+//!
+//! Every message travels as one **frame** of at most [`MAX_FRAME`] bytes:
+//!
+//! ```text
+//! frame  = header body
+//! header = version: u16 (varint)  kind: Kind (varint variant index)  request_id: u32 (varint)
+//! body   = the postcard encoding of the struct that `kind` names
+//! ```
+//!
+//! All encodings are [postcard] (varint integers, little-endian `f32`, length-
+//! prefixed `heapless::Vec`s, enum discriminants as varints). The header is
+//! decoded first, so a frame of another protocol version is rejected as
+//! [`WireError::Version`] whatever its body looks like.
+//!
+//! [`decode`] accepts any byte string and answers either a [`Frame`] whose
+//! every field is in range (finite numbers, unit normals, bounded counts,
+//! ordered bands, …) or a typed [`WireError`]; it never panics. [`encode`]
+//! applies the same validation, so a peer never sends what it would reject.
+//!
+//! Transport: the frames are sent as `[u8]` slices over iceoryx2, on the
+//! services named by [`SERVICE_PLAN`] (request/response: [`Request`] in,
+//! [`Plan`], [`Ack`] or [`ErrorReply`] out) and [`SERVICE_TELEMETRY`]
+//! (publish/subscribe: [`Telemetry`] from the controller). This crate never
+//! depends on iceoryx2: the constants are all the two sides have to agree on.
+
+use serde::{Deserialize, Serialize};
+
+/// Protocol version carried in every header. Bumped on any incompatible change.
+pub const PROTOCOL_VERSION: u16 = 1;
+
+/// Largest frame, header included, in bytes. Both ends size their buffers with it.
+pub const MAX_FRAME: usize = 512;
+
+/// Most contacts in a plan, a request or a telemetry message.
+pub const MAX_CONTACTS: usize = 8;
+
+/// Request/response service: requests from controllers, plans / acks / errors back.
+pub const SERVICE_PLAN: &str = "fixel/planner/plan";
+
+/// Publish/subscribe service: telemetry from controllers.
+pub const SERVICE_TELEMETRY: &str = "fixel/controller/telemetry";
+
+/// iceoryx2 node name of the planner (`fixel serve`): controllers look for it to tell a dead planner from a slow one.
+pub const PLANNER_NODE: &str = "fixel-planner";
+
+/// iceoryx2 node name of a controller.
+pub const CONTROLLER_NODE: &str = "fixel-controller";
+
+/// Service limits both ends must create / open the services with.
+pub mod limits {
+    /// Clients (controllers, benchmarks, probes) of the plan service.
+    pub const MAX_CLIENTS: usize = 8;
+    /// Servers of the plan service (a restarted planner needs a second slot while the dead one is cleaned up).
+    pub const MAX_SERVERS: usize = 4;
+    /// Outstanding requests per client.
+    pub const MAX_ACTIVE_REQUESTS: usize = 4;
+    /// Nodes that may use one service.
+    pub const MAX_NODES: usize = 16;
+    /// Telemetry samples buffered per subscriber (one second at 1 kHz).
+    pub const TELEMETRY_BUFFER: usize = 1024;
+    /// Telemetry publishers and subscribers.
+    pub const TELEMETRY_PORTS: usize = 8;
+}
+
+/// Largest coordinate magnitude accepted anywhere (positions, lengths), in the scenario's units.
+pub const MAX_COORD: f32 = 1.0e6;
+/// Largest force accepted anywhere.
+pub const MAX_FORCE: f32 = 1.0e6;
+/// Tolerance on ‖n‖ = 1 for normals (the same as fixel-core's contact validation).
+pub const NORMAL_TOL: f32 = 1.0e-3;
+
+/// What a frame holds. On the wire it is the variant index (PlanPart = 0 … Error = 7).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[repr(u8)]
+pub enum Kind {
+    /// [`Request::PlanPart`].
+    PlanPart = 1,
+    /// [`Request::PlanContacts`].
+    PlanContacts = 2,
+    /// [`Request::Replan`].
+    Replan = 3,
+    /// [`Request::Heartbeat`].
+    Heartbeat = 4,
+    /// [`Plan`].
+    Plan = 16,
+    /// [`Ack`] (answer to a heartbeat).
+    Ack = 17,
+    /// [`Telemetry`].
+    Telemetry = 32,
+    /// [`ErrorReply`].
+    Error = 48,
+}
+
+/// The frame header.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Header {
+    /// [`PROTOCOL_VERSION`].
+    pub version: u16,
+    /// What the body is.
+    pub kind: Kind,
+    /// Chosen by the requester, echoed in the reply (telemetry: the sequence number).
+    pub request_id: u32,
+}
+
+/// A contact point and inward unit normal. Planar contacts have `p[2] = n[2] = 0`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct Contact {
+    /// Contact point.
+    pub p: [f32; 3],
+    /// Inward unit normal (the direction the contact pushes the part).
+    pub n: [f32; 3],
+}
+
+/// Contact model (as in fixel-core's `ContactModel`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub enum Model {
+    /// Frictionless point contacts.
+    #[default]
+    Frictionless,
+    /// Coulomb friction, cone linearized by `edges` (3..=16).
+    Coulomb {
+        /// Friction coefficient, in [0, 10].
+        mu: f32,
+        /// Cone edges.
+        edges: u8,
+    },
+    /// Soft finger (spatial only).
+    SoftFinger {
+        /// Friction coefficient, in [0, 10].
+        mu: f32,
+        /// Cone edges.
+        edges: u8,
+        /// Torsional coefficient (a length), finite, ≥ 0.
+        torsion: f32,
+    },
+}
+
+/// A set of contacts with their model and frame, as a controller senses them.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct ContactSet {
+    /// 2 (planar) or 3 (spatial).
+    pub dim: u8,
+    /// Contact model.
+    pub model: Model,
+    /// Torque length scale L (> 0).
+    pub torque_scale: f32,
+    /// The contacts (1..=[`MAX_CONTACTS`]).
+    pub contacts: heapless::Vec<Contact, MAX_CONTACTS>,
+}
+
+/// Why a controller asks for a new plan.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ReplanReason {
+    /// The plan's validity ran out.
+    Expired,
+    /// A check failed against the plan.
+    CheckFailed,
+    /// The controller restarted or lost the planner.
+    Reconnect,
+}
+
+/// Requests (controller → planner).
+// No heap: the large variant cannot be boxed, and a request lives on the stack once.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug, PartialEq)]
+pub enum Request {
+    /// Plan a grasp for a part the planner knows.
+    PlanPart {
+        /// Part id (from the planner's catalog).
+        part_id: u32,
+    },
+    /// Plan (check and set thresholds for) a grasp on these contacts.
+    PlanContacts(ContactSet),
+    /// Ask again for a part, invalidating the planner's cached plan.
+    Replan {
+        /// Part id.
+        part_id: u32,
+        /// Why.
+        reason: ReplanReason,
+    },
+    /// Liveness probe: the planner answers with an [`Ack`] echoing `t_us`.
+    Heartbeat {
+        /// The sender's clock (µs), echoed back.
+        t_us: u64,
+    },
+}
+
+/// A closed interval `[min, max]`, `min ≤ max`, both finite.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct Band {
+    /// Lower bound.
+    pub min: f32,
+    /// Upper bound.
+    pub max: f32,
+}
+
+impl Band {
+    /// `min ≤ x ≤ max` (false for NaN).
+    pub fn contains(&self, x: f32) -> bool {
+        x >= self.min && x <= self.max
+    }
+}
+
+/// One planned contact with the region it must stay in.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct PlannedContact {
+    /// Planned location and normal.
+    pub at: Contact,
+    /// Region: the sensed point must stay within this distance of `at.p` (> 0).
+    pub radius: f32,
+    /// The sensed normal must have `n · at.n ≥ min_cos` (in [-1, 1]).
+    pub min_cos: f32,
+}
+
+/// A grasp plan (planner → controller).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct Plan {
+    /// The part this plan is for (0 for a plan of given contacts).
+    pub part_id: u32,
+    /// The planner's id for this plan (changes when the plan changes).
+    pub plan_id: u32,
+    /// 2 or 3.
+    pub dim: u8,
+    /// Contact model the thresholds were computed with.
+    pub model: Model,
+    /// Torque length scale L.
+    pub torque_scale: f32,
+    /// Planned contacts and their regions (1..=[`MAX_CONTACTS`]).
+    pub contacts: heapless::Vec<PlannedContact, MAX_CONTACTS>,
+    /// Allowed jaw separation while holding.
+    pub jaw_separation: Band,
+    /// Force to reach before holding.
+    pub preload: f32,
+    /// Allowed clamp force band while holding (`min ≤ preload ≤ max`).
+    pub clamp_force: Band,
+    /// The margin t* of the planned contacts.
+    pub planned_margin: f32,
+    /// The sensed contacts must keep a margin t* ≥ this (in [0, 1]).
+    pub min_margin: f32,
+    /// The sensed contacts must keep σ_min(G) ≥ this (≥ 0).
+    pub min_sigma: f32,
+    /// How long the plan stays valid after it is received, in ms (≥ 1).
+    pub valid_ms: u32,
+}
+
+/// Answer to a heartbeat.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Ack {
+    /// The heartbeat's `t_us`, echoed.
+    pub t_us: u64,
+    /// Plans the planner holds in its cache.
+    pub cached_plans: u16,
+}
+
+/// Controller states.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum State {
+    /// No plan yet.
+    Idle,
+    /// Moving the jaws to the planned separation.
+    Approach,
+    /// Closing on the part, forces ramping to the preload.
+    Grasp,
+    /// Holding: every check passes.
+    Hold,
+    /// Stopped in a safe state; `reason` says why.
+    Safe,
+}
+
+impl State {
+    /// All states, in order.
+    pub const ALL: [State; 5] = [
+        State::Idle,
+        State::Approach,
+        State::Grasp,
+        State::Hold,
+        State::Safe,
+    ];
+    /// Lower-case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            State::Idle => "idle",
+            State::Approach => "approach",
+            State::Grasp => "grasp",
+            State::Hold => "hold",
+            State::Safe => "safe",
+        }
+    }
+    /// Index into [`State::ALL`].
+    pub fn index(self) -> usize {
+        match self {
+            State::Idle => 0,
+            State::Approach => 1,
+            State::Grasp => 2,
+            State::Hold => 3,
+            State::Safe => 4,
+        }
+    }
+}
+
+/// Why the controller is (or went) safe.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SafeReason {
+    /// Not safe.
+    None,
+    /// The sensed contacts are no longer (relatively) form closed.
+    ClosureLost,
+    /// The margin t* fell below the plan's threshold.
+    MarginLow,
+    /// σ_min(G) fell below the plan's threshold.
+    SigmaLow,
+    /// A sensed contact left its region (point or normal).
+    OutOfRegion {
+        /// Index of the contact.
+        contact: u8,
+    },
+    /// A sensed contact was lost (fewer contacts than planned).
+    ContactLost,
+    /// The clamp force left its band.
+    ForceLimit,
+    /// The jaw separation left its band.
+    JawLimit,
+    /// The core check itself failed (bad sensed data).
+    CheckError,
+    /// The planner did not answer within the deadline.
+    PlannerDeadline,
+    /// The planner process is gone (dead or absent node).
+    PlannerGone,
+    /// The plan's validity ran out and no new plan came.
+    PlanExpired,
+    /// The planner answered with an error.
+    PlanRejected,
+}
+
+impl SafeReason {
+    /// snake_case name.
+    pub fn name(self) -> &'static str {
+        match self {
+            SafeReason::None => "none",
+            SafeReason::ClosureLost => "closure_lost",
+            SafeReason::MarginLow => "margin_low",
+            SafeReason::SigmaLow => "sigma_low",
+            SafeReason::OutOfRegion { .. } => "contact_out_of_region",
+            SafeReason::ContactLost => "contact_lost",
+            SafeReason::ForceLimit => "force_limit",
+            SafeReason::JawLimit => "jaw_limit",
+            SafeReason::CheckError => "check_error",
+            SafeReason::PlannerDeadline => "planner_deadline",
+            SafeReason::PlannerGone => "planner_gone",
+            SafeReason::PlanExpired => "plan_expired",
+            SafeReason::PlanRejected => "plan_rejected",
+        }
+    }
+    /// A failed grasp check (as opposed to a link problem): a safety violation.
+    pub fn is_check_failure(self) -> bool {
+        matches!(
+            self,
+            SafeReason::ClosureLost
+                | SafeReason::MarginLow
+                | SafeReason::SigmaLow
+                | SafeReason::OutOfRegion { .. }
+                | SafeReason::ContactLost
+                | SafeReason::ForceLimit
+                | SafeReason::JawLimit
+                | SafeReason::CheckError
+        )
+    }
+}
+
+/// The verdict of the per-tick closure check.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Verdict {
+    /// Not checked this tick (no contacts yet).
+    Unchecked,
+    /// Form closed.
+    Form,
+    /// Relatively form closed with this rank.
+    Relative {
+        /// Rank of G.
+        rank: u8,
+    },
+    /// Not closed.
+    NotClosed,
+}
+
+/// The check results of one tick.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Checks {
+    /// Closure verdict of the sensed contacts.
+    pub verdict: Verdict,
+    /// Margin t* of the sensed contacts (0 when none).
+    pub margin: f32,
+    /// margin − plan.min_margin (negative: failing).
+    pub margin_slack: f32,
+    /// σ_min(G) of the sensed contacts.
+    pub sigma_min: f32,
+    /// Smallest (radius − distance) over the contacts (negative: a contact is outside).
+    pub region_slack: f32,
+    /// Total clamp force.
+    pub force: f32,
+}
+
+impl Default for Checks {
+    fn default() -> Self {
+        Checks {
+            verdict: Verdict::Unchecked,
+            margin: 0.0,
+            margin_slack: 0.0,
+            sigma_min: 0.0,
+            region_slack: 0.0,
+            force: 0.0,
+        }
+    }
+}
+
+/// Telemetry (controller → planner), one per tick.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Telemetry {
+    /// Tick number since the controller started.
+    pub tick: u64,
+    /// Controller state.
+    pub state: State,
+    /// Why it is safe ([`SafeReason::None`] otherwise).
+    pub reason: SafeReason,
+    /// The plan in use (0: none).
+    pub plan_id: u32,
+    /// Jaw separation.
+    pub jaw: f32,
+    /// Sensed contacts.
+    pub sensed: heapless::Vec<Contact, MAX_CONTACTS>,
+    /// This tick's checks.
+    pub checks: Checks,
+    /// Planner deadline misses so far.
+    pub deadline_misses: u32,
+}
+
+/// Error codes of an [`ErrorReply`] and of [`decode`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ErrorCode {
+    /// The request frame could not be decoded (the detail is the [`WireError`] code).
+    BadFrame,
+    /// The frame was a valid non-request frame sent to the planner.
+    NotARequest,
+    /// The part id is not in the planner's catalog.
+    UnknownPart,
+    /// The given contacts do not hold the part (not form closed).
+    NotClosed,
+    /// The planner cannot plan this (capacity, dimension, model).
+    Unsupported,
+    /// The planner failed internally.
+    Internal,
+}
+
+/// An error answer (planner → controller).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ErrorReply {
+    /// What went wrong.
+    pub code: ErrorCode,
+    /// A code-specific detail (for `BadFrame`, [`WireError::code`]).
+    pub detail: u16,
+}
+
+/// A message body.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug, PartialEq)]
+pub enum Message {
+    /// A request.
+    Request(Request),
+    /// A plan.
+    Plan(Plan),
+    /// A heartbeat answer.
+    Ack(Ack),
+    /// Telemetry.
+    Telemetry(Telemetry),
+    /// An error answer.
+    Error(ErrorReply),
+}
+
+impl Message {
+    /// The header kind of this message.
+    pub fn kind(&self) -> Kind {
+        match self {
+            Message::Request(Request::PlanPart { .. }) => Kind::PlanPart,
+            Message::Request(Request::PlanContacts(_)) => Kind::PlanContacts,
+            Message::Request(Request::Replan { .. }) => Kind::Replan,
+            Message::Request(Request::Heartbeat { .. }) => Kind::Heartbeat,
+            Message::Plan(_) => Kind::Plan,
+            Message::Ack(_) => Kind::Ack,
+            Message::Telemetry(_) => Kind::Telemetry,
+            Message::Error(_) => Kind::Error,
+        }
+    }
+}
+
+/// A decoded frame: a request id and a validated message.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    /// The header's request id.
+    pub request_id: u32,
+    /// The body.
+    pub msg: Message,
+}
+
+/// Why a frame was rejected.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum WireError {
+    /// Longer than [`MAX_FRAME`] (decode), or does not fit the buffer (encode).
+    TooLong,
+    /// The bytes end before the frame does.
+    Truncated,
+    /// Bytes left over after the body.
+    TrailingBytes,
+    /// Not a valid postcard encoding of the header or body (bad varint, bad enum tag, bad length …).
+    Malformed,
+    /// Unknown message kind in the header.
+    UnknownKind,
+    /// Another protocol version.
+    Version {
+        /// The version found.
+        found: u16,
+    },
+    /// A field is out of range; names the field.
+    OutOfRange(&'static str),
+}
+
+impl WireError {
+    /// A stable numeric code (sent as [`ErrorReply::detail`]).
+    pub fn code(self) -> u16 {
+        match self {
+            WireError::TooLong => 1,
+            WireError::Truncated => 2,
+            WireError::TrailingBytes => 3,
+            WireError::Malformed => 4,
+            WireError::UnknownKind => 5,
+            WireError::Version { .. } => 6,
+            WireError::OutOfRange(_) => 7,
+        }
+    }
+}
+
+impl core::fmt::Display for WireError {
+    fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
+        match self {
+            WireError::TooLong => write!(f, "frame longer than {MAX_FRAME} bytes"),
+            WireError::Truncated => write!(f, "frame truncated"),
+            WireError::TrailingBytes => write!(f, "bytes after the end of the frame"),
+            WireError::Malformed => write!(f, "malformed frame"),
+            WireError::UnknownKind => write!(f, "unknown message kind"),
+            WireError::Version { found } => write!(
+                f,
+                "protocol version {found}, expected {PROTOCOL_VERSION}"
+            ),
+            WireError::OutOfRange(what) => write!(f, "field `{what}` out of range"),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for WireError {}
+
+fn pc_err(e: postcard::Error) -> WireError {
+    match e {
+        postcard::Error::DeserializeUnexpectedEnd => WireError::Truncated,
+        postcard::Error::SerializeBufferFull => WireError::TooLong,
+        _ => WireError::Malformed,
+    }
+}
+
+// ---------------------------------------------------------------- validation
+
+fn check(ok: bool, what: &'static str) -> Result<(), WireError> {
+    if ok { Ok(()) } else { Err(WireError::OutOfRange(what)) }
+}
+
+fn coord(x: f32) -> bool {
+    x.is_finite() && x.abs() <= MAX_COORD
+}
+
+fn valid_contact(c: &Contact, dim: u8) -> Result<(), WireError> {
+    check(c.p.iter().all(|x| coord(*x)), "contact.p")?;
+    check(c.n.iter().all(|x| x.is_finite()), "contact.n")?;
+    if dim == 2 {
+        check(c.p[2] == 0.0 && c.n[2] == 0.0, "contact.z")?;
+    }
+    let l2 = c.n[0] * c.n[0] + c.n[1] * c.n[1] + c.n[2] * c.n[2];
+    check((l2 - 1.0).abs() <= 2.0 * NORMAL_TOL, "contact.n")
+}
+
+fn valid_model(m: &Model, dim: u8) -> Result<(), WireError> {
+    let mu_ok = |mu: f32| mu.is_finite() && (0.0..=10.0).contains(&mu);
+    let edges_ok = |e: u8| (3..=16).contains(&e);
+    match *m {
+        Model::Frictionless => Ok(()),
+        Model::Coulomb { mu, edges } => {
+            check(mu_ok(mu), "model.mu")?;
+            check(edges_ok(edges), "model.edges")
+        }
+        Model::SoftFinger { mu, edges, torsion } => {
+            check(dim == 3, "model")?;
+            check(mu_ok(mu), "model.mu")?;
+            check(edges_ok(edges), "model.edges")?;
+            check(torsion.is_finite() && (0.0..=MAX_COORD).contains(&torsion), "model.torsion")
+        }
+    }
+}
+
+fn valid_band(b: &Band, lo: f32, hi: f32, what: &'static str) -> Result<(), WireError> {
+    check(
+        b.min.is_finite() && b.max.is_finite() && lo <= b.min && b.min <= b.max && b.max <= hi,
+        what,
+    )
+}
+
+impl ContactSet {
+    /// Checks every field (see [`decode`]).
+    pub fn validate(&self) -> Result<(), WireError> {
+        check(self.dim == 2 || self.dim == 3, "dim")?;
+        valid_model(&self.model, self.dim)?;
+        check(
+            self.torque_scale.is_finite() && self.torque_scale > 0.0 && self.torque_scale <= MAX_COORD,
+            "torque_scale",
+        )?;
+        check(!self.contacts.is_empty(), "contacts")?;
+        self.contacts.iter().try_for_each(|c| valid_contact(c, self.dim))
+    }
+}
+
+impl Plan {
+    /// Checks every field (see [`decode`]).
+    pub fn validate(&self) -> Result<(), WireError> {
+        check(self.dim == 2 || self.dim == 3, "dim")?;
+        valid_model(&self.model, self.dim)?;
+        check(
+            self.torque_scale.is_finite() && self.torque_scale > 0.0 && self.torque_scale <= MAX_COORD,
+            "torque_scale",
+        )?;
+        check(!self.contacts.is_empty(), "contacts")?;
+        for c in &self.contacts {
+            valid_contact(&c.at, self.dim)?;
+            check(c.radius.is_finite() && c.radius > 0.0 && c.radius <= MAX_COORD, "radius")?;
+            check(c.min_cos.is_finite() && (-1.0..=1.0).contains(&c.min_cos), "min_cos")?;
+        }
+        valid_band(&self.jaw_separation, 0.0, MAX_COORD, "jaw_separation")?;
+        valid_band(&self.clamp_force, 0.0, MAX_FORCE, "clamp_force")?;
+        check(self.clamp_force.contains(self.preload), "preload")?;
+        check(
+            self.planned_margin.is_finite() && (0.0..=1.0).contains(&self.planned_margin),
+            "planned_margin",
+        )?;
+        check(
+            self.min_margin.is_finite() && (0.0..=1.0).contains(&self.min_margin),
+            "min_margin",
+        )?;
+        check(
+            self.min_sigma.is_finite() && (0.0..=MAX_FORCE).contains(&self.min_sigma),
+            "min_sigma",
+        )?;
+        check(self.valid_ms >= 1, "valid_ms")
+    }
+}
+
+impl Checks {
+    fn validate(&self) -> Result<(), WireError> {
+        let fin = |x: f32| x.is_finite() && x.abs() <= MAX_FORCE;
+        if let Verdict::Relative { rank } = self.verdict {
+            check((1..=6).contains(&rank), "checks.verdict")?;
+        }
+        check(
+            fin(self.margin) && (0.0..=1.0).contains(&self.margin),
+            "checks.margin",
+        )?;
+        check(fin(self.margin_slack), "checks.margin_slack")?;
+        check(fin(self.sigma_min) && self.sigma_min >= 0.0, "checks.sigma_min")?;
+        check(fin(self.region_slack), "checks.region_slack")?;
+        check(fin(self.force) && self.force >= 0.0, "checks.force")
+    }
+}
+
+impl Telemetry {
+    /// Checks every field (see [`decode`]).
+    pub fn validate(&self) -> Result<(), WireError> {
+        check(
+            (self.state == State::Safe) == (self.reason != SafeReason::None),
+            "reason",
+        )?;
+        if let SafeReason::OutOfRegion { contact } = self.reason {
+            check(usize::from(contact) < MAX_CONTACTS, "reason.contact")?;
+        }
+        check(coord(self.jaw) && self.jaw >= 0.0, "jaw")?;
+        // Sensed contacts may be planar or spatial; a planar one has zeros in z.
+        self.sensed.iter().try_for_each(|c| valid_contact(c, 3))?;
+        self.checks.validate()
+    }
+}
+
+impl ErrorReply {
+    fn validate(&self) -> Result<(), WireError> {
+        Ok(())
+    }
+}
+
+impl Message {
+    /// Checks every field of the body.
+    pub fn validate(&self) -> Result<(), WireError> {
+        match self {
+            Message::Request(Request::PlanContacts(c)) => c.validate(),
+            Message::Request(_) => Ok(()),
+            Message::Plan(p) => p.validate(),
+            Message::Ack(_) => Ok(()),
+            Message::Telemetry(t) => t.validate(),
+            Message::Error(e) => e.validate(),
+        }
+    }
+}
+
+// ---------------------------------------------------------------- encode / decode
+
+#[derive(Serialize, Deserialize)]
+struct PartBody {
+    part_id: u32,
+}
+
+#[derive(Serialize, Deserialize)]
+struct ReplanBody {
+    part_id: u32,
+    reason: ReplanReason,
+}
+
+#[derive(Serialize, Deserialize)]
+struct HeartbeatBody {
+    t_us: u64,
+}
+
+fn put<S: Serialize>(v: &S, buf: &mut [u8], at: usize) -> Result<usize, WireError> {
+    let rest = buf.get_mut(at..).ok_or(WireError::TooLong)?;
+    let n = postcard::to_slice(v, rest).map_err(pc_err)?.len();
+    Ok(at + n)
+}
+
+/// Encodes `frame` into `buf` (validated first) and returns the bytes written.
+/// A frame never exceeds [`MAX_FRAME`] bytes.
+pub fn encode<'b>(frame: &Frame, buf: &'b mut [u8]) -> Result<&'b [u8], WireError> {
+    frame.msg.validate()?;
+    let cap = buf.len().min(MAX_FRAME);
+    let buf = buf.get_mut(..cap).ok_or(WireError::TooLong)?;
+    let header = Header {
+        version: PROTOCOL_VERSION,
+        kind: frame.msg.kind(),
+        request_id: frame.request_id,
+    };
+    let at = put(&header, buf, 0)?;
+    let end = match &frame.msg {
+        Message::Request(Request::PlanPart { part_id }) => {
+            put(&PartBody { part_id: *part_id }, buf, at)?
+        }
+        Message::Request(Request::PlanContacts(c)) => put(c, buf, at)?,
+        Message::Request(Request::Replan { part_id, reason }) => put(
+            &ReplanBody {
+                part_id: *part_id,
+                reason: *reason,
+            },
+            buf,
+            at,
+        )?,
+        Message::Request(Request::Heartbeat { t_us }) => {
+            put(&HeartbeatBody { t_us: *t_us }, buf, at)?
+        }
+        Message::Plan(p) => put(p, buf, at)?,
+        Message::Ack(a) => put(a, buf, at)?,
+        Message::Telemetry(t) => put(t, buf, at)?,
+        Message::Error(e) => put(e, buf, at)?,
+    };
+    buf.get(..end).ok_or(WireError::TooLong)
+}
+
+/// Decodes only the header (to answer a bad frame with its request id when the header is readable).
+pub fn decode_header(bytes: &[u8]) -> Result<(Header, &[u8]), WireError> {
+    if bytes.len() > MAX_FRAME {
+        return Err(WireError::TooLong);
+    }
+    // The version goes first so that it can be read whatever follows.
+    let (version, _) = postcard::take_from_bytes::<u16>(bytes).map_err(pc_err)?;
+    if version != PROTOCOL_VERSION {
+        return Err(WireError::Version { found: version });
+    }
+    let (_, rest) = postcard::take_from_bytes::<u16>(bytes).map_err(pc_err)?;
+    let (tag, rest) = postcard::take_from_bytes::<u32>(rest).map_err(pc_err)?;
+    let kind = match tag {
+        0 => Kind::PlanPart,
+        1 => Kind::PlanContacts,
+        2 => Kind::Replan,
+        3 => Kind::Heartbeat,
+        4 => Kind::Plan,
+        5 => Kind::Ack,
+        6 => Kind::Telemetry,
+        7 => Kind::Error,
+        _ => return Err(WireError::UnknownKind),
+    };
+    let (request_id, rest) = postcard::take_from_bytes::<u32>(rest).map_err(pc_err)?;
+    let header = Header {
+        version,
+        kind,
+        request_id,
+    };
+    Ok((header, rest))
+}
+
+fn body<'a, T: Deserialize<'a>>(rest: &'a [u8]) -> Result<T, WireError> {
+    let (v, tail) = postcard::take_from_bytes::<T>(rest).map_err(pc_err)?;
+    if tail.is_empty() {
+        Ok(v)
+    } else {
+        Err(WireError::TrailingBytes)
+    }
+}
+
+/// Decodes and validates one frame. Any byte string gives either a valid
+/// frame or a [`WireError`]; no input panics.
+pub fn decode(bytes: &[u8]) -> Result<Frame, WireError> {
+    let (h, rest) = decode_header(bytes)?;
+    let msg = match h.kind {
+        Kind::PlanPart => {
+            let b: PartBody = body(rest)?;
+            Message::Request(Request::PlanPart { part_id: b.part_id })
+        }
+        Kind::PlanContacts => Message::Request(Request::PlanContacts(body(rest)?)),
+        Kind::Replan => {
+            let b: ReplanBody = body(rest)?;
+            Message::Request(Request::Replan {
+                part_id: b.part_id,
+                reason: b.reason,
+            })
+        }
+        Kind::Heartbeat => {
+            let b: HeartbeatBody = body(rest)?;
+            Message::Request(Request::Heartbeat { t_us: b.t_us })
+        }
+        Kind::Plan => Message::Plan(body(rest)?),
+        Kind::Ack => Message::Ack(body(rest)?),
+        Kind::Telemetry => Message::Telemetry(body(rest)?),
+        Kind::Error => Message::Error(body(rest)?),
+    };
+    msg.validate()?;
+    Ok(Frame {
+        request_id: h.request_id,
+        msg,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn plan() -> Plan {
+        let mut contacts = heapless::Vec::new();
+        for (p, n) in [
+            ([-1.0, 0.5, 0.0], [1.0, 0.0, 0.0]),
+            ([1.0, -0.5, 0.0], [-1.0, 0.0, 0.0]),
+        ] {
+            contacts
+                .push(PlannedContact {
+                    at: Contact { p, n },
+                    radius: 0.05,
+                    min_cos: 0.95,
+                })
+                .unwrap();
+        }
+        Plan {
+            part_id: 7,
+            plan_id: 1,
+            dim: 2,
+            model: Model::Frictionless,
+            torque_scale: 1.0,
+            contacts,
+            jaw_separation: Band { min: 1.9, max: 2.1 },
+            preload: 5.0,
+            clamp_force: Band { min: 1.0, max: 20.0 },
+            planned_margin: 0.25,
+            min_margin: 0.1,
+            min_sigma: 0.0,
+            valid_ms: 500,
+        }
+    }
+
+    #[test]
+    fn round_trip_and_header_layout() {
+        let f = Frame {
+            request_id: 300,
+            msg: Message::Plan(plan()),
+        };
+        let mut buf = [0u8; MAX_FRAME];
+        let bytes = encode(&f, &mut buf).unwrap();
+        // version 1 (varint 0x01), kind Plan = variant index 4 (0x04), request id 300 = 0xAC 0x02.
+        assert_eq!(&bytes[..4], &[1, 4, 0xAC, 0x02]);
+        assert_eq!(decode(bytes).unwrap(), f);
+        // Every strict prefix is rejected as truncated.
+        for k in 0..bytes.len() {
+            assert_eq!(decode(&bytes[..k]), Err(WireError::Truncated), "prefix {k}");
+        }
+        // A trailing byte is rejected.
+        let mut long = bytes.to_vec();
+        long.push(0);
+        assert_eq!(decode(&long), Err(WireError::TrailingBytes));
+    }
+
+    #[test]
+    fn out_of_range_values_are_rejected_both_ways() {
+        let mut p = plan();
+        p.min_margin = f32::NAN;
+        let f = Frame {
+            request_id: 1,
+            msg: Message::Plan(p.clone()),
+        };
+        let mut buf = [0u8; MAX_FRAME];
+        assert_eq!(encode(&f, &mut buf), Err(WireError::OutOfRange("min_margin")));
+        // Encode a valid plan, then patch the last f32 field region by hand: set preload above the band.
+        p.min_margin = 0.1;
+        p.preload = 50.0;
+        assert_eq!(p.validate(), Err(WireError::OutOfRange("preload")));
+        let mut q = plan();
+        q.contacts[0].at.n = [0.8, 0.0, 0.0];
+        assert_eq!(q.validate(), Err(WireError::OutOfRange("contact.n")));
+    }
+
+    #[test]
+    fn other_version_is_rejected_before_the_body() {
+        assert_eq!(decode(&[2, 0xff]), Err(WireError::Version { found: 2 }));
+        assert_eq!(decode(&[1, 9, 0]), Err(WireError::UnknownKind));
+        assert_eq!(decode(&[]), Err(WireError::Truncated));
+        assert_eq!(decode(&[0u8; MAX_FRAME + 1]), Err(WireError::TooLong));
+    }
+}
