@@ -113,9 +113,27 @@ impl GraspIn {
         Ok(frame)
     }
 
-    /// Builds the wrench matrix. With `normalize`, contact normals are scaled
-    /// to unit length first (a zero normal is still an error).
+    /// How many wrenches the grasp generates (for choosing a capacity).
+    pub fn wrench_count(&self) -> usize {
+        if let Some(ws) = &self.wrenches {
+            return ws.len();
+        }
+        let Some(cs) = &self.contacts else { return 0 };
+        let spatial = cs.first().is_some_and(|c| c.p.len() == 3);
+        let model: ContactModel<f64> = self.model.into();
+        cs.len().saturating_mul(model.wrenches_per_contact(spatial))
+    }
+
+    /// Builds the wrench matrix at the host capacity. With `normalize`,
+    /// contact normals are scaled to unit length first (a zero normal is
+    /// still an error).
     pub fn wrenches(&self, normalize: bool) -> Result<HostWrenches, CliError> {
+        self.wrenches_in::<CAPACITY>(normalize)
+    }
+
+    /// [`GraspIn::wrenches`] with a chosen capacity `W` (small grasps run
+    /// faster in a small capacity: less stack to clear and copy).
+    pub fn wrenches_in<const W: usize>(&self, normalize: bool) -> Result<Wrenches<f64, W>, CliError> {
         match (&self.contacts, &self.wrenches) {
             (Some(_), Some(_)) => {
                 Err(input_err("give either `contacts` or `wrenches`, not both".to_string()))
@@ -126,17 +144,17 @@ impl GraspIn {
             )),
             (None, Some(ws)) => {
                 let refs: Vec<&[f64]> = ws.iter().map(|w| w.as_slice()).collect();
-                HostWrenches::from_raw(&refs).map_err(|e| core_input_error(e, "wrenches"))
+                Wrenches::from_raw(&refs).map_err(|e| core_input_error(e, "wrenches"))
             }
             (Some(cs), None) => self.contact_wrenches(cs, normalize),
         }
     }
 
-    fn contact_wrenches(
+    fn contact_wrenches<const W: usize>(
         &self,
         cs: &[ContactIn],
         normalize: bool,
-    ) -> Result<HostWrenches, CliError> {
+    ) -> Result<Wrenches<f64, W>, CliError> {
         let first = cs
             .first()
             .ok_or_else(|| input_err("field `contacts`: is empty"))?;
@@ -181,7 +199,7 @@ impl GraspIn {
                     }
                 })
                 .collect();
-            HostWrenches::from_planar(&v, model, frame)
+            Wrenches::from_planar(&v, model, frame)
         } else {
             let v: Vec<Contact3<f64>> = cs
                 .iter()
@@ -193,7 +211,7 @@ impl GraspIn {
                     }
                 })
                 .collect();
-            HostWrenches::from_spatial(&v, model, frame)
+            Wrenches::from_spatial(&v, model, frame)
         };
         res.map_err(|e| match e {
             Error::NonUnitNormal { index } => {

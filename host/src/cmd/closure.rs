@@ -1,9 +1,9 @@
 //! `fixel closure`: form / relative form closure and quality of a grasp.
 
 use crate::error::{CliError, input_err};
-use crate::grasp::{GraspIn, HostWrenches};
+use crate::grasp::{CAPACITY, GraspIn};
 use crate::input::{from_json_str, load};
-use fixel_core::{Analysis, Options, Verdict, analyze};
+use fixel_core::{Analysis, Options, Verdict, Wrenches, analyze};
 use serde::Serialize;
 use std::io::{BufRead, BufWriter, Write};
 use std::path::PathBuf;
@@ -11,11 +11,12 @@ use std::path::PathBuf;
 /// Arguments of `fixel closure`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The grasp file (JSON or TOML): contacts with a model, or raw wrenches.
+    /// Grasp files (JSON or TOML): contacts with a model, or raw wrenches.
+    /// With several files and --json, one object per file, one per line.
     #[arg(required_unless_present = "batch")]
-    pub file: Option<PathBuf>,
+    pub files: Vec<PathBuf>,
     /// Read one JSON grasp per line from this file (`-` for stdin) and write one result per line.
-    #[arg(long, value_name = "FILE.jsonl", conflicts_with = "file")]
+    #[arg(long, value_name = "FILE.jsonl", conflicts_with = "files")]
     pub batch: Option<PathBuf>,
     /// Print one JSON object (per grasp) instead of a report.
     #[arg(long)]
@@ -29,6 +30,9 @@ pub struct Args {
     /// Largest number of facet candidates the epsilon may examine.
     #[arg(long, default_value_t = fixel_core::DEFAULT_EPSILON_BUDGET)]
     pub epsilon_budget: u64,
+    /// Worker threads for --batch (default: all cores). Output order is the input order.
+    #[arg(long)]
+    pub threads: Option<usize>,
 }
 
 /// The JSON report of one grasp (field names are the CLI contract).
@@ -85,16 +89,24 @@ pub struct Mmi {
 
 /// Analyses one grasp input.
 pub fn analyse(grasp: &GraspIn, args: &Args) -> Result<Report, CliError> {
-    let g = grasp.wrenches(args.normalize)?;
-    let opts = Options {
-        epsilon: !args.no_epsilon,
-        epsilon_budget: args.epsilon_budget,
-    };
+    // The smallest capacity that holds the grasp: the analysis is the same,
+    // but small grasps then clear and copy less stack.
+    match grasp.wrench_count() {
+        0..=8 => analyse_in::<8>(grasp, args),
+        9..=16 => analyse_in::<16>(grasp, args),
+        17..=32 => analyse_in::<32>(grasp, args),
+        _ => analyse_in::<CAPACITY>(grasp, args),
+    }
+}
+
+fn analyse_in<const W: usize>(grasp: &GraspIn, args: &Args) -> Result<Report, CliError> {
+    let g = grasp.wrenches_in::<W>(args.normalize)?;
+    let opts = Options { epsilon: !args.no_epsilon, epsilon_budget: args.epsilon_budget };
     let a = analyze(&g, &opts).map_err(|e| CliError::Internal(format!("analysis failed: {e}")))?;
     Ok(report(&g, &a))
 }
 
-fn report(g: &HostWrenches, a: &Analysis<f64, { crate::grasp::CAPACITY }>) -> Report {
+fn report<const W: usize>(g: &Wrenches<f64, W>, a: &Analysis<f64, W>) -> Report {
     let n = g.dim();
     let m = g.len();
     let c = &a.closure;
@@ -154,26 +166,53 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if let Some(batch) = &args.batch {
         return run_batch(batch, args);
     }
-    let path = args
-        .file
-        .as_ref()
-        .ok_or_else(|| input_err("give a FILE or --batch FILE.jsonl"))?;
-    let grasp: GraspIn = load(path)?;
-    let r = analyse(&grasp, args).map_err(|e| e.at(&path.display().to_string()))?;
     let out = std::io::stdout();
     let mut out = out.lock();
-    if args.json {
-        serde_json::to_writer(&mut out, &r).map_err(|e| CliError::Internal(e.to_string()))?;
-        writeln!(out).map_err(|e| CliError::Internal(e.to_string()))?;
-    } else {
-        write!(out, "{}", human(&r, &path.display().to_string()))
-            .map_err(|e| CliError::Internal(e.to_string()))?;
+    let io = |e: std::io::Error| CliError::Internal(e.to_string());
+    for path in &args.files {
+        let grasp: GraspIn = load(path)?;
+        let r = analyse(&grasp, args).map_err(|e| e.at(&path.display().to_string()))?;
+        if args.json {
+            serde_json::to_writer(&mut out, &r).map_err(|e| CliError::Internal(e.to_string()))?;
+            writeln!(out).map_err(io)?;
+        } else {
+            write!(out, "{}", human(&r, &path.display().to_string())).map_err(io)?;
+        }
     }
     Ok(())
 }
 
+/// Parses one batch line: the plain serde_json path first (fast); only a
+/// line that fails is parsed again to name the offending field.
+fn parse_line(line: &str) -> Result<GraspIn, CliError> {
+    serde_json::from_str(line).or_else(|_| from_json_str::<GraspIn>(line))
+}
+
+/// The output line (without newline) for one input line, or its error message.
+fn batch_line(line: &str, lineno: usize, args: &Args, place: &str) -> Result<Vec<u8>, String> {
+    let res = parse_line(line).and_then(|g| analyse(&g, args));
+    match res {
+        Ok(r) => {
+            if args.json {
+                serde_json::to_vec(&r).map_err(|e| e.to_string())
+            } else {
+                Ok(format!(
+                    "line {lineno}: {} (rank {}/{}, margin {})",
+                    r.closure,
+                    r.rank,
+                    r.dim,
+                    r.margin.map_or("none".to_string(), |t| format!("{t:.6}"))
+                )
+                .into_bytes())
+            }
+        }
+        Err(e) => Err(format!("{}", e.at(&format!("{place}:{lineno}")))),
+    }
+}
+
 /// One grasp per line in, one result per line out (same order). A bad line
 /// yields `{"error": ..., "line": k}` and the run ends with exit code 2.
+/// Lines are read in blocks and analysed by `--threads` workers.
 fn run_batch(path: &PathBuf, args: &Args) -> Result<(), CliError> {
     let reader: Box<dyn BufRead> = if path.as_os_str() == "-" {
         Box::new(std::io::stdin().lock())
@@ -182,56 +221,77 @@ fn run_batch(path: &PathBuf, args: &Args) -> Result<(), CliError> {
             .map_err(|e| input_err(format!("{}: cannot read: {e}", path.display())))?;
         Box::new(std::io::BufReader::with_capacity(1 << 16, f))
     };
+    let place = path.display().to_string();
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
     let out = std::io::stdout();
     let mut out = BufWriter::with_capacity(1 << 16, out.lock());
     let io = |e: std::io::Error| CliError::Internal(e.to_string());
     let mut bad = 0usize;
-    for (k, line) in reader.lines().enumerate() {
-        let line = line.map_err(io)?;
-        if line.trim().is_empty() {
-            continue;
-        }
-        let lineno = k + 1;
-        let res = from_json_str::<GraspIn>(&line).and_then(|g| analyse(&g, args));
-        match res {
-            Ok(r) => {
-                if args.json {
-                    serde_json::to_writer(&mut out, &r)
-                        .map_err(|e| CliError::Internal(e.to_string()))?;
-                    writeln!(out).map_err(io)?;
-                } else {
-                    writeln!(
-                        out,
-                        "line {lineno}: {} (rank {}/{}, margin {})",
-                        r.closure,
-                        r.rank,
-                        r.dim,
-                        r.margin.map_or("none".to_string(), |t| format!("{t:.6}"))
-                    )
-                    .map_err(io)?;
-                }
+    let mut lines = reader.lines().enumerate();
+    const BLOCK: usize = 8192;
+    loop {
+        let mut block: Vec<(usize, String)> = Vec::with_capacity(BLOCK);
+        for (k, line) in lines.by_ref() {
+            let line = line.map_err(io)?;
+            if !line.trim().is_empty() {
+                block.push((k + 1, line));
             }
-            Err(e) => {
-                bad += 1;
-                let msg = format!("{}", e.at(&format!("{}:{lineno}", path.display())));
-                eprintln!("{msg}");
-                if args.json {
-                    serde_json::to_writer(
-                        &mut out,
-                        &serde_json::json!({"error": msg, "line": lineno}),
-                    )
-                    .map_err(|e| CliError::Internal(e.to_string()))?;
-                    writeln!(out).map_err(io)?;
+            if block.len() == BLOCK {
+                break;
+            }
+        }
+        if block.is_empty() {
+            break;
+        }
+        let chunk = block.len().div_ceil(threads);
+        let results: Vec<Result<Vec<u8>, String>> = if threads == 1 {
+            block.iter().map(|(n, l)| batch_line(l, *n, args, &place)).collect()
+        } else {
+            std::thread::scope(|s| {
+                let handles: Vec<_> = block
+                    .chunks(chunk)
+                    .map(|part| {
+                        let place = &place;
+                        s.spawn(move || {
+                            part.iter()
+                                .map(|(n, l)| batch_line(l, *n, args, place))
+                                .collect::<Vec<_>>()
+                        })
+                    })
+                    .collect();
+                handles
+                    .into_iter()
+                    .flat_map(|h| h.join().unwrap_or_else(|_| vec![Err("worker failed".into())]))
+                    .collect()
+            })
+        };
+        for ((lineno, _), res) in block.iter().zip(results) {
+            match res {
+                Ok(bytes) => {
+                    out.write_all(&bytes).map_err(io)?;
+                    out.write_all(b"\n").map_err(io)?;
+                }
+                Err(msg) => {
+                    bad += 1;
+                    eprintln!("{msg}");
+                    if args.json {
+                        serde_json::to_writer(
+                            &mut out,
+                            &serde_json::json!({"error": msg, "line": lineno}),
+                        )
+                        .map_err(|e| CliError::Internal(e.to_string()))?;
+                        out.write_all(b"\n").map_err(io)?;
+                    }
                 }
             }
         }
     }
     out.flush().map_err(io)?;
     if bad > 0 {
-        return Err(input_err(format!(
-            "{bad} line(s) of {} could not be analysed",
-            path.display()
-        )));
+        return Err(input_err(format!("{bad} line(s) of {place} could not be analysed")));
     }
     Ok(())
 }
