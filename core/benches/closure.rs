@@ -74,8 +74,14 @@ fn benches(c: &mut Criterion) {
     bench_case::<f32>(c, "f32/7 frictionless", 7, ContactModel::Frictionless);
     bench_case::<f64>(c, "f64/16 frictionless", 16, ContactModel::Frictionless);
     bench_case::<f32>(c, "f32/16 frictionless", 16, ContactModel::Frictionless);
-    let cone64 = ContactModel::Coulomb { mu: 0.5f64, edges: 8 };
-    let cone32 = ContactModel::Coulomb { mu: 0.5f32, edges: 8 };
+    let cone64 = ContactModel::Coulomb {
+        mu: 0.5f64,
+        edges: 8,
+    };
+    let cone32 = ContactModel::Coulomb {
+        mu: 0.5f32,
+        edges: 8,
+    };
     bench_case::<f64>(c, "f64/4 contacts x 8 edges", 4, cone64);
     bench_case::<f32>(c, "f32/4 contacts x 8 edges", 4, cone32);
 }

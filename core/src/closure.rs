@@ -178,27 +178,11 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
         .fold(T::zero(), |a, x| a.max(x));
     let tol_res = Tol::lp::<T>() * T::c(10.0 * (m as f64 + 1.0)) * scale.max(T::one());
     if let Some((sg, facets)) = simplex {
-        let tol = Tol::margin::<T>();
-        let lam = sg.lambda;
-        if sg.min > tol {
-            verify_equilibrium(g, &lam, tol_res)?;
-            out.margin = Some(sg.min);
-            out.forces = Some(lam);
-            out.verdict = if r == n { Verdict::Form } else { Verdict::Relative { rank: r } };
-            out.escape_twist = complement.map(|d| g.twist_from_dual(d));
-        } else {
-            if sg.min >= -tol {
-                let mut forces = lam;
-                for f in forces.iter_mut().take(m) {
-                    *f = f.max(T::zero());
-                }
-                out.margin = Some(sg.min.max(T::zero()));
-                out.forces = Some(forces);
-            }
-            let d = s.lift(n, &facets.escape(sg, r));
-            out.escape_twist = Some(g.twist_from_dual(verify_escape(g, d, tol_res)?));
+        // A nearly singular G̃ (near-duplicate wrenches) can give a certificate
+        // that fails its check: then the LP below decides instead.
+        if let Ok(done) = simplex_closure(g, s, sg, facets, out, complement, tol_res) {
+            return Ok(done);
         }
-        return Ok(out);
     }
     let gr_all = projected(g, s);
     let gr = gr_all.get(..m).ok_or(Error::Numerical)?;
@@ -270,6 +254,52 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
             out.escape_twist = Some(g.twist_from_dual(verify_escape(g, d, tol_res)?));
         }
         Outcome::Unbounded => return Err(Error::Numerical),
+    }
+    Ok(out)
+}
+
+/// The closed-form decision of a simplex grasp (m = r + 1), or an error when
+/// its certificate fails its check.
+fn simplex_closure<T: Real, const W: usize>(
+    g: &Wrenches<T, W>,
+    s: &Span<T>,
+    sg: &SimplexGrasp<T, W>,
+    facets: &SimplexFacets<T>,
+    mut out: Closure<T, W>,
+    complement: Option<[T; MAX_DIM]>,
+    tol_res: T,
+) -> Result<Closure<T, W>, Error> {
+    let (n, m, r) = (g.dim(), g.len(), s.rank);
+    let tol = Tol::margin::<T>();
+    let lam = sg.lambda;
+    if sg.min > tol {
+        verify_equilibrium(g, &lam, tol_res)?;
+        out.margin = Some(sg.min);
+        out.forces = Some(lam);
+        out.verdict = if r == n {
+            Verdict::Form
+        } else {
+            Verdict::Relative { rank: r }
+        };
+        out.escape_twist = complement.map(|d| g.twist_from_dual(d));
+    } else {
+        if sg.min >= -tol {
+            // λ clamped at 0, then renormalized so that Σλ = 1 still holds.
+            let mut forces = lam;
+            for f in forces.iter_mut().take(m) {
+                *f = f.max(T::zero());
+            }
+            let total = forces.iter().take(m).fold(T::zero(), |a, f| a + *f);
+            if total > T::zero() {
+                for f in forces.iter_mut().take(m) {
+                    *f /= total;
+                }
+            }
+            out.margin = Some(sg.min.max(T::zero()));
+            out.forces = Some(forces);
+        }
+        let d = s.lift(n, &facets.escape(sg, r));
+        out.escape_twist = Some(g.twist_from_dual(verify_escape(g, d, tol_res)?));
     }
     Ok(out)
 }

@@ -129,12 +129,18 @@ impl fmt::Display for Error {
                 )
             }
             Error::Length { expected, found } => {
-                write!(f, "wrong length: {found} entries given, {expected} expected")
+                write!(
+                    f,
+                    "wrong length: {found} entries given, {expected} expected"
+                )
             }
             Error::NonPositive { index } => write!(f, "item {index}: must be > 0"),
             Error::NotClosed => write!(f, "the grasp is not (relatively) form closed"),
             Error::Singular => {
-                write!(f, "the system stiffness G K G^T is singular to working precision")
+                write!(
+                    f,
+                    "the system stiffness G K G^T is singular to working precision"
+                )
             }
             Error::NegativePreload { index } => {
                 write!(f, "wrench {index}: negative preload force")

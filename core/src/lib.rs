@@ -114,7 +114,13 @@ pub fn analyze<T: Real, const W: usize>(
     let simplex = facets.map(|(sg, _)| sg);
     let singular = singular_values(g)?;
     let epsilon = opts.epsilon.then(|| {
-        quality::epsilon_with(g, &s, facets.as_ref(), closure.is_form_closed(), opts.epsilon_budget)
+        quality::epsilon_with(
+            g,
+            &s,
+            facets.as_ref(),
+            closure.is_form_closed(),
+            opts.epsilon_budget,
+        )
     });
     Ok(Analysis {
         closure,

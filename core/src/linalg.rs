@@ -249,7 +249,10 @@ pub fn symmetric_eigenvalues<T: Real>(
 ) -> Result<[T; MAX_DIM], crate::Error> {
     let n = n.min(MAX_DIM);
     let at = |a: &[[T; MAX_DIM]; MAX_DIM], i: usize, j: usize| {
-        a.get(i).and_then(|r| r.get(j)).copied().unwrap_or(T::zero())
+        a.get(i)
+            .and_then(|r| r.get(j))
+            .copied()
+            .unwrap_or(T::zero())
     };
     let mut d = [T::zero(); MAX_DIM];
     let mut e = [T::zero(); MAX_DIM];
@@ -374,7 +377,9 @@ pub fn symmetric_eigenvalues<T: Real>(
     for i in 1..n {
         let mut j = i;
         while j > 0 {
-            let (Some(x), Some(y)) = (d.get(j - 1).copied(), d.get(j).copied()) else { break };
+            let (Some(x), Some(y)) = (d.get(j - 1).copied(), d.get(j).copied()) else {
+                break;
+            };
             if x >= y {
                 break;
             }

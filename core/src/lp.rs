@@ -234,7 +234,12 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
         let mut just_left = usize::MAX;
         // Harris' relaxation: a feasibility tolerance on the basic values,
         // which are on the scale of b (self.tol is on the scale of A).
-        let relax = Tol::lp::<T>() * self.b.iter().take(self.rows).fold(T::zero(), |m, x| m.max(x.abs()));
+        let relax = Tol::lp::<T>()
+            * self
+                .b
+                .iter()
+                .take(self.rows)
+                .fold(T::zero(), |m, x| m.max(x.abs()));
         loop {
             if self.iters >= self.max_iters {
                 return Err(Error::IterationLimit);

@@ -42,11 +42,29 @@ pub fn singular_values<T: Real, const W: usize>(g: &Wrenches<T, W>) -> Result<Si
         }
     }
     let ev = symmetric_eigenvalues(n, ggt)?;
-    let max = ev.first().copied().unwrap_or(T::zero()).max(T::zero()).sqrt();
-    let min = ev.get(n.saturating_sub(1)).copied().unwrap_or(T::zero()).max(T::zero()).sqrt();
+    let max = ev
+        .first()
+        .copied()
+        .unwrap_or(T::zero())
+        .max(T::zero())
+        .sqrt();
+    let min = ev
+        .get(n.saturating_sub(1))
+        .copied()
+        .unwrap_or(T::zero())
+        .max(T::zero())
+        .sqrt();
     // Round-off floor: eigenvalues below 64·eps·λ_max count as zero.
-    let min = if min * min <= T::eps() * T::c(64.0) * max * max { T::zero() } else { min };
-    let isotropy = if max > T::zero() { min / max } else { T::zero() };
+    let min = if min * min <= T::eps() * T::c(64.0) * max * max {
+        T::zero()
+    } else {
+        min
+    };
+    let isotropy = if max > T::zero() {
+        min / max
+    } else {
+        T::zero()
+    };
     Ok(Singular { min, max, isotropy })
 }
 
@@ -94,15 +112,24 @@ pub fn epsilon<T: Real, const W: usize>(
 pub(crate) fn epsilon_with<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
     s: &crate::linalg::Span<T>,
-    facets: Option<&(crate::inner::SimplexGrasp<T, W>, crate::inner::SimplexFacets<T>)>,
+    facets: Option<&(
+        crate::inner::SimplexGrasp<T, W>,
+        crate::inner::SimplexFacets<T>,
+    )>,
     closed: bool,
     budget: u64,
 ) -> Result<Epsilon<T>, Error> {
     if !closed {
-        return Ok(Epsilon { value: T::zero(), direction: [T::zero(); MAX_DIM] });
+        return Ok(Epsilon {
+            value: T::zero(),
+            direction: [T::zero(); MAX_DIM],
+        });
     }
     match facets.and_then(|(sg, f)| f.nearest_facet(sg, s.rank)) {
-        Some((value, dir)) => Ok(Epsilon { value, direction: s.lift(g.dim(), &dir) }),
+        Some((value, dir)) => Ok(Epsilon {
+            value,
+            direction: s.lift(g.dim(), &dir),
+        }),
         None => epsilon_of_closed(g, budget),
     }
 }

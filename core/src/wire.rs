@@ -548,10 +548,9 @@ impl core::fmt::Display for WireError {
             WireError::TrailingBytes => write!(f, "bytes after the end of the frame"),
             WireError::Malformed => write!(f, "malformed frame"),
             WireError::UnknownKind => write!(f, "unknown message kind"),
-            WireError::Version { found } => write!(
-                f,
-                "protocol version {found}, expected {PROTOCOL_VERSION}"
-            ),
+            WireError::Version { found } => {
+                write!(f, "protocol version {found}, expected {PROTOCOL_VERSION}")
+            }
             WireError::OutOfRange(what) => write!(f, "field `{what}` out of range"),
         }
     }
@@ -571,7 +570,11 @@ fn pc_err(e: postcard::Error) -> WireError {
 // ---------------------------------------------------------------- validation
 
 fn check(ok: bool, what: &'static str) -> Result<(), WireError> {
-    if ok { Ok(()) } else { Err(WireError::OutOfRange(what)) }
+    if ok {
+        Ok(())
+    } else {
+        Err(WireError::OutOfRange(what))
+    }
 }
 
 fn coord(x: f32) -> bool {
@@ -601,7 +604,10 @@ fn valid_model(m: &Model, dim: u8) -> Result<(), WireError> {
             check(dim == 3, "model")?;
             check(mu_ok(mu), "model.mu")?;
             check(edges_ok(edges), "model.edges")?;
-            check(torsion.is_finite() && (0.0..=MAX_COORD).contains(&torsion), "model.torsion")
+            check(
+                torsion.is_finite() && (0.0..=MAX_COORD).contains(&torsion),
+                "model.torsion",
+            )
         }
     }
 }
@@ -619,11 +625,15 @@ impl ContactSet {
         check(self.dim == 2 || self.dim == 3, "dim")?;
         valid_model(&self.model, self.dim)?;
         check(
-            self.torque_scale.is_finite() && self.torque_scale > 0.0 && self.torque_scale <= MAX_COORD,
+            self.torque_scale.is_finite()
+                && self.torque_scale > 0.0
+                && self.torque_scale <= MAX_COORD,
             "torque_scale",
         )?;
         check(!self.contacts.is_empty(), "contacts")?;
-        self.contacts.iter().try_for_each(|c| valid_contact(c, self.dim))
+        self.contacts
+            .iter()
+            .try_for_each(|c| valid_contact(c, self.dim))
     }
 }
 
@@ -633,14 +643,22 @@ impl Plan {
         check(self.dim == 2 || self.dim == 3, "dim")?;
         valid_model(&self.model, self.dim)?;
         check(
-            self.torque_scale.is_finite() && self.torque_scale > 0.0 && self.torque_scale <= MAX_COORD,
+            self.torque_scale.is_finite()
+                && self.torque_scale > 0.0
+                && self.torque_scale <= MAX_COORD,
             "torque_scale",
         )?;
         check(!self.contacts.is_empty(), "contacts")?;
         for c in &self.contacts {
             valid_contact(&c.at, self.dim)?;
-            check(c.radius.is_finite() && c.radius > 0.0 && c.radius <= MAX_COORD, "radius")?;
-            check(c.min_cos.is_finite() && (-1.0..=1.0).contains(&c.min_cos), "min_cos")?;
+            check(
+                c.radius.is_finite() && c.radius > 0.0 && c.radius <= MAX_COORD,
+                "radius",
+            )?;
+            check(
+                c.min_cos.is_finite() && (-1.0..=1.0).contains(&c.min_cos),
+                "min_cos",
+            )?;
         }
         valid_band(&self.jaw_separation, 0.0, MAX_COORD, "jaw_separation")?;
         valid_band(&self.clamp_force, 0.0, MAX_FORCE, "clamp_force")?;
@@ -672,7 +690,10 @@ impl Checks {
             "checks.margin",
         )?;
         check(fin(self.margin_slack), "checks.margin_slack")?;
-        check(fin(self.sigma_min) && self.sigma_min >= 0.0, "checks.sigma_min")?;
+        check(
+            fin(self.sigma_min) && self.sigma_min >= 0.0,
+            "checks.sigma_min",
+        )?;
         check(fin(self.region_slack), "checks.region_slack")?;
         check(fin(self.force) && self.force >= 0.0, "checks.force")
     }
@@ -876,7 +897,10 @@ mod tests {
             contacts,
             jaw_separation: Band { min: 1.9, max: 2.1 },
             preload: 5.0,
-            clamp_force: Band { min: 1.0, max: 20.0 },
+            clamp_force: Band {
+                min: 1.0,
+                max: 20.0,
+            },
             planned_margin: 0.25,
             min_margin: 0.1,
             min_sigma: 0.0,
@@ -914,7 +938,10 @@ mod tests {
             msg: Message::Plan(p.clone()),
         };
         let mut buf = [0u8; MAX_FRAME];
-        assert_eq!(encode(&f, &mut buf), Err(WireError::OutOfRange("min_margin")));
+        assert_eq!(
+            encode(&f, &mut buf),
+            Err(WireError::OutOfRange("min_margin"))
+        );
         // Encode a valid plan, then patch the last f32 field region by hand: set preload above the band.
         p.min_margin = 0.1;
         p.preload = 50.0;

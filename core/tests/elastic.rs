@@ -1127,14 +1127,29 @@ fn assert_same_elastic(a: &Elastic<f64, 16>, b: &Elastic<f64, 16>, tol: f64) {
     let (ca, cb) = (a.compliance(), b.compliance());
     for i in 0..n {
         for j in 0..n {
-            assert!(close(ka[i][j], kb[i][j], tol), "Ks[{i}][{j}] {} vs {}", ka[i][j], kb[i][j]);
-            assert!(close(ca[i][j], cb[i][j], tol), "C[{i}][{j}] {} vs {}", ca[i][j], cb[i][j]);
+            assert!(
+                close(ka[i][j], kb[i][j], tol),
+                "Ks[{i}][{j}] {} vs {}",
+                ka[i][j],
+                kb[i][j]
+            );
+            assert!(
+                close(ca[i][j], cb[i][j], tol),
+                "C[{i}][{j}] {} vs {}",
+                ca[i][j],
+                cb[i][j]
+            );
         }
     }
     for i in 0..a.len() {
         let (ra, rb) = (a.response(i).unwrap(), b.response(i).unwrap());
         for j in 0..n {
-            assert!(close(ra[j], rb[j], tol), "A[{i}][{j}] {} vs {}", ra[j], rb[j]);
+            assert!(
+                close(ra[j], rb[j], tol),
+                "A[{i}][{j}] {} vs {}",
+                ra[j],
+                rb[j]
+            );
         }
     }
 }
@@ -1159,7 +1174,10 @@ fn sherman_morrison_support_matches_full_recomputation() {
         assert_same_elastic(&e, &full, 1e-10);
         // The updated grasp answers loads like the recomputed one.
         let w = unit(6, &mut rng);
-        let (la, lb) = (e.effective_forces(&w).unwrap(), full.effective_forces(&w).unwrap());
+        let (la, lb) = (
+            e.effective_forces(&w).unwrap(),
+            full.effective_forces(&w).unwrap(),
+        );
         for i in 0..e.len() {
             assert!(close(la[i], lb[i], 1e-10));
         }
@@ -1206,17 +1224,25 @@ fn sherman_morrison_support_on_a_rank_deficient_cylinder() {
     assert_same_elastic(&plus, &full, 1e-10);
     // An axial force is outside span G.
     assert_eq!(
-        e.with_support(&[0.0, 0.0, 1.0, 0.0, 0.0, 0.0], 1.0).unwrap_err(),
+        e.with_support(&[0.0, 0.0, 1.0, 0.0, 0.0, 0.0], 1.0)
+            .unwrap_err(),
         Error::OutsideSpan
     );
-    assert_eq!(e.with_support(&p, 0.0).unwrap_err(), Error::NonPositive { index: 5 });
-    assert_eq!(e.with_support(&p, f64::NAN).unwrap_err(), Error::NonFinite { index: 5 });
+    assert_eq!(
+        e.with_support(&p, 0.0).unwrap_err(),
+        Error::NonPositive { index: 5 }
+    );
+    assert_eq!(
+        e.with_support(&p, f64::NAN).unwrap_err(),
+        Error::NonFinite { index: 5 }
+    );
     // The old preload (padded with 0) stays an admissible preload.
-    plus.check_preload(&[1.0, 1.0, 1.0, 1.0, 1.0, 0.0]).unwrap_or_else(|_| {
-        // λ0 = 1 is balanced only for a balanced pattern; use the auto preload instead.
-        let l0 = e.auto_preload(1.0).unwrap();
-        let mut l = l0[..5].to_vec();
-        l.push(0.0);
-        plus.check_preload(&l).unwrap();
-    });
+    plus.check_preload(&[1.0, 1.0, 1.0, 1.0, 1.0, 0.0])
+        .unwrap_or_else(|_| {
+            // λ0 = 1 is balanced only for a balanced pattern; use the auto preload instead.
+            let l0 = e.auto_preload(1.0).unwrap();
+            let mut l = l0[..5].to_vec();
+            l.push(0.0);
+            plus.check_preload(&l).unwrap();
+        });
 }

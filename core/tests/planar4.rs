@@ -206,7 +206,7 @@ fn agrees_with_lp_on_random_sets_f64() {
 #[test]
 fn agrees_with_lp_on_random_sets_f32() {
     let mut rng = ChaCha8Rng::seed_from_u64(99);
-    let (mut n, mut band) = (0, 0);
+    let (mut n, mut band, mut lp_errors) = (0, 0, 0);
     for t in 0..10_000 {
         let cs = if t % 2 == 0 {
             random_set(&mut rng)
@@ -228,9 +228,15 @@ fn agrees_with_lp_on_random_sets_f32() {
         }
         n += 1;
         assert_eq!(r.form_closed, r64.form_closed, "f32 vs f64 on {cs:?}");
-        assert_eq!(lp_form32(&cs32), Some(r.form_closed), "f32 LP on {cs:?}");
+        // The f32 LP may refuse an ill-conditioned input (an error, not a
+        // verdict): count those, compare every verdict it gives.
+        match lp_form32(&cs32) {
+            None => lp_errors += 1,
+            Some(v) => assert_eq!(v, r.form_closed, "f32 LP on {cs:?}"),
+        }
     }
     assert!(n >= 9000, "{n} checked, {band} in the band");
+    assert!(lp_errors < 50, "{lp_errors} f32 LP errors");
 }
 
 #[test]

@@ -15,7 +15,10 @@ fn c3(p: [f64; 3], n: [f64; 3]) -> Contact3<f64> {
 
 #[test]
 fn nan_and_infinite_numbers_are_rejected_with_the_index() {
-    let cs = [c3([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]), c3([f64::NAN, 0.0, 0.0], [1.0, 0.0, 0.0])];
+    let cs = [
+        c3([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]),
+        c3([f64::NAN, 0.0, 0.0], [1.0, 0.0, 0.0]),
+    ];
     let e = G::from_spatial(&cs, ContactModel::Frictionless, Frame::default()).unwrap_err();
     assert_eq!(e, Error::NonFinite { index: 1 });
     let cs = [c3([0.0, 0.0, 0.0], [f64::INFINITY, 0.0, 0.0])];
@@ -27,12 +30,21 @@ fn nan_and_infinite_numbers_are_rejected_with_the_index() {
 
 #[test]
 fn zero_and_non_unit_normals_are_rejected() {
-    let cs = [Contact2 { p: [0.0, 0.0], n: [0.0, 0.0] }];
+    let cs = [Contact2 {
+        p: [0.0, 0.0],
+        n: [0.0, 0.0],
+    }];
     let e = G::from_planar(&cs, ContactModel::Frictionless, Frame::default()).unwrap_err();
     assert_eq!(e, Error::ZeroNormal { index: 0 });
     let cs = [
-        Contact2 { p: [0.0, 0.0], n: [1.0, 0.0] },
-        Contact2 { p: [0.0, 0.0], n: [0.9, 0.0] },
+        Contact2 {
+            p: [0.0, 0.0],
+            n: [1.0, 0.0],
+        },
+        Contact2 {
+            p: [0.0, 0.0],
+            n: [0.9, 0.0],
+        },
     ];
     let e = G::from_planar(&cs, ContactModel::Frictionless, Frame::default()).unwrap_err();
     assert_eq!(e, Error::NonUnitNormal { index: 1 });
@@ -42,23 +54,58 @@ fn zero_and_non_unit_normals_are_rejected() {
 fn too_many_contacts_or_wrenches_are_rejected() {
     let cs = [c3([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]); 17];
     let e = G::from_spatial(&cs, ContactModel::Frictionless, Frame::default()).unwrap_err();
-    assert_eq!(e, Error::TooMany { given: 17, capacity: 16 });
+    assert_eq!(
+        e,
+        Error::TooMany {
+            given: 17,
+            capacity: 16
+        }
+    );
     // 3 contacts × 8 edges = 24 > 16
     let cs = [c3([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]); 3];
-    let e = G::from_spatial(&cs, ContactModel::Coulomb { mu: 0.5, edges: 8 }, Frame::default())
-        .unwrap_err();
-    assert_eq!(e, Error::TooMany { given: 24, capacity: 16 });
+    let e = G::from_spatial(
+        &cs,
+        ContactModel::Coulomb { mu: 0.5, edges: 8 },
+        Frame::default(),
+    )
+    .unwrap_err();
+    assert_eq!(
+        e,
+        Error::TooMany {
+            given: 24,
+            capacity: 16
+        }
+    );
     let many: Vec<[f64; 2]> = vec![[1.0, 0.0]; 17];
     let refs: Vec<&[f64]> = many.iter().map(|w| &w[..]).collect();
-    assert_eq!(G::from_raw(&refs).unwrap_err(), Error::TooMany { given: 17, capacity: 16 });
+    assert_eq!(
+        G::from_raw(&refs).unwrap_err(),
+        Error::TooMany {
+            given: 17,
+            capacity: 16
+        }
+    );
 }
 
 #[test]
 fn mixed_or_bad_dimensions_are_rejected() {
     let e = G::from_raw(&[&[1.0, 2.0, 3.0], &[1.0, 2.0]]).unwrap_err();
-    assert_eq!(e, Error::Dimension { index: 1, expected: 3, found: 2 });
-    assert!(matches!(G::from_raw(&[&[0.0; 7]]).unwrap_err(), Error::Dimension { .. }));
-    assert!(matches!(G::from_raw(&[&[]]).unwrap_err(), Error::Dimension { .. }));
+    assert_eq!(
+        e,
+        Error::Dimension {
+            index: 1,
+            expected: 3,
+            found: 2
+        }
+    );
+    assert!(matches!(
+        G::from_raw(&[&[0.0; 7]]).unwrap_err(),
+        Error::Dimension { .. }
+    ));
+    assert!(matches!(
+        G::from_raw(&[&[]]).unwrap_err(),
+        Error::Dimension { .. }
+    ));
     assert_eq!(G::from_raw(&[]).unwrap_err(), Error::Empty);
 }
 
@@ -67,10 +114,17 @@ fn bad_model_and_frame_parameters_are_rejected() {
     let cs = [c3([0.0, 0.0, 0.0], [1.0, 0.0, 0.0])];
     for model in [
         ContactModel::Coulomb { mu: -0.1, edges: 4 },
-        ContactModel::Coulomb { mu: f64::NAN, edges: 4 },
+        ContactModel::Coulomb {
+            mu: f64::NAN,
+            edges: 4,
+        },
         ContactModel::Coulomb { mu: 0.5, edges: 2 },
         ContactModel::Coulomb { mu: 0.5, edges: 17 },
-        ContactModel::SoftFinger { mu: 0.5, edges: 4, torsion: -1.0 },
+        ContactModel::SoftFinger {
+            mu: 0.5,
+            edges: 4,
+            torsion: -1.0,
+        },
     ] {
         assert!(matches!(
             G::from_spatial(&cs, model, Frame::default()).unwrap_err(),
@@ -78,15 +132,28 @@ fn bad_model_and_frame_parameters_are_rejected() {
         ));
     }
     for l in [0.0, -1.0, f64::INFINITY] {
-        let f = Frame { reference: [0.0; 3], torque_scale: l };
+        let f = Frame {
+            reference: [0.0; 3],
+            torque_scale: l,
+        };
         assert!(matches!(
             G::from_spatial(&cs, ContactModel::Frictionless, f).unwrap_err(),
             Error::Parameter(_)
         ));
     }
-    let planar = [Contact2 { p: [0.0, 0.0], n: [1.0, 0.0] }];
-    let soft = ContactModel::SoftFinger { mu: 0.5, edges: 4, torsion: 0.1 };
-    assert_eq!(G::from_planar(&planar, soft, Frame::default()).unwrap_err(), Error::SoftFingerInPlane);
+    let planar = [Contact2 {
+        p: [0.0, 0.0],
+        n: [1.0, 0.0],
+    }];
+    let soft = ContactModel::SoftFinger {
+        mu: 0.5,
+        edges: 4,
+        torsion: 0.1,
+    };
+    assert_eq!(
+        G::from_planar(&planar, soft, Frame::default()).unwrap_err(),
+        Error::SoftFingerInPlane
+    );
 }
 
 #[test]
@@ -111,7 +178,10 @@ fn friction_cone_edges_lie_on_the_cone_and_are_symmetric() {
                 sum[i] += w[i];
             }
         }
-        assert!(sum[0].abs() < 1e-9 && sum[1].abs() < 1e-9, "k = {k}: {sum:?}");
+        assert!(
+            sum[0].abs() < 1e-9 && sum[1].abs() < 1e-9,
+            "k = {k}: {sum:?}"
+        );
     }
 }
 
@@ -120,7 +190,11 @@ fn soft_finger_adds_two_torsion_wrenches() {
     let cs = [c3([0.0, 0.0, 0.0], [0.0, 0.0, 1.0])];
     let g = G::from_spatial(
         &cs,
-        ContactModel::SoftFinger { mu: 0.5, edges: 4, torsion: 0.2 },
+        ContactModel::SoftFinger {
+            mu: 0.5,
+            edges: 4,
+            torsion: 0.2,
+        },
         Frame::default(),
     )
     .unwrap();
@@ -132,13 +206,23 @@ fn soft_finger_adds_two_torsion_wrenches() {
 #[test]
 fn planar_antipodal_pinch_needs_friction() {
     let cs = [
-        Contact2 { p: [-1.0, 0.0], n: [1.0, 0.0] },
-        Contact2 { p: [1.0, 0.0], n: [-1.0, 0.0] },
+        Contact2 {
+            p: [-1.0, 0.0],
+            n: [1.0, 0.0],
+        },
+        Contact2 {
+            p: [1.0, 0.0],
+            n: [-1.0, 0.0],
+        },
     ];
     let g = G::from_planar(&cs, ContactModel::Frictionless, Frame::default()).unwrap();
     assert!(!closure(&g).unwrap().is_form_closed());
-    let g = G::from_planar(&cs, ContactModel::Coulomb { mu: 0.5, edges: 2 }, Frame::default())
-        .unwrap();
+    let g = G::from_planar(
+        &cs,
+        ContactModel::Coulomb { mu: 0.5, edges: 2 },
+        Frame::default(),
+    )
+    .unwrap();
     assert!(closure(&g).unwrap().is_form_closed());
 }
 
@@ -146,7 +230,9 @@ fn planar_antipodal_pinch_needs_friction() {
 fn jacobi_eigenvalues_and_singular_values_match_nalgebra_svd() {
     let mut seed = 12345u64;
     let mut rnd = || {
-        seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         ((seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     };
     for n in 1..=6usize {
@@ -160,7 +246,11 @@ fn jacobi_eigenvalues_and_singular_values_match_nalgebra_svd() {
             let max = sv.max();
             let min = if m >= n { sv.min() } else { 0.0 };
             assert!((s.max - max).abs() < 1e-10 * max.max(1.0), "n {n} m {m}");
-            assert!((s.min - min).abs() < 1e-7 * max.max(1.0), "n {n} m {m}: {} vs {min}", s.min);
+            assert!(
+                (s.min - min).abs() < 1e-7 * max.max(1.0),
+                "n {n} m {m}: {} vs {min}",
+                s.min
+            );
         }
     }
     // A hand case: diag(3, 1, 2) rotated: eigenvalues 3, 2, 1.
@@ -171,5 +261,7 @@ fn jacobi_eigenvalues_and_singular_values_match_nalgebra_svd() {
     a[1][0] = 1.0;
     a[2][2] = 2.0;
     let ev = symmetric_eigenvalues(3, a).unwrap();
-    assert!((ev[0] - 3.0).abs() < 1e-14 && (ev[1] - 2.0).abs() < 1e-14 && (ev[2] - 1.0).abs() < 1e-14);
+    assert!(
+        (ev[0] - 3.0).abs() < 1e-14 && (ev[1] - 2.0).abs() < 1e-14 && (ev[2] - 1.0).abs() < 1e-14
+    );
 }

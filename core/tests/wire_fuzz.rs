@@ -10,7 +10,11 @@ use rand_chacha::ChaCha8Rng;
 
 fn unit(rng: &mut ChaCha8Rng, dim: u8) -> [f32; 3] {
     loop {
-        let mut v = [rng.random_range(-1.0f32..1.0), rng.random_range(-1.0f32..1.0), 0.0];
+        let mut v = [
+            rng.random_range(-1.0f32..1.0),
+            rng.random_range(-1.0f32..1.0),
+            0.0,
+        ];
         if dim == 3 {
             v[2] = rng.random_range(-1.0f32..1.0);
         }
@@ -26,7 +30,10 @@ fn contact(rng: &mut ChaCha8Rng, dim: u8) -> Contact {
     for x in p.iter_mut().take(dim as usize) {
         *x = rng.random_range(-2.0f32..2.0);
     }
-    Contact { p, n: unit(rng, dim) }
+    Contact {
+        p,
+        n: unit(rng, dim),
+    }
 }
 
 fn model(rng: &mut ChaCha8Rng, dim: u8) -> Model {
@@ -66,8 +73,11 @@ fn valid_frame(rng: &mut ChaCha8Rng) -> Frame {
         }
         2 => Message::Request(Request::Replan {
             part_id: rng.random(),
-            reason: [ReplanReason::Expired, ReplanReason::CheckFailed, ReplanReason::Reconnect]
-                [rng.random_range(0..3)],
+            reason: [
+                ReplanReason::Expired,
+                ReplanReason::CheckFailed,
+                ReplanReason::Reconnect,
+            ][rng.random_range(0..3)],
         }),
         3 => Message::Request(Request::Heartbeat { t_us: rng.random() }),
         4 => {
@@ -208,7 +218,9 @@ fn one_million_random_and_mutated_frames_never_panic() {
             v
         } else {
             let f = valid_frame(&mut rng);
-            let enc = encode(&f, &mut buf).expect("generated frame must encode").to_vec();
+            let enc = encode(&f, &mut buf)
+                .expect("generated frame must encode")
+                .to_vec();
             assert_eq!(decode(&enc).as_ref(), Ok(&f), "valid frame must round-trip");
             let mut v = enc;
             mutate(&mut rng, &mut v);

@@ -133,7 +133,10 @@ impl GraspIn {
 
     /// [`GraspIn::wrenches`] with a chosen capacity `W` (small grasps run
     /// faster in a small capacity: less stack to clear and copy).
-    pub fn wrenches_in<const W: usize>(&self, normalize: bool) -> Result<Wrenches<f64, W>, CliError> {
+    pub fn wrenches_in<const W: usize>(
+        &self,
+        normalize: bool,
+    ) -> Result<Wrenches<f64, W>, CliError> {
         match (&self.contacts, &self.wrenches) {
             (Some(_), Some(_)) => {
                 Err(input_err("give either `contacts` or `wrenches`, not both".to_string()))

@@ -9,6 +9,19 @@
 //! errors carry the file, the field and what is wrong ([`error::CliError`]).
 
 pub mod cmd;
+pub mod concave;
+pub mod deform;
+pub mod design;
+pub mod dspace;
+pub mod dxf;
+pub mod elastic;
 pub mod error;
+pub mod fem;
 pub mod grasp;
 pub mod input;
+pub mod mesh;
+pub mod part;
+pub mod planner;
+pub mod plate;
+pub mod regions;
+pub mod unilateral;

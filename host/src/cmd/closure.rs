@@ -101,7 +101,10 @@ pub fn analyse(grasp: &GraspIn, args: &Args) -> Result<Report, CliError> {
 
 fn analyse_in<const W: usize>(grasp: &GraspIn, args: &Args) -> Result<Report, CliError> {
     let g = grasp.wrenches_in::<W>(args.normalize)?;
-    let opts = Options { epsilon: !args.no_epsilon, epsilon_budget: args.epsilon_budget };
+    let opts = Options {
+        epsilon: !args.no_epsilon,
+        epsilon_budget: args.epsilon_budget,
+    };
     let a = analyze(&g, &opts).map_err(|e| CliError::Internal(format!("analysis failed: {e}")))?;
     Ok(report(&g, &a))
 }
@@ -248,7 +251,10 @@ fn run_batch(path: &PathBuf, args: &Args) -> Result<(), CliError> {
         }
         let chunk = block.len().div_ceil(threads);
         let results: Vec<Result<Vec<u8>, String>> = if threads == 1 {
-            block.iter().map(|(n, l)| batch_line(l, *n, args, &place)).collect()
+            block
+                .iter()
+                .map(|(n, l)| batch_line(l, *n, args, &place))
+                .collect()
         } else {
             std::thread::scope(|s| {
                 let handles: Vec<_> = block
@@ -264,7 +270,10 @@ fn run_batch(path: &PathBuf, args: &Args) -> Result<(), CliError> {
                     .collect();
                 handles
                     .into_iter()
-                    .flat_map(|h| h.join().unwrap_or_else(|_| vec![Err("worker failed".into())]))
+                    .flat_map(|h| {
+                        h.join()
+                            .unwrap_or_else(|_| vec![Err("worker failed".into())])
+                    })
                     .collect()
             })
         };
@@ -291,7 +300,9 @@ fn run_batch(path: &PathBuf, args: &Args) -> Result<(), CliError> {
     }
     out.flush().map_err(io)?;
     if bad > 0 {
-        return Err(input_err(format!("{bad} line(s) of {place} could not be analysed")));
+        return Err(input_err(format!(
+            "{bad} line(s) of {place} could not be analysed"
+        )));
     }
     Ok(())
 }

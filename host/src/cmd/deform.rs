@@ -1,0 +1,826 @@
+//! `fixel deform`: optimal jaw separation for a two-jaw deform-closure grasp
+//! of a planar elastic part (Gopalakrishnan & Goldberg; ALGORITHMS.md §6, §8.1).
+
+use crate::deform::{AllPairs, AtSigma, Kind, Model, Optimum, Options, PairData, SetupTimes};
+use crate::error::{CliError, input_err};
+use crate::input::load;
+use crate::mesh::{Mesh, P2, PartFile};
+use serde::Serialize;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Arguments of `fixel deform`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct Args {
+    /// The part file (JSON or TOML): outline, holes, material, mesh.
+    pub part: PathBuf,
+    /// Jaw points x0,y0,x1,y1 (snapped to the nearest perimeter nodes).
+    #[arg(
+        long,
+        value_name = "x0,y0,x1,y1",
+        allow_hyphen_values = true,
+        conflicts_with = "all_pairs"
+    )]
+    pub pair: Option<String>,
+    /// Search the optimal (pair, σ) over all admissible perimeter pairs (the default without --pair).
+    #[arg(long)]
+    pub all_pairs: bool,
+    /// Report U_A, U_L and Q at these separations.
+    #[arg(long, value_name = "s1,s2,...", allow_hyphen_values = true)]
+    pub at: Option<String>,
+    /// Number of samples of the σ curve to report.
+    #[arg(long, value_name = "N", default_value_t = 50)]
+    pub curve: usize,
+    /// Jaw pad width (arc length): the load is spread over the nodes under the pad.
+    #[arg(long, value_name = "WIDTH")]
+    pub pad: Option<f64>,
+    /// Evaluate the elastic limit on strain averaged over this radius (default:
+    /// half the pad width with --pad, element strain without).
+    #[arg(long, value_name = "R")]
+    pub strain_radius: Option<f64>,
+    /// Expanding grasp (jaws open inside a hole or slot) instead of contracting.
+    #[arg(long)]
+    pub expanding: bool,
+    /// Let both jaws move at once in the contact graph (8-neighbourhood).
+    #[arg(long)]
+    pub eight: bool,
+    /// Element size h, overriding the part file's mesh size.
+    #[arg(long, value_name = "H")]
+    pub size: Option<f64>,
+    /// Samples of the uniform σ grid (sampled optimum and all-pairs bounds).
+    #[arg(long, value_name = "N", default_value_t = 64)]
+    pub samples: usize,
+    /// Largest number of pairs solved exactly in --all-pairs.
+    #[arg(long, value_name = "N", default_value_t = 200)]
+    pub max_exact: usize,
+    /// Recompute every pair's stiffness with one FEM solve per pair (the paper's method) and compare.
+    #[arg(long)]
+    pub per_pair: bool,
+    /// Mesh-convergence report: solve at LEVELS successive halvings of the element size.
+    #[arg(long, value_name = "LEVELS")]
+    pub converge: Option<usize>,
+    /// Print one JSON object instead of a report.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw the mesh, the jaws and the deformed shape at σ* (SVG).
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+    /// Plot U_A, U_L and Q against σ (SVG).
+    #[arg(long, value_name = "FILE")]
+    pub plot: Option<PathBuf>,
+    /// Write displacement and strain at σ* for ParaView (VTK XML .vtu).
+    #[arg(long, value_name = "FILE")]
+    pub vtu: Option<PathBuf>,
+}
+
+/// The pair in the report.
+#[derive(Serialize, Debug, Clone)]
+pub struct PairOut {
+    /// Mesh node ids of the two jaws.
+    pub nodes: [usize; 2],
+    /// Their points.
+    pub points: [P2; 2],
+}
+
+/// Sampled cross-check.
+#[derive(Serialize, Debug, Clone)]
+pub struct SampledOut {
+    /// σ of the best sample.
+    pub sigma: f64,
+    /// Q there.
+    pub quality: f64,
+    /// Sample spacing Δ.
+    pub delta: f64,
+    /// The paper's bound Δ·max(σ0·k).
+    pub bound: f64,
+    /// The tighter bound Δ·max k(σ0 − σ_lo)₊.
+    pub bound_tight: f64,
+    /// exact − sampled.
+    pub gap: f64,
+}
+
+/// The JSON report (field names are the CLI contract).
+#[derive(Serialize, Debug, Clone)]
+pub struct Report {
+    /// "contracting" | "expanding".
+    pub kind: &'static str,
+    /// Undeformed jaw distance σ0.
+    pub sigma0: f64,
+    /// Effective stiffness k of the pair.
+    pub stiffness: f64,
+    /// Optimal separation σ*.
+    pub sigma_opt: f64,
+    /// Q(σ*).
+    pub quality: f64,
+    /// U_A(σ*).
+    pub u_a: f64,
+    /// U_L(σ*).
+    pub u_l: f64,
+    /// Separation at the elastic limit σ_L.
+    pub sigma_l: f64,
+    /// Largest absolute principal strain per unit compression.
+    pub s_max: f64,
+    /// The pair.
+    pub pair: PairOut,
+    /// Values at the requested separations.
+    pub at: Vec<AtSigma>,
+    /// The σ curve.
+    pub curve: Vec<AtSigma>,
+    /// The sampled optimum with its error bound.
+    pub sampled: SampledOut,
+    /// Pieces visited by the exact sweep.
+    pub exact_pieces: usize,
+    /// All-pairs search summary (null for a given pair).
+    pub all_pairs: Option<AllPairsOut>,
+    /// Mesh size.
+    pub mesh: MeshOut,
+    /// Pad width (null = point jaws).
+    pub pad: Option<f64>,
+    /// Strain-averaging radius (null = element strain).
+    pub strain_radius: Option<f64>,
+    /// Per-pair validation (null unless --per-pair).
+    pub per_pair: Option<PerPairOut>,
+    /// Convergence report (null unless --converge).
+    pub convergence: Option<Vec<LevelOut>>,
+    /// Stage times, seconds.
+    pub times: TimesOut,
+    /// Notes.
+    pub warnings: Vec<String>,
+}
+
+/// All-pairs summary.
+#[derive(Serialize, Debug, Clone)]
+pub struct AllPairsOut {
+    /// Admissible unordered pairs.
+    pub pairs: usize,
+    /// σ-grid intervals of the bounds.
+    pub samples: usize,
+    /// Pairs solved exactly.
+    pub exact_solved: usize,
+    /// The optimum is certified over all pairs.
+    pub certified: bool,
+    /// Largest bound among unsolved pairs.
+    pub next_bound: f64,
+}
+
+/// Mesh summary.
+#[derive(Serialize, Debug, Clone)]
+pub struct MeshOut {
+    /// Nodes.
+    pub nodes: usize,
+    /// Triangles.
+    pub triangles: usize,
+    /// Perimeter nodes p.
+    pub perimeter: usize,
+    /// Admissible ordered pairs (graph vertices).
+    pub graph_vertices: usize,
+}
+
+/// Per-pair mode.
+#[derive(Serialize, Debug, Clone)]
+pub struct PerPairOut {
+    /// Seconds for the per-pair stiffness.
+    pub seconds: f64,
+    /// Seconds of the fast path's compliance + pair table.
+    pub fast_seconds: f64,
+    /// Their ratio.
+    pub speedup: f64,
+    /// FEM solves.
+    pub solves: usize,
+    /// Max relative difference of k.
+    pub max_rel_diff: f64,
+}
+
+/// One refinement level.
+#[derive(Serialize, Debug, Clone)]
+pub struct LevelOut {
+    /// Element size.
+    pub size: f64,
+    /// Nodes.
+    pub nodes: usize,
+    /// k.
+    pub stiffness: f64,
+    /// s_max.
+    pub s_max: f64,
+    /// max U_L = ½ k c_L².
+    pub u_l_max: f64,
+    /// σ*.
+    pub sigma_opt: f64,
+    /// Q*.
+    pub quality: f64,
+    /// Relative change of σ* from the previous level.
+    pub sigma_opt_change: Option<f64>,
+    /// Relative change of k.
+    pub stiffness_change: Option<f64>,
+    /// Relative change of U_L max.
+    pub u_l_change: Option<f64>,
+}
+
+/// Stage times.
+#[derive(Serialize, Debug, Clone, Default)]
+pub struct TimesOut {
+    /// Meshing.
+    pub mesh: f64,
+    /// Model set-up.
+    pub setup: SetupTimes,
+    /// Optimum search.
+    pub optimum: f64,
+    /// Total.
+    pub total: f64,
+}
+
+fn parse_list(s: &str, what: &str) -> Result<Vec<f64>, CliError> {
+    s.split(',')
+        .map(|w| {
+            w.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| input_err(format!("{what}: `{w}` is not a number")))
+        })
+        .collect()
+}
+
+/// Loads and meshes the part; jaw points on the outline become mesh vertices.
+pub fn load_mesh(
+    path: &Path,
+    size: Option<f64>,
+    pins: &[P2],
+) -> Result<(PartFile, Mesh), CliError> {
+    let mut part: PartFile = load(path)?;
+    if let Some(outer) = part.outer.as_mut() {
+        for &q in pins {
+            insert_on_edge(outer, q);
+        }
+    }
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mesh = part
+        .mesh(dir, size)
+        .map_err(|e| e.at(&path.display().to_string()))?;
+    Ok((part, mesh))
+}
+
+fn insert_on_edge(ring: &mut Vec<P2>, q: P2) {
+    let n = ring.len();
+    let scale = ring
+        .iter()
+        .fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()))
+        .max(1.0);
+    for i in 0..n {
+        let (a, b) = (ring[i], ring[(i + 1) % n]);
+        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+        let l2 = dx * dx + dy * dy;
+        let s = ((q[0] - a[0]) * dx + (q[1] - a[1]) * dy) / l2;
+        let d = ((q[0] - a[0]) * dy - (q[1] - a[1]) * dx).abs() / l2.sqrt();
+        if d < 1e-9 * scale && s > 1e-6 && s < 1.0 - 1e-6 {
+            ring.insert(i + 1, q);
+            return;
+        }
+    }
+}
+
+struct Solved {
+    model: Model,
+    times: SetupTimes,
+    data: PairData,
+    exact: Optimum,
+    all: Option<AllPairs>,
+    optimum_secs: f64,
+}
+
+fn solve(
+    mesh: Mesh,
+    part: &PartFile,
+    args: &Args,
+    pins: Option<[P2; 2]>,
+    quiet: bool,
+) -> Result<Solved, CliError> {
+    let opts = Options {
+        kind: if args.expanding {
+            Kind::Expanding
+        } else {
+            Kind::Contracting
+        },
+        pad: args.pad,
+        eight: args.eight,
+        check_line: true,
+        strain_radius: args.strain_radius.or(args.pad.map(|w| 0.5 * w)),
+    };
+    let (model, times) = Model::new(mesh, part.material, opts)?;
+    let t = Instant::now();
+    let (data, exact, all) = if let Some([a, b]) = pins {
+        let (i, j) = (model.nearest_perimeter(a), model.nearest_perimeter(b));
+        let v = i * model.p() + j;
+        let d = model.pair_data(v)?;
+        let o = model.optimum_exact(&d);
+        (d, o, None)
+    } else {
+        let bar = progress_bar(quiet);
+        let all = model.optimum_all_pairs(args.samples, args.max_exact, |stage, k, n| {
+            if let Some(b) = &bar {
+                b.set_length(n as u64);
+                b.set_position(k as u64);
+                b.set_message(stage.to_string());
+            }
+        });
+        if let Some(b) = bar {
+            b.finish_and_clear();
+        }
+        let Some((d, o)) = all.best.clone() else {
+            return Err(input_err(
+                "no admissible jaw pair with positive quality was found",
+            ));
+        };
+        (d, o, Some(all))
+    };
+    Ok(Solved {
+        model,
+        times,
+        data,
+        exact,
+        all,
+        optimum_secs: t.elapsed().as_secs_f64(),
+    })
+}
+
+fn progress_bar(quiet: bool) -> Option<indicatif::ProgressBar> {
+    if quiet {
+        return None;
+    }
+    let b = indicatif::ProgressBar::new(1);
+    b.set_style(
+        indicatif::ProgressStyle::with_template("{msg:>8} [{bar:40}] {pos}/{len} {elapsed}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    Some(b)
+}
+
+/// Runs `fixel deform`.
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let total = Instant::now();
+    let name = args.part.display().to_string();
+    let pins = match &args.pair {
+        Some(s) => {
+            let v = parse_list(s, "--pair")?;
+            if v.len() != 4 {
+                return Err(input_err("--pair: give four numbers x0,y0,x1,y1"));
+            }
+            Some([[v[0], v[1]], [v[2], v[3]]])
+        }
+        None => None,
+    };
+    let at_list = match &args.at {
+        Some(s) => parse_list(s, "--at")?,
+        None => Vec::new(),
+    };
+    let pin_pts: Vec<P2> = pins.map(|p| p.to_vec()).unwrap_or_default();
+    let t_mesh = Instant::now();
+    let (part, mesh) = load_mesh(&args.part, args.size, &pin_pts)?;
+    let mesh_secs = t_mesh.elapsed().as_secs_f64();
+    let base_size = args.size.or(match &part.mesh {
+        Some(crate::mesh::MeshSpec::Size { size, .. }) => Some(*size),
+        Some(crate::mesh::MeshSpec::MaxArea { max_area, .. }) => {
+            Some((max_area * 4.0 / 3f64.sqrt()).sqrt())
+        }
+        _ => None,
+    });
+    let quiet = args.json || !std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let s = solve(mesh, &part, args, pins, quiet).map_err(|e| e.at(&name))?;
+    let m = &s.model;
+    let d = &s.data;
+    let p = m.p();
+    let (i, j) = (d.v / p, d.v % p);
+    let (samp, delta, bound, tight) = m.optimum_sampled(d, args.samples.max(2) + 1);
+    let mut warnings = Vec::new();
+    if s.exact.quality <= 0.0 {
+        warnings.push("no deform closure: U_A = 0 at every separation (not a strict local minimum, or no compression)".into());
+    }
+    if let Some(a) = &s.all
+        && !a.certified
+    {
+        warnings.push(format!(
+            "all-pairs optimum not certified: stopped after {} exact pairs (raise --max-exact)",
+            a.exact_solved
+        ));
+    }
+    let per_pair = if args.per_pair {
+        let t = Instant::now();
+        let k = m.per_pair_stiffness(|_, _| {});
+        let secs = t.elapsed().as_secs_f64();
+        let mut worst = 0.0f64;
+        let mut solves = 0;
+        for v in 0..k.len() {
+            if m.valid[v] {
+                worst = worst.max((k[v] - m.k[v]).abs() / m.k[v]);
+                if v / p < v % p {
+                    solves += 1;
+                }
+            }
+        }
+        let fast = s.times.compliance + s.times.pairs;
+        Some(PerPairOut {
+            seconds: secs,
+            fast_seconds: fast,
+            speedup: secs / fast.max(1e-12),
+            solves,
+            max_rel_diff: worst,
+        })
+    } else {
+        None
+    };
+    let convergence = match args.converge {
+        Some(levels) if levels >= 1 => {
+            let h0 = base_size.ok_or_else(|| {
+                input_err("--converge needs a mesh size (part file `mesh.size` or --size)")
+            })?;
+            let mut out: Vec<LevelOut> = Vec::new();
+            for l in 0..levels {
+                let h = h0 / 2f64.powi(l as i32);
+                let (_, mesh) = load_mesh(&args.part, Some(h), &pin_pts)?;
+                let nodes = mesh.nodes.len();
+                let sl = solve(
+                    mesh,
+                    &part,
+                    args,
+                    Some(pins.unwrap_or([m.pos(i), m.pos(j)])),
+                    true,
+                )?;
+                let ulm = 0.5 * sl.data.k * sl.data.c_l * sl.data.c_l;
+                let rel = |a: f64, b: f64| ((a - b) / b).abs();
+                let prev = out.last();
+                out.push(LevelOut {
+                    size: h,
+                    nodes,
+                    stiffness: sl.data.k,
+                    s_max: sl.data.s_max,
+                    u_l_max: ulm,
+                    sigma_opt: sl.exact.sigma,
+                    quality: sl.exact.quality,
+                    sigma_opt_change: prev.map(|q| rel(sl.exact.sigma, q.sigma_opt)),
+                    stiffness_change: prev.map(|q| rel(sl.data.k, q.stiffness)),
+                    u_l_change: prev.map(|q| rel(ulm, q.u_l_max)),
+                });
+            }
+            Some(out)
+        }
+        _ => None,
+    };
+    let (lo, _) = m.t_range(d);
+    let sigma_l = m.to_sigma(lo);
+    let report = Report {
+        kind: if args.expanding {
+            "expanding"
+        } else {
+            "contracting"
+        },
+        sigma0: d.sigma0,
+        stiffness: d.k,
+        sigma_opt: s.exact.sigma,
+        quality: s.exact.quality,
+        u_a: s.exact.u_a,
+        u_l: s.exact.u_l,
+        sigma_l,
+        s_max: d.s_max,
+        pair: PairOut {
+            nodes: [m.perim[i], m.perim[j]],
+            points: [m.pos(i), m.pos(j)],
+        },
+        at: at_list.iter().map(|&x| m.at(d, x)).collect(),
+        curve: if args.curve > 0 {
+            m.curve(d, args.curve)
+        } else {
+            Vec::new()
+        },
+        sampled: SampledOut {
+            sigma: samp.sigma,
+            quality: samp.quality,
+            delta,
+            bound,
+            bound_tight: tight,
+            gap: s.exact.quality - samp.quality,
+        },
+        exact_pieces: s.exact.evaluations,
+        all_pairs: s.all.as_ref().map(|a| AllPairsOut {
+            pairs: a.pairs,
+            samples: a.samples,
+            exact_solved: a.exact_solved,
+            certified: a.certified,
+            next_bound: a.next_bound,
+        }),
+        mesh: MeshOut {
+            nodes: m.mesh.nodes.len(),
+            triangles: m.mesh.tris.len(),
+            perimeter: p,
+            graph_vertices: m.valid.iter().filter(|&&x| x).count(),
+        },
+        pad: args.pad,
+        strain_radius: args.strain_radius.or(args.pad.map(|w| 0.5 * w)),
+        per_pair,
+        convergence,
+        times: TimesOut {
+            mesh: mesh_secs,
+            setup: s.times,
+            optimum: s.optimum_secs,
+            total: total.elapsed().as_secs_f64(),
+        },
+        warnings,
+    };
+    let io = |e: std::io::Error| CliError::Internal(e.to_string());
+    if let Some(f) = &args.svg {
+        std::fs::write(f, mesh_svg(m, d, s.exact.sigma)).map_err(io)?;
+    }
+    if let Some(f) = &args.plot {
+        let c = m.curve(d, args.curve.max(200));
+        std::fs::write(f, plot_svg(&c, s.exact.sigma, d.sigma0)).map_err(io)?;
+    }
+    if let Some(f) = &args.vtu {
+        std::fs::write(f, vtu(m, d, s.exact.sigma)).map_err(io)?;
+    }
+    let out = std::io::stdout();
+    let mut out = out.lock();
+    if args.json {
+        serde_json::to_writer(&mut out, &report).map_err(|e| CliError::Internal(e.to_string()))?;
+        writeln!(out).map_err(io)?;
+    } else {
+        write!(out, "{}", human(&report, &name)).map_err(io)?;
+    }
+    Ok(())
+}
+
+/// The human-readable report.
+pub fn human(r: &Report, name: &str) -> String {
+    let mut s = format!(
+        "{name}: {} two-jaw grasp, mesh {} nodes / {} triangles, {} perimeter nodes\n",
+        r.kind, r.mesh.nodes, r.mesh.triangles, r.mesh.perimeter
+    );
+    s += &format!(
+        "  pair: nodes {} {} at ({:.4}, {:.4}) ({:.4}, {:.4})\n",
+        r.pair.nodes[0],
+        r.pair.nodes[1],
+        r.pair.points[0][0],
+        r.pair.points[0][1],
+        r.pair.points[1][0],
+        r.pair.points[1][1]
+    );
+    s += &format!(
+        "  sigma0 {:.6}  stiffness {:.6}  s_max {:.6}  sigma_L {:.6}\n",
+        r.sigma0, r.stiffness, r.s_max, r.sigma_l
+    );
+    s += &format!(
+        "  optimum: sigma* {:.6}  Q {:.6}  (U_A {:.6}, U_L {:.6}; {} pieces)\n",
+        r.sigma_opt, r.quality, r.u_a, r.u_l, r.exact_pieces
+    );
+    s += &format!(
+        "  sampled: sigma {:.6}  Q {:.6}  gap {:.3e} <= bound {:.3e} (Δ {:.4})\n",
+        r.sampled.sigma, r.sampled.quality, r.sampled.gap, r.sampled.bound, r.sampled.delta
+    );
+    if let Some(a) = &r.all_pairs {
+        s += &format!(
+            "  all pairs: {} pairs, {} solved exactly, certified {}\n",
+            a.pairs, a.exact_solved, a.certified
+        );
+    }
+    for a in &r.at {
+        s += &format!(
+            "  at sigma {:.6}: U_A {:.6} U_L {:.6} Q {:.6}\n",
+            a.sigma, a.u_a, a.u_l, a.q
+        );
+    }
+    if let Some(pp) = &r.per_pair {
+        s += &format!(
+            "  per-pair: {} solves in {:.3} s vs {:.3} s fast ({:.0}x), max rel diff {:.2e}\n",
+            pp.solves, pp.seconds, pp.fast_seconds, pp.speedup, pp.max_rel_diff
+        );
+    }
+    if let Some(c) = &r.convergence {
+        s += "  convergence: size nodes stiffness s_max U_L_max sigma* (change)\n";
+        for l in c {
+            s += &format!(
+                "    {:.4} {:>7} {:.6} {:.6} {:.6} {:.6} ({})\n",
+                l.size,
+                l.nodes,
+                l.stiffness,
+                l.s_max,
+                l.u_l_max,
+                l.sigma_opt,
+                l.sigma_opt_change
+                    .map_or("-".into(), |x| format!("{:.3}%", 100.0 * x))
+            );
+        }
+    }
+    s += &format!("  time {:.3} s\n", r.times.total);
+    for w in &r.warnings {
+        s += &format!("  warning: {w}\n");
+    }
+    s
+}
+
+fn deformed(m: &Model, d: &PairData, sigma: f64) -> (Vec<f64>, f64) {
+    let c = (m.s0(d.v) - m.to_t(sigma)).max(0.0);
+    (d.u_unit.iter().map(|u| u * c).collect(), c)
+}
+
+/// SVG of the mesh (grey), the deformed mesh at σ* (blue, displacement to
+/// scale) and the two jaws (red arrows along the jaw line).
+pub fn mesh_svg(m: &Model, d: &PairData, sigma: f64) -> String {
+    let (u, _) = deformed(m, d, sigma);
+    let nodes = &m.mesh.nodes;
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for (k, p) in nodes.iter().enumerate() {
+        for c in 0..2 {
+            for x in [p[c], p[c] + u[2 * k + c]] {
+                lo[c] = lo[c].min(x);
+                hi[c] = hi[c].max(x);
+            }
+        }
+    }
+    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-300);
+    let pad = 0.12 * span;
+    let w = 800.0;
+    let sc = w / (span + 2.0 * pad);
+    let tx = |x: f64| (x - lo[0] + pad) * sc;
+    let ty = |y: f64| (hi[1] - y + pad) * sc;
+    let hgt = ((hi[1] - lo[1]) + 2.0 * pad) * sc;
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{hgt:.0}\" viewBox=\"0 0 {w:.1} {hgt:.1}\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
+    );
+    let mut tri_path = |off: &dyn Fn(usize, usize) -> f64, color: &str, width: f64| {
+        let mut path = String::new();
+        for t in &m.mesh.tris {
+            let pt = |k: usize| {
+                (
+                    tx(nodes[t[k]][0] + off(t[k], 0)),
+                    ty(nodes[t[k]][1] + off(t[k], 1)),
+                )
+            };
+            let (a, b, c) = (pt(0), pt(1), pt(2));
+            path += &format!(
+                "M{:.2} {:.2}L{:.2} {:.2}L{:.2} {:.2}Z",
+                a.0, a.1, b.0, b.1, c.0, c.1
+            );
+        }
+        s += &format!(
+            "<path d=\"{path}\" fill=\"none\" stroke=\"{color}\" stroke-width=\"{width}\"/>\n"
+        );
+    };
+    tri_path(&|_, _| 0.0, "#bbbbbb", 0.5);
+    tri_path(&|n, c| u[2 * n + c], "#1f5fbf", 0.6);
+    let p = m.p();
+    let (i, j) = (d.v / p, d.v % p);
+    let (a, b) = (m.perim[i], m.perim[j]);
+    let pa = [nodes[a][0] + u[2 * a], nodes[a][1] + u[2 * a + 1]];
+    let pb = [nodes[b][0] + u[2 * b], nodes[b][1] + u[2 * b + 1]];
+    let e = [
+        (pb[0] - pa[0]) / (pb[0] - pa[0]).hypot(pb[1] - pa[1]),
+        (pb[1] - pa[1]) / (pb[0] - pa[0]).hypot(pb[1] - pa[1]),
+    ];
+    let sign = if m.opts.kind == Kind::Contracting {
+        1.0
+    } else {
+        -1.0
+    };
+    let l = 0.1 * span;
+    for (q, dir) in [(pa, sign), (pb, -sign)] {
+        let tail = [q[0] - dir * e[0] * l, q[1] - dir * e[1] * l];
+        s += &format!(
+            "<line x1=\"{:.2}\" y1=\"{:.2}\" x2=\"{:.2}\" y2=\"{:.2}\" stroke=\"#d62728\" stroke-width=\"4\"/><circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"5\" fill=\"#d62728\"/>\n",
+            tx(tail[0]),
+            ty(tail[1]),
+            tx(q[0]),
+            ty(q[1]),
+            tx(q[0]),
+            ty(q[1])
+        );
+    }
+    s += &format!(
+        "<text x=\"10\" y=\"20\" font-family=\"sans-serif\" font-size=\"14\">deformed at σ* = {sigma:.4} (σ0 = {:.4}); grey: undeformed</text>\n</svg>\n",
+        d.sigma0
+    );
+    s
+}
+
+/// SVG plot of U_A, U_L and Q against σ (the paper's figure).
+pub fn plot_svg(c: &[AtSigma], sigma_opt: f64, sigma0: f64) -> String {
+    let (w, h, ml, mb, mt, mr) = (720.0, 440.0, 70.0, 50.0, 30.0, 20.0);
+    let xs: Vec<f64> = c.iter().map(|a| a.sigma).collect();
+    let (x0, x1) = (
+        xs.iter().copied().fold(f64::INFINITY, f64::min),
+        xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+    );
+    let ymax = c
+        .iter()
+        .flat_map(|a| [a.u_a, a.u_l])
+        .filter(|y| y.is_finite())
+        .fold(0.0f64, f64::max)
+        .max(1e-300)
+        * 1.05;
+    let px = |x: f64| ml + (x - x0) / (x1 - x0).max(1e-300) * (w - ml - mr);
+    let py = |y: f64| h - mb - (y.min(ymax) / ymax) * (h - mb - mt);
+    let mut s = format!(
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<line x1=\"{ml}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"black\"/><line x1=\"{ml}\" y1=\"{mt}\" x2=\"{ml}\" y2=\"{}\" stroke=\"black\"/>\n",
+        h - mb,
+        w - mr,
+        h - mb,
+        h - mb
+    );
+    for (k, (name, color)) in [("U_A", "#1f77b4"), ("U_L", "#2ca02c"), ("Q", "#d62728")]
+        .iter()
+        .enumerate()
+    {
+        let pts: Vec<String> = c
+            .iter()
+            .map(|a| {
+                let y = match k {
+                    0 => a.u_a,
+                    1 => a.u_l,
+                    _ => a.q,
+                };
+                format!(
+                    "{:.2},{:.2}",
+                    px(a.sigma),
+                    py(if y.is_finite() { y } else { ymax })
+                )
+            })
+            .collect();
+        let wdt = if k == 2 { 3.0 } else { 1.8 };
+        s += &format!(
+            "<polyline points=\"{}\" fill=\"none\" stroke=\"{color}\" stroke-width=\"{wdt}\"/>\n",
+            pts.join(" ")
+        );
+        s += &format!(
+            "<text x=\"{}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"14\" fill=\"{color}\">{name}</text>\n",
+            w - mr - 60.0,
+            mt + 18.0 * (k as f64 + 1.0)
+        );
+    }
+    s += &format!(
+        "<line x1=\"{x:.2}\" y1=\"{mt}\" x2=\"{x:.2}\" y2=\"{}\" stroke=\"gray\" stroke-dasharray=\"4 3\"/>\n<text x=\"{x:.2}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"12\">σ* = {sigma_opt:.4}</text>\n",
+        h - mb,
+        mt - 8.0,
+        x = px(sigma_opt)
+    );
+    for k in 0..=4 {
+        let x = x0 + (x1 - x0) * k as f64 / 4.0;
+        let y = ymax * k as f64 / 4.0;
+        s += &format!(
+            "<text x=\"{:.2}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"middle\">{x:.3}</text>\n<text x=\"{}\" y=\"{:.2}\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"end\">{y:.3}</text>\n",
+            px(x),
+            h - mb + 16.0,
+            ml - 6.0,
+            py(y) + 4.0
+        );
+    }
+    s += &format!(
+        "<text x=\"{}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"13\" text-anchor=\"middle\">jaw separation σ (σ0 = {sigma0:.4})</text>\n</svg>\n",
+        (ml + w - mr) / 2.0,
+        h - 10.0
+    );
+    s
+}
+
+/// VTK XML unstructured grid with point displacement and cell strain,
+/// max-abs principal strain and stress at σ*.
+pub fn vtu(m: &Model, d: &PairData, sigma: f64) -> String {
+    let (u, _) = deformed(m, d, sigma);
+    let nodes = &m.mesh.nodes;
+    let strains = m.fem.strains(&u);
+    let stresses = m.fem.stresses(&u);
+    let (n, ne) = (nodes.len(), m.mesh.tris.len());
+    let mut s = format!(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{ne}\">\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n"
+    );
+    for p in nodes {
+        s += &format!("{} {} 0\n", p[0], p[1]);
+    }
+    s += "</DataArray>\n</Points>\n<PointData Vectors=\"displacement\">\n<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    for k in 0..n {
+        s += &format!("{} {} 0\n", u[2 * k], u[2 * k + 1]);
+    }
+    s += "</DataArray>\n</PointData>\n<CellData Scalars=\"max_abs_principal_strain\">\n<DataArray type=\"Float64\" Name=\"strain\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    for e in &strains {
+        s += &format!("{} {} {}\n", e[0], e[1], e[2]);
+    }
+    s += "</DataArray>\n<DataArray type=\"Float64\" Name=\"max_abs_principal_strain\" format=\"ascii\">\n";
+    for e in &strains {
+        s += &format!("{}\n", crate::fem::max_abs_principal(*e));
+    }
+    s += "</DataArray>\n<DataArray type=\"Float64\" Name=\"stress\" NumberOfComponents=\"3\" format=\"ascii\">\n";
+    for e in &stresses {
+        s += &format!("{} {} {}\n", e[0], e[1], e[2]);
+    }
+    s += "</DataArray>\n</CellData>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
+    for t in &m.mesh.tris {
+        s += &format!("{} {} {}\n", t[0], t[1], t[2]);
+    }
+    s += "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
+    for k in 0..ne {
+        s += &format!("{}\n", 3 * (k + 1));
+    }
+    s += "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
+    for _ in 0..ne {
+        s += "5\n";
+    }
+    s += "</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
+    s
+}

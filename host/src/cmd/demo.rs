@@ -1,0 +1,238 @@
+//! `fixel demo`: the planner and the simulated controller together on a bundled scenario.
+
+use crate::error::CliError;
+use serde_json::{Value, json};
+use std::io::{BufRead, BufReader, Write};
+use std::path::PathBuf;
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// The bundled scenario (examples/scenarios/square-block.json).
+pub const BUNDLED_SCENARIO: &str = include_str!("../../../examples/scenarios/square-block.json");
+
+/// Arguments of `fixel demo`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Print the summary as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Another scenario file instead of the bundled one.
+    #[arg(long, value_name = "FILE")]
+    pub scenario: Option<PathBuf>,
+    /// Run length in ms (default: the scenario's).
+    #[arg(long)]
+    pub run_ms: Option<u64>,
+    /// iceoryx2 domain to run in (default: a fresh one per run).
+    #[arg(long)]
+    pub domain: Option<String>,
+    /// The controller binary (default: `fixel-firmware-sim` next to `fixel`, or $FIXEL_FIRMWARE_SIM).
+    #[arg(long, value_name = "PATH")]
+    pub firmware: Option<PathBuf>,
+}
+
+fn internal(e: impl std::fmt::Display) -> CliError {
+    CliError::Internal(e.to_string())
+}
+
+/// Finds a sibling binary of the running `fixel` (both are built into the same target dir).
+pub fn sibling_binary(name: &str) -> Option<PathBuf> {
+    let exe = std::env::current_exe().ok()?;
+    let dir = exe.parent()?;
+    [dir.join(name), dir.parent()?.join(name)]
+        .into_iter()
+        .find(|p| p.is_file())
+}
+
+struct Reaper(Option<Child>);
+impl Drop for Reaper {
+    fn drop(&mut self) {
+        if let Some(c) = self.0.as_mut() {
+            let _ = c.kill();
+            let _ = c.wait();
+        }
+    }
+}
+
+/// Runs `fixel demo`.
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let scenario_path = match &args.scenario {
+        Some(p) => p.clone(),
+        None => {
+            let p = std::env::temp_dir().join(format!("fixel-demo-{}.json", std::process::id()));
+            std::fs::write(&p, BUNDLED_SCENARIO).map_err(internal)?;
+            p
+        }
+    };
+    let result = run_with(args, &scenario_path);
+    if args.scenario.is_none() {
+        let _ = std::fs::remove_file(&scenario_path);
+    }
+    result
+}
+
+fn run_with(args: &Args, scenario: &PathBuf) -> Result<(), CliError> {
+    let firmware = args
+        .firmware
+        .clone()
+        .or_else(|| std::env::var_os("FIXEL_FIRMWARE_SIM").map(PathBuf::from))
+        .or_else(|| sibling_binary("fixel-firmware-sim"))
+        .ok_or_else(|| {
+            internal("cannot find the fixel-firmware-sim binary next to fixel (build the workspace: cargo build --workspace) or pass --firmware")
+        })?;
+    let fresh_domain = args.domain.is_none();
+    let domain = args
+        .domain
+        .clone()
+        .unwrap_or_else(|| format!("fixel_demo_{}_", std::process::id()));
+    let me = std::env::current_exe().map_err(internal)?;
+
+    // The planner: wait for its ready line.
+    let mut planner = Reaper(Some(
+        Command::new(&me)
+            .arg("serve")
+            .arg("--catalog")
+            .arg(scenario)
+            .args(["--domain", &domain, "--until-stdin-eof"])
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::inherit())
+            .spawn()
+            .map_err(|e| internal(format!("cannot start the planner: {e}")))?,
+    ));
+    let p = planner.0.as_mut().ok_or_else(|| internal("planner"))?;
+    let mut planner_out =
+        BufReader::new(p.stdout.take().ok_or_else(|| internal("planner stdout"))?);
+    let mut line = String::new();
+    let t0 = Instant::now();
+    loop {
+        line.clear();
+        let n = planner_out.read_line(&mut line).map_err(internal)?;
+        if n == 0 {
+            return Err(internal("the planner exited before it was ready"));
+        }
+        if line.contains("\"ready\"") {
+            break;
+        }
+        if t0.elapsed() > Duration::from_secs(10) {
+            return Err(internal("the planner did not get ready in 10 s"));
+        }
+    }
+
+    // The controller: run it to the end, keep its summary.
+    let mut cmd = Command::new(&firmware);
+    cmd.arg(scenario).args(["--domain", &domain]);
+    if let Some(ms) = args.run_ms {
+        cmd.args(["--run-ms", &ms.to_string()]);
+    }
+    let fw = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .output()
+        .map_err(|e| internal(format!("cannot run {}: {e}", firmware.display())))?;
+    let text = String::from_utf8_lossy(&fw.stdout);
+    let mut summary: Option<Value> = None;
+    let mut events = Vec::new();
+    for l in text.lines() {
+        if let Ok(v) = serde_json::from_str::<Value>(l) {
+            if let Some(s) = v.get("summary") {
+                summary = Some(s.clone());
+            } else {
+                events.push(v);
+            }
+        }
+    }
+
+    // Stop the planner (end of its stdin), keep its counters.
+    if let Some(mut c) = planner.0.take() {
+        drop(c.stdin.take());
+        let mut planner_stats = Value::Null;
+        let mut rest = String::new();
+        while planner_out.read_line(&mut rest).map_err(internal)? > 0 {
+            if let Ok(v) = serde_json::from_str::<Value>(rest.trim())
+                && let Some(s) = v.get("planner")
+            {
+                planner_stats = s.clone();
+            }
+            rest.clear();
+        }
+        let _ = c.wait();
+        if fresh_domain {
+            crate::planner::remove_domain_counter(&domain);
+        }
+        return report(args, summary, events, planner_stats, fw.status.code());
+    }
+    Err(internal("planner vanished"))
+}
+
+fn report(
+    args: &Args,
+    summary: Option<Value>,
+    events: Vec<Value>,
+    planner: Value,
+    code: Option<i32>,
+) -> Result<(), CliError> {
+    let s = summary.ok_or_else(|| {
+        internal(format!(
+            "the controller printed no summary (exit code {code:?})"
+        ))
+    })?;
+    let get = |k: &str| s.get(k).cloned().unwrap_or(Value::Null);
+    let out = json!({
+        "scenario": get("scenario"),
+        "ticks": get("ticks"),
+        "deadline_misses": get("deadline_misses"),
+        "tick_overruns": get("tick_overruns"),
+        "worst_margin": get("worst_margin"),
+        "states": get("states"),
+        "rtt_us": get("rtt_us"),
+        "safety_violations": get("safety_violations"),
+        "final_state": get("final_state"),
+        "tick_cost_us": get("tick_cost_us"),
+        "allocations_in_hold_ticks": get("allocations_in_hold_ticks"),
+        "allocations_by_part": get("allocations_by_part"),
+        "transitions": events,
+        "planner": planner,
+        "controller_exit_code": code,
+    });
+    let stdout = std::io::stdout();
+    let mut o = stdout.lock();
+    let io = |e: std::io::Error| internal(e);
+    if args.json {
+        writeln!(o, "{out}").map_err(io)?;
+    } else {
+        writeln!(o, "fixel demo: {}", out["scenario"].as_str().unwrap_or("?")).map_err(io)?;
+        writeln!(
+            o,
+            "  ticks {} (overruns {}), planner deadline misses {}, safety violations {}",
+            out["ticks"], out["tick_overruns"], out["deadline_misses"], out["safety_violations"]
+        )
+        .map_err(io)?;
+        writeln!(o, "  worst margin while holding {}", out["worst_margin"]).map_err(io)?;
+        if let Some(st) = out["states"].as_object() {
+            let parts: Vec<String> = st.iter().map(|(k, v)| format!("{k} {v} s")).collect();
+            writeln!(o, "  time in states: {}", parts.join(", ")).map_err(io)?;
+        }
+        writeln!(
+            o,
+            "  round trip to the planner: p50 {} us, p99 {} us",
+            out["rtt_us"]["p50"], out["rtt_us"]["p99"]
+        )
+        .map_err(io)?;
+        writeln!(
+            o,
+            "  planner: {} requests, {} plans ({} cached), {} telemetry messages, {} lost",
+            out["planner"]["requests"],
+            out["planner"]["plans"],
+            out["planner"]["cache_hits"],
+            out["planner"]["telemetry"],
+            out["planner"]["telemetry_dropped"]
+        )
+        .map_err(io)?;
+        writeln!(o, "  final state: {}", out["final_state"]).map_err(io)?;
+    }
+    match code {
+        Some(0) => Ok(()),
+        Some(3) => Err(internal("the controller reported a safety violation")),
+        c => Err(internal(format!("the controller failed (exit code {c:?})"))),
+    }
+}

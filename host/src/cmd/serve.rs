@@ -1,0 +1,72 @@
+//! `fixel serve`: the planner service over iceoryx2 (see [`crate::planner`]).
+
+use crate::error::{CliError, input_err};
+use crate::planner::{Planner, ServeOptions, load_catalog, serve};
+use std::io::{Read, Write};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Arguments of `fixel serve`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// Part catalog: scenario files (`"part": {...}`) or catalogs (`"parts": [...]`), JSON or TOML.
+    #[arg(long = "catalog", value_name = "FILE")]
+    pub catalog: Vec<PathBuf>,
+    /// iceoryx2 domain: the prefix of every shared resource (default: iceoryx2's own, or $FIXEL_IPC_DOMAIN).
+    #[arg(long)]
+    pub domain: Option<String>,
+    /// Print the start and final lines as JSON (they always are; accepted for uniformity).
+    #[arg(long)]
+    pub json: bool,
+    /// Also stop when standard input reaches end of file (for supervisors such as `fixel demo`).
+    #[arg(long, hide = true)]
+    pub until_stdin_eof: bool,
+}
+
+/// Runs `fixel serve` until SIGINT / SIGTERM: one `{"event":"ready",...}`
+/// line when the services are up, one `{"planner": {...}}` line at the end.
+pub fn run(args: &Args) -> Result<(), CliError> {
+    iceoryx2::prelude::set_log_level_from_env_or(iceoryx2::prelude::LogLevel::Error);
+    let mut parts = Vec::new();
+    for f in &args.catalog {
+        parts.extend(load_catalog(f)?);
+    }
+    let n_parts = parts.len();
+    let mut planner = Planner::new(parts);
+    let stop = Arc::new(AtomicBool::new(false));
+    if args.until_stdin_eof {
+        let stop = stop.clone();
+        std::thread::spawn(move || {
+            let mut sink = [0u8; 64];
+            let mut stdin = std::io::stdin();
+            while matches!(stdin.read(&mut sink), Ok(n) if n > 0) {}
+            stop.store(true, Ordering::Relaxed);
+        });
+    }
+    let domain = args
+        .domain
+        .clone()
+        .or_else(|| std::env::var("FIXEL_IPC_DOMAIN").ok());
+    let d = domain.clone().unwrap_or_default();
+    let stats = serve(
+        &mut planner,
+        ServeOptions {
+            domain,
+            stop,
+            on_ready: Box::new(move || {
+                println!(
+                    "{}",
+                    serde_json::json!({"event": "ready", "domain": d, "parts": n_parts, "pid": std::process::id()})
+                );
+                let _ = std::io::stdout().flush();
+            }),
+        },
+    )?;
+    let line = serde_json::json!({ "planner": stats });
+    println!("{line}");
+    std::io::stdout()
+        .flush()
+        .map_err(|e| input_err(e.to_string()))?;
+    Ok(())
+}

@@ -1,0 +1,107 @@
+//! `fixel unilateral`: a unilateral fixture for a sheet-metal part
+//! (primary grooved jaws in holes + pushing secondary supports).
+
+use crate::error::CliError;
+use crate::input::load;
+use crate::unilateral::{Fixture, SheetFile, plan, svg};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+
+/// Arguments of `fixel unilateral`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The sheet file (JSON or TOML): outline, holes, material, jaw radius,
+    /// loads, tolerances, stay-in / stay-out regions, search bounds.
+    pub sheet: PathBuf,
+    /// Print one JSON object instead of a report.
+    #[arg(long)]
+    pub json: bool,
+    /// Write an SVG of the sheet, its deflection map, the jaws and supports.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+    /// Override `search.max_supports`.
+    #[arg(long)]
+    pub max_supports: Option<usize>,
+    /// Override `search.branching` (children tried per tree node).
+    #[arg(long)]
+    pub branching: Option<usize>,
+    /// Override `search.max_nodes`.
+    #[arg(long)]
+    pub max_nodes: Option<usize>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Runs `fixel unilateral`.
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let mut sheet: SheetFile = load(&args.sheet)?;
+    if let Some(m) = args.max_supports {
+        sheet.search.max_supports = m;
+    }
+    if let Some(b) = args.branching {
+        sheet.search.branching = b;
+    }
+    if let Some(n) = args.max_nodes {
+        sheet.search.max_nodes = n;
+    }
+    let pb = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        let pb = ProgressBar::new_spinner();
+        pb.set_style(
+            ProgressStyle::with_template("{spinner} {elapsed} {msg} {pos} tree nodes")
+                .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+        );
+        pb
+    };
+    let progress = |m: &str| pb.set_message(m.to_string());
+    let tick = |n: usize| pb.set_position(n as u64);
+    let fx: Fixture =
+        plan(&sheet, &progress, &tick).map_err(|e| e.at(&args.sheet.display().to_string()))?;
+    pb.finish_and_clear();
+    if let Some(path) = &args.svg {
+        std::fs::write(path, svg(&sheet, &fx))
+            .map_err(|e| CliError::Internal(format!("{}: cannot write: {e}", path.display())))?;
+    }
+    if args.json {
+        let s = serde_json::to_string(&fx)
+            .map_err(|e| CliError::Internal(format!("JSON output failed: {e}")))?;
+        println!("{s}");
+        return Ok(());
+    }
+    println!(
+        "{}: mesh {} nodes / {} triangles, {} candidate sites, {} primary pairs",
+        args.sheet.display(),
+        fx.mesh[0],
+        fx.mesh[1],
+        fx.sites,
+        fx.primaries.len()
+    );
+    if let Some(p) = &fx.primary {
+        println!(
+            "primary jaws: ({:.2}, {:.2}) – ({:.2}, {:.2}), Q = {:.5} (R_x {:.5}, R_y {:.5}, R_z {:.5})",
+            p.a[0], p.a[1], p.b[0], p.b[1], p.quality, p.r[0], p.r[1], p.r[2]
+        );
+    }
+    for (q, r) in fx.supports.iter().zip(fx.reactions.iter()) {
+        println!("support at ({:.2}, {:.2}), reaction {:.1}", q[0], q[1], r);
+    }
+    println!(
+        "max |w| = {:.4}, max |w|/tol = {:.3} ({}), tree: {} nodes visited, depth {}, {:.2} s",
+        fx.max_deflection,
+        fx.max_ratio,
+        if fx.tolerance_met {
+            "tolerances met"
+        } else {
+            "tolerances not met"
+        },
+        fx.tree.nodes_visited,
+        fx.tree.depth,
+        fx.seconds
+    );
+    if let Some(m) = &fx.message {
+        println!("{m}");
+    }
+    Ok(())
+}

@@ -1,0 +1,302 @@
+//! `fixel vgrip`: every v-grip of a polygonal part, ranked by orientation sensitivity.
+
+use crate::concave::{Concave, Grip, Method, Polygon, all_grips, concave_vertices};
+use crate::error::{CliError, input_err};
+use crate::input::load;
+use crate::mesh::{P2, validate_polygon};
+use fixel_core::vgrip::Kind;
+use serde::{Deserialize, Serialize};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Arguments of `fixel vgrip`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The part file: JSON or TOML (`outer`, `holes`), or a DXF drawing
+    /// (closed LWPOLYLINEs, or LINE/ARC chains; CIRCLEs become polygons).
+    pub part: PathBuf,
+    /// Jaw radius r (default 0, or the part file's `jaw_radius`).
+    #[arg(long)]
+    pub jaw_radius: Option<f64>,
+    /// Enumeration: `auto` (default), `brute` (all pairs) or `wedge` (kd-tree wedge queries).
+    #[arg(long, default_value = "auto")]
+    pub method: String,
+    /// Print one JSON object instead of a report.
+    #[arg(long)]
+    pub json: bool,
+    /// Write an SVG drawing of the part, the jaws of the best grips and their jaw lines.
+    #[arg(long, value_name = "FILE")]
+    pub svg: Option<PathBuf>,
+    /// Number of grips drawn in the SVG.
+    #[arg(long, default_value_t = 5)]
+    pub svg_grips: usize,
+}
+
+/// The polygon fields of a part file (other fields are ignored here).
+#[derive(Deserialize, Debug, Clone)]
+pub struct PartIn {
+    /// Outer boundary.
+    pub outer: Option<Vec<P2>>,
+    /// Holes.
+    #[serde(default)]
+    pub holes: Vec<Vec<P2>>,
+    /// Default jaw radius.
+    #[serde(default)]
+    pub jaw_radius: Option<f64>,
+}
+
+/// Loads a part polygon from JSON/TOML or DXF.
+pub fn load_polygon(path: &Path) -> Result<(Polygon, Option<f64>), CliError> {
+    let is_dxf = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("dxf"));
+    let (poly, r) = if is_dxf {
+        (crate::dxf::load_polygon(path)?, None)
+    } else {
+        let p: PartIn = load(path)?;
+        let outer = p.outer.ok_or_else(|| {
+            input_err(format!(
+                "{}: field `outer`: missing (v-grips need a polygonal part)",
+                path.display()
+            ))
+        })?;
+        (
+            Polygon {
+                outer,
+                holes: p.holes,
+            },
+            p.jaw_radius,
+        )
+    };
+    validate_polygon(&poly.outer, &poly.holes).map_err(|e| e.at(&path.display().to_string()))?;
+    Ok((poly, r))
+}
+
+/// One grip in the JSON report.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct GripOut {
+    /// Vertex of jaw a.
+    pub a: P2,
+    /// Vertex of jaw b.
+    pub b: P2,
+    /// Jaw centres [c_a, c_b].
+    pub jaw_centres: [P2; 2],
+    /// "contracting" | "expanding".
+    pub kind: &'static str,
+    /// Orientation sensitivity R_z by LP (rad per unit relaxation; lower is better).
+    pub quality: f64,
+    /// Closed form 1/(d tan φ_min).
+    pub quality_closed_form: f64,
+    /// d · R_z (scale-invariant).
+    pub quality_scaled: f64,
+    /// Jaw-centre distance.
+    pub distance: f64,
+    /// Indices into `concave_vertices`.
+    pub vertices: [usize; 2],
+    /// Free-space regions of the jaws ("outside" or "hole k").
+    pub regions: [String; 2],
+}
+
+/// The JSON report.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct Report {
+    /// The concave vertices.
+    pub concave_vertices: Vec<P2>,
+    /// Jaw centres (same order).
+    pub jaw_centres: Vec<P2>,
+    /// Whether each jaw fits.
+    pub jaw_clear: Vec<bool>,
+    /// Grips, best first.
+    pub grips: Vec<GripOut>,
+    /// Jaw radius used.
+    pub jaw_radius: f64,
+    /// Enumeration used.
+    pub method: &'static str,
+    /// Why there are no grips, when there are none.
+    pub message: Option<String>,
+}
+
+fn region_name(r: Option<usize>) -> String {
+    match r {
+        Some(0) => "outside".into(),
+        Some(k) => format!("hole {}", k - 1),
+        None => "material".into(),
+    }
+}
+
+fn kind_name(k: Kind) -> &'static str {
+    match k {
+        Kind::Contracting => "contracting",
+        Kind::Expanding => "expanding",
+    }
+}
+
+/// Computes the report for a polygon.
+pub fn analyse(poly: &Polygon, r: f64, method: Method) -> (Report, Vec<Concave>, Vec<Grip>) {
+    let cv = concave_vertices(poly, r);
+    let grips = all_grips(&cv, method);
+    let clear = cv.iter().filter(|c| c.clear).count();
+    let message = if cv.is_empty() {
+        Some("the part has no concave vertices, so it has no v-grip".to_string())
+    } else if clear < 2 {
+        Some(format!(
+            "only {clear} of {} concave vertices can seat a jaw of radius {r}: no v-grip",
+            cv.len()
+        ))
+    } else if grips.is_empty() {
+        Some(format!(
+            "no pair of the {clear} seatable concave vertices gives form closure: no v-grip"
+        ))
+    } else {
+        None
+    };
+    let report = Report {
+        concave_vertices: cv.iter().map(|c| c.notch.vertex).collect(),
+        jaw_centres: cv.iter().map(|c| c.notch.centre).collect(),
+        jaw_clear: cv.iter().map(|c| c.clear).collect(),
+        grips: grips
+            .iter()
+            .map(|g| GripOut {
+                a: cv[g.a].notch.vertex,
+                b: cv[g.b].notch.vertex,
+                jaw_centres: [cv[g.a].notch.centre, cv[g.b].notch.centre],
+                kind: kind_name(g.kind),
+                quality: g.quality,
+                quality_closed_form: g.quality_closed_form,
+                quality_scaled: g.quality_scaled,
+                distance: g.distance,
+                vertices: [g.a, g.b],
+                regions: [region_name(cv[g.a].region), region_name(cv[g.b].region)],
+            })
+            .collect(),
+        jaw_radius: r,
+        method: match method {
+            Method::Brute => "brute",
+            Method::Wedge => "wedge",
+            Method::Auto => "auto",
+        },
+        message,
+    };
+    (report, cv, grips)
+}
+
+/// Runs `fixel vgrip`.
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let (poly, file_r) = load_polygon(&args.part)?;
+    let r = args.jaw_radius.or(file_r).unwrap_or(0.0);
+    if !(r.is_finite() && r >= 0.0) {
+        return Err(input_err("--jaw-radius: must be a number >= 0"));
+    }
+    let method = match args.method.as_str() {
+        "auto" => Method::Auto,
+        "brute" => Method::Brute,
+        "wedge" => Method::Wedge,
+        m => {
+            return Err(input_err(format!(
+                "--method: `{m}` is not one of auto, brute, wedge"
+            )));
+        }
+    };
+    let (report, cv, grips) = analyse(&poly, r, method);
+    if let Some(path) = &args.svg {
+        let svg = svg(&poly, &cv, &grips, args.svg_grips);
+        std::fs::write(path, svg)
+            .map_err(|e| CliError::Internal(format!("{}: cannot write: {e}", path.display())))?;
+    }
+    if args.json {
+        let s = serde_json::to_string(&report)
+            .map_err(|e| CliError::Internal(format!("JSON output failed: {e}")))?;
+        println!("{s}");
+        return Ok(());
+    }
+    println!(
+        "{}: {} concave vertices ({} can seat a jaw of radius {r}), {} v-grips",
+        args.part.display(),
+        report.concave_vertices.len(),
+        report.jaw_clear.iter().filter(|c| **c).count(),
+        report.grips.len()
+    );
+    if let Some(m) = &report.message {
+        println!("{m}");
+    }
+    for (i, g) in report.grips.iter().enumerate().take(20) {
+        println!(
+            "{:>3}. {:<11} a=({:.4}, {:.4}) b=({:.4}, {:.4})  R_z={:.5} rad/unit (closed form {:.5}), d·R_z={:.4}",
+            i + 1,
+            g.kind,
+            g.a[0],
+            g.a[1],
+            g.b[0],
+            g.b[1],
+            g.quality,
+            g.quality_closed_form,
+            g.quality_scaled
+        );
+    }
+    if report.grips.len() > 20 {
+        println!("... {} more (use --json)", report.grips.len() - 20);
+    }
+    Ok(())
+}
+
+/// An SVG of the part, the concave vertices, and the jaws of the best grips.
+pub fn svg(poly: &Polygon, cv: &[Concave], grips: &[Grip], n: usize) -> String {
+    let mut pts: Vec<P2> = poly.outer.clone();
+    pts.extend(cv.iter().map(|c| c.notch.centre));
+    let mut b = crate::unilateral::svg_box(&pts);
+    let mut s = b.header();
+    s.push_str(&b.polygon_with_holes(poly, "#dde6f0", "#234"));
+    for c in cv {
+        let _ = write!(
+            s,
+            "<circle cx='{:.4}' cy='{:.4}' r='{:.4}' fill='{}'/>",
+            b.x(c.notch.vertex[0]),
+            b.y(c.notch.vertex[1]),
+            b.px(3.0),
+            if c.clear { "#c60" } else { "#999" }
+        );
+    }
+    let colours = ["#0a0", "#06c", "#a0a", "#c00", "#088"];
+    for (k, g) in grips.iter().take(n).enumerate() {
+        let col = colours[k % colours.len()];
+        let (a, bb) = (&cv[g.a].notch, &cv[g.b].notch);
+        let _ = write!(
+            s,
+            "<line x1='{:.4}' y1='{:.4}' x2='{:.4}' y2='{:.4}' stroke='{col}' stroke-dasharray='{:.3}' stroke-width='{:.3}'/>",
+            b.x(a.centre[0]),
+            b.y(a.centre[1]),
+            b.x(bb.centre[0]),
+            b.y(bb.centre[1]),
+            b.px(4.0),
+            b.px(1.5)
+        );
+        for j in [a, bb] {
+            let rr = if j.radius > 0.0 {
+                b.len(j.radius)
+            } else {
+                b.px(5.0)
+            };
+            let _ = write!(
+                s,
+                "<circle cx='{:.4}' cy='{:.4}' r='{:.4}' fill='none' stroke='{col}' stroke-width='{:.3}'/>",
+                b.x(j.centre[0]),
+                b.y(j.centre[1]),
+                rr,
+                b.px(2.0)
+            );
+        }
+        let _ = write!(
+            s,
+            "<text x='{:.4}' y='{:.4}' font-size='{:.3}' fill='{col}'>#{} {} R_z={:.3}</text>",
+            b.x(a.centre[0]),
+            b.y(a.centre[1]) - b.px(6.0),
+            b.px(12.0),
+            k + 1,
+            kind_name(g.kind),
+            g.quality
+        );
+    }
+    b.footer(&mut s);
+    s
+}

@@ -1,0 +1,1236 @@
+//! Unilateral fixtures for sheet-metal parts (Gopalakrishnan & Goldberg,
+//! T-ASE 2004; ALGORITHMS.md §4.3, §8.2 item 4).
+//!
+//! **Phase I** lists the primary jaw pairs: expanding v-grips between hole
+//! corners (both jaws inside holes), checked in 3-D with grooved jaws
+//! ([`fixel_core::vgrip::sensitivity_3d`]) and ranked by Q = max(R_x, R_y, R_z).
+//!
+//! **Phase II** places secondary supports under the sheet. The sheet is a
+//! Kirchhoff plate ([`crate::plate`], Morley triangles) held by the primary
+//! jaws (w = 0 at the nodes nearest the four groove contacts) and loaded by
+//! the weld and clamp forces. A support at node s adds the constraint
+//! w_s = 0 and may only push (its reaction must be ≥ 0, toward +z, the side
+//! the supports come from). All what-ifs use one factorization: with
+//! `C = K⁻¹ E_cand` (one block solve) and `u₀ = K⁻¹ f`, a support set S gives
+//! reactions `r = −C_SS⁻¹ u₀_S` and deflection `u = u₀ + C_{·S} r`
+//! (the rigid limit of the Sherman–Morrison–Woodbury update), O(|S|³ + n|S|)
+//! per child instead of a new factorization.
+//!
+//! The **fixture tree** is searched depth first: a node is a support set, a
+//! child adds one allowed site (stay-in minus stay-out regions, not at a jaw),
+//! children are tried greedily in order of the largest violation ratio
+//! `max_i |u_i| / tol_i` they leave, and at most `branching` children are
+//! expanded per node. A node meeting every tolerance with pushing supports
+//! is the fixture. With `branching` ≥ the number of sites, the search visits
+//! every support set of size ≤ `max_supports` once (duplicates are skipped),
+//! so "none found" is then a proof that no fixture of that size exists on
+//! those sites.
+
+use crate::concave::{Concave, Polygon, concave_vertices};
+use crate::error::{CliError, input_err};
+use crate::mesh::{Mesh, P2, mesh_polygon, point_in_polygon, polygon_area, validate_polygon};
+use crate::plate::{Plate, PlateFactor};
+use fixel_core::vgrip::{Groove, Kind, sensitivity_3d, test};
+use serde::{Deserialize, Serialize};
+use std::collections::HashSet;
+use std::fmt::Write as _;
+use std::time::Instant;
+
+/// Material of a sheet.
+#[derive(Deserialize, Serialize, Debug, Clone, Copy, PartialEq)]
+pub struct SheetMaterial {
+    /// Young's modulus (e.g. MPa = N/mm²).
+    pub youngs_modulus: f64,
+    /// Poisson ratio.
+    pub poisson_ratio: f64,
+    /// Sheet thickness (length units).
+    pub thickness: f64,
+}
+
+/// A point load normal to the sheet.
+#[derive(Deserialize, Serialize, Debug, Clone, PartialEq)]
+pub struct Load {
+    /// Where (snapped to the nearest mesh node).
+    pub p: P2,
+    /// Force along +z (negative pushes the sheet down, toward the supports).
+    pub force: f64,
+    /// "weld" | "clamp" | anything (for reports).
+    #[serde(default)]
+    pub kind: Option<String>,
+    /// Tolerance at nodes within `radius` of the load (e.g. 0.3 mm at welds).
+    #[serde(default)]
+    pub tolerance: Option<f64>,
+    /// Radius of that tolerance zone (default: one mesh size).
+    #[serde(default)]
+    pub radius: Option<f64>,
+}
+
+/// A region with its own tolerance.
+#[derive(Deserialize, Serialize, Debug, Clone, PartialEq)]
+pub struct TolRegion {
+    /// Polygon of the region.
+    pub polygon: Vec<P2>,
+    /// Tolerance inside it.
+    pub tolerance: f64,
+}
+
+/// Search bounds.
+#[derive(Deserialize, Serialize, Debug, Clone, Copy, PartialEq)]
+#[serde(default)]
+pub struct SearchOpts {
+    /// Largest number of secondary supports.
+    pub max_supports: usize,
+    /// Children expanded per tree node (greedy order).
+    pub branching: usize,
+    /// Largest number of tree nodes visited.
+    pub max_nodes: usize,
+    /// Largest number of candidate support sites (thinned on a grid).
+    pub max_sites: usize,
+    /// Primary pairs tried in rank order.
+    pub max_primaries: usize,
+    /// Wall-time bound of the search in seconds (counts as the node limit).
+    pub max_seconds: f64,
+}
+
+impl Default for SearchOpts {
+    fn default() -> Self {
+        SearchOpts {
+            max_supports: 8,
+            branching: 3,
+            max_nodes: 20_000,
+            max_sites: 400,
+            max_primaries: 3,
+            max_seconds: 50.0,
+        }
+    }
+}
+
+/// A sheet file.
+#[derive(Deserialize, Debug, Clone)]
+pub struct SheetFile {
+    /// Outline.
+    pub outer: Vec<P2>,
+    /// Holes.
+    #[serde(default)]
+    pub holes: Vec<Vec<P2>>,
+    /// Material and thickness.
+    pub material: SheetMaterial,
+    /// Largest triangle area of the plate mesh (default: bbox area / 1500).
+    #[serde(default)]
+    pub max_area: Option<f64>,
+    /// Jaw radius at the groove bottom (> 0).
+    pub jaw_radius: f64,
+    /// Groove cone angle ψ in degrees (default 45).
+    #[serde(default)]
+    pub cone_angle_deg: Option<f64>,
+    /// Loads.
+    pub loads: Vec<Load>,
+    /// Uniform pressure along +z (force per area; e.g. gravity −ρ g t).
+    #[serde(default)]
+    pub pressure: f64,
+    /// Default tolerance on |w|.
+    pub tolerance: f64,
+    /// Regions with their own tolerance.
+    #[serde(default)]
+    pub tolerance_regions: Vec<TolRegion>,
+    /// Supports must lie in one of these polygons (default: anywhere on the sheet).
+    #[serde(default)]
+    pub stay_in: Vec<Vec<P2>>,
+    /// Supports must not lie in any of these polygons.
+    #[serde(default)]
+    pub stay_out: Vec<Vec<P2>>,
+    /// Search bounds.
+    #[serde(default)]
+    pub search: SearchOpts,
+}
+
+/// A primary jaw pair from Phase I.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct Primary {
+    /// Vertex of jaw a.
+    pub a: P2,
+    /// Vertex of jaw b.
+    pub b: P2,
+    /// Jaw centres.
+    pub jaw_centres: [P2; 2],
+    /// Always "expanding" (jaws in holes).
+    pub kind: &'static str,
+    /// Q = max(R_x, R_y, R_z) (lower is better).
+    pub quality: f64,
+    /// R_x, R_y, R_z.
+    pub r: [f64; 3],
+    /// The four groove contact points (jaw a's two, then b's).
+    pub contacts: [P2; 4],
+}
+
+/// Tree statistics.
+#[derive(Serialize, Debug, Clone, PartialEq, Default)]
+pub struct TreeStats {
+    /// Tree nodes evaluated (support sets).
+    pub nodes_visited: usize,
+    /// Child evaluations (low-rank what-ifs) made to order children.
+    pub children_scored: usize,
+    /// Depth (number of supports) of the fixture found, or the deepest level reached.
+    pub depth: usize,
+    /// Whether the search stopped on `max_nodes` (then "none found" is not a proof).
+    pub node_limit_hit: bool,
+    /// Whether every support set up to `max_supports` was covered (branching ≥ sites).
+    pub exhaustive: bool,
+    /// Primary pairs tried.
+    pub primaries_tried: usize,
+}
+
+/// The result of the search.
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct Fixture {
+    /// The primary pair used (the first one tried when none worked).
+    pub primary: Option<Primary>,
+    /// All primary pairs, ranked.
+    pub primaries: Vec<Primary>,
+    /// Support points.
+    pub supports: Vec<P2>,
+    /// Support reactions (+z, all ≥ 0).
+    pub reactions: Vec<f64>,
+    /// Largest |w| over the nodes.
+    pub max_deflection: f64,
+    /// Largest |w_i| / tol_i (≤ 1 when met).
+    pub max_ratio: f64,
+    /// The tolerance at the node of largest ratio.
+    pub tolerance_at_max: f64,
+    /// Whether every node is within tolerance.
+    pub tolerance_met: bool,
+    /// Search statistics.
+    pub tree: TreeStats,
+    /// Why no fixture was found, or notes.
+    pub message: Option<String>,
+    /// Mesh size (nodes, triangles).
+    pub mesh: [usize; 2],
+    /// Candidate support sites.
+    pub sites: usize,
+    /// Wall time of the search (s).
+    pub seconds: f64,
+    /// Nodal deflection of the final configuration (for the SVG).
+    #[serde(skip)]
+    pub deflection: Vec<f64>,
+    /// The mesh (for the SVG).
+    #[serde(skip)]
+    pub mesh_data: Mesh,
+    /// Load points.
+    #[serde(skip)]
+    pub load_points: Vec<P2>,
+}
+
+fn bad(f: &str, m: &str) -> CliError {
+    input_err(format!("field `{f}`: {m}"))
+}
+
+impl SheetFile {
+    /// Checks the fields.
+    pub fn validate(&self) -> Result<(), CliError> {
+        validate_polygon(&self.outer, &self.holes)?;
+        let m = &self.material;
+        if !(m.youngs_modulus.is_finite() && m.youngs_modulus > 0.0) {
+            return Err(bad("material.youngs_modulus", "must be > 0"));
+        }
+        if !(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5) {
+            return Err(bad("material.poisson_ratio", "must lie in (-1, 0.5)"));
+        }
+        if !(m.thickness.is_finite() && m.thickness > 0.0) {
+            return Err(bad("material.thickness", "must be > 0"));
+        }
+        if !(self.jaw_radius.is_finite() && self.jaw_radius > 0.0) {
+            return Err(bad(
+                "jaw_radius",
+                "must be > 0 (grooved jaws need a radius to hold the sheet)",
+            ));
+        }
+        if let Some(a) = self.cone_angle_deg {
+            if !(a > 0.0 && a < 90.0) {
+                return Err(bad(
+                    "cone_angle_deg",
+                    "must lie strictly between 0 and 90 (3-D closure needs it)",
+                ));
+            }
+        }
+        if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
+            return Err(bad("tolerance", "must be > 0"));
+        }
+        for (i, l) in self.loads.iter().enumerate() {
+            if !(l.force.is_finite() && l.p[0].is_finite() && l.p[1].is_finite()) {
+                return Err(bad(&format!("loads[{i}]"), "not finite"));
+            }
+            if let Some(t) = l.tolerance {
+                if !(t > 0.0) {
+                    return Err(bad(&format!("loads[{i}].tolerance"), "must be > 0"));
+                }
+            }
+        }
+        if let Some(a) = self.max_area {
+            if !(a.is_finite() && a > 0.0) {
+                return Err(bad("max_area", "must be > 0"));
+            }
+        }
+        if self.search.max_supports == 0 || self.search.branching == 0 {
+            return Err(bad("search", "max_supports and branching must be >= 1"));
+        }
+        Ok(())
+    }
+
+    /// The polygon.
+    pub fn polygon(&self) -> Polygon {
+        Polygon {
+            outer: self.outer.clone(),
+            holes: self.holes.clone(),
+        }
+    }
+}
+
+/// Phase I: all expanding grooved-jaw pairs between hole corners, ranked by Q.
+pub fn primaries(sheet: &SheetFile) -> (Vec<Concave>, Vec<Primary>) {
+    let poly = sheet.polygon();
+    let cv = concave_vertices(&poly, sheet.jaw_radius);
+    let groove = Groove {
+        cone_angle: sheet.cone_angle_deg.unwrap_or(45.0).to_radians(),
+        half_thickness: sheet.material.thickness / 2.0,
+    };
+    let ids: Vec<usize> = (0..cv.len())
+        .filter(|&i| cv[i].clear && cv[i].ring > 0)
+        .collect();
+    let mut out = Vec::new();
+    for (x, &i) in ids.iter().enumerate() {
+        for &j in &ids[x + 1..] {
+            let (a, b) = (&cv[i].notch, &cv[j].notch);
+            let Ok(t) = test(a, b) else { continue };
+            if t.kind != Some(Kind::Expanding) {
+                continue;
+            }
+            let d = (a.centre[0] - b.centre[0]).hypot(a.centre[1] - b.centre[1]);
+            if d < a.radius + b.radius {
+                continue;
+            }
+            let Ok(s) = sensitivity_3d(a, b, Kind::Expanding, groove) else {
+                continue;
+            };
+            let ca = a.contacts();
+            let cb = b.contacts();
+            out.push(Primary {
+                a: a.vertex,
+                b: b.vertex,
+                jaw_centres: [a.centre, b.centre],
+                kind: "expanding",
+                quality: s.q,
+                r: [s.r_x, s.r_y, s.r_z],
+                contacts: [ca[0].p, ca[1].p, cb[0].p, cb[1].p],
+            });
+        }
+    }
+    out.sort_by(|x, y| x.quality.total_cmp(&y.quality));
+    (cv, out)
+}
+
+/// The plate problem for one primary pair: factorization, base solution and
+/// the candidate-site compliance block.
+pub struct Phase2 {
+    /// Candidate site node indices.
+    pub sites: Vec<usize>,
+    /// Base deflection at every node (primary jaws only).
+    pub u0: Vec<f64>,
+    /// Compliance C[node][site] = w_node under a unit +z force at the site
+    /// (row-major, nodes × sites).
+    pub c: Vec<f64>,
+    /// Tolerance per node.
+    pub tol: Vec<f64>,
+    /// Jaw nodes (w = 0).
+    pub jaw_nodes: Vec<usize>,
+    /// Node coordinates.
+    pub xy: Vec<P2>,
+}
+
+fn nearest_node(nodes: &[P2], p: P2) -> usize {
+    let mut best = (0, f64::INFINITY);
+    for (i, q) in nodes.iter().enumerate() {
+        let d = (q[0] - p[0]).hypot(q[1] - p[1]);
+        if d < best.1 {
+            best = (i, d);
+        }
+    }
+    best.0
+}
+
+/// Meshes the sheet. The groove contact points of every seatable hole-corner
+/// jaw are inserted into the hole outlines first, so that the primary jaws
+/// constrain mesh nodes exactly at their contacts (two distinct nodes per
+/// jaw, which is what grounds the plate's rotation about the jaw line).
+pub fn sheet_mesh(sheet: &SheetFile) -> Result<Mesh, CliError> {
+    let area = polygon_area(&sheet.outer).abs();
+    let max_area = sheet.max_area.unwrap_or(area / 1500.0);
+    let cv = concave_vertices(&sheet.polygon(), sheet.jaw_radius);
+    let mut holes = sheet.holes.clone();
+    let scale = area.sqrt();
+    for c in cv.iter().filter(|c| c.clear && c.ring > 0) {
+        let ring = &mut holes[c.ring - 1];
+        for t in c.notch.contacts() {
+            let p = t.p;
+            let n = ring.len();
+            let mut best = (usize::MAX, f64::INFINITY);
+            for i in 0..n {
+                let (a, b) = (ring[i], ring[(i + 1) % n]);
+                let d = seg_dist(p, a, b);
+                if d < best.1 {
+                    best = (i, d);
+                }
+            }
+            let (i, d) = best;
+            let (a, b) = (ring[i], ring[(i + 1) % n]);
+            let near_end = (p[0] - a[0])
+                .hypot(p[1] - a[1])
+                .min((p[0] - b[0]).hypot(p[1] - b[1]));
+            if i != usize::MAX && d <= 1e-9 * scale && near_end > 1e-6 * scale {
+                ring.insert(i + 1, p);
+            }
+        }
+    }
+    mesh_polygon(&sheet.outer, &holes, max_area, 25.0)
+}
+
+fn seg_dist(p: P2, a: P2, b: P2) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l2 = dx * dx + dy * dy;
+    let t = if l2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
+}
+
+/// Drops supports that a valid fixture does not need (largest set first
+/// removed greedily while the fixture stays valid).
+pub fn prune(p: &Phase2, set: &[usize]) -> Vec<usize> {
+    let mut cur = set.to_vec();
+    let mut k = 0;
+    while k < cur.len() {
+        let mut trial = cur.clone();
+        trial.remove(k);
+        let ok = if trial.is_empty() {
+            p.u0.iter().zip(p.tol.iter()).all(|(u, t)| u.abs() <= *t)
+        } else {
+            p.evaluate(&trial, false).is_some_and(|e| e.ok())
+        };
+        if ok {
+            cur = trial;
+        } else {
+            k += 1;
+        }
+    }
+    cur
+}
+
+impl Phase2 {
+    /// Sets up the plate for a primary pair: jaws at `jaw_points`.
+    pub fn new(
+        sheet: &SheetFile,
+        plate: &Plate,
+        jaw_points: &[P2],
+        progress: &dyn Fn(&str),
+    ) -> Result<(Phase2, PlateFactor), CliError> {
+        let nodes = &plate.mesh.nodes;
+        let n = nodes.len();
+        let mut jaw_nodes: Vec<usize> =
+            jaw_points.iter().map(|p| nearest_node(nodes, *p)).collect();
+        jaw_nodes.sort_unstable();
+        jaw_nodes.dedup();
+        progress("factoring the plate stiffness");
+        let factor = plate.factor(&jaw_nodes)?;
+        // Loads.
+        let ndof = plate.ndof();
+        let mut f = if sheet.pressure != 0.0 {
+            plate.uniform_load(sheet.pressure)?
+        } else {
+            vec![0.0; ndof]
+        };
+        for l in &sheet.loads {
+            f[nearest_node(nodes, l.p)] += l.force;
+        }
+        let u = factor.solve(&f);
+        let u0: Vec<f64> = u[..n].to_vec();
+        // Tolerances.
+        let h =
+            (polygon_area(&sheet.outer).abs() / plate.mesh.tris.len().max(1) as f64 * 2.0).sqrt();
+        let mut tol = vec![sheet.tolerance; n];
+        for (i, p) in nodes.iter().enumerate() {
+            for r in &sheet.tolerance_regions {
+                if point_in_polygon(*p, &r.polygon) {
+                    tol[i] = tol[i].min(r.tolerance);
+                }
+            }
+            for l in &sheet.loads {
+                if let Some(t) = l.tolerance {
+                    let rad = l.radius.unwrap_or(h);
+                    if (p[0] - l.p[0]).hypot(p[1] - l.p[1]) <= rad {
+                        tol[i] = tol[i].min(t);
+                    }
+                }
+            }
+        }
+        // The load nodes themselves take their tolerance even if no node is within the radius.
+        for l in &sheet.loads {
+            if let Some(t) = l.tolerance {
+                let k = nearest_node(nodes, l.p);
+                tol[k] = tol[k].min(t);
+            }
+        }
+        // Candidate sites: allowed nodes, thinned on a grid to max_sites.
+        let allowed: Vec<usize> = (0..n)
+            .filter(|i| !jaw_nodes.contains(i))
+            .filter(|&i| {
+                let p = nodes[i];
+                (sheet.stay_in.is_empty() || sheet.stay_in.iter().any(|r| point_in_polygon(p, r)))
+                    && !sheet.stay_out.iter().any(|r| point_in_polygon(p, r))
+            })
+            .collect();
+        let mut sites = thin(nodes, &allowed, sheet.search.max_sites);
+        // The nodes under the loads are always candidates when allowed (a
+        // backing support under a weld spot or clamp).
+        for l in &sheet.loads {
+            let k = nearest_node(nodes, l.p);
+            if allowed.binary_search(&k).is_ok() && !sites.contains(&k) {
+                sites.push(k);
+            }
+        }
+        progress("solving the unit loads of the candidate sites");
+        let m = sites.len();
+        let mut rhs = vec![0.0; ndof * m];
+        for (c, &s) in sites.iter().enumerate() {
+            rhs[c * ndof + s] = 1.0;
+        }
+        let mut out = vec![0.0; ndof * m];
+        factor.solve_many(&rhs, m, &mut out);
+        let mut cm = vec![0.0; n * m];
+        for c in 0..m {
+            for i in 0..n {
+                cm[i * m + c] = out[c * ndof + i];
+            }
+        }
+        Ok((
+            Phase2 {
+                sites,
+                u0,
+                c: cm,
+                tol,
+                jaw_nodes,
+                xy: nodes.clone(),
+            },
+            factor,
+        ))
+    }
+
+    /// Evaluates a support set (indices into `sites`): reactions, deflection
+    /// (when `full`), and the max violation ratio. `None` when C_SS is singular.
+    pub fn evaluate(&self, set: &[usize], full: bool) -> Option<Eval> {
+        let m = self.sites.len();
+        let k = set.len();
+        let n = self.u0.len();
+        // G = C_SS, rhs = −u0_S
+        let mut g = vec![0.0; k * k];
+        let mut r = vec![0.0; k];
+        for (a, &sa) in set.iter().enumerate() {
+            let na = self.sites[sa];
+            for (b, &sb) in set.iter().enumerate() {
+                g[a * k + b] = self.c[na * m + sb];
+            }
+            r[a] = -self.u0[na];
+        }
+        if !solve_dense(&mut g, &mut r, k) {
+            return None;
+        }
+        let mut worst = 0.0f64;
+        let mut worst_i = 0;
+        let mut excess = 0.0f64;
+        let mut u = if full {
+            Vec::with_capacity(n)
+        } else {
+            Vec::new()
+        };
+        for i in 0..n {
+            let row = &self.c[i * m..(i + 1) * m];
+            let mut w = self.u0[i];
+            for (a, &sa) in set.iter().enumerate() {
+                w += row[sa] * r[a];
+            }
+            let ratio = w.abs() / self.tol[i];
+            excess += (ratio - 1.0).max(0.0);
+            if ratio > worst {
+                worst = ratio;
+                worst_i = i;
+            }
+            if full {
+                u.push(w);
+            }
+        }
+        Some(Eval {
+            reactions: r,
+            ratio: worst,
+            excess,
+            worst_node: worst_i,
+            u,
+        })
+    }
+}
+
+/// One support-set evaluation.
+#[derive(Debug, Clone)]
+pub struct Eval {
+    /// Reactions (+z).
+    pub reactions: Vec<f64>,
+    /// Max |u_i|/tol_i.
+    pub ratio: f64,
+    /// Σ_i max(0, |u_i|/tol_i − 1): the total violation (the greedy key).
+    pub excess: f64,
+    /// Where.
+    pub worst_node: usize,
+    /// Deflection at every node (when requested).
+    pub u: Vec<f64>,
+}
+
+impl Eval {
+    /// Whether every support pushes (reaction ≥ −1e-9 · max |reaction|).
+    pub fn pushes(&self) -> bool {
+        let s = self.reactions.iter().fold(0.0f64, |a, r| a.max(r.abs()));
+        self.reactions.iter().all(|r| *r >= -1e-9 * s.max(1e-300))
+    }
+    /// A valid fixture: tolerances met and supports push.
+    pub fn ok(&self) -> bool {
+        self.ratio <= 1.0 && self.pushes()
+    }
+}
+
+/// Solves the small dense system in place (Gaussian elimination, partial pivoting).
+fn solve_dense(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
+    let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
+    for c in 0..n {
+        let p = (c..n)
+            .max_by(|x, y| a[x * n + c].abs().total_cmp(&a[y * n + c].abs()))
+            .unwrap_or(c);
+        if a[p * n + c].abs() <= 1e-13 * scale {
+            return false;
+        }
+        if p != c {
+            for j in 0..n {
+                a.swap(c * n + j, p * n + j);
+            }
+            b.swap(c, p);
+        }
+        for r in c + 1..n {
+            let f = a[r * n + c] / a[c * n + c];
+            if f != 0.0 {
+                for j in c..n {
+                    a[r * n + j] -= f * a[c * n + j];
+                }
+                b[r] -= f * b[c];
+            }
+        }
+    }
+    for c in (0..n).rev() {
+        let mut s = b[c];
+        for j in c + 1..n {
+            s -= a[c * n + j] * b[j];
+        }
+        b[c] = s / a[c * n + c];
+    }
+    true
+}
+
+fn thin(nodes: &[P2], ids: &[usize], max: usize) -> Vec<usize> {
+    if ids.len() <= max {
+        return ids.to_vec();
+    }
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for &i in ids {
+        for d in 0..2 {
+            lo[d] = lo[d].min(nodes[i][d]);
+            hi[d] = hi[d].max(nodes[i][d]);
+        }
+    }
+    let area = ((hi[0] - lo[0]) * (hi[1] - lo[1])).max(1e-300);
+    let mut cell = (area / max as f64).sqrt();
+    loop {
+        let mut seen = HashSet::new();
+        let mut out = Vec::new();
+        for &i in ids {
+            let key = (
+                ((nodes[i][0] - lo[0]) / cell) as i64,
+                ((nodes[i][1] - lo[1]) / cell) as i64,
+            );
+            if seen.insert(key) {
+                out.push(i);
+            }
+        }
+        if out.len() <= max {
+            return out;
+        }
+        cell *= 1.1;
+    }
+}
+
+/// The depth-first search of the fixture tree.
+pub struct Search<'a> {
+    /// The problem.
+    pub p: &'a Phase2,
+    /// Bounds.
+    pub opts: SearchOpts,
+    /// Statistics.
+    pub stats: TreeStats,
+    seen: HashSet<Vec<usize>>,
+    start: Instant,
+    /// The tree node with the least total violation seen (for the report).
+    pub best: Option<(f64, Vec<usize>)>,
+    /// Called with the node count now and then.
+    pub tick: &'a dyn Fn(usize),
+}
+
+impl<'a> Search<'a> {
+    /// A search over `p` with the given bounds.
+    pub fn new(p: &'a Phase2, opts: SearchOpts, tick: &'a dyn Fn(usize)) -> Search<'a> {
+        Search {
+            p,
+            opts,
+            stats: TreeStats {
+                exhaustive: opts.branching >= p.sites.len(),
+                ..TreeStats::default()
+            },
+            seen: HashSet::new(),
+            start: Instant::now(),
+            best: None,
+            tick,
+        }
+    }
+
+    /// Runs the DFS from the empty support set; returns the fixture's site indices.
+    pub fn run(&mut self) -> Option<Vec<usize>> {
+        self.dfs(&mut Vec::new())
+    }
+
+    fn dfs(&mut self, set: &mut Vec<usize>) -> Option<Vec<usize>> {
+        if self.stats.nodes_visited >= self.opts.max_nodes
+            || self.start.elapsed().as_secs_f64() > self.opts.max_seconds
+        {
+            self.stats.node_limit_hit = true;
+            return None;
+        }
+        self.stats.nodes_visited += 1;
+        self.stats.depth = self.stats.depth.max(set.len());
+        if self.stats.nodes_visited % 64 == 0 {
+            (self.tick)(self.stats.nodes_visited);
+        }
+        let here = if set.is_empty() {
+            Some(Eval {
+                reactions: vec![],
+                ratio: self
+                    .p
+                    .u0
+                    .iter()
+                    .zip(self.p.tol.iter())
+                    .fold(0.0f64, |m, (u, t)| m.max(u.abs() / t)),
+                excess: 0.0,
+                worst_node: (0..self.p.u0.len())
+                    .max_by(|a, b| {
+                        (self.p.u0[*a].abs() / self.p.tol[*a])
+                            .total_cmp(&(self.p.u0[*b].abs() / self.p.tol[*b]))
+                    })
+                    .unwrap_or(0),
+                u: vec![],
+            })
+        } else {
+            self.p.evaluate(set, false)
+        };
+        if let Some(e) = &here {
+            if !set.is_empty() && e.pushes() && self.best.as_ref().is_none_or(|b| e.excess < b.0) {
+                self.best = Some((e.excess, set.clone()));
+            }
+            if e.ok() {
+                return Some(set.clone());
+            }
+        }
+        if set.len() >= self.opts.max_supports {
+            return None;
+        }
+        // Score the children.
+        let mut kids: Vec<(f64, f64, usize)> = Vec::new();
+        for s in 0..self.p.sites.len() {
+            if set.contains(&s) {
+                continue;
+            }
+            let mut key = set.clone();
+            key.push(s);
+            key.sort_unstable();
+            if self.seen.contains(&key) {
+                continue;
+            }
+            set.push(s);
+            let e = self.p.evaluate(set, false);
+            set.pop();
+            self.stats.children_scored += 1;
+            if let Some(e) = e {
+                // Greedy key: the total violation left, then the worst ratio.
+                // Pulling supports go last but are not pruned (a later
+                // support may turn their reaction around).
+                let pen = if e.pushes() { 0.0 } else { 1e12 };
+                kids.push((e.excess + pen, e.ratio, s));
+            }
+        }
+        kids.sort_by(|a, b| {
+            a.0.total_cmp(&b.0)
+                .then(a.1.total_cmp(&b.1))
+                .then(a.2.cmp(&b.2))
+        });
+        // The site at (or nearest) the worst node goes first (§4.3), then
+        // the rest by the total violation they leave.
+        if let Some(e) = &here {
+            let nodes_xy = &self.p.xy;
+            let w = nodes_xy.get(e.worst_node).copied().unwrap_or([0.0, 0.0]);
+            if let Some(pos) = (0..kids.len()).min_by(|a, b| {
+                let d = |k: usize| {
+                    let q = nodes_xy[self.p.sites[kids[k].2]];
+                    (q[0] - w[0]).hypot(q[1] - w[1])
+                };
+                d(*a).total_cmp(&d(*b))
+            }) {
+                let k = kids.remove(pos);
+                kids.insert(0, k);
+            }
+        }
+        for &(_, _, s) in kids.iter().take(self.opts.branching) {
+            let mut key = set.clone();
+            key.push(s);
+            key.sort_unstable();
+            if !self.seen.insert(key) {
+                continue;
+            }
+            set.push(s);
+            let r = self.dfs(set);
+            set.pop();
+            if r.is_some() {
+                return r;
+            }
+            if self.stats.node_limit_hit {
+                return None;
+            }
+        }
+        None
+    }
+}
+
+/// Exhaustive search over all support sets of size ≤ `max`, smallest first:
+/// the first valid fixture in lexicographic order of each size, or `None`.
+pub fn exhaustive(p: &Phase2, max: usize) -> Option<Vec<usize>> {
+    let m = p.sites.len();
+    if p.u0.iter().zip(p.tol.iter()).all(|(u, t)| u.abs() <= *t) {
+        return Some(vec![]);
+    }
+    for k in 1..=max.min(m) {
+        let mut idx: Vec<usize> = (0..k).collect();
+        loop {
+            if p.evaluate(&idx, false).is_some_and(|e| e.ok()) {
+                return Some(idx);
+            }
+            if !next_combination(&mut idx, m) {
+                break;
+            }
+        }
+    }
+    None
+}
+
+/// Advances `idx` (strictly increasing, values < m) to the next k-combination.
+fn next_combination(idx: &mut [usize], m: usize) -> bool {
+    let k = idx.len();
+    let mut i = k;
+    while i > 0 {
+        i -= 1;
+        if idx[i] < m - k + i {
+            idx[i] += 1;
+            for j in i + 1..k {
+                idx[j] = idx[j - 1] + 1;
+            }
+            return true;
+        }
+    }
+    false
+}
+
+/// Phase I + Phase II for a sheet.
+pub fn plan(
+    sheet: &SheetFile,
+    progress: &dyn Fn(&str),
+    tick: &dyn Fn(usize),
+) -> Result<Fixture, CliError> {
+    let t0 = Instant::now();
+    sheet.validate()?;
+    progress("Phase I: primary jaw pairs");
+    let (_cv, prim) = primaries(sheet);
+    progress("meshing the sheet");
+    let mesh = sheet_mesh(sheet)?;
+    let m = &sheet.material;
+    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, m.thickness);
+    let mut stats = TreeStats::default();
+    let mut fallback: Option<(Primary, Eval, Vec<usize>, usize, Phase2)> = None;
+    let load_points: Vec<P2> = sheet.loads.iter().map(|l| l.p).collect();
+    if prim.is_empty() {
+        return Ok(Fixture {
+            primary: None,
+            primaries: prim,
+            supports: vec![],
+            reactions: vec![],
+            max_deflection: 0.0,
+            max_ratio: f64::INFINITY,
+            tolerance_at_max: sheet.tolerance,
+            tolerance_met: false,
+            tree: stats,
+            message: Some(
+                "Phase I found no expanding grooved-jaw pair between hole corners: no unilateral fixture with these jaws"
+                    .into(),
+            ),
+            mesh: [mesh.nodes.len(), mesh.tris.len()],
+            sites: 0,
+            seconds: t0.elapsed().as_secs_f64(),
+            deflection: vec![],
+            mesh_data: mesh,
+            load_points,
+        });
+    }
+    let mut sites_n = 0;
+    for pr in prim.iter().take(sheet.search.max_primaries.max(1)) {
+        stats.primaries_tried += 1;
+        progress("Phase II: plate model for the primary pair");
+        let (p2, _f) = match Phase2::new(sheet, &plate, &pr.contacts, progress) {
+            Ok(x) => x,
+            Err(e) => {
+                if fallback.is_none()
+                    && stats.primaries_tried >= prim.len().min(sheet.search.max_primaries)
+                {
+                    return Err(e);
+                }
+                continue;
+            }
+        };
+        sites_n = p2.sites.len();
+        progress("Phase II: depth-first search of the fixture tree");
+        let mut search = Search::new(&p2, sheet.search, tick);
+        let found = search.run();
+        stats.nodes_visited += search.stats.nodes_visited;
+        stats.children_scored += search.stats.children_scored;
+        stats.depth = search.stats.depth;
+        stats.node_limit_hit |= search.stats.node_limit_hit;
+        stats.exhaustive = search.stats.exhaustive;
+        if let Some(set) = found {
+            let set = prune(&p2, &set);
+            let e = p2.evaluate(&set, true).unwrap_or(Eval {
+                reactions: vec![],
+                ratio: p2
+                    .u0
+                    .iter()
+                    .zip(p2.tol.iter())
+                    .fold(0.0, |m, (u, t)| m.max(u.abs() / t)),
+                excess: 0.0,
+                worst_node: 0,
+                u: p2.u0.clone(),
+            });
+            let e = if set.is_empty() {
+                Eval {
+                    u: p2.u0.clone(),
+                    ..e
+                }
+            } else {
+                e
+            };
+            stats.depth = set.len();
+            return Ok(finish(
+                sheet,
+                pr.clone(),
+                prim.clone(),
+                &p2,
+                &set,
+                e,
+                stats,
+                None,
+                mesh,
+                t0,
+                load_points,
+            ));
+        }
+        if fallback.is_none() {
+            // Keep the least-violating support set seen for the report.
+            let best = search.best.clone().map(|b| b.1).unwrap_or_default();
+            let e = p2.evaluate(&best, true);
+            let e = e.unwrap_or(Eval {
+                reactions: vec![],
+                ratio: p2
+                    .u0
+                    .iter()
+                    .zip(p2.tol.iter())
+                    .fold(0.0, |m, (u, t)| m.max(u.abs() / t)),
+                excess: 0.0,
+                worst_node: 0,
+                u: p2.u0.clone(),
+            });
+            fallback = Some((pr.clone(), e, best, 0, p2));
+        }
+    }
+    let why = if stats.node_limit_hit {
+        format!(
+            "no fixture found before the search bound ({} nodes or {} s); raise search.max_nodes / search.max_seconds",
+            sheet.search.max_nodes, sheet.search.max_seconds
+        )
+    } else if stats.exhaustive {
+        format!(
+            "proved: no set of at most {} supports on the {} candidate sites meets the tolerances (exhaustive within bounds)",
+            sheet.search.max_supports, sites_n
+        )
+    } else {
+        format!(
+            "no fixture in the greedy tree (at most {} supports, {} children per node, {} primary pairs); this is not a proof for larger branching",
+            sheet.search.max_supports, sheet.search.branching, stats.primaries_tried
+        )
+    };
+    let Some((pr, e, set, _, p2)) = fallback else {
+        return Err(CliError::Internal(
+            "no primary pair could be modelled".into(),
+        ));
+    };
+    Ok(finish(
+        sheet,
+        pr,
+        prim,
+        &p2,
+        &set,
+        e,
+        stats,
+        Some(why),
+        mesh,
+        t0,
+        load_points,
+    ))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    sheet: &SheetFile,
+    pr: Primary,
+    prim: Vec<Primary>,
+    p2: &Phase2,
+    set: &[usize],
+    e: Eval,
+    stats: TreeStats,
+    message: Option<String>,
+    mesh: Mesh,
+    t0: Instant,
+    load_points: Vec<P2>,
+) -> Fixture {
+    let nodes = &mesh.nodes;
+    let u = if e.u.is_empty() {
+        p2.u0.clone()
+    } else {
+        e.u.clone()
+    };
+    let max_deflection = u.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let (mut ratio, mut at) = (0.0f64, sheet.tolerance);
+    for (w, t) in u.iter().zip(p2.tol.iter()) {
+        if w.abs() / t > ratio {
+            ratio = w.abs() / t;
+            at = *t;
+        }
+    }
+    Fixture {
+        primary: Some(pr),
+        primaries: prim,
+        supports: set.iter().map(|&s| nodes[p2.sites[s]]).collect(),
+        reactions: e.reactions.clone(),
+        max_deflection,
+        max_ratio: ratio,
+        tolerance_at_max: at,
+        tolerance_met: message.is_none() && ratio <= 1.0,
+        tree: stats,
+        message,
+        mesh: [mesh.nodes.len(), mesh.tris.len()],
+        sites: p2.sites.len(),
+        seconds: t0.elapsed().as_secs_f64(),
+        deflection: u,
+        mesh_data: mesh,
+        load_points,
+    }
+}
+
+/// A viewport for SVG drawings (y up in model space, down in SVG).
+pub struct SvgBox {
+    lo: P2,
+    hi: P2,
+    s: f64,
+    w: f64,
+    h: f64,
+}
+
+/// The SVG viewport of a point set, 800 px wide with a margin.
+pub fn svg_box(pts: &[P2]) -> SvgBox {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in pts {
+        for d in 0..2 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-300);
+    let pad = 0.05 * span;
+    lo = [lo[0] - pad, lo[1] - pad];
+    hi = [hi[0] + pad, hi[1] + pad];
+    let s = 800.0 / (hi[0] - lo[0]).max(1e-300);
+    SvgBox {
+        lo,
+        hi,
+        s,
+        w: 800.0,
+        h: (hi[1] - lo[1]) * s,
+    }
+}
+
+impl SvgBox {
+    /// SVG x of a model x.
+    pub fn x(&self, x: f64) -> f64 {
+        (x - self.lo[0]) * self.s
+    }
+    /// SVG y of a model y.
+    pub fn y(&self, y: f64) -> f64 {
+        (self.hi[1] - y) * self.s
+    }
+    /// A model length in SVG units.
+    pub fn len(&self, l: f64) -> f64 {
+        l * self.s
+    }
+    /// A size in pixels (SVG units).
+    pub fn px(&self, p: f64) -> f64 {
+        p
+    }
+    /// The opening tag.
+    pub fn header(&mut self) -> String {
+        format!(
+            "<svg xmlns='http://www.w3.org/2000/svg' width='{:.0}' height='{:.0}' viewBox='0 0 {:.3} {:.3}'><rect width='100%' height='100%' fill='white'/>",
+            self.w, self.h, self.w, self.h
+        )
+    }
+    /// The closing tag.
+    pub fn footer(&self, s: &mut String) {
+        s.push_str("</svg>\n");
+    }
+    fn ring_path(&self, r: &[P2]) -> String {
+        let mut d = String::new();
+        for (i, p) in r.iter().enumerate() {
+            let _ = write!(
+                d,
+                "{}{:.3},{:.3} ",
+                if i == 0 { "M" } else { "L" },
+                self.x(p[0]),
+                self.y(p[1])
+            );
+        }
+        d.push('Z');
+        d
+    }
+    /// A polygon with holes (even-odd fill).
+    pub fn polygon_with_holes(&self, poly: &Polygon, fill: &str, stroke: &str) -> String {
+        let mut d = self.ring_path(&poly.outer);
+        for h in &poly.holes {
+            d.push(' ');
+            d.push_str(&self.ring_path(h));
+        }
+        format!(
+            "<path d='{d}' fill='{fill}' fill-rule='evenodd' stroke='{stroke}' stroke-width='1'/>"
+        )
+    }
+}
+
+/// SVG of the sheet: the deflection map (|w|/tol colour per triangle), the
+/// primary jaws, the supports and the loads.
+pub fn svg(sheet: &SheetFile, fx: &Fixture) -> String {
+    let poly = sheet.polygon();
+    let mut b = svg_box(&poly.outer);
+    let mut s = b.header();
+    let mesh = &fx.mesh_data;
+    let wmax = fx.max_deflection.max(1e-300);
+    if fx.deflection.len() == mesh.nodes.len() {
+        for t in &mesh.tris {
+            let w = (t.iter().map(|&i| fx.deflection[i].abs()).sum::<f64>() / 3.0) / wmax;
+            // white → red
+            let g = (255.0 * (1.0 - w.clamp(0.0, 1.0))) as u8;
+            let _ = write!(
+                s,
+                "<polygon points='{:.2},{:.2} {:.2},{:.2} {:.2},{:.2}' fill='rgb(255,{g},{g})' stroke='rgb(255,{g},{g})' stroke-width='0.3'/>",
+                b.x(mesh.nodes[t[0]][0]),
+                b.y(mesh.nodes[t[0]][1]),
+                b.x(mesh.nodes[t[1]][0]),
+                b.y(mesh.nodes[t[1]][1]),
+                b.x(mesh.nodes[t[2]][0]),
+                b.y(mesh.nodes[t[2]][1])
+            );
+        }
+    }
+    s.push_str(&b.polygon_with_holes(&poly, "none", "#234"));
+    for r in &sheet.stay_out {
+        s.push_str(&b.polygon_with_holes(
+            &Polygon {
+                outer: r.clone(),
+                holes: vec![],
+            },
+            "rgba(0,0,0,0.08)",
+            "#888",
+        ));
+    }
+    if let Some(p) = &fx.primary {
+        for c in p.jaw_centres {
+            let _ = write!(
+                s,
+                "<circle cx='{:.2}' cy='{:.2}' r='{:.2}' fill='#06c' stroke='#024' stroke-width='1'/>",
+                b.x(c[0]),
+                b.y(c[1]),
+                b.len(sheet.jaw_radius).max(3.0)
+            );
+        }
+        let _ = write!(
+            s,
+            "<line x1='{:.2}' y1='{:.2}' x2='{:.2}' y2='{:.2}' stroke='#06c' stroke-dasharray='4'/>",
+            b.x(p.jaw_centres[0][0]),
+            b.y(p.jaw_centres[0][1]),
+            b.x(p.jaw_centres[1][0]),
+            b.y(p.jaw_centres[1][1])
+        );
+    }
+    for q in &fx.supports {
+        let _ = write!(
+            s,
+            "<rect x='{:.2}' y='{:.2}' width='8' height='8' fill='#0a0' stroke='#040'/>",
+            b.x(q[0]) - 4.0,
+            b.y(q[1]) - 4.0
+        );
+    }
+    for q in &fx.load_points {
+        let _ = write!(
+            s,
+            "<path d='M{:.2},{:.2} l-5,-9 l10,0 Z' fill='#c00'/>",
+            b.x(q[0]),
+            b.y(q[1])
+        );
+    }
+    let _ = write!(
+        s,
+        "<text x='10' y='20' font-size='14'>max |w| = {:.4} (ratio to tolerance {:.3}); {} supports; {}</text>",
+        fx.max_deflection,
+        fx.max_ratio,
+        fx.supports.len(),
+        if fx.tolerance_met {
+            "tolerances met"
+        } else {
+            "tolerances NOT met"
+        }
+    );
+    b.footer(&mut s);
+    s
+}

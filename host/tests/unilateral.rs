@@ -1,0 +1,296 @@
+//! The plate FEM against closed forms, the low-rank support updates against
+//! fresh factorizations, the fixture DFS against exhaustive search, Phase I
+//! against the 3-D closure LP, and the `fixel unilateral` CLI.
+
+use fixel_core::vgrip::{Groove, Notch, contacts_3d};
+use fixel_core::{ContactModel, Frame, Verdict, Wrenches, closure};
+use fixel_host::input::load;
+use fixel_host::mesh::structured_rectangle;
+use fixel_host::plate::{Plate, navier_point, navier_uniform_centre};
+use fixel_host::unilateral::{
+    Phase2, Search, SearchOpts, SheetFile, exhaustive, plan, primaries, sheet_mesh,
+};
+use std::path::Path;
+use std::process::Command;
+
+fn centre_node(nx: usize) -> usize {
+    (nx / 2) * (nx + 1) + nx / 2
+}
+
+/// Simply supported unit square under uniform load: the Morley deflection at
+/// the centre converges to Navier's series, with the error shrinking ~4× per
+/// halving of h (O(h²)); stated bound: < 1 % at 32 × 32 cells.
+#[test]
+fn plate_simply_supported_uniform_load_matches_navier_and_converges() {
+    let (e, nu, t, q) = (1.0e4, 0.3, 0.1, 1.0);
+    let d = e * t * t * t / (12.0 * (1.0 - nu * nu));
+    let exact = navier_uniform_centre(1.0, 1.0, q, d, 401);
+    // The series itself: 0.00406235 q a⁴ / D (Timoshenko's table).
+    assert!((exact * d / q - 0.00406235).abs() < 2e-8);
+    let mut errs = Vec::new();
+    for nx in [8, 16, 32] {
+        let mesh = structured_rectangle(1.0, 1.0, nx, nx);
+        let plate = Plate::new(&mesh, e, nu, t);
+        let f = plate.uniform_load(q).unwrap();
+        let fac = plate.factor(&plate.boundary_nodes()).unwrap();
+        let u = fac.solve(&f);
+        let w = u[centre_node(nx)];
+        errs.push(((w - exact) / exact).abs());
+    }
+    eprintln!("SS uniform: relative errors at 8, 16, 32 cells: {errs:?}");
+    assert!(errs[2] < 0.01, "{errs:?}");
+    assert!(
+        errs[1] < errs[0] / 2.5 && errs[2] < errs[1] / 2.5,
+        "{errs:?}"
+    );
+}
+
+/// Simply supported square under a central point load: Navier's series.
+#[test]
+fn plate_simply_supported_point_load_matches_navier() {
+    let (e, nu, t, p) = (1.0e4, 0.3, 0.1, 1.0);
+    let d = e * t * t * t / (12.0 * (1.0 - nu * nu));
+    let exact = navier_point(1.0, 1.0, p, d, [0.5, 0.5], [0.5, 0.5], 301);
+    // 0.01160 P a² / D (Timoshenko).
+    assert!((exact * d / p - 0.01160).abs() < 5e-5, "{}", exact * d / p);
+    let mut errs = Vec::new();
+    for nx in [8, 16, 32] {
+        let mesh = structured_rectangle(1.0, 1.0, nx, nx);
+        let plate = Plate::new(&mesh, e, nu, t);
+        let mut f = vec![0.0; plate.ndof()];
+        f[centre_node(nx)] = p;
+        let u = plate.factor(&plate.boundary_nodes()).unwrap().solve(&f);
+        errs.push(((u[centre_node(nx)] - exact) / exact).abs());
+    }
+    eprintln!("SS point load: relative errors at 8, 16, 32 cells: {errs:?}");
+    assert!(errs[2] < 0.02, "{errs:?}");
+    assert!(errs[2] < errs[0], "{errs:?}");
+}
+
+/// Clamped square under uniform load: 0.00126532 q a⁴ / D (Timoshenko; Taylor
+/// & Govindjee's series value 0.0012653). Stated bound: < 1 % at 64 × 64
+/// cells, the error shrinking at least 2.5× per halving of h.
+#[test]
+fn plate_clamped_uniform_load_matches_the_tabulated_value() {
+    let (e, nu, t, q) = (1.0e4, 0.3, 0.1, 1.0);
+    let d = e * t * t * t / (12.0 * (1.0 - nu * nu));
+    let exact = 0.00126532 * q / d;
+    let mut errs = Vec::new();
+    for nx in [8, 16, 32, 64] {
+        let mesh = structured_rectangle(1.0, 1.0, nx, nx);
+        let plate = Plate::new(&mesh, e, nu, t);
+        let mut fixed = plate.boundary_nodes();
+        fixed.extend(plate.boundary_slope_dofs());
+        let u = plate
+            .factor(&fixed)
+            .unwrap()
+            .solve(&plate.uniform_load(q).unwrap());
+        errs.push(((u[centre_node(nx)] - exact) / exact).abs());
+    }
+    eprintln!("clamped uniform: relative errors at 8, 16, 32, 64 cells: {errs:?}");
+    assert!(errs[3] < 0.01, "{errs:?}");
+    for k in 1..4 {
+        assert!(errs[k] < errs[k - 1] / 2.5, "{errs:?}");
+    }
+}
+
+fn examples() -> &'static Path {
+    Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/parts"))
+}
+
+fn small_sheet() -> SheetFile {
+    load(&examples().join("sheet_small_bracket.json")).unwrap()
+}
+
+#[test]
+fn phase_one_lists_only_lp_confirmed_3d_grips_ranked_by_q() {
+    let sheet = small_sheet();
+    let (cv, prim) = primaries(&sheet);
+    assert!(!prim.is_empty());
+    let g = Groove {
+        cone_angle: sheet.cone_angle_deg.unwrap().to_radians(),
+        half_thickness: sheet.material.thickness / 2.0,
+    };
+    let find =
+        |v: [f64; 2]| -> Notch<f64> { cv.iter().find(|c| c.notch.vertex == v).unwrap().notch };
+    for p in &prim {
+        let cs = contacts_3d(&find(p.a), &find(p.b), g).unwrap();
+        let w = Wrenches::<f64, 8>::from_spatial(&cs, ContactModel::Frictionless, Frame::default())
+            .unwrap();
+        assert_eq!(closure(&w).unwrap().verdict, Verdict::Form);
+    }
+    assert!(prim.windows(2).all(|w| w[0].quality <= w[1].quality));
+}
+
+fn small_phase2(sheet: &SheetFile) -> Phase2 {
+    let mesh = sheet_mesh(sheet).unwrap();
+    let m = sheet.material;
+    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, m.thickness);
+    let (_, prim) = primaries(sheet);
+    Phase2::new(sheet, &plate, &prim[0].contacts, &|_| {})
+        .unwrap()
+        .0
+}
+
+#[test]
+fn low_rank_support_updates_match_fresh_factorizations() {
+    let sheet = small_sheet();
+    let mesh = sheet_mesh(&sheet).unwrap();
+    let m = sheet.material;
+    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, m.thickness);
+    let (_, prim) = primaries(&sheet);
+    let (p2, _) = Phase2::new(&sheet, &plate, &prim[0].contacts, &|_| {}).unwrap();
+    let mut f = vec![0.0; plate.ndof()];
+    for l in &sheet.loads {
+        let k = (0..mesh.nodes.len())
+            .min_by(|a, b| {
+                let d = |i: usize| (mesh.nodes[i][0] - l.p[0]).hypot(mesh.nodes[i][1] - l.p[1]);
+                d(*a).total_cmp(&d(*b))
+            })
+            .unwrap();
+        f[k] += l.force;
+    }
+    for set in [vec![0usize], vec![3, 17], vec![1, 8, 25, 30]] {
+        let e = p2.evaluate(&set, true).unwrap();
+        let mut fixed = p2.jaw_nodes.clone();
+        fixed.extend(set.iter().map(|&s| p2.sites[s]));
+        let u = plate.factor(&fixed).unwrap().solve(&f);
+        let scale = u.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+        for i in 0..mesh.nodes.len() {
+            assert!(
+                (u[i] - e.u[i]).abs() <= 1e-8 * scale,
+                "node {i}: {} vs {}",
+                u[i],
+                e.u[i]
+            );
+        }
+        // Reactions balance: K u = f + Σ r e_s, so the reaction at a support
+        // equals (K u − f) there; check via equilibrium of total force is not
+        // available without K, so check the support DOFs are zero instead.
+        for &s in &set {
+            assert!(e.u[p2.sites[s]].abs() <= 1e-9 * scale);
+        }
+    }
+}
+
+#[test]
+fn dfs_with_full_branching_agrees_with_exhaustive_search() {
+    let mut sheet = small_sheet();
+    sheet.search.max_sites = 12;
+    let p2 = small_phase2(&sheet);
+    assert!(p2.sites.len() <= 12 && p2.sites.len() >= 8);
+    let mut found_any = false;
+    let mut none_any = false;
+    // Vary the tolerance so that some bounds admit fixtures and some do not:
+    // r0 is the violation ratio with no supports.
+    let r0 = p2
+        .u0
+        .iter()
+        .zip(p2.tol.iter())
+        .fold(0.0f64, |m, (u, t)| m.max(u.abs() / t));
+    for scale in [0.002, 0.01, 0.05, 0.2, 0.5, 1.01].map(|x| x * r0) {
+        let mut p = Phase2 {
+            sites: p2.sites.clone(),
+            u0: p2.u0.clone(),
+            c: p2.c.clone(),
+            tol: p2.tol.iter().map(|t| t * scale).collect(),
+            jaw_nodes: p2.jaw_nodes.clone(),
+            xy: p2.xy.clone(),
+        };
+        p.tol.shrink_to_fit();
+        for max in 0..=3 {
+            let ex = exhaustive(&p, max);
+            let opts = SearchOpts {
+                max_supports: max,
+                branching: p.sites.len(),
+                max_nodes: 1_000_000,
+                max_sites: 12,
+                max_primaries: 1,
+                max_seconds: 1e9,
+            };
+            let mut s = Search::new(&p, opts, &|_| {});
+            let dfs = s.run();
+            assert!(!s.stats.node_limit_hit);
+            assert!(s.stats.exhaustive);
+            eprintln!(
+                "scale {scale} max {max}: dfs {dfs:?} exhaustive {ex:?} nodes {}",
+                s.stats.nodes_visited
+            );
+            assert_eq!(dfs.is_some(), ex.is_some(), "scale {scale}, max {max}");
+            if let Some(set) = &dfs {
+                found_any = true;
+                assert!(set.len() <= max);
+                let ok = if set.is_empty() {
+                    p.u0.iter().zip(p.tol.iter()).all(|(u, t)| u.abs() <= *t)
+                } else {
+                    p.evaluate(set, false).unwrap().ok()
+                };
+                assert!(ok);
+            } else {
+                none_any = true;
+            }
+        }
+    }
+    assert!(found_any && none_any);
+}
+
+#[test]
+fn small_sheet_plan_meets_tolerances_with_pushing_supports() {
+    let sheet = small_sheet();
+    let fx = plan(&sheet, &|_| {}, &|_| {}).unwrap();
+    eprintln!(
+        "{:?} {:?} {:?} {}",
+        fx.supports, fx.reactions, fx.message, fx.max_ratio
+    );
+    assert!(fx.tolerance_met, "{:?}", fx.message);
+    assert!(fx.max_ratio <= 1.0);
+    let rmax = fx.reactions.iter().fold(0.0f64, |m, r| m.max(r.abs()));
+    assert!(fx.reactions.iter().all(|r| *r >= -1e-9 * rmax));
+    assert!(fx.supports.len() <= sheet.search.max_supports);
+}
+
+#[test]
+fn cli_unilateral_door_panel() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let svg = std::env::temp_dir().join("fixel-door.svg");
+    let out = Command::new(env!("CARGO_BIN_EXE_fixel"))
+        .args([
+            "unilateral",
+            "examples/parts/sheet_door_panel.json",
+            "--json",
+            "--quiet",
+            "--svg",
+            svg.to_str().unwrap(),
+        ])
+        .current_dir(root)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for k in [
+        "primary",
+        "supports",
+        "max_deflection",
+        "tolerance_met",
+        "tree",
+    ] {
+        assert!(v.get(k).is_some(), "missing {k}");
+    }
+    assert!(v["tree"]["nodes_visited"].as_u64().unwrap() >= 1);
+    assert!(v["tree"]["depth"].is_u64());
+    eprintln!(
+        "door panel: tolerance_met {} supports {} max_deflection {} ratio {} nodes {} seconds {}",
+        v["tolerance_met"],
+        v["supports"].as_array().unwrap().len(),
+        v["max_deflection"],
+        v["max_ratio"],
+        v["tree"]["nodes_visited"],
+        v["seconds"]
+    );
+    assert_eq!(v["tolerance_met"], true, "{}", v["message"]);
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+}
