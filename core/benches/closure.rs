@@ -15,7 +15,7 @@ use std::hint::black_box;
 /// 0.5 rad so that they exert torques; seeded, so every run sees the same set.
 fn sphere_contacts<T: Real>(count: usize, seed: u64) -> Vec<Contact3<T>> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let mut unit = |rng: &mut ChaCha8Rng| loop {
+    let unit = |rng: &mut ChaCha8Rng| loop {
         let v: [f64; 3] = [
             rng.random_range(-1.0..1.0),
             rng.random_range(-1.0..1.0),
