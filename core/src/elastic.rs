@@ -67,7 +67,7 @@
 //! may have components in ker Gᵀ: they deform no contact (but count in De).
 
 use crate::closure::{closure_with, projected};
-use crate::linalg::{MAX_SQ, Span, dot, solve, span};
+use crate::linalg::{MAX_SQ, Span, dot, invert, span};
 use crate::lp::{Columns, MAX_ROWS, Outcome, minimize};
 use crate::real::Tol;
 use crate::wrench::{MAX_DIM, Wrenches};
@@ -228,17 +228,11 @@ impl<T: Real, const W: usize> Elastic<T, W> {
             }
         }
         let rel = T::eps() * T::c(1e3);
+        let (sq_inv, _) = invert(r, sq, rel).ok_or(Error::Singular)?;
         let mut inv = [[T::zero(); MAX_DIM]; MAX_DIM];
-        for j in 0..r {
-            let mut e = [T::zero(); MAX_SQ];
-            if let Some(x) = e.get_mut(j) {
-                *x = T::one();
-            }
-            let (x, _) = solve(r, sq, e, rel).ok_or(Error::Singular)?;
-            for (row, xi) in inv.iter_mut().zip(x.iter()).take(r) {
-                if let Some(slot) = row.get_mut(j) {
-                    *slot = *xi;
-                }
+        for (dst, src) in inv.iter_mut().zip(sq_inv.iter()).take(r) {
+            for (d, x) in dst.iter_mut().zip(src.iter()).take(r) {
+                *d = *x;
             }
         }
         let mut compliance = [[T::zero(); MAX_DIM]; MAX_DIM];

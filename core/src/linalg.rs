@@ -176,19 +176,7 @@ pub fn solve<T: Real>(
     let tol = rel_tol * amax;
     let mut det = T::one();
     for c in 0..k {
-        // partial pivot
-        let mut p = c;
-        let mut best = T::zero();
-        for (r, row) in a.iter().enumerate().take(k).skip(c) {
-            let v = row.get(c).copied().unwrap_or(T::zero()).abs();
-            if v > best {
-                best = v;
-                p = r;
-            }
-        }
-        if best <= tol {
-            return None;
-        }
+        let p = pivot_row(&a, k, c, tol)?;
         if p != c {
             swap(&mut a, p, c);
             swap(&mut b, p, c);
@@ -434,18 +422,7 @@ pub fn invert<T: Real>(
     let tol = rel_tol * amax;
     let mut det = T::one();
     for c in 0..k {
-        let mut p = c;
-        let mut best = T::zero();
-        for (r, row) in a.iter().enumerate().take(k).skip(c) {
-            let v = row.get(c).copied().unwrap_or(T::zero()).abs();
-            if v > best {
-                best = v;
-                p = r;
-            }
-        }
-        if best <= tol {
-            return None;
-        }
+        let p = pivot_row(&a, k, c, tol)?;
         if p != c {
             swap(&mut a, p, c);
             swap(&mut inv, p, c);
@@ -486,4 +463,19 @@ pub fn invert<T: Real>(
         }
     }
     Some((inv, det))
+}
+
+/// Partial pivoting: the row in c..k with the largest |a[row][c]|, or `None`
+/// when that is at or below `tol` (singular to working precision).
+fn pivot_row<T: Real>(a: &[[T; MAX_SQ]; MAX_SQ], k: usize, c: usize, tol: T) -> Option<usize> {
+    let mut p = c;
+    let mut best = T::zero();
+    for (r, row) in a.iter().enumerate().take(k).skip(c) {
+        let v = row.get(c).copied().unwrap_or(T::zero()).abs();
+        if v > best {
+            best = v;
+            p = r;
+        }
+    }
+    (best > tol).then_some(p)
 }

@@ -13,12 +13,13 @@
 //! * optimal: `c_j − yᵀa_j ≥ 0` for every column and `bᵀy` = optimum;
 //! * infeasible (Farkas): `yᵀa_j ≤ 0` for every column and `bᵀy > 0`.
 
-use crate::linalg::{MAX_SQ, solve};
+use crate::linalg::{MAX_SQ, invert};
 use crate::real::Tol;
 use crate::{Error, Real};
 
-/// Largest number of equality rows.
-pub const MAX_ROWS: usize = 8;
+/// Largest number of equality rows (the basis is inverted as a
+/// [`MAX_SQ`]-sized system: a 6-D wrench space plus one normalization row).
+pub const MAX_ROWS: usize = MAX_SQ;
 
 /// The constraint matrix, column by column.
 pub trait Columns<T> {
@@ -159,21 +160,10 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
                 }
             }
         }
-        if r > MAX_SQ {
-            return Err(Error::Numerical);
-        }
-        // Invert column by column: B X = I.
-        let rel = T::eps() * T::c(16.0);
-        for j in 0..r {
-            let mut e = [T::zero(); MAX_SQ];
-            if let Some(x) = e.get_mut(j) {
-                *x = T::one();
-            }
-            let (x, _) = solve(r, bm, e, rel).ok_or(Error::Numerical)?;
-            for (i, xi) in x.iter().enumerate().take(r) {
-                if let Some(slot) = self.binv.get_mut(i).and_then(|row| row.get_mut(j)) {
-                    *slot = *xi;
-                }
+        let (inv, _) = invert(r, bm, T::eps() * T::c(16.0)).ok_or(Error::Numerical)?;
+        for (dst, src) in self.binv.iter_mut().zip(inv.iter()).take(r) {
+            for (d, x) in dst.iter_mut().zip(src.iter()).take(r) {
+                *d = *x;
             }
         }
         let b = self.b;
