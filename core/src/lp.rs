@@ -3,7 +3,7 @@
 //! Solves `min cᵀx  s.t.  A x = b,  x ≥ 0` for at most [`MAX_ROWS`] equality
 //! rows and any number of columns, which are read through [`Columns`] (so the
 //! grasp matrix is never copied into a tableau). It is a two-phase revised
-//! simplex method with an explicit basis inverse (at most 8 × 8), Dantzig
+//! simplex method with an explicit basis inverse (at most 7 × 7), Dantzig
 //! pricing that falls back to Bland's rule on degenerate streaks (so it cannot
 //! cycle), a fresh refactorization before every verdict, and a hard iteration
 //! bound: hitting it is [`Error::IterationLimit`], never a guess.
