@@ -400,6 +400,32 @@ pub fn remove_domain_counter(domain: &str) {
     }
 }
 
+/// Opens (or creates) the plan request/response service with the protocol's
+/// limits: the one declaration every host-side client and server uses, so
+/// their service settings cannot drift apart (firmware-sim declares the same
+/// settings from the same `wire::limits`).
+pub fn open_plan_service(
+    node: &Node<ipc::Service>,
+) -> Result<
+    iceoryx2::service::port_factory::request_response::PortFactory<
+        ipc::Service,
+        [u8],
+        (),
+        [u8],
+        (),
+    >,
+    CliError,
+> {
+    node.service_builder(&SERVICE_PLAN.try_into().map_err(ipc_err)?)
+        .request_response::<[u8], [u8]>()
+        .max_clients(limits::MAX_CLIENTS)
+        .max_servers(limits::MAX_SERVERS)
+        .max_active_requests_per_client(limits::MAX_ACTIVE_REQUESTS)
+        .max_nodes(limits::MAX_NODES)
+        .open_or_create()
+        .map_err(ipc_err)
+}
+
 fn ipc_err(e: impl std::fmt::Debug) -> CliError {
     CliError::Internal(format!("iceoryx2: {e:?}"))
 }
@@ -423,15 +449,7 @@ pub fn serve(planner: &mut Planner, opts: ServeOptions) -> Result<Stats, CliErro
         .create::<ipc::Service>()
         .map_err(ipc_err)?;
     planner.stats.dead_nodes_cleaned += node.try_cleanup_dead_nodes().cleanups;
-    let service = node
-        .service_builder(&SERVICE_PLAN.try_into().map_err(ipc_err)?)
-        .request_response::<[u8], [u8]>()
-        .max_clients(limits::MAX_CLIENTS)
-        .max_servers(limits::MAX_SERVERS)
-        .max_active_requests_per_client(limits::MAX_ACTIVE_REQUESTS)
-        .max_nodes(limits::MAX_NODES)
-        .open_or_create()
-        .map_err(ipc_err)?;
+    let service = open_plan_service(&node)?;
     let server = service
         .server_builder()
         .initial_max_slice_len(MAX_FRAME)

@@ -9,10 +9,10 @@
 
 use crate::cmd::demo::BUNDLED_SCENARIO;
 use crate::error::CliError;
-use crate::planner::{Planner, domain_config, load_catalog};
+use crate::planner::{Planner, domain_config, load_catalog, open_plan_service};
 use fixel_core::wire::{
-    self, Checks, Frame, MAX_FRAME, Message, Request, SERVICE_PLAN, SERVICE_TELEMETRY, SafeReason,
-    State, Telemetry, limits,
+    self, Checks, Frame, MAX_FRAME, Message, Request, SERVICE_TELEMETRY, SafeReason, State,
+    Telemetry, limits,
 };
 use iceoryx2::prelude::*;
 use serde_json::{Value, json};
@@ -154,15 +154,7 @@ fn bench(args: &Args, scenario: &std::path::Path) -> Result<(), CliError> {
         .config(&config)
         .create::<ipc::Service>()
         .map_err(internal)?;
-    let service = node
-        .service_builder(&SERVICE_PLAN.try_into().map_err(internal)?)
-        .request_response::<[u8], [u8]>()
-        .max_clients(limits::MAX_CLIENTS)
-        .max_servers(limits::MAX_SERVERS)
-        .max_active_requests_per_client(limits::MAX_ACTIVE_REQUESTS)
-        .max_nodes(limits::MAX_NODES)
-        .open_or_create()
-        .map_err(internal)?;
+    let service = open_plan_service(&node)?;
     let client = service
         .client_builder()
         .initial_max_slice_len(MAX_FRAME)
