@@ -117,7 +117,8 @@ pub fn concave_vertices(part: &Polygon, r: f64) -> Vec<Concave> {
     out
 }
 
-fn seg_dist(p: P2, a: P2, b: P2) -> f64 {
+/// Distance from `p` to the segment `a`–`b` (to `a` when the segment is a point).
+pub fn seg_dist(p: P2, a: P2, b: P2) -> f64 {
     let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
     let l2 = dx * dx + dy * dy;
     let t = if l2 > 0.0 {

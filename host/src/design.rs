@@ -25,10 +25,11 @@
 //!    (rank cannot drop).
 
 use crate::elastic::HostElastic;
+use crate::elastic::polytope::next_combination;
 use crate::grasp::{CAPACITY, HostWrenches};
 use fixel_core::elastic::Elastic;
 use fixel_core::linalg::{MAX_SQ, solve};
-use fixel_core::{Contact2, Contact3, ContactModel, Frame, Verdict, Wrenches, closure};
+use fixel_core::{Verdict, Wrenches, closure};
 use serde::Serialize;
 
 /// Largest number of locator subsets scored exhaustively.
@@ -142,19 +143,6 @@ pub struct Design {
     pub loads: Vec<LoadOut>,
 }
 
-/// Builds the wrench matrix of frictionless candidate sites.
-pub fn candidate_wrenches(
-    planar: &[Contact2<f64>],
-    spatial: &[Contact3<f64>],
-    frame: Frame<f64>,
-) -> Result<HostWrenches, fixel_core::Error> {
-    if !planar.is_empty() {
-        Wrenches::from_planar(planar, ContactModel::Frictionless, frame)
-    } else {
-        Wrenches::from_spatial(spatial, ContactModel::Frictionless, frame)
-    }
-}
-
 fn sub(g: &HostWrenches, idx: &[usize]) -> HostWrenches {
     let n = g.dim();
     let cols: Vec<&[f64]> = idx.iter().map(|&i| &g.columns()[i][..n]).collect();
@@ -187,20 +175,6 @@ fn clamp_coeffs(g: &HostWrenches, loc: &[usize], c: usize) -> Option<Vec<f64>> {
         b[r] = -g.columns()[c][r];
     }
     solve(n, a, b, 1e-10).map(|(x, _)| x[..n].to_vec())
-}
-
-fn next_combination(comb: &mut [usize], n: usize) -> bool {
-    let k = comb.len();
-    for i in (0..k).rev() {
-        if comb[i] < n - k + i {
-            comb[i] += 1;
-            for j in i + 1..k {
-                comb[j] = comb[j - 1] + 1;
-            }
-            return true;
-        }
-    }
-    false
 }
 
 fn binom(n: usize, k: usize) -> u64 {

@@ -26,7 +26,8 @@
 //! so "none found" is then a proof that no fixture of that size exists on
 //! those sites.
 
-use crate::concave::{Concave, Polygon, concave_vertices};
+use crate::concave::{Concave, Polygon, concave_vertices, seg_dist};
+use crate::elastic::polytope::next_combination;
 use crate::error::{CliError, input_err};
 use crate::mesh::{Mesh, P2, mesh_polygon, point_in_polygon, polygon_area, validate_polygon};
 use crate::plate::{Plate, PlateFactor};
@@ -393,17 +394,6 @@ pub fn sheet_mesh(sheet: &SheetFile) -> Result<Mesh, CliError> {
     mesh_polygon(&sheet.outer, &holes, max_area, 25.0)
 }
 
-fn seg_dist(p: P2, a: P2, b: P2) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let l2 = dx * dx + dy * dy;
-    let t = if l2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
-}
-
 /// Drops supports that a valid fixture does not need (largest set first
 /// removed greedily while the fixture stays valid).
 pub fn prune(p: &Phase2, set: &[usize]) -> Vec<usize> {
@@ -523,6 +513,23 @@ impl Phase2 {
             },
             factor,
         ))
+    }
+
+    /// [`Phase2::evaluate`] with the full deflection, or, when the supports'
+    /// system is singular, the part on its primary jaws alone (deflection
+    /// u0, no reactions) so that the report still has a deflection map.
+    fn evaluate_or_bare(&self, set: &[usize]) -> Eval {
+        self.evaluate(set, true).unwrap_or_else(|| Eval {
+            reactions: vec![],
+            ratio: self
+                .u0
+                .iter()
+                .zip(self.tol.iter())
+                .fold(0.0, |m, (u, t)| m.max(u.abs() / t)),
+            excess: 0.0,
+            worst_node: 0,
+            u: self.u0.clone(),
+        })
     }
 
     /// Evaluates a support set (indices into `sites`): reactions, deflection
@@ -842,23 +849,6 @@ pub fn exhaustive(p: &Phase2, max: usize) -> Option<Vec<usize>> {
     None
 }
 
-/// Advances `idx` (strictly increasing, values < m) to the next k-combination.
-fn next_combination(idx: &mut [usize], m: usize) -> bool {
-    let k = idx.len();
-    let mut i = k;
-    while i > 0 {
-        i -= 1;
-        if idx[i] < m - k + i {
-            idx[i] += 1;
-            for j in i + 1..k {
-                idx[j] = idx[j - 1] + 1;
-            }
-            return true;
-        }
-    }
-    false
-}
-
 /// Phase I + Phase II for a sheet.
 pub fn plan(
     sheet: &SheetFile,
@@ -925,17 +915,7 @@ pub fn plan(
         stats.exhaustive = search.stats.exhaustive;
         if let Some(set) = found {
             let set = prune(&p2, &set);
-            let e = p2.evaluate(&set, true).unwrap_or(Eval {
-                reactions: vec![],
-                ratio: p2
-                    .u0
-                    .iter()
-                    .zip(p2.tol.iter())
-                    .fold(0.0, |m, (u, t)| m.max(u.abs() / t)),
-                excess: 0.0,
-                worst_node: 0,
-                u: p2.u0.clone(),
-            });
+            let e = p2.evaluate_or_bare(&set);
             let e = if set.is_empty() {
                 Eval {
                     u: p2.u0.clone(),
@@ -962,18 +942,7 @@ pub fn plan(
         if fallback.is_none() {
             // Keep the least-violating support set seen for the report.
             let best = search.best.clone().map(|b| b.1).unwrap_or_default();
-            let e = p2.evaluate(&best, true);
-            let e = e.unwrap_or(Eval {
-                reactions: vec![],
-                ratio: p2
-                    .u0
-                    .iter()
-                    .zip(p2.tol.iter())
-                    .fold(0.0, |m, (u, t)| m.max(u.abs() / t)),
-                excess: 0.0,
-                worst_node: 0,
-                u: p2.u0.clone(),
-            });
+            let e = p2.evaluate_or_bare(&best);
             fallback = Some((pr.clone(), e, best, 0, p2));
         }
     }

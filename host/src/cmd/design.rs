@@ -2,13 +2,12 @@
 //! fixel sites (Xiong, Ding & Wang §5; see [`crate::design`]).
 
 use crate::cmd::elastic::PerWrench;
-use crate::design::{Design, Problem, Role, candidate_wrenches, design};
+use crate::cmd::{GraspOpts, emit, write_output};
+use crate::design::{Design, Problem, Role, design};
 use crate::error::{CliError, input_err};
-use crate::grasp::{GraspIn, core_input_error};
+use crate::grasp::GraspIn;
 use crate::input::load;
-use fixel_core::{Contact2, Contact3};
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 use std::path::PathBuf;
 
 /// Arguments of `fixel design`.
@@ -18,12 +17,9 @@ pub struct Args {
     /// `outer` (part outline for the picture), `stiffness`, `clamp_force`,
     /// `loads`, `supports`, `torque_scale`, `reference_point`.
     pub file: PathBuf,
-    /// Print one JSON object instead of a report.
-    #[arg(long)]
-    pub json: bool,
-    /// Scale normals to unit length instead of rejecting non-unit ones.
-    #[arg(long)]
-    pub normalize: bool,
+    /// `--json`, `--normalize`.
+    #[command(flatten)]
+    pub opts: GraspOpts,
     /// Write an SVG of the chosen fixture (planar parts; spatial ones are drawn in x–y).
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
@@ -103,65 +99,15 @@ pub fn problem(input: &DesignIn, normalize: bool) -> Result<Problem, CliError> {
         reference_point: input.reference_point.clone(),
         ..GraspIn::default()
     };
-    // Validates points and normals with field names (reported as `contacts`).
-    let g0 = grasp.wrenches(normalize).map_err(|e| match e {
+    // Frictionless contacts: the candidates' wrench matrix is the grasp's.
+    // Points and normals are validated with field names (reported as `contacts`).
+    let g = grasp.wrenches(normalize).map_err(|e| match e {
         CliError::Input(m) => CliError::Input(m.replace("contacts", "candidates")),
         o => o,
     })?;
-    let frame = grasp.frame()?;
-    let unit = |n: &[f64]| -> Vec<f64> {
-        let l = n.iter().map(|x| x * x).sum::<f64>().sqrt();
-        if normalize && l > 0.0 {
-            n.iter().map(|x| x / l).collect()
-        } else {
-            n.to_vec()
-        }
-    };
-    let planar = input.candidates.first().is_some_and(|c| c.p.len() == 2);
-    let (c2, c3): (Vec<Contact2<f64>>, Vec<Contact3<f64>>) = if planar {
-        (
-            input
-                .candidates
-                .iter()
-                .map(|c| {
-                    let n = unit(&c.n);
-                    Contact2 {
-                        p: [c.p[0], c.p[1]],
-                        n: [n[0], n[1]],
-                    }
-                })
-                .collect(),
-            Vec::new(),
-        )
-    } else {
-        (
-            Vec::new(),
-            input
-                .candidates
-                .iter()
-                .map(|c| {
-                    let n = unit(&c.n);
-                    Contact3 {
-                        p: [c.p[0], c.p[1], c.p[2]],
-                        n: [n[0], n[1], n[2]],
-                    }
-                })
-                .collect(),
-        )
-    };
-    let g = candidate_wrenches(&c2, &c3, frame).map_err(|e| core_input_error(e, "candidates"))?;
-    debug_assert_eq!(g.len(), g0.len());
-    let m = g.len();
     let stiffness = match &input.stiffness {
-        None => vec![1.0; m],
-        Some(PerWrench::All(x)) => vec![*x; m],
-        Some(PerWrench::Each(v)) if v.len() == m => v.clone(),
-        Some(PerWrench::Each(v)) => {
-            return Err(input_err(format!(
-                "field `stiffness`: has {} entries, expected {m} (one per candidate) or one number",
-                v.len()
-            )));
-        }
+        None => vec![1.0; g.len()],
+        Some(k) => k.expand(g.len(), "stiffness", "candidate")?,
     };
     if let Some(i) = stiffness.iter().position(|k| !(k.is_finite() && *k > 0.0)) {
         return Err(input_err(format!(
@@ -279,33 +225,26 @@ pub fn svg(input: &DesignIn, d: &Design) -> String {
 pub fn run(args: &Args) -> Result<(), CliError> {
     let place = args.file.display().to_string();
     let input: DesignIn = load(&args.file)?;
-    let r = analyse(&input, args.normalize).map_err(|e| e.at(&place))?;
+    let r = analyse(&input, args.opts.normalize).map_err(|e| e.at(&place))?;
     if let (Some(path), Some(d)) = (&args.svg, &r.design) {
-        std::fs::write(path, svg(&input, d))
-            .map_err(|e| CliError::Internal(format!("{}: {e}", path.display())))?;
+        write_output(path, &svg(&input, d))?;
     }
-    let out = std::io::stdout();
-    let mut out = out.lock();
-    let io = |e: std::io::Error| CliError::Internal(e.to_string());
-    if args.json {
-        serde_json::to_writer(&mut out, &r).map_err(|e| CliError::Internal(e.to_string()))?;
-        writeln!(out).map_err(io)?;
-    } else {
-        match (&r.design, &r.reason) {
-            (Some(d), _) => writeln!(
-                out,
-                "{place}: fixture found: locators {:?} (score {:.6}), clamp {}, supports {:?}; {} closure, rank {}",
-                d.locators,
-                d.locating_score,
-                d.clamp,
-                d.supports.iter().map(|x| x.index).collect::<Vec<_>>(),
-                d.closure,
-                d.dim
-            )
-            .map_err(io)?,
-            (None, Some(why)) => writeln!(out, "{place}: no fixture: {why}").map_err(io)?,
-            _ => {}
-        }
+    emit(args.opts.json, &r, || human(&r, &place))
+}
+
+/// The one-line human-readable report.
+pub fn human(r: &Report, place: &str) -> String {
+    match (&r.design, &r.reason) {
+        (Some(d), _) => format!(
+            "{place}: fixture found: locators {:?} (score {:.6}), clamp {}, supports {:?}; {} closure, rank {}\n",
+            d.locators,
+            d.locating_score,
+            d.clamp,
+            d.supports.iter().map(|x| x.index).collect::<Vec<_>>(),
+            d.closure,
+            d.dim
+        ),
+        (None, Some(why)) => format!("{place}: no fixture: {why}\n"),
+        (None, None) => format!("{place}: no fixture\n"),
     }
-    Ok(())
 }

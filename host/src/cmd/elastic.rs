@@ -3,6 +3,7 @@
 //! ALGORITHMS.md §2.6–2.8). Sign convention: an external load w is balanced
 //! by Gλ = −w (see [`fixel_core::elastic`]).
 
+use crate::cmd::{GraspOpts, emit, write_output};
 use crate::elastic::polytope::PolyError;
 use crate::elastic::{HostElastic, PolytopeOut, Sets, SliceOut, axis_index, axis_names, slice_svg};
 use crate::error::{CliError, input_err};
@@ -11,7 +12,6 @@ use crate::input::load;
 use fixel_core::Error;
 use fixel_core::elastic::{Accuracy, Capacity, Elastic, Limit, Membership};
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 use std::path::PathBuf;
 
 /// Arguments of `fixel elastic`.
@@ -21,12 +21,9 @@ pub struct Args {
     /// `stiffness`, `preload` ([λ0_i] or "auto" with `limit`), optional
     /// `force_limit`, `wrench`, `twist`, `directions`, `slice`, `accuracy`.
     pub file: PathBuf,
-    /// Print one JSON object instead of a report.
-    #[arg(long)]
-    pub json: bool,
-    /// Scale contact normals to unit length instead of rejecting non-unit ones.
-    #[arg(long)]
-    pub normalize: bool,
+    /// `--json`, `--normalize`.
+    #[command(flatten)]
+    pub opts: GraspOpts,
     /// Write an SVG picture of the 2-D allowable-load slice to this file.
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
@@ -43,12 +40,14 @@ pub enum PerWrench {
 }
 
 impl PerWrench {
-    fn expand(&self, m: usize, field: &str) -> Result<Vec<f64>, CliError> {
+    /// The `m` values, one per `item` ("wrench", "candidate"); a list of
+    /// another length is an input error naming `field`.
+    pub fn expand(&self, m: usize, field: &str, item: &str) -> Result<Vec<f64>, CliError> {
         match self {
             PerWrench::All(x) => Ok(vec![*x; m]),
             PerWrench::Each(v) if v.len() == m => Ok(v.clone()),
             PerWrench::Each(v) => Err(input_err(format!(
-                "field `{field}`: has {} entries, expected {m} (one per wrench) or a single number",
+                "field `{field}`: has {} entries, expected {m} (one per {item}) or a single number",
                 v.len()
             ))),
         }
@@ -288,13 +287,13 @@ pub fn analyse(input: &ElasticIn, normalize: bool) -> Result<Report, CliError> {
     let (n, m) = (g.dim(), g.len());
     let from_contacts = input.grasp.contacts.is_some();
     let axes = axis_names(n, from_contacts);
-    let k = input.stiffness.expand(m, "stiffness")?;
+    let k = input.stiffness.expand(m, "stiffness", "wrench")?;
     let e: HostElastic = Elastic::new(&g, &k).map_err(|e| elastic_error(e, m))?;
     let mut warnings = Vec::new();
     let limit = match &input.force_limit {
         None => vec![f64::INFINITY; m],
         Some(l) => {
-            let v = l.expand(m, "force_limit")?;
+            let v = l.expand(m, "force_limit", "wrench")?;
             if let Some(i) = v.iter().position(|x| !(*x > 0.0) || x.is_nan()) {
                 return Err(input_err(format!("field `force_limit[{i}]`: must be > 0")));
             }
@@ -496,7 +495,7 @@ pub fn analyse(input: &ElasticIn, normalize: bool) -> Result<Report, CliError> {
 pub fn run(args: &Args) -> Result<(), CliError> {
     let place = args.file.display().to_string();
     let input: ElasticIn = load(&args.file)?;
-    let r = analyse(&input, args.normalize).map_err(|e| e.at(&place))?;
+    let r = analyse(&input, args.opts.normalize).map_err(|e| e.at(&place))?;
     if let Some(path) = &args.svg {
         let s = r
             .alp_slice
@@ -507,20 +506,12 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                     "{place}: --svg needs a 2-axis `slice` in the input"
                 ))
             })?;
-        let svg = slice_svg(s, [&r.axes[s.axes[0]], &r.axes[s.axes[1]]]);
-        std::fs::write(path, svg)
-            .map_err(|e| CliError::Internal(format!("{}: {e}", path.display())))?;
+        write_output(
+            path,
+            &slice_svg(s, [&r.axes[s.axes[0]], &r.axes[s.axes[1]]]),
+        )?;
     }
-    let out = std::io::stdout();
-    let mut out = out.lock();
-    let io = |e: std::io::Error| CliError::Internal(e.to_string());
-    if args.json {
-        serde_json::to_writer(&mut out, &r).map_err(|e| CliError::Internal(e.to_string()))?;
-        writeln!(out).map_err(io)?;
-    } else {
-        write!(out, "{}", human(&r, &place)).map_err(io)?;
-    }
-    Ok(())
+    emit(args.opts.json, &r, || human(&r, &place))
 }
 
 fn fv(v: &[f64]) -> String {

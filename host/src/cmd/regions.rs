@@ -1,13 +1,13 @@
 //! `fixel regions`: independent contact regions for four frictionless
 //! contacts (Cornellà & Suárez), on a smooth closed curve or a polygon.
 
+use crate::cmd::{emit, write_output};
 use crate::error::{CliError, input_err};
 use crate::input::load;
 use crate::part::curve::Boundary;
 use crate::part::{PartFile, Polygon, Shape};
 use crate::regions::{self, Boxes, polygon, svg};
 use serde::Serialize;
-use std::io::Write;
 use std::path::PathBuf;
 
 /// Arguments of `fixel regions`.
@@ -359,10 +359,10 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             let (r, hk, boxes) = curve_report(bd, kind, args).map_err(|e| e.at(&name))?;
             let st = r.start.as_ref().map(|s| [s.h, s.k, s.i, s.j]);
             if let Some(p) = &args.svg {
-                write_file(p, &svg::part_svg(bd, boxes.as_ref(), st, r.p_hk))?;
+                write_output(p, &svg::part_svg(bd, boxes.as_ref(), st, r.p_hk))?;
             }
             if let Some(p) = &args.hk_svg {
-                write_file(
+                write_output(
                     p,
                     &svg::hk_svg(&hk, st.map(|s| [s[0], s[1]]), boxes.as_ref()),
                 )?;
@@ -377,26 +377,12 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                 ));
             }
             if let Some(p) = &args.svg {
-                write_file(p, &polygon_svg(poly, &r))?;
+                write_output(p, &polygon_svg(poly, &r))?;
             }
             r
         }
     };
-    let out = std::io::stdout();
-    let mut out = out.lock();
-    let io = |e: std::io::Error| CliError::Internal(e.to_string());
-    if args.json {
-        serde_json::to_writer(&mut out, &report).map_err(|e| CliError::Internal(e.to_string()))?;
-        writeln!(out).map_err(io)?;
-    } else {
-        write!(out, "{}", human(&report, &name)).map_err(io)?;
-    }
-    Ok(())
-}
-
-fn write_file(p: &PathBuf, text: &str) -> Result<(), CliError> {
-    std::fs::write(p, text)
-        .map_err(|e| CliError::Internal(format!("{}: cannot write: {e}", p.display())))
+    emit(args.json, &report, || human(&report, &name))
 }
 
 fn polygon_svg(poly: &Polygon, r: &Report) -> String {

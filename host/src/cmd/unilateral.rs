@@ -1,6 +1,7 @@
 //! `fixel unilateral`: a unilateral fixture for a sheet-metal part
 //! (primary grooved jaws in holes + pushing secondary supports).
 
+use crate::cmd::{emit, write_output};
 use crate::error::CliError;
 use crate::input::load;
 use crate::unilateral::{Fixture, SheetFile, plan, svg};
@@ -61,34 +62,33 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         plan(&sheet, &progress, &tick).map_err(|e| e.at(&args.sheet.display().to_string()))?;
     pb.finish_and_clear();
     if let Some(path) = &args.svg {
-        std::fs::write(path, svg(&sheet, &fx))
-            .map_err(|e| CliError::Internal(format!("{}: cannot write: {e}", path.display())))?;
+        write_output(path, &svg(&sheet, &fx))?;
     }
-    if args.json {
-        let s = serde_json::to_string(&fx)
-            .map_err(|e| CliError::Internal(format!("JSON output failed: {e}")))?;
-        println!("{s}");
-        return Ok(());
-    }
-    println!(
-        "{}: mesh {} nodes / {} triangles, {} candidate sites, {} primary pairs",
-        args.sheet.display(),
+    emit(args.json, &fx, || {
+        human(&fx, &args.sheet.display().to_string())
+    })
+}
+
+/// The short human-readable report.
+pub fn human(fx: &Fixture, name: &str) -> String {
+    let mut s = format!(
+        "{name}: mesh {} nodes / {} triangles, {} candidate sites, {} primary pairs\n",
         fx.mesh[0],
         fx.mesh[1],
         fx.sites,
         fx.primaries.len()
     );
     if let Some(p) = &fx.primary {
-        println!(
-            "primary jaws: ({:.2}, {:.2}) – ({:.2}, {:.2}), Q = {:.5} (R_x {:.5}, R_y {:.5}, R_z {:.5})",
+        s += &format!(
+            "primary jaws: ({:.2}, {:.2}) – ({:.2}, {:.2}), Q = {:.5} (R_x {:.5}, R_y {:.5}, R_z {:.5})\n",
             p.a[0], p.a[1], p.b[0], p.b[1], p.quality, p.r[0], p.r[1], p.r[2]
         );
     }
     for (q, r) in fx.supports.iter().zip(fx.reactions.iter()) {
-        println!("support at ({:.2}, {:.2}), reaction {:.1}", q[0], q[1], r);
+        s += &format!("support at ({:.2}, {:.2}), reaction {:.1}\n", q[0], q[1], r);
     }
-    println!(
-        "max |w| = {:.4}, max |w|/tol = {:.3} ({}), tree: {} nodes visited, depth {}, {:.2} s",
+    s += &format!(
+        "max |w| = {:.4}, max |w|/tol = {:.3} ({}), tree: {} nodes visited, depth {}, {:.2} s\n",
         fx.max_deflection,
         fx.max_ratio,
         if fx.tolerance_met {
@@ -101,7 +101,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         fx.seconds
     );
     if let Some(m) = &fx.message {
-        println!("{m}");
+        s += &format!("{m}\n");
     }
-    Ok(())
+    s
 }

@@ -1,5 +1,6 @@
 //! `fixel vgrip`: every v-grip of a polygonal part, ranked by orientation sensitivity.
 
+use crate::cmd::{emit, write_output};
 use crate::concave::{Concave, Grip, Method, Polygon, all_grips, concave_vertices};
 use crate::error::{CliError, input_err};
 use crate::input::load;
@@ -200,29 +201,28 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     };
     let (report, cv, grips) = analyse(&poly, r, method);
     if let Some(path) = &args.svg {
-        let svg = svg(&poly, &cv, &grips, args.svg_grips);
-        std::fs::write(path, svg)
-            .map_err(|e| CliError::Internal(format!("{}: cannot write: {e}", path.display())))?;
+        write_output(path, &svg(&poly, &cv, &grips, args.svg_grips))?;
     }
-    if args.json {
-        let s = serde_json::to_string(&report)
-            .map_err(|e| CliError::Internal(format!("JSON output failed: {e}")))?;
-        println!("{s}");
-        return Ok(());
-    }
-    println!(
-        "{}: {} concave vertices ({} can seat a jaw of radius {r}), {} v-grips",
-        args.part.display(),
+    emit(args.json, &report, || {
+        human(&report, &args.part.display().to_string())
+    })
+}
+
+/// The short human-readable report (the best 20 grips).
+pub fn human(report: &Report, name: &str) -> String {
+    let r = report.jaw_radius;
+    let mut s = format!(
+        "{name}: {} concave vertices ({} can seat a jaw of radius {r}), {} v-grips\n",
         report.concave_vertices.len(),
         report.jaw_clear.iter().filter(|c| **c).count(),
         report.grips.len()
     );
     if let Some(m) = &report.message {
-        println!("{m}");
+        s += &format!("{m}\n");
     }
     for (i, g) in report.grips.iter().enumerate().take(20) {
-        println!(
-            "{:>3}. {:<11} a=({:.4}, {:.4}) b=({:.4}, {:.4})  R_z={:.5} rad/unit (closed form {:.5}), d·R_z={:.4}",
+        s += &format!(
+            "{:>3}. {:<11} a=({:.4}, {:.4}) b=({:.4}, {:.4})  R_z={:.5} rad/unit (closed form {:.5}), d·R_z={:.4}\n",
             i + 1,
             g.kind,
             g.a[0],
@@ -235,9 +235,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         );
     }
     if report.grips.len() > 20 {
-        println!("... {} more (use --json)", report.grips.len() - 20);
+        s += &format!("... {} more (use --json)\n", report.grips.len() - 20);
     }
-    Ok(())
+    s
 }
 
 /// An SVG of the part, the concave vertices, and the jaws of the best grips.

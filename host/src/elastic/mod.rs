@@ -199,9 +199,16 @@ impl<'a> Sets<'a> {
 
     /// Half-spaces of F0 (and F1 when `limits`) in span coordinates.
     pub fn load_halfspaces(&self, limits: bool) -> Halfspaces {
+        self.load_halfspaces_of(limits, |i| self.a_span(i))
+    }
+
+    /// Half-spaces of F0 (and F1 when `limits`) in the coordinates where
+    /// `row(i)` is response row i: λ0_i + A_i w ≥ 0 (no lift-off) and
+    /// λ0_i + A_i w ≤ λ̄_i.
+    fn load_halfspaces_of(&self, limits: bool, row: impl Fn(usize) -> Vec<f64>) -> Halfspaces {
         let mut h = Halfspaces::default();
         for i in 0..self.a.len() {
-            let ar = self.a_span(i);
+            let ar = row(i);
             h.a.push(ar.iter().map(|x| -x).collect());
             h.b.push(self.lambda0[i]);
             h.labels.push(self.label(i, Bound::LiftOff));
@@ -250,18 +257,7 @@ impl<'a> Sets<'a> {
                 ));
             }
         }
-        let mut h = Halfspaces::default();
-        for i in 0..self.a.len() {
-            let ar: Vec<f64> = axes.iter().map(|&ax| self.a[i][ax]).collect();
-            h.a.push(ar.iter().map(|x| -x).collect());
-            h.b.push(self.lambda0[i]);
-            h.labels.push(self.label(i, Bound::LiftOff));
-            if limits && self.limit[i].is_finite() {
-                h.a.push(ar);
-                h.b.push(self.limit[i] - self.lambda0[i]);
-                h.labels.push(self.label(i, Bound::ForceLimit));
-            }
-        }
+        let h = self.load_halfspaces_of(limits, |i| axes.iter().map(|&ax| self.a[i][ax]).collect());
         let p = Polytope::from_halfspaces(&h.a, &h.b, axes.len()).map_err(|e| e.to_string())?;
         if axes.len() == 2 {
             let order = p.ccw_order();

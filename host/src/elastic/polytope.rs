@@ -81,8 +81,10 @@ fn binom(n: usize, k: usize) -> u64 {
     r
 }
 
-/// Advances `comb` (increasing indices < n) to the next k-subset; false at the end.
-fn next_combination(comb: &mut [usize], n: usize) -> bool {
+/// Advances `comb` (increasing indices < n) to the next k-subset in
+/// lexicographic order; false at the end. The one k-subset enumerator of the
+/// host (polytope vertices, locator sets, support sets).
+pub fn next_combination(comb: &mut [usize], n: usize) -> bool {
     let k = comb.len();
     for i in (0..k).rev() {
         if comb[i] < n - k + i {
