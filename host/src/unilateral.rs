@@ -37,7 +37,8 @@ use std::collections::HashSet;
 use std::fmt::Write as _;
 use std::time::Instant;
 
-/// Material of a sheet.
+/// Material of a sheet (other keys of a part file's `material`, such as
+/// `elastic_limit_strain`, are ignored).
 #[derive(Deserialize, Serialize, Debug, Clone, Copy, PartialEq)]
 pub struct SheetMaterial {
     /// Young's modulus (e.g. MPa = N/mm²).
@@ -50,6 +51,7 @@ pub struct SheetMaterial {
 
 /// A point load normal to the sheet.
 #[derive(Deserialize, Serialize, Debug, Clone, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub struct Load {
     /// Where (snapped to the nearest mesh node).
     pub p: P2,
@@ -68,6 +70,7 @@ pub struct Load {
 
 /// A region with its own tolerance.
 #[derive(Deserialize, Serialize, Debug, Clone, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub struct TolRegion {
     /// Polygon of the region.
     pub polygon: Vec<P2>,
@@ -77,7 +80,7 @@ pub struct TolRegion {
 
 /// Search bounds.
 #[derive(Deserialize, Serialize, Debug, Clone, Copy, PartialEq)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct SearchOpts {
     /// Largest number of secondary supports.
     pub max_supports: usize,
@@ -108,6 +111,7 @@ impl Default for SearchOpts {
 
 /// A sheet file.
 #[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
 pub struct SheetFile {
     /// Outline.
     pub outer: Vec<P2>,
@@ -143,6 +147,9 @@ pub struct SheetFile {
     /// Search bounds.
     #[serde(default)]
     pub search: SearchOpts,
+    /// Free-form description.
+    #[serde(default)]
+    pub description: Option<String>,
 }
 
 /// A primary jaw pair from Phase I.
@@ -225,6 +232,20 @@ fn bad(f: &str, m: &str) -> CliError {
     input_err(format!("field `{f}`: {m}"))
 }
 
+/// A region polygon (stay-in, stay-out, tolerance zone): at least 3 finite points.
+fn region(r: &[P2], field: &str) -> Result<(), CliError> {
+    if r.len() < 3 {
+        return Err(bad(field, "a region needs at least 3 vertices"));
+    }
+    match r
+        .iter()
+        .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+    {
+        Some(i) => Err(bad(&format!("{field}[{i}]"), "not a finite point")),
+        None => Ok(()),
+    }
+}
+
 impl SheetFile {
     /// Checks the fields.
     pub fn validate(&self) -> Result<(), CliError> {
@@ -256,6 +277,9 @@ impl SheetFile {
         if !(self.tolerance.is_finite() && self.tolerance > 0.0) {
             return Err(bad("tolerance", "must be > 0"));
         }
+        if !self.pressure.is_finite() {
+            return Err(bad("pressure", "must be a finite number"));
+        }
         for (i, l) in self.loads.iter().enumerate() {
             if !(l.force.is_finite() && l.p[0].is_finite() && l.p[1].is_finite()) {
                 return Err(bad(&format!("loads[{i}]"), "not finite"));
@@ -265,14 +289,43 @@ impl SheetFile {
                     return Err(bad(&format!("loads[{i}].tolerance"), "must be > 0"));
                 }
             }
+            if let Some(r) = l.radius {
+                if !(r.is_finite() && r > 0.0) {
+                    return Err(bad(&format!("loads[{i}].radius"), "must be > 0"));
+                }
+            }
+        }
+        for (i, r) in self.tolerance_regions.iter().enumerate() {
+            region(&r.polygon, &format!("tolerance_regions[{i}].polygon"))?;
+            if !(r.tolerance.is_finite() && r.tolerance > 0.0) {
+                return Err(bad(
+                    &format!("tolerance_regions[{i}].tolerance"),
+                    "must be > 0",
+                ));
+            }
+        }
+        for (name, rs) in [("stay_in", &self.stay_in), ("stay_out", &self.stay_out)] {
+            for (i, r) in rs.iter().enumerate() {
+                region(r, &format!("{name}[{i}]"))?;
+            }
         }
         if let Some(a) = self.max_area {
             if !(a.is_finite() && a > 0.0) {
                 return Err(bad("max_area", "must be > 0"));
             }
         }
-        if self.search.max_supports == 0 || self.search.branching == 0 {
+        let o = &self.search;
+        if o.max_supports == 0 || o.branching == 0 {
             return Err(bad("search", "max_supports and branching must be >= 1"));
+        }
+        if o.max_nodes == 0 || o.max_sites == 0 || o.max_primaries == 0 {
+            return Err(bad(
+                "search",
+                "max_nodes, max_sites and max_primaries must be >= 1",
+            ));
+        }
+        if !(o.max_seconds > 0.0) {
+            return Err(bad("search.max_seconds", "must be > 0"));
         }
         Ok(())
     }

@@ -156,3 +156,31 @@ fn cli_design_json_and_svg() {
     assert!(s.starts_with("<svg") && s.contains("polygon"));
     let _ = std::fs::remove_file(svg);
 }
+
+#[test]
+fn normalize_scales_candidate_normals_and_errors_name_the_candidate() {
+    let unit = example("box.json");
+    let mut scaled = unit.clone();
+    for c in &mut scaled.candidates {
+        for x in &mut c.n {
+            *x *= 3.0;
+        }
+    }
+    let a = analyse(&unit, false).unwrap().design.unwrap();
+    let b = analyse(&scaled, true).unwrap().design.unwrap();
+    assert_eq!(a.locators, b.locators);
+    assert_eq!(a.clamp, b.clamp);
+    assert!((a.locating_score - b.locating_score).abs() < 1e-12);
+    let e = analyse(&scaled, false).unwrap_err().to_string();
+    assert!(
+        e.contains("field `candidates[0].n`") && e.contains("--normalize"),
+        "{e}"
+    );
+    let mut short = unit.clone();
+    short.stiffness = Some(fixel_host::cmd::elastic::PerWrench::Each(vec![1.0]));
+    let e = analyse(&short, false).unwrap_err().to_string();
+    assert!(
+        e.contains("field `stiffness`") && e.contains("one per candidate"),
+        "{e}"
+    );
+}

@@ -536,3 +536,66 @@ fn cli_errors_name_the_problem() {
     assert_eq!(code, 2);
     assert!(err.contains("field `slice`"), "{err}");
 }
+
+#[test]
+fn cli_errors_name_the_field_inside_the_grasp_and_reject_unknown_keys() {
+    // Behind serde's flatten the grasp's own fields would lose their path.
+    let cases = [
+        (
+            "p.json",
+            r#"{"contacts": [{"p": [0, "a"], "n": [1, 0]}], "stiffness": 1}"#,
+            "field `contacts[0].p[1]`",
+        ),
+        (
+            "n.json",
+            r#"{"contacts": [{"p": [0, 0], "nn": [1, 0]}], "stiffness": 1}"#,
+            "field `contacts[0].nn`",
+        ),
+        (
+            "typo.json",
+            r#"{"wrenches": [[1,0],[-1,0],[0,1],[0,-1]], "stiffness": 1, "stifness": 2}"#,
+            "field `stifness`: unknown field",
+        ),
+        (
+            "kind.json",
+            r#"{"wrenches": [[1,0],[-1,0],[0,1],[0,-1]], "stiffness": "stiff"}"#,
+            "field `stiffness`: expected a number or a list of numbers",
+        ),
+        (
+            "pre.json",
+            r#"{"wrenches": [[1,0],[-1,0],[0,1],[0,-1]], "stiffness": 1, "preload": {"x": 1}}"#,
+            "field `preload`: expected a list of forces",
+        ),
+        (
+            "nan.toml",
+            "stiffness = 1.0\n[[contacts]]\np = [0.0, nan]\nn = [1.0, 0.0]\n",
+            "field `contacts[0]`",
+        ),
+    ];
+    for (name, text, want) in cases {
+        let f = write_tmp(name, text);
+        let (code, out, err) = fixel(&["elastic", &f, "--json"]);
+        assert_eq!(code, 2, "{name}: {err}");
+        assert!(err.contains(&f) && err.contains(want), "{name}: {err}");
+        assert!(out.is_empty(), "{name}: {out}");
+    }
+    // Comments (`_about`) and `description` are not errors.
+    let f = write_tmp(
+        "ok.json",
+        r#"{"_about": "x", "description": "y", "wrenches": [[1,0],[-1,0],[0,1],[0,-1]], "stiffness": 1}"#,
+    );
+    let (code, _, err) = fixel(&["elastic", &f, "--json"]);
+    assert_eq!(code, 0, "{err}");
+}
+
+#[test]
+fn the_list_of_known_keys_is_the_list_of_fields() {
+    // Every field serializes (options as null), so the keys of a serialized
+    // input are exactly its fields: KEYS must name each once.
+    let v = serde_json::to_value(input(r#"{"wrenches": [[1]], "stiffness": 1}"#)).unwrap();
+    let mut fields: Vec<&str> = v.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+    let mut keys = fixel_host::cmd::elastic::KEYS.to_vec();
+    fields.sort_unstable();
+    keys.sort_unstable();
+    assert_eq!(fields, keys);
+}

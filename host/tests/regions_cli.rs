@@ -157,5 +157,27 @@ fn bad_input_exits_2_naming_file_and_field() {
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
+    // A negative half-width reaches the check (not clap's "unexpected argument").
+    let out = fixel()
+        .args(["regions", part.to_str().unwrap(), "--half-width", "-1"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("--half-width: must be > 0, got -1"), "{e}");
+    // The hk-space of a polygon: refused, naming the file.
+    let hex = example("hexagon.json");
+    let out = fixel()
+        .args([
+            "regions",
+            hex.to_str().unwrap(),
+            "--hk-svg",
+            dir.join("hk.svg").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let e = String::from_utf8_lossy(&out.stderr);
+    assert!(e.contains("hexagon.json") && e.contains("--hk-svg"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -8,7 +8,7 @@ use fixel_host::input::load;
 use fixel_host::mesh::structured_rectangle;
 use fixel_host::plate::{Plate, navier_point, navier_uniform_centre};
 use fixel_host::unilateral::{
-    Phase2, Search, SearchOpts, SheetFile, exhaustive, plan, primaries, sheet_mesh,
+    Phase2, Search, SearchOpts, SheetFile, TolRegion, exhaustive, plan, primaries, sheet_mesh,
 };
 use std::path::Path;
 use std::process::Command;
@@ -293,4 +293,95 @@ fn cli_unilateral_door_panel() {
     );
     assert_eq!(v["tolerance_met"], true, "{}", v["message"]);
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+}
+
+#[test]
+fn sheet_validation_names_the_field() {
+    let err = |f: &dyn Fn(&mut SheetFile)| {
+        let mut s = small_sheet();
+        s.validate().unwrap();
+        f(&mut s);
+        s.validate().unwrap_err().to_string()
+    };
+    let cases: [(&dyn Fn(&mut SheetFile), &str); 7] = [
+        (&|s| s.pressure = f64::NAN, "field `pressure`"),
+        (
+            &|s| s.loads[0].radius = Some(-1.0),
+            "field `loads[0].radius`",
+        ),
+        (
+            &|s| s.loads[0].radius = Some(f64::NAN),
+            "field `loads[0].radius`",
+        ),
+        (
+            &|s| {
+                s.stay_out
+                    .push(vec![[0.0, 0.0], [f64::NAN, 0.0], [5.0, 5.0]])
+            },
+            "field `stay_out[2][1]`: not a finite point",
+        ),
+        (
+            &|s| s.stay_in.push(vec![[0.0, 0.0], [1.0, 0.0]]),
+            "field `stay_in[0]`",
+        ),
+        (
+            &|s| s.search.max_seconds = f64::NAN,
+            "field `search.max_seconds`",
+        ),
+        (&|s| s.search.max_nodes = 0, "field `search`"),
+    ];
+    for (f, want) in cases {
+        let e = err(f);
+        assert!(e.contains(want), "{want}: {e}");
+    }
+    let e = err(&|s| {
+        s.tolerance_regions.push(TolRegion {
+            polygon: vec![[0.0, 0.0], [5.0, 0.0], [5.0, 5.0]],
+            tolerance: 0.0,
+        })
+    });
+    assert!(e.contains("field `tolerance_regions[0].tolerance`"), "{e}");
+}
+
+#[test]
+fn cli_unilateral_rejects_unknown_keys_and_nan_with_exit_2() {
+    let text = std::fs::read_to_string(examples().join("sheet_small_bracket.json")).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let dir = std::env::temp_dir().join(format!("fixel-unilateral-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let run = |name: &str, text: &str| {
+        let f = dir.join(name);
+        std::fs::write(&f, text).unwrap();
+        let o = Command::new(env!("CARGO_BIN_EXE_fixel"))
+            .args(["unilateral", f.to_str().unwrap(), "--json", "--quiet"])
+            .output()
+            .unwrap();
+        assert!(o.stdout.is_empty());
+        (
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).into_owned(),
+        )
+    };
+    v["pressur"] = serde_json::json!(1.0);
+    let (code, e) = run("typo.json", &v.to_string());
+    assert_eq!(code, Some(2), "{e}");
+    assert!(
+        e.contains("typo.json") && e.contains("field `pressur`"),
+        "{e}"
+    );
+    v.as_object_mut().unwrap().remove("pressur");
+    v["search"]["max_node"] = serde_json::json!(5);
+    let (code, e) = run("search.json", &v.to_string());
+    assert_eq!(code, Some(2), "{e}");
+    assert!(e.contains("field `search.max_node`"), "{e}");
+    let toml = "outer = [[0.0, 0.0], [120.0, 0.0], [120.0, 80.0], [0.0, 80.0]]\n\
+        jaw_radius = 3.0\ntolerance = 0.5\npressure = nan\nloads = []\n\
+        [material]\nyoungs_modulus = 70000.0\npoisson_ratio = 0.33\nthickness = 2.0\n";
+    let (code, e) = run("nan.toml", toml);
+    assert_eq!(code, Some(2), "{e}");
+    assert!(
+        e.contains("nan.toml") && e.contains("field `pressure`"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
 }

@@ -214,6 +214,30 @@ fn cli_vgrip_json_has_the_contract_fields() {
     let (code, _, err) = fixel(&["vgrip", bad.to_str().unwrap(), "--json"]);
     assert_eq!(code, 2);
     assert!(err.contains("outer"), "{err}");
+    // The file's jaw radius is named as a field, the option as an option.
+    let nan = dir.join("nan_radius.toml");
+    std::fs::write(
+        &nan,
+        "outer = [[0.0, 0.0], [4.0, 0.0], [4.0, 4.0], [0.0, 4.0]]\njaw_radius = nan\n",
+    )
+    .unwrap();
+    let (code, _, err) = fixel(&["vgrip", nan.to_str().unwrap(), "--json"]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("nan_radius.toml") && err.contains("field `jaw_radius`"),
+        "{err}"
+    );
+    let (code, _, err) = fixel(&[
+        "vgrip",
+        "examples/parts/vgrip_star.toml",
+        "--jaw-radius",
+        "-1",
+    ]);
+    assert_eq!(code, 2);
+    assert!(
+        err.contains("--jaw-radius: must be a finite number >= 0"),
+        "{err}"
+    );
     // SVG output.
     let svg = dir.join("grips.svg");
     let (code, _, err) = fixel(&[

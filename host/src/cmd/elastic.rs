@@ -12,7 +12,8 @@ use crate::input::load;
 use fixel_core::Error;
 use fixel_core::elastic::{Accuracy, Capacity, Elastic, Limit, Membership};
 use serde::{Deserialize, Serialize};
-use std::path::PathBuf;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
 
 /// Arguments of `fixel elastic`.
 #[derive(clap::Args, Debug)]
@@ -31,7 +32,7 @@ pub struct Args {
 
 /// One number for all wrenches, or one per wrench.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(untagged)]
+#[serde(untagged, expecting = "expected a number or a list of numbers")]
 pub enum PerWrench {
     /// The same value for every wrench.
     All(f64),
@@ -56,7 +57,7 @@ impl PerWrench {
 
 /// The preload: explicit forces or "auto".
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(untagged)]
+#[serde(untagged, expecting = "expected a list of forces or \"auto\"")]
 pub enum PreloadIn {
     /// λ0 per wrench.
     Forces(Vec<f64>),
@@ -106,6 +107,50 @@ pub struct ElasticIn {
     /// Accuracy ellipsoid.
     #[serde(default)]
     pub accuracy: Option<AccuracyIn>,
+    /// Free-form description.
+    #[serde(default)]
+    pub description: Option<String>,
+    /// Every other key (serde's `deny_unknown_fields` does not work with
+    /// `flatten`): [`load_input`] rejects them, except comments (`_about`).
+    #[serde(flatten, skip_serializing)]
+    pub unknown: BTreeMap<String, serde_json::Value>,
+}
+
+/// The top-level keys of an elastic input file.
+pub const KEYS: [&str; 15] = [
+    "contacts",
+    "wrenches",
+    "model",
+    "torque_scale",
+    "reference_point",
+    "stiffness",
+    "preload",
+    "limit",
+    "force_limit",
+    "wrench",
+    "twist",
+    "directions",
+    "slice",
+    "accuracy",
+    "description",
+];
+
+/// Reads an elastic input file (JSON or TOML). Errors name the file and
+/// the field: the grasp is read on its own first, because behind serde's
+/// `flatten` an error inside it (`contacts[2].p`) would lose its path; keys
+/// that are not fields (a typo such as `stifness`) are errors, keys that
+/// start with `_` are comments.
+pub fn load_input(path: &Path) -> Result<ElasticIn, CliError> {
+    let _: GraspIn = load(path)?;
+    let input: ElasticIn = load(path)?;
+    if let Some(k) = input.unknown.keys().find(|k| !k.starts_with('_')) {
+        return Err(input_err(format!(
+            "{}: field `{k}`: unknown field, expected one of {}",
+            path.display(),
+            KEYS.map(|k| format!("`{k}`")).join(", ")
+        )));
+    }
+    Ok(input)
 }
 
 /// Membership in the three sets.
@@ -494,7 +539,7 @@ pub fn analyse(input: &ElasticIn, normalize: bool) -> Result<Report, CliError> {
 /// Runs `fixel elastic`.
 pub fn run(args: &Args) -> Result<(), CliError> {
     let place = args.file.display().to_string();
-    let input: ElasticIn = load(&args.file)?;
+    let input = load_input(&args.file)?;
     let r = analyse(&input, args.opts.normalize).map_err(|e| e.at(&place))?;
     if let Some(path) = &args.svg {
         let s = r

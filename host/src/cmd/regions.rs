@@ -16,10 +16,15 @@ pub struct Args {
     /// The part file (JSON or TOML) with a `curve` (or an `outer` polygon).
     pub part: PathBuf,
     /// The start (u_h0, u_k0), inside an FC cell. Default: the centre of the largest FC cell.
-    #[arg(long, value_name = "U_H0,U_K0")]
+    #[arg(long, value_name = "U_H0,U_K0", allow_hyphen_values = true)]
     pub start: Option<String>,
     /// The paper's construction: boxes of this half-width around the start grasp (default 0.2).
-    #[arg(long, value_name = "W", conflicts_with = "maximize")]
+    #[arg(
+        long,
+        value_name = "W",
+        conflicts_with = "maximize",
+        allow_negative_numbers = true
+    )]
     pub half_width: Option<f64>,
     /// The largest certified regions instead (never smaller than the fixed half-width boxes when those certify).
     #[arg(long)]
@@ -370,12 +375,12 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             r
         }
         Shape::Polygon(poly) => {
-            let r = polygon_report(poly, args).map_err(|e| e.at(&name))?;
             if args.hk_svg.is_some() {
-                return Err(input_err(
-                    "--hk-svg: the hk-space is defined for curved parts only",
-                ));
+                return Err(input_err(format!(
+                    "{name}: --hk-svg: the hk-space is defined for curved parts only (this part is a polygon)"
+                )));
             }
+            let r = polygon_report(poly, args).map_err(|e| e.at(&name))?;
             if let Some(p) = &args.svg {
                 write_output(p, &polygon_svg(poly, &r))?;
             }

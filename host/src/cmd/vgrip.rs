@@ -17,7 +17,7 @@ pub struct Args {
     /// (closed LWPOLYLINEs, or LINE/ARC chains; CIRCLEs become polygons).
     pub part: PathBuf,
     /// Jaw radius r (default 0, or the part file's `jaw_radius`).
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub jaw_radius: Option<f64>,
     /// Enumeration: `auto` (default), `brute` (all pairs) or `wedge` (kd-tree wedge queries).
     #[arg(long, default_value = "auto")]
@@ -70,8 +70,18 @@ pub fn load_polygon(path: &Path) -> Result<(Polygon, Option<f64>), CliError> {
             p.jaw_radius,
         )
     };
-    validate_polygon(&poly.outer, &poly.holes).map_err(|e| e.at(&path.display().to_string()))?;
+    let place = path.display().to_string();
+    validate_polygon(&poly.outer, &poly.holes).map_err(|e| e.at(&place))?;
+    if let Some(x) = r.filter(|x| !valid_radius(*x)) {
+        return Err(input_err(format!(
+            "{place}: field `jaw_radius`: must be a finite number >= 0, got {x}"
+        )));
+    }
     Ok((poly, r))
+}
+
+fn valid_radius(r: f64) -> bool {
+    r.is_finite() && r >= 0.0
 }
 
 /// One grip in the JSON report.
@@ -185,10 +195,12 @@ pub fn analyse(poly: &Polygon, r: f64, method: Method) -> (Report, Vec<Concave>,
 /// Runs `fixel vgrip`.
 pub fn run(args: &Args) -> Result<(), CliError> {
     let (poly, file_r) = load_polygon(&args.part)?;
-    let r = args.jaw_radius.or(file_r).unwrap_or(0.0);
-    if !(r.is_finite() && r >= 0.0) {
-        return Err(input_err("--jaw-radius: must be a number >= 0"));
+    if let Some(x) = args.jaw_radius.filter(|x| !valid_radius(*x)) {
+        return Err(input_err(format!(
+            "--jaw-radius: must be a finite number >= 0, got {x}"
+        )));
     }
+    let r = args.jaw_radius.or(file_r).unwrap_or(0.0);
     let method = match args.method.as_str() {
         "auto" => Method::Auto,
         "brute" => Method::Brute,
