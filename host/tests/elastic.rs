@@ -579,10 +579,10 @@ fn cli_errors_name_the_field_inside_the_grasp_and_reject_unknown_keys() {
         assert!(err.contains(&f) && err.contains(want), "{name}: {err}");
         assert!(out.is_empty(), "{name}: {out}");
     }
-    // Comments (`_about`) and `description` are not errors.
+    // `description` is a field (free text).
     let f = write_tmp(
         "ok.json",
-        r#"{"_about": "x", "description": "y", "wrenches": [[1,0],[-1,0],[0,1],[0,-1]], "stiffness": 1}"#,
+        r#"{"description": "y", "wrenches": [[1,0],[-1,0],[0,1],[0,-1]], "stiffness": 1}"#,
     );
     let (code, _, err) = fixel(&["elastic", &f, "--json"]);
     assert_eq!(code, 0, "{err}");

@@ -111,7 +111,7 @@ pub struct ElasticIn {
     #[serde(default)]
     pub description: Option<String>,
     /// Every other key (serde's `deny_unknown_fields` does not work with
-    /// `flatten`): [`load_input`] rejects them, except comments (`_about`).
+    /// `flatten`): [`load_input`] rejects them.
     #[serde(flatten, skip_serializing)]
     pub unknown: BTreeMap<String, serde_json::Value>,
 }
@@ -138,12 +138,12 @@ pub const KEYS: [&str; 15] = [
 /// Reads an elastic input file (JSON or TOML). Errors name the file and
 /// the field: the grasp is read on its own first, because behind serde's
 /// `flatten` an error inside it (`contacts[2].p`) would lose its path; keys
-/// that are not fields (a typo such as `stifness`) are errors, keys that
-/// start with `_` are comments.
+/// that are not fields (a typo such as `stifness`) are errors, as in
+/// `fixel design` and `fixel unilateral` (`description` is for comments).
 pub fn load_input(path: &Path) -> Result<ElasticIn, CliError> {
     let _: GraspIn = load(path)?;
     let input: ElasticIn = load(path)?;
-    if let Some(k) = input.unknown.keys().find(|k| !k.starts_with('_')) {
+    if let Some(k) = input.unknown.keys().next() {
         return Err(input_err(format!(
             "{}: field `{k}`: unknown field, expected one of {}",
             path.display(),
