@@ -5,8 +5,10 @@ For one seeded batch of random grasps this script
 
 1. writes the grasps as JSON lines (`{"contacts": [{"p": [...], "n": [...]}, ...]}`,
    normals point INTO the part, fixel's convention);
-2. runs `fixel closure --batch FILE --json` (and again with `--no-epsilon`),
-   timing the whole process (start-up, JSON parsing, analysis, output);
+2. runs `fixel closure --batch FILE --json` (the full report; again with
+   `--threads 1`, `--no-epsilon`, and like for like with `--only closure`
+   and `--only epsilon`, each also with `--threads 1`), timing the whole
+   process (start-up, JSON parsing, analysis, output);
 3. builds for each grasp the wrench matrix G exactly as fixel does
    (w = [n; p x n], torques about the origin, torque scale 1; Coulomb cone
    edges n + mu (cos a t1 + sin a t2) with fixel's tangent basis) and times
@@ -432,9 +434,17 @@ def main(argv=None) -> int:
     t_noeps, c_noeps = median_run(fixel, batch, ["--no-epsilon"], out_noeps, args.repeat)
     out_thr1 = work / "fixel-one-thread.jsonl"
     t_thr1, c_thr1 = median_run(fixel, batch, ["--threads", "1"], out_thr1, args.repeat)
+    # like for like: fixel computing only what each scipy call computes
+    out_cl, out_ep = work / "fixel-only-closure.jsonl", work / "fixel-only-epsilon.jsonl"
+    t_cl, c_cl = median_run(fixel, batch, ["--only", "closure"], out_cl, args.repeat)
+    t_cl1, c_cl1 = median_run(fixel, batch, ["--only", "closure", "--threads", "1"], out_cl, args.repeat)
+    t_ep, c_ep = median_run(fixel, batch, ["--only", "epsilon"], out_ep, args.repeat)
+    t_ep1, c_ep1 = median_run(fixel, batch, ["--only", "epsilon", "--threads", "1"], out_ep, args.repeat)
     t_start, c_start = median_run(fixel, one, [], out_one, max(args.repeat, 3))
     fx = read_fixel(out_full, len(grasps))
     fx_noeps = read_fixel(out_noeps, len(grasps))
+    fx_cl = read_fixel(out_cl, len(grasps))
+    fx_ep = read_fixel(out_ep, len(grasps))
 
     # ---- scipy (only the library call is timed)
     lps = [margin_lp(g) for g in mats]
@@ -484,6 +494,10 @@ def main(argv=None) -> int:
                 problems.append(f"margin: fixel {fm!r}, linprog {t_lp_k!r}")
         if f2["closure"] != f["closure"] or f2["margin"] != f["margin"]:
             problems.append("--no-epsilon changed the verdict or margin")
+        if fx_cl[k]["closure"] != f["closure"] or fx_cl[k]["margin"] != f["margin"]:
+            problems.append("--only closure changed the verdict or margin")
+        if fx_ep[k]["epsilon"] != f["epsilon"]:
+            problems.append("--only epsilon changed epsilon")
         fe, qe = f["epsilon"], q_eps[k]
         if fe is None:
             problems.append(f"epsilon: fixel null ({f['warnings']}), qhull {qe!r}")
@@ -522,18 +536,39 @@ def main(argv=None) -> int:
     print("scipy: only the library call is timed (G and the LP arrays are built beforehand)")
     print()
     print(f"{'method':<40}{'wall ms':>10}{'wall us/chk':>13}{'CPU us/chk':>12}{'ratio wall':>12}{'ratio CPU':>11}")
+    per = lambda t: t / n_grasps * 1e6  # noqa: E731
     rows = [
         ("fixel closure --batch (full report)", t_full, per_full, cpu_full),
-        ("fixel closure --batch --no-epsilon", t_noeps, per_noeps, cpu_noeps),
-        ("fixel closure --batch --threads 1", t_thr1, t_thr1 / len(grasps) * 1e6,
-         c_thr1 / len(grasps) * 1e6),
+        ("fixel (full report) --threads 1", t_thr1, per(t_thr1), per(c_thr1)),
+        ("fixel --no-epsilon", t_noeps, per_noeps, cpu_noeps),
+        ("fixel --only closure", t_cl, per(t_cl), per(c_cl)),
+        ("fixel --only closure --threads 1", t_cl1, per(t_cl1), per(c_cl1)),
+        ("fixel --only epsilon", t_ep, per(t_ep), per(c_ep)),
+        ("fixel --only epsilon --threads 1", t_ep1, per(t_ep1), per(c_ep1)),
         ("scipy linprog(method='highs'), same LP", t_lp, per_lp, cpu_lp),
         ("scipy ConvexHull (qhull) epsilon", t_q, per_q, cpu_q),
     ]
     for name, tot, pw, pc in rows:
         print(f"{name:<40}{tot * 1e3:>10.1f}{pw:>13.2f}{pc:>12.2f}{pw / per_full:>12.1f}{pc / cpu_full:>11.1f}")
-    print("ratio = time per check / fixel (full report) time per check")
-    print(f"linprog / fixel --no-epsilon: {per_lp / per_noeps:.1f}x wall, {cpu_lp / cpu_noeps:.1f}x CPU")
+    print("ratio = time per check / fixel (full report, default threads) time per check")
+    print()
+    print("targets: scipy time per check / fixel time per check (same batch, same run)")
+    print(f"{'comparison':<52}{'wall':>8}{'CPU':>8}{'need':>7}  met?")
+    targets = [
+        ("linprog / fixel full report", per_lp, cpu_lp, per_full, cpu_full, 1000),
+        ("linprog / fixel full report --threads 1", per_lp, cpu_lp, per(t_thr1), per(c_thr1), 1000),
+        ("linprog / fixel --only closure (like for like)", per_lp, cpu_lp, per(t_cl), per(c_cl), 1000),
+        ("linprog / fixel --only closure --threads 1", per_lp, cpu_lp, per(t_cl1), per(c_cl1), 1000),
+        ("qhull / fixel full report", per_q, cpu_q, per_full, cpu_full, 20),
+        ("qhull / fixel full report --threads 1", per_q, cpu_q, per(t_thr1), per(c_thr1), 20),
+        ("qhull / fixel --only epsilon (like for like)", per_q, cpu_q, per(t_ep), per(c_ep), 20),
+        ("qhull / fixel --only epsilon --threads 1", per_q, cpu_q, per(t_ep1), per(c_ep1), 20),
+    ]
+    for name, sw, sc, fw, fc, need in targets:
+        rw, rc = sw / fw, sc / fc
+        met = {(True, True): "wall and CPU", (True, False): "wall only",
+               (False, True): "CPU only", (False, False): "no"}[(rw >= need, rc >= need)]
+        print(f"{name:<52}{rw:>8.1f}{rc:>8.1f}{need:>7}  {met}")
     print()
     print(f"agreement: worst |margin - linprog t*| = {worst_margin:.2e}, worst epsilon rel. error = {worst_eps:.2e}")
     if n_bary_bad:

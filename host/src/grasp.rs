@@ -6,6 +6,8 @@ use crate::error::{CliError, input_err};
 use fixel_core::{Contact2, Contact3, ContactModel, Error, Frame, Wrenches};
 use serde::{Deserialize, Serialize};
 
+pub mod line;
+
 /// Wrench capacity of the host tools (see [`fixel_core::DEFAULT_CAPACITY`]).
 pub const CAPACITY: usize = fixel_core::DEFAULT_CAPACITY;
 
@@ -51,6 +53,33 @@ pub enum ModelIn {
     },
 }
 
+/// Anything the analysis can take its wrenches from: a parsed file
+/// ([`GraspIn`]) or a batch line read on the fast path ([`line::LineGrasp`]).
+pub trait WrenchSource {
+    /// How many wrenches it generates (for choosing a capacity).
+    fn wrench_count(&self) -> usize;
+    /// The wrench matrix at capacity `W`, with field-named errors.
+    fn wrenches_in<const W: usize>(&self, normalize: bool) -> Result<Wrenches<f64, W>, CliError>;
+}
+
+impl WrenchSource for GraspIn {
+    fn wrench_count(&self) -> usize {
+        GraspIn::wrench_count(self)
+    }
+    fn wrenches_in<const W: usize>(&self, normalize: bool) -> Result<Wrenches<f64, W>, CliError> {
+        GraspIn::wrenches_in(self, normalize)
+    }
+}
+
+impl WrenchSource for line::LineGrasp {
+    fn wrench_count(&self) -> usize {
+        line::LineGrasp::wrench_count(self)
+    }
+    fn wrenches_in<const W: usize>(&self, normalize: bool) -> Result<Wrenches<f64, W>, CliError> {
+        line::LineGrasp::wrenches_in(self, normalize)
+    }
+}
+
 fn default_edges() -> u8 {
     8
 }
@@ -91,26 +120,7 @@ pub struct GraspIn {
 impl GraspIn {
     /// The frame of the contacts, validated.
     pub fn frame(&self) -> Result<Frame<f64>, CliError> {
-        let mut frame = Frame::default();
-        if let Some(l) = self.torque_scale {
-            if !(l.is_finite() && l > 0.0) {
-                return Err(input_err(format!(
-                    "field `torque_scale`: must be a finite number > 0, got {l}"
-                )));
-            }
-            frame.torque_scale = l;
-        }
-        if let Some(c) = &self.reference_point {
-            if !(c.len() == 2 || c.len() == 3) || !c.iter().all(|x| x.is_finite()) {
-                return Err(input_err(
-                    "field `reference_point`: must be 2 or 3 finite numbers".to_string(),
-                ));
-            }
-            for (dst, src) in frame.reference.iter_mut().zip(c) {
-                *dst = *src;
-            }
-        }
-        Ok(frame)
+        frame_of(self.torque_scale, self.reference_point.as_deref())
     }
 
     /// How many wrenches the grasp generates (for choosing a capacity).
@@ -120,8 +130,7 @@ impl GraspIn {
         }
         let Some(cs) = &self.contacts else { return 0 };
         let spatial = cs.first().is_some_and(|c| c.p.len() == 3);
-        let model: ContactModel<f64> = self.model.into();
-        cs.len().saturating_mul(model.wrenches_per_contact(spatial))
+        wrench_count(self.model, spatial, cs.len())
     }
 
     /// Builds the wrench matrix at the host capacity. With `normalize`,
@@ -147,7 +156,7 @@ impl GraspIn {
             )),
             (None, Some(ws)) => {
                 let refs: Vec<&[f64]> = ws.iter().map(|w| w.as_slice()).collect();
-                Wrenches::from_raw(&refs).map_err(|e| core_input_error(e, "wrenches"))
+                raw_wrenches(&refs)
             }
             (Some(cs), None) => self.contact_wrenches(cs, normalize),
         }
@@ -181,53 +190,138 @@ impl GraspIn {
                 )));
             }
         }
-        let unit = |n: &[f64]| -> Vec<f64> {
-            let l = n.iter().map(|x| x * x).sum::<f64>().sqrt();
-            if normalize && l > 0.0 && l.is_finite() {
-                n.iter().map(|x| x / l).collect()
-            } else {
-                n.to_vec()
-            }
-        };
-        let model: ContactModel<f64> = self.model.into();
         let frame = self.frame()?;
-        let res = if dim == 2 {
+        if dim == 2 {
             let v: Vec<Contact2<f64>> = cs
                 .iter()
-                .map(|c| {
-                    let n = unit(&c.n);
-                    Contact2 {
-                        p: [c.p[0], c.p[1]],
-                        n: [n[0], n[1]],
-                    }
+                .map(|c| Contact2 {
+                    p: [c.p[0], c.p[1]],
+                    n: [c.n[0], c.n[1]],
                 })
                 .collect();
-            Wrenches::from_planar(&v, model, frame)
+            planar_wrenches(&v, self.model, frame, normalize)
         } else {
             let v: Vec<Contact3<f64>> = cs
                 .iter()
-                .map(|c| {
-                    let n = unit(&c.n);
-                    Contact3 {
-                        p: [c.p[0], c.p[1], c.p[2]],
-                        n: [n[0], n[1], n[2]],
-                    }
+                .map(|c| Contact3 {
+                    p: [c.p[0], c.p[1], c.p[2]],
+                    n: [c.n[0], c.n[1], c.n[2]],
                 })
                 .collect();
-            Wrenches::from_spatial(&v, model, frame)
-        };
-        res.map_err(|e| match e {
-            Error::NonUnitNormal { index } => {
-                let l = cs
-                    .get(index)
-                    .map(|c| c.n.iter().map(|x| x * x).sum::<f64>().sqrt())
-                    .unwrap_or(f64::NAN);
-                input_err(format!(
-                    "field `contacts[{index}].n`: not a unit vector (length {l}); give a unit normal or pass --normalize"
-                ))
-            }
-            e => core_input_error(e, "contacts"),
-        })
+            spatial_wrenches(&v, self.model, frame, normalize)
+        }
+    }
+}
+
+/// How many wrenches `contacts` contacts generate under `model`.
+pub fn wrench_count(model: ModelIn, spatial: bool, contacts: usize) -> usize {
+    let model: ContactModel<f64> = model.into();
+    contacts.saturating_mul(model.wrenches_per_contact(spatial))
+}
+
+/// The torque frame from the optional `torque_scale` and `reference_point`
+/// inputs, validated with field-named errors.
+pub fn frame_of(
+    torque_scale: Option<f64>,
+    reference_point: Option<&[f64]>,
+) -> Result<Frame<f64>, CliError> {
+    let mut frame = Frame::default();
+    if let Some(l) = torque_scale {
+        if !(l.is_finite() && l > 0.0) {
+            return Err(input_err(format!(
+                "field `torque_scale`: must be a finite number > 0, got {l}"
+            )));
+        }
+        frame.torque_scale = l;
+    }
+    if let Some(c) = reference_point {
+        if !(c.len() == 2 || c.len() == 3) || !c.iter().all(|x| x.is_finite()) {
+            return Err(input_err(
+                "field `reference_point`: must be 2 or 3 finite numbers".to_string(),
+            ));
+        }
+        for (dst, src) in frame.reference.iter_mut().zip(c) {
+            *dst = *src;
+        }
+    }
+    Ok(frame)
+}
+
+/// `n` scaled to unit length when `normalize` (a zero or non-finite normal
+/// is left as it is, for fixel-core to reject).
+fn unit<const D: usize>(n: [f64; D], normalize: bool) -> [f64; D] {
+    let l = n.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if normalize && l > 0.0 && l.is_finite() {
+        n.map(|x| x / l)
+    } else {
+        n
+    }
+}
+
+/// The wrenches of planar contacts (normals scaled first with `normalize`),
+/// with field-named errors.
+pub fn planar_wrenches<const W: usize>(
+    cs: &[Contact2<f64>],
+    model: ModelIn,
+    frame: Frame<f64>,
+    normalize: bool,
+) -> Result<Wrenches<f64, W>, CliError> {
+    let res = if normalize {
+        let v: Vec<Contact2<f64>> = cs
+            .iter()
+            .map(|c| Contact2 {
+                p: c.p,
+                n: unit(c.n, true),
+            })
+            .collect();
+        Wrenches::from_planar(&v, model.into(), frame)
+    } else {
+        Wrenches::from_planar(cs, model.into(), frame)
+    };
+    res.map_err(|e| contact_error(e, |i| cs.get(i).map(|c| c.n.to_vec())))
+}
+
+/// The wrenches of spatial contacts (normals scaled first with `normalize`),
+/// with field-named errors.
+pub fn spatial_wrenches<const W: usize>(
+    cs: &[Contact3<f64>],
+    model: ModelIn,
+    frame: Frame<f64>,
+    normalize: bool,
+) -> Result<Wrenches<f64, W>, CliError> {
+    let res = if normalize {
+        let v: Vec<Contact3<f64>> = cs
+            .iter()
+            .map(|c| Contact3 {
+                p: c.p,
+                n: unit(c.n, true),
+            })
+            .collect();
+        Wrenches::from_spatial(&v, model.into(), frame)
+    } else {
+        Wrenches::from_spatial(cs, model.into(), frame)
+    };
+    res.map_err(|e| contact_error(e, |i| cs.get(i).map(|c| c.n.to_vec())))
+}
+
+/// Raw wrench vectors into the wrench matrix, with field-named errors.
+pub fn raw_wrenches<const W: usize>(rows: &[&[f64]]) -> Result<Wrenches<f64, W>, CliError> {
+    Wrenches::from_raw(rows).map_err(|e| core_input_error(e, "wrenches"))
+}
+
+/// A contact-conversion error, naming the contact; `normal(i)` gives the
+/// normal of contact i as given (for the length in the message).
+fn contact_error(e: Error, normal: impl Fn(usize) -> Option<Vec<f64>>) -> CliError {
+    match e {
+        Error::NonUnitNormal { index } => {
+            let l = normal(index)
+                .map(|n| n.iter().map(|x| x * x).sum::<f64>().sqrt())
+                .unwrap_or(f64::NAN);
+            input_err(format!(
+                "field `contacts[{index}].n`: not a unit vector (length {l}); give a unit normal or pass --normalize"
+            ))
+        }
+        e => core_input_error(e, "contacts"),
     }
 }
 

@@ -160,6 +160,7 @@ fn plan_from_grasp(
         normalize: false,
         no_epsilon: true,
         epsilon_budget: fixel_core::DEFAULT_EPSILON_BUDGET,
+        only: None,
     };
     let r = closure::analyse(grasp, &args).map_err(|e| match e {
         CliError::Input(_) => ErrorCode::Unsupported,

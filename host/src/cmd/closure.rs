@@ -1,12 +1,16 @@
 //! `fixel closure`: form / relative form closure and quality of a grasp.
 
 use crate::error::{CliError, input_err};
-use crate::grasp::{CAPACITY, GraspIn};
+use crate::grasp::{CAPACITY, GraspIn, WrenchSource, line};
 use crate::input::{from_json_str, load};
-use fixel_core::{Analysis, Options, Verdict, Wrenches, analyze};
+use fixel_core::{
+    Analysis, Closure, Epsilon, Error, Options, SimplexGrasp, Singular, Verdict, Wrenches, analyze,
+};
 use serde::Serialize;
-use std::io::{BufRead, BufWriter, Write};
+use std::io::{Read, Write};
 use std::path::PathBuf;
+
+mod json;
 
 /// Arguments of `fixel closure`.
 #[derive(clap::Args, Debug)]
@@ -33,6 +37,22 @@ pub struct Args {
     /// Worker threads for --batch (default: all cores). Output order is the input order.
     #[arg(long)]
     pub threads: Option<usize>,
+    /// Compute only part of the report (with --json; the other fields are
+    /// null): `closure` = verdict, rank, margin, forces and escape twist (the
+    /// closure LP alone); `epsilon` = the Ferrari–Canny epsilon and its
+    /// direction (what a convex-hull epsilon computes). For like-for-like
+    /// benchmarks; the default is the full report.
+    #[arg(long, value_enum, requires = "json")]
+    pub only: Option<Only>,
+}
+
+/// The parts of the report `--only` selects.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Only {
+    /// Verdict, rank, margin, forces and escape twist.
+    Closure,
+    /// The Ferrari–Canny epsilon and its direction.
+    Epsilon,
 }
 
 /// The JSON report of one grasp (field names are the CLI contract).
@@ -87,59 +107,142 @@ pub struct Mmi {
     pub min: f64,
 }
 
-/// Analyses one grasp input.
+/// Analyses one grasp input: the full report (`only` is not consulted; it
+/// applies to the JSON output of `fixel closure`).
 pub fn analyse(grasp: &GraspIn, args: &Args) -> Result<Report, CliError> {
-    // The smallest capacity that holds the grasp: the analysis is the same,
-    // but small grasps then clear and copy less stack.
-    match grasp.wrench_count() {
-        0..=8 => analyse_in::<8>(grasp, args),
-        9..=16 => analyse_in::<16>(grasp, args),
-        17..=32 => analyse_in::<32>(grasp, args),
-        _ => analyse_in::<CAPACITY>(grasp, args),
+    by_capacity!(grasp.wrench_count(), report_of, grasp, args)
+}
+
+/// Calls `$f::<W>(args...)` with the smallest capacity W that holds
+/// `$count` wrenches: the analysis is the same, but small grasps then clear
+/// and copy less stack.
+macro_rules! by_capacity {
+    ($count:expr, $f:ident, $($arg:expr),*) => {
+        match $count {
+            0..=8 => $f::<8, _>($($arg),*),
+            9..=16 => $f::<16, _>($($arg),*),
+            17..=32 => $f::<32, _>($($arg),*),
+            _ => $f::<CAPACITY, _>($($arg),*),
+        }
+    };
+}
+use by_capacity;
+
+fn report_of<const W: usize, S: WrenchSource>(src: &S, args: &Args) -> Result<Report, CliError> {
+    let g = src.wrenches_in::<W>(args.normalize)?;
+    let a = analyze(&g, &options(args)).map_err(analysis_failed)?;
+    Ok(report(&g, &a))
+}
+
+fn options(args: &Args) -> Options {
+    Options {
+        epsilon: !args.no_epsilon,
+        epsilon_budget: args.epsilon_budget,
     }
 }
 
-fn analyse_in<const W: usize>(grasp: &GraspIn, args: &Args) -> Result<Report, CliError> {
-    let g = grasp.wrenches_in::<W>(args.normalize)?;
-    let opts = Options {
-        epsilon: !args.no_epsilon,
-        epsilon_budget: args.epsilon_budget,
-    };
-    let a = analyze(&g, &opts).map_err(|e| CliError::Internal(format!("analysis failed: {e}")))?;
-    Ok(report(&g, &a))
+fn analysis_failed(e: Error) -> CliError {
+    CliError::Internal(format!("analysis failed: {e}"))
+}
+
+/// What was computed for one grasp; `None` marks a part `--only` skipped.
+pub(crate) struct Parts<const W: usize> {
+    closure: Option<Closure<f64, W>>,
+    /// `Some(None)`: computed, not a simplex grasp.
+    simplex: Option<Option<SimplexGrasp<f64, W>>>,
+    singular: Option<Singular<f64>>,
+    /// `None`: not computed (`--no-epsilon` or `--only closure`).
+    epsilon: Option<Result<Epsilon<f64>, Error>>,
+}
+
+impl<const W: usize> From<Analysis<f64, W>> for Parts<W> {
+    fn from(a: Analysis<f64, W>) -> Self {
+        Parts {
+            closure: Some(a.closure),
+            simplex: Some(a.simplex),
+            singular: Some(a.singular),
+            epsilon: a.epsilon,
+        }
+    }
+}
+
+/// Computes what `args` asks for (all of it unless `--only`).
+fn compute<const W: usize>(g: &Wrenches<f64, W>, args: &Args) -> Result<Parts<W>, CliError> {
+    Ok(match args.only {
+        None => analyze(g, &options(args)).map_err(analysis_failed)?.into(),
+        Some(Only::Closure) => Parts {
+            closure: Some(fixel_core::closure(g).map_err(analysis_failed)?),
+            simplex: None,
+            singular: None,
+            epsilon: None,
+        },
+        Some(Only::Epsilon) => Parts {
+            closure: None,
+            simplex: None,
+            singular: None,
+            epsilon: Some(fixel_core::epsilon(g, args.epsilon_budget)),
+        },
+    })
+}
+
+/// "form" | "relative" | "none".
+fn verdict_name(v: Verdict) -> &'static str {
+    match v {
+        Verdict::Form => "form",
+        Verdict::Relative { .. } => "relative",
+        Verdict::NotClosed => "none",
+    }
+}
+
+/// The reported epsilon and its direction: the value when computed, the
+/// direction (first `n` components) only when the value is positive.
+fn epsilon_fields(
+    e: Option<&Result<Epsilon<f64>, Error>>,
+    n: usize,
+) -> (Option<f64>, Option<&[f64]>) {
+    match e {
+        Some(Ok(e)) => (
+            Some(e.value),
+            if e.value > 0.0 {
+                e.direction.get(..n)
+            } else {
+                None
+            },
+        ),
+        _ => (None, None),
+    }
+}
+
+/// The warnings of a report (no allocation when there are none).
+fn warnings<const W: usize>(
+    c: Option<&Closure<f64, W>>,
+    e: Option<&Result<Epsilon<f64>, Error>>,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(Err(e)) = e {
+        out.push(format!(
+            "epsilon not computed: {e} (raise --epsilon-budget)"
+        ));
+    }
+    if let Some(c) = c {
+        if c.verdict == Verdict::NotClosed && c.margin.is_some_and(|t| t > 0.0) {
+            out.push(format!(
+                "margin {:.3e} is within the tolerance of zero: treated as not closed",
+                c.margin.unwrap_or(0.0)
+            ));
+        }
+    }
+    out
 }
 
 fn report<const W: usize>(g: &Wrenches<f64, W>, a: &Analysis<f64, W>) -> Report {
     let n = g.dim();
     let m = g.len();
     let c = &a.closure;
-    let mut warnings = Vec::new();
-    let (epsilon, epsilon_direction) = match a.epsilon {
-        None => (None, None),
-        Some(Ok(e)) => {
-            let dir = (e.value > 0.0).then(|| e.direction[..n].to_vec());
-            (Some(e.value), dir)
-        }
-        Some(Err(e)) => {
-            warnings.push(format!(
-                "epsilon not computed: {e} (raise --epsilon-budget)"
-            ));
-            (None, None)
-        }
-    };
-    if c.verdict == Verdict::NotClosed && c.margin.is_some_and(|t| t > 0.0) {
-        warnings.push(format!(
-            "margin {:.3e} is within the tolerance of zero: treated as not closed",
-            c.margin.unwrap_or(0.0)
-        ));
-    }
+    let (epsilon, epsilon_direction) = epsilon_fields(a.epsilon.as_ref(), n);
     let simplex = a.simplex;
     Report {
-        closure: match c.verdict {
-            Verdict::Form => "form",
-            Verdict::Relative { .. } => "relative",
-            Verdict::NotClosed => "none",
-        },
+        closure: verdict_name(c.verdict),
         dim: n,
         rank: c.rank,
         c_determinate: c.c_determinate,
@@ -153,76 +256,125 @@ fn report<const W: usize>(g: &Wrenches<f64, W>, a: &Analysis<f64, W>) -> Report 
         }),
         volume: simplex.map(|s| s.volume),
         epsilon,
-        epsilon_direction,
+        epsilon_direction: epsilon_direction.map(<[f64]>::to_vec),
         sigma_min: a.singular.min,
         sigma_max: a.singular.max,
         isotropy: a.singular.isotropy,
         escape_twist: c.escape_twist.map(|d| d[..n].to_vec()),
         wrenches: m,
         torque_scale: g.torque_scale(),
-        warnings,
+        warnings: warnings(Some(c), a.epsilon.as_ref()),
     }
+}
+
+/// Analyses one grasp and appends its output line (without newline) to `out`:
+/// the JSON report with `--json`, else a one-line summary.
+fn emit<const W: usize, S: WrenchSource>(
+    src: &S,
+    args: &Args,
+    label: &dyn std::fmt::Display,
+    out: &mut Vec<u8>,
+) -> Result<(), CliError> {
+    let g = src.wrenches_in::<W>(args.normalize)?;
+    let parts = compute(&g, args)?;
+    if args.json {
+        json::write(out, &g, &parts);
+    } else if let Some(c) = &parts.closure {
+        let _ = write!(
+            out,
+            "{label}: {} (rank {}/{}, margin {})",
+            verdict_name(c.verdict),
+            c.rank,
+            c.dim,
+            c.margin.map_or("none".to_string(), |t| format!("{t:.6}"))
+        );
+    }
+    Ok(())
+}
+
+fn check_args(args: &Args) -> Result<(), CliError> {
+    if args.only == Some(Only::Epsilon) && args.no_epsilon {
+        return Err(input_err(
+            "--only epsilon and --no-epsilon contradict each other",
+        ));
+    }
+    Ok(())
 }
 
 /// Runs `fixel closure`.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    check_args(args)?;
     if let Some(batch) = &args.batch {
         return run_batch(batch, args);
     }
     let out = std::io::stdout();
     let mut out = out.lock();
     let io = |e: std::io::Error| CliError::Internal(e.to_string());
+    let mut buf = Vec::new();
     for path in &args.files {
         let grasp: GraspIn = load(path)?;
-        let r = analyse(&grasp, args).map_err(|e| e.at(&path.display().to_string()))?;
+        let name = path.display().to_string();
+        buf.clear();
         if args.json {
-            serde_json::to_writer(&mut out, &r).map_err(|e| CliError::Internal(e.to_string()))?;
-            writeln!(out).map_err(io)?;
+            by_capacity!(grasp.wrench_count(), emit, &grasp, args, &name, &mut buf)
+                .map_err(|e| e.at(&name))?;
+            buf.push(b'\n');
         } else {
-            write!(out, "{}", human(&r, &path.display().to_string())).map_err(io)?;
+            let r = analyse(&grasp, args).map_err(|e| e.at(&name))?;
+            buf.extend_from_slice(human(&r, &name).as_bytes());
         }
+        out.write_all(&buf).map_err(io)?;
     }
     Ok(())
 }
 
-/// Parses one batch line: the plain serde_json path first (fast); only a
-/// line that fails is parsed again to name the offending field.
-fn parse_line(line: &str) -> Result<GraspIn, CliError> {
-    serde_json::from_str(line).or_else(|_| from_json_str::<GraspIn>(line))
+/// One batch line: the fast stack reader first; a line it does not take is
+/// parsed with serde, which names the offending field when there is one.
+fn batch_line(
+    line: &[u8],
+    lineno: usize,
+    args: &Args,
+    fast: &mut line::LineGrasp,
+    out: &mut Vec<u8>,
+) -> Result<(), CliError> {
+    let label = LineLabel(lineno);
+    if fast.parse(line) {
+        return by_capacity!(fast.wrench_count(), emit, &*fast, args, &label, out);
+    }
+    let text =
+        std::str::from_utf8(line).map_err(|e| input_err(format!("the line is not UTF-8: {e}")))?;
+    let g: GraspIn = from_json_str(text)?;
+    by_capacity!(g.wrench_count(), emit, &g, args, &label, out)
 }
 
-/// The output line (without newline) for one input line, or its error message.
-fn batch_line(line: &str, lineno: usize, args: &Args, place: &str) -> Result<Vec<u8>, String> {
-    let res = parse_line(line).and_then(|g| analyse(&g, args));
-    match res {
-        Ok(r) => {
-            if args.json {
-                serde_json::to_vec(&r).map_err(|e| e.to_string())
-            } else {
-                Ok(format!(
-                    "line {lineno}: {} (rank {}/{}, margin {})",
-                    r.closure,
-                    r.rank,
-                    r.dim,
-                    r.margin.map_or("none".to_string(), |t| format!("{t:.6}"))
-                )
-                .into_bytes())
-            }
-        }
-        Err(e) => Err(format!("{}", e.at(&format!("{place}:{lineno}")))),
+/// "line k", formatted only when needed.
+struct LineLabel(usize);
+
+impl std::fmt::Display for LineLabel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "line {}", self.0)
     }
 }
 
+/// Bytes read per block of `--batch` input (whole lines are analysed as
+/// soon as a block is in).
+const BLOCK_BYTES: usize = 1 << 22;
+
+/// Lines below which a block is not worth another thread.
+const LINES_PER_THREAD: usize = 256;
+
 /// One grasp per line in, one result per line out (same order). A bad line
 /// yields `{"error": ..., "line": k}` and the run ends with exit code 2.
-/// Lines are read in blocks and analysed by `--threads` workers.
+/// The input is read in large blocks, each block's lines are split among
+/// `--threads` workers, and each worker appends its lines to its own buffer.
 fn run_batch(path: &PathBuf, args: &Args) -> Result<(), CliError> {
-    let reader: Box<dyn BufRead> = if path.as_os_str() == "-" {
+    let mut reader: Box<dyn Read> = if path.as_os_str() == "-" {
         Box::new(std::io::stdin().lock())
     } else {
-        let f = std::fs::File::open(path)
-            .map_err(|e| input_err(format!("{}: cannot read: {e}", path.display())))?;
-        Box::new(std::io::BufReader::with_capacity(1 << 16, f))
+        Box::new(
+            std::fs::File::open(path)
+                .map_err(|e| input_err(format!("{}: cannot read: {e}", path.display())))?,
+        )
     };
     let place = path.display().to_string();
     let threads = args
@@ -230,72 +382,71 @@ fn run_batch(path: &PathBuf, args: &Args) -> Result<(), CliError> {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
         .max(1);
     let out = std::io::stdout();
-    let mut out = BufWriter::with_capacity(1 << 16, out.lock());
+    let mut out = out.lock();
     let io = |e: std::io::Error| CliError::Internal(e.to_string());
     let mut bad = 0usize;
-    let mut lines = reader.lines().enumerate();
-    const BLOCK: usize = 8192;
+    let mut buf: Vec<u8> = Vec::new();
+    let mut lineno = 0usize;
+    let mut outs: Vec<Worker> = Vec::new();
     loop {
-        let mut block: Vec<(usize, String)> = Vec::with_capacity(BLOCK);
-        for (k, line) in lines.by_ref() {
-            let line = line.map_err(io)?;
-            if !line.trim().is_empty() {
-                block.push((k + 1, line));
+        let want = BLOCK_BYTES.max(buf.len());
+        let got = reader
+            .by_ref()
+            .take(want as u64)
+            .read_to_end(&mut buf)
+            .map_err(|e| input_err(format!("{place}: cannot read: {e}")))?;
+        let eof = got < want;
+        let end = if eof {
+            buf.len()
+        } else {
+            match buf.iter().rposition(|&b| b == b'\n') {
+                Some(k) => k + 1,
+                None => continue, // one line longer than the block: read on
             }
-            if block.len() == BLOCK {
-                break;
+        };
+        let (block, _) = buf.split_at(end);
+        let mut lines: Vec<(usize, &[u8])> = Vec::new();
+        let mut from = 0;
+        let ends = memchr::memchr_iter(b'\n', block)
+            .chain((end > 0 && block.last() != Some(&b'\n')).then_some(end));
+        for to in ends {
+            lineno += 1;
+            let l = block.get(from..to).unwrap_or(&[]);
+            from = to + 1;
+            let l = l.strip_suffix(b"\r").unwrap_or(l);
+            if !l.trim_ascii().is_empty() {
+                lines.push((lineno, l));
             }
         }
-        if block.is_empty() {
-            break;
+        let workers = threads.min(lines.len().div_ceil(LINES_PER_THREAD)).max(1);
+        outs.resize_with(workers, Worker::default);
+        for w in &mut outs {
+            w.out.clear();
+            w.errors.clear();
         }
-        let chunk = block.len().div_ceil(threads);
-        let results: Vec<Result<Vec<u8>, String>> = if threads == 1 {
-            block
-                .iter()
-                .map(|(n, l)| batch_line(l, *n, args, &place))
-                .collect()
+        let per = lines.len().div_ceil(workers).max(1);
+        if workers == 1 {
+            if let Some(w) = outs.first_mut() {
+                w.run(&lines, args, &place);
+            }
         } else {
             std::thread::scope(|s| {
-                let handles: Vec<_> = block
-                    .chunks(chunk)
-                    .map(|part| {
-                        let place = &place;
-                        s.spawn(move || {
-                            part.iter()
-                                .map(|(n, l)| batch_line(l, *n, args, place))
-                                .collect::<Vec<_>>()
-                        })
-                    })
-                    .collect();
-                handles
-                    .into_iter()
-                    .flat_map(|h| {
-                        h.join()
-                            .unwrap_or_else(|_| vec![Err("worker failed".into())])
-                    })
-                    .collect()
-            })
-        };
-        for ((lineno, _), res) in block.iter().zip(results) {
-            match res {
-                Ok(bytes) => {
-                    out.write_all(&bytes).map_err(io)?;
-                    out.write_all(b"\n").map_err(io)?;
+                for (part, w) in lines.chunks(per).zip(outs.iter_mut()) {
+                    let place = &place;
+                    s.spawn(move || w.run(part, args, place));
                 }
-                Err(msg) => {
-                    bad += 1;
-                    eprintln!("{msg}");
-                    if args.json {
-                        serde_json::to_writer(
-                            &mut out,
-                            &serde_json::json!({"error": msg, "line": lineno}),
-                        )
-                        .map_err(|e| CliError::Internal(e.to_string()))?;
-                        out.write_all(b"\n").map_err(io)?;
-                    }
-                }
+            });
+        }
+        for w in outs.iter_mut().take(workers) {
+            out.write_all(&w.out).map_err(io)?;
+            for msg in &w.errors {
+                eprintln!("{msg}");
             }
+            bad += w.errors.len();
+        }
+        buf.drain(..end);
+        if eof {
+            break;
         }
     }
     out.flush().map_err(io)?;
@@ -305,6 +456,35 @@ fn run_batch(path: &PathBuf, args: &Args) -> Result<(), CliError> {
         )));
     }
     Ok(())
+}
+
+/// One batch worker's output lines and error messages, in line order.
+#[derive(Default)]
+struct Worker {
+    out: Vec<u8>,
+    errors: Vec<String>,
+    grasp: Box<line::LineGrasp>,
+}
+
+impl Worker {
+    fn run(&mut self, lines: &[(usize, &[u8])], args: &Args, place: &str) {
+        for &(lineno, l) in lines {
+            let start = self.out.len();
+            match batch_line(l, lineno, args, &mut self.grasp, &mut self.out) {
+                Ok(()) => self.out.push(b'\n'),
+                Err(e) => {
+                    self.out.truncate(start);
+                    let msg = format!("{}", e.at(&format!("{place}:{lineno}")));
+                    if args.json {
+                        let obj = serde_json::json!({"error": msg, "line": lineno});
+                        let _ = serde_json::to_writer(&mut self.out, &obj);
+                        self.out.push(b'\n');
+                    }
+                    self.errors.push(msg);
+                }
+            }
+        }
+    }
 }
 
 /// The short human-readable report.
@@ -361,4 +541,195 @@ pub fn human(r: &Report, name: &str) -> String {
 fn fmt_vec(v: &[f64]) -> String {
     let parts: Vec<String> = v.iter().map(|x| format!("{x:.4}")).collect();
     format!("[{}]", parts.join(", "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grasp::{ContactIn, ModelIn};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    fn args() -> Args {
+        Args {
+            files: Vec::new(),
+            batch: None,
+            json: true,
+            normalize: false,
+            no_epsilon: false,
+            epsilon_budget: fixel_core::DEFAULT_EPSILON_BUDGET,
+            threads: Some(1),
+            only: None,
+        }
+    }
+
+    fn unit(rng: &mut ChaCha8Rng, d: usize) -> Vec<f64> {
+        let v: Vec<f64> = (0..d).map(|_| rng.random_range(-1.0..1.0)).collect();
+        let l = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        v.iter().map(|x| x / l).collect()
+    }
+
+    /// Random grasps of every input shape: planar and spatial contacts under
+    /// each model (closed or not, some with a frame), and raw wrenches.
+    fn random_grasps(count: usize, seed: u64) -> Vec<GraspIn> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        (0..count)
+            .map(|k| {
+                let mut g = GraspIn::default();
+                match k % 5 {
+                    4 => {
+                        let dim = rng.random_range(1..=6);
+                        let m = rng.random_range(1..=dim + 3);
+                        g.wrenches = Some((0..m).map(|_| unit(&mut rng, dim)).collect());
+                    }
+                    kind => {
+                        let d = if kind == 0 { 2 } else { 3 };
+                        let m = rng.random_range(2..=8);
+                        g.contacts = Some(
+                            (0..m)
+                                .map(|_| {
+                                    let p = unit(&mut rng, d);
+                                    let mut n: Vec<f64> = p.iter().map(|x| -x).collect();
+                                    let t = unit(&mut rng, d);
+                                    n.iter_mut().zip(&t).for_each(|(a, b)| *a += 0.4 * b);
+                                    let l = n.iter().map(|x| x * x).sum::<f64>().sqrt();
+                                    ContactIn {
+                                        p,
+                                        n: n.iter().map(|x| x / l).collect(),
+                                    }
+                                })
+                                .collect(),
+                        );
+                        g.model = match kind {
+                            2 => ModelIn::Coulomb {
+                                mu: rng.random_range(0.1..0.8),
+                                edges: rng.random_range(3..=6),
+                            },
+                            3 => ModelIn::SoftFinger {
+                                mu: 0.3,
+                                edges: 4,
+                                torsion: 0.01,
+                            },
+                            _ => ModelIn::Frictionless,
+                        };
+                        if rng.random_bool(0.3) {
+                            g.torque_scale = Some(rng.random_range(0.5..2.0));
+                            g.reference_point = Some(unit(&mut rng, d));
+                        }
+                    }
+                }
+                g
+            })
+            .collect()
+    }
+
+    /// The hand-written JSON writer gives the bytes serde_json gives for the
+    /// `Report` struct (the CLI contract), for every kind of grasp, including
+    /// reports with warnings.
+    #[test]
+    fn writer_matches_serde() {
+        let mut grasps = random_grasps(400, 11);
+        let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/grasps");
+        for e in std::fs::read_dir(dir).expect("examples") {
+            grasps.push(load(&e.expect("entry").path()).expect("example parses"));
+        }
+        let mut seen_warning = false;
+        for (k, g) in grasps.iter().enumerate() {
+            for budget in [fixel_core::DEFAULT_EPSILON_BUDGET, 2] {
+                let w = g.wrenches_in::<CAPACITY>(false).expect("valid grasp");
+                let opts = Options {
+                    epsilon: k % 7 != 3,
+                    epsilon_budget: budget,
+                };
+                let a = analyze(&w, &opts).expect("analysis");
+                let r = report(&w, &a);
+                seen_warning |= !r.warnings.is_empty();
+                let mut mine = Vec::new();
+                json::write(&mut mine, &w, &Parts::from(a));
+                let theirs = serde_json::to_vec(&r).expect("serializes");
+                assert_eq!(
+                    String::from_utf8_lossy(&mine),
+                    String::from_utf8_lossy(&theirs),
+                    "grasp {k}"
+                );
+            }
+        }
+        assert!(seen_warning, "no case exercised the warnings");
+    }
+
+    /// A line read on the fast path gives the very bytes the serde-parsed
+    /// grasp gives, compact or pretty-printed, with and without --normalize.
+    #[test]
+    fn fast_path_gives_the_serde_path_output() {
+        let mut fast = line::LineGrasp::default();
+        let mut a = args();
+        for (k, g) in random_grasps(600, 12).iter().enumerate() {
+            a.normalize = k % 2 == 1;
+            let text = if k % 3 == 0 {
+                serde_json::to_string_pretty(g)
+            } else {
+                serde_json::to_string(g)
+            }
+            .expect("serializes");
+            assert!(fast.parse(text.as_bytes()), "fast path refused {text}");
+            assert_eq!(fast.wrench_count(), g.wrench_count());
+            let label = LineLabel(k);
+            let mut via_fast = Vec::new();
+            let mut via_serde = Vec::new();
+            let r1 = by_capacity!(fast.wrench_count(), emit, &fast, &a, &label, &mut via_fast);
+            let r2 = by_capacity!(g.wrench_count(), emit, g, &a, &label, &mut via_serde);
+            assert_eq!(r1, r2, "{text}");
+            assert_eq!(
+                String::from_utf8_lossy(&via_fast),
+                String::from_utf8_lossy(&via_serde),
+                "{text}"
+            );
+        }
+    }
+
+    /// `--only` computes the same values as the full report for its fields
+    /// and leaves the others null.
+    #[test]
+    fn only_gives_a_subset_of_the_full_report() {
+        let mut a = args();
+        for g in random_grasps(200, 13) {
+            let mut full = Vec::new();
+            a.only = None;
+            by_capacity!(g.wrench_count(), emit, &g, &a, &"x", &mut full).expect("full");
+            let full: serde_json::Value = serde_json::from_slice(&full).expect("json");
+            for (only, kept) in [
+                (
+                    Only::Closure,
+                    &[
+                        "closure",
+                        "rank",
+                        "c_determinate",
+                        "margin",
+                        "forces",
+                        "escape_twist",
+                    ][..],
+                ),
+                (Only::Epsilon, &["epsilon", "epsilon_direction"][..]),
+            ] {
+                a.only = Some(only);
+                let mut part = Vec::new();
+                by_capacity!(g.wrench_count(), emit, &g, &a, &"x", &mut part).expect("part");
+                let part: serde_json::Value = serde_json::from_slice(&part).expect("json");
+                let (full, part) = (full.as_object().unwrap(), part.as_object().unwrap());
+                assert_eq!(
+                    full.keys().collect::<Vec<_>>(),
+                    part.keys().collect::<Vec<_>>()
+                );
+                for (key, v) in part {
+                    if kept.contains(&key.as_str())
+                        || ["dim", "wrenches", "torque_scale", "warnings"].contains(&key.as_str())
+                    {
+                        assert_eq!(v, &full[key], "{only:?} {key}");
+                    } else {
+                        assert!(v.is_null(), "{only:?} {key} = {v}");
+                    }
+                }
+            }
+        }
+    }
 }

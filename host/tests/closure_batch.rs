@@ -1,0 +1,143 @@
+//! `fixel closure --batch`: one result per line in input order, whatever the
+//! thread count; the same report as for a single file; bad lines reported per
+//! line with the field and the line number; blank lines and CRLF endings.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn fixel(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_fixel"))
+        .args(args)
+        .output()
+        .expect("fixel runs")
+}
+
+fn temp(name: &str, text: &str) -> PathBuf {
+    let p = std::env::temp_dir().join(format!("fixel-batch-{}-{name}", std::process::id()));
+    std::fs::write(&p, text).expect("write");
+    p
+}
+
+const GOOD: [&str; 4] = [
+    r#"{"contacts":[{"p":[1,0],"n":[-1,0]},{"p":[-1,0],"n":[1,0]},{"p":[0,1],"n":[0,-1]},{"p":[0,-1],"n":[0,1]}]}"#,
+    r#"{"contacts": [{"p": [0.5, 0, 0], "n": [-1, 0, 0]}, {"p": [-0.5, 0, 0], "n": [1, 0, 0]}], "model": {"coulomb": {"mu": 0.5, "edges": 8}}}"#,
+    r#"{"wrenches":[[1,0],[0,1],[-1,-1]]}"#,
+    r#"{"contacts":[{"p":[1,0],"n":[-1,0]}],"note":"unknown keys are ignored"}"#,
+];
+
+#[test]
+fn batch_lines_match_single_files_in_order_for_any_thread_count() {
+    // Many lines, so that several threads really share them.
+    let mut lines = Vec::new();
+    for k in 0..1500 {
+        lines.push(GOOD[k % GOOD.len()]);
+    }
+    let text = lines.join("\n") + "\n";
+    let batch = temp("good.jsonl", &text);
+    let b = batch.to_str().unwrap();
+    let one = fixel(&["closure", "--batch", b, "--json", "--threads", "1"]);
+    assert!(
+        one.status.success(),
+        "{}",
+        String::from_utf8_lossy(&one.stderr)
+    );
+    for t in ["2", "3"] {
+        let many = fixel(&["closure", "--batch", b, "--json", "--threads", t]);
+        assert!(many.status.success());
+        assert_eq!(one.stdout, many.stdout, "--threads {t}");
+    }
+    let out = String::from_utf8(one.stdout).unwrap();
+    let rows: Vec<&str> = out.lines().collect();
+    assert_eq!(rows.len(), lines.len());
+    for (k, g) in GOOD.iter().enumerate() {
+        let f = temp(&format!("g{k}.json"), g);
+        let single = fixel(&["closure", f.to_str().unwrap(), "--json"]);
+        assert!(single.status.success());
+        assert_eq!(
+            String::from_utf8(single.stdout).unwrap().trim_end(),
+            rows[k],
+            "grasp {k}"
+        );
+        let _ = std::fs::remove_file(f);
+    }
+    let first: serde_json::Value = serde_json::from_str(rows[0]).unwrap();
+    assert_eq!(first["closure"], "form");
+    let second: serde_json::Value = serde_json::from_str(rows[1]).unwrap();
+    assert_eq!(second["closure"], "relative");
+    let _ = std::fs::remove_file(batch);
+}
+
+#[test]
+fn bad_lines_are_reported_per_line_and_the_rest_analysed() {
+    let text = format!(
+        "{}\r\n\n   \n{}\n{}\n{}\nnot json\n{}",
+        GOOD[0],
+        r#"{"contacts":[{"p":[0,0],"n":[1,0,0]}]}"#,
+        r#"{"contacts":[{"p":[1,0],"n":[-2,0]}]}"#,
+        r#"{"wrenches":[[1,0],[0,1]],"contacts":[{"p":[1,0],"n":[-1,0]}]}"#,
+        GOOD[2]
+    );
+    let batch = temp("bad.jsonl", &text);
+    let b = batch.to_str().unwrap();
+    let o = fixel(&["closure", "--batch", b, "--json"]);
+    assert_eq!(o.status.code(), Some(2));
+    let out = String::from_utf8(o.stdout).unwrap();
+    let rows: Vec<serde_json::Value> = out
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(rows.len(), 6);
+    assert_eq!(rows[0]["closure"], "form");
+    assert_eq!(rows[5]["closure"], "form");
+    let err = |k: usize, line: u64, needle: &str| {
+        assert_eq!(rows[k]["line"], line, "{:?}", rows[k]);
+        let msg = rows[k]["error"].as_str().unwrap();
+        assert!(
+            msg.contains(needle) && msg.contains(&format!(":{line}:")),
+            "{msg}"
+        );
+    };
+    err(1, 4, "field `contacts[0].n`: has 3 numbers, expected 2");
+    err(2, 5, "field `contacts[0].n`: not a unit vector (length 2)");
+    err(3, 6, "give either `contacts` or `wrenches`, not both");
+    err(4, 7, "expected");
+    let stderr = String::from_utf8(o.stderr).unwrap();
+    assert!(
+        stderr.contains("bad.jsonl:4: field `contacts[0].n`"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("4 line(s)"), "{stderr}");
+    // --normalize accepts the long normal.
+    let o = fixel(&["closure", "--batch", b, "--json", "--normalize"]);
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert!(!out.lines().nth(2).unwrap().contains("error"));
+    let _ = std::fs::remove_file(batch);
+}
+
+#[test]
+fn only_needs_json_and_leaves_other_fields_null() {
+    let batch = temp("only.jsonl", &(GOOD[0].to_string() + "\n"));
+    let b = batch.to_str().unwrap();
+    let o = fixel(&["closure", "--batch", b, "--only", "closure"]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "--only without --json must be refused"
+    );
+    let o = fixel(&["closure", "--batch", b, "--json", "--only", "epsilon"]);
+    assert!(o.status.success());
+    let r: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!(r["closure"].is_null() && r["sigma_min"].is_null());
+    assert!(r["epsilon"].as_f64().unwrap() > 0.0);
+    let o = fixel(&[
+        "closure",
+        "--batch",
+        b,
+        "--json",
+        "--only",
+        "epsilon",
+        "--no-epsilon",
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let _ = std::fs::remove_file(batch);
+}
