@@ -721,8 +721,20 @@ mod tests {
                     part.keys().collect::<Vec<_>>()
                 );
                 for (key, v) in part {
-                    if kept.contains(&key.as_str())
-                        || ["dim", "wrenches", "torque_scale", "warnings"].contains(&key.as_str())
+                    if key == "warnings" {
+                        // Each part keeps the warnings about what it computed.
+                        let eps = |w: &&serde_json::Value| {
+                            w.as_str().is_some_and(|w| w.starts_with("epsilon"))
+                        };
+                        let want: Vec<_> = full[key]
+                            .as_array()
+                            .unwrap()
+                            .iter()
+                            .filter(|w| eps(w) == (only == Only::Epsilon))
+                            .collect();
+                        assert_eq!(v.as_array().unwrap().iter().collect::<Vec<_>>(), want);
+                    } else if kept.contains(&key.as_str())
+                        || ["dim", "wrenches", "torque_scale"].contains(&key.as_str())
                     {
                         assert_eq!(v, &full[key], "{only:?} {key}");
                     } else {
