@@ -318,6 +318,12 @@ impl<'a> Cursor<'a> {
     /// digits; `*k` counts them all); how many digits were read.
     fn digits_into(&mut self, m: &mut u64, k: &mut usize) -> usize {
         let start = self.i;
+        while *k + 8 <= 19 {
+            let Some(v) = self.eight_digits() else { break };
+            *m = *m * 100_000_000 + v;
+            *k += 8;
+            self.i += 8;
+        }
         while let Some(&b) = self.s.get(self.i).filter(|b| b.is_ascii_digit()) {
             if *k < 19 {
                 *m = *m * 10 + u64::from(b - b'0');
@@ -326,6 +332,20 @@ impl<'a> Cursor<'a> {
             self.i += 1;
         }
         self.i - start
+    }
+
+    /// The value of the next 8 bytes if all are ASCII digits (the SWAR
+    /// reduction of Lemire's fast_float: pairs, then quads, then the eight).
+    fn eight_digits(&self) -> Option<u64> {
+        let b: [u8; 8] = self.s.get(self.i..self.i + 8)?.try_into().ok()?;
+        let v = u64::from_le_bytes(b);
+        let d = v.wrapping_sub(0x3030_3030_3030_3030);
+        if (v.wrapping_add(0x4646_4646_4646_4646) | d) & 0x8080_8080_8080_8080 != 0 {
+            return None;
+        }
+        let d = (d.wrapping_mul(10) + (d >> 8)) & 0x00ff_00ff_00ff_00ff;
+        let d = (d.wrapping_mul(100) + (d >> 16)) & 0x0000_ffff_0000_ffff;
+        Some((d.wrapping_mul(10_000) + (d >> 32)) & 0xffff_ffff)
     }
 
     /// A JSON number (RFC 8259 grammar) as a finite f64, correctly rounded:
