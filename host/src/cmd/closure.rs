@@ -584,7 +584,13 @@ mod tests {
                     }
                     kind => {
                         let d = if kind == 0 { 2 } else { 3 };
-                        let m = rng.random_range(2..=8);
+                        // Few friction contacts: the epsilon of a non-simplex
+                        // grasp enumerates facets, which grows fast with m.
+                        let m = if kind >= 2 {
+                            rng.random_range(2..=4)
+                        } else {
+                            rng.random_range(2..=8)
+                        };
                         g.contacts = Some(
                             (0..m)
                                 .map(|_| {
@@ -603,7 +609,7 @@ mod tests {
                         g.model = match kind {
                             2 => ModelIn::Coulomb {
                                 mu: rng.random_range(0.1..0.8),
-                                edges: rng.random_range(3..=6),
+                                edges: rng.random_range(3..=4),
                             },
                             3 => ModelIn::SoftFinger {
                                 mu: 0.3,
@@ -684,6 +690,20 @@ mod tests {
                 String::from_utf8_lossy(&via_serde),
                 "{text}"
             );
+            // The serde path reads the same numbers from the same text
+            // (both round correctly), so a line gives one answer either way.
+            let reparsed: GraspIn = from_json_str(&text).expect("serde parses");
+            let mut via_reparsed = Vec::new();
+            let r3 = by_capacity!(
+                reparsed.wrench_count(),
+                emit,
+                &reparsed,
+                &a,
+                &label,
+                &mut via_reparsed
+            );
+            assert_eq!(r1, r3);
+            assert_eq!(via_fast, via_reparsed, "{text}");
         }
     }
 
