@@ -430,6 +430,113 @@ fn ipc_err(e: impl std::fmt::Debug) -> CliError {
     CliError::Internal(format!("iceoryx2: {e:?}"))
 }
 
+/// How a polling loop waits after a poll that found nothing.
+///
+/// iceoryx2 0.10's request/response ports have no wake-up of their own (an
+/// event service beside them wakes through a unix datagram socket, a kernel
+/// round trip like UDP's), so both ends poll. Pure busy-spinning is not an
+/// option on a machine whose cores are shared: a spinning process that holds
+/// the core its peer needs has shown 8 ms tails. Both strategies therefore end
+/// in `sched_yield`, which hands the core to any runnable peer.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Poll {
+    /// `std::thread::yield_now` after every empty poll.
+    Yield,
+    /// Up to this many empty polls separated by one `core::hint::spin_loop`
+    /// each, then `yield_now` after every further empty poll.
+    SpinThenYield(u32),
+}
+
+impl std::str::FromStr for Poll {
+    type Err = String;
+    /// `yield` or `spin:N`.
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.split_once(':') {
+            None if s == "yield" => Ok(Poll::Yield),
+            Some(("spin", n)) => n
+                .parse()
+                .map(Poll::SpinThenYield)
+                .map_err(|_| format!("`{s}`: N in spin:N must be a non-negative integer")),
+            _ => Err(format!("`{s}`: expected `yield` or `spin:N`")),
+        }
+    }
+}
+
+impl std::fmt::Display for Poll {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Poll::Yield => write!(f, "yield"),
+            Poll::SpinThenYield(n) => write!(f, "spin:{n}"),
+        }
+    }
+}
+
+/// The state of one waiter under a [`Poll`] strategy: how many empty polls
+/// in a row it has seen.
+#[derive(Clone, Debug)]
+pub struct Backoff {
+    poll: Poll,
+    empty: u32,
+}
+
+impl Backoff {
+    /// A waiter that has not waited yet.
+    pub fn new(poll: Poll) -> Self {
+        Backoff { poll, empty: 0 }
+    }
+
+    /// Something arrived: the next empty poll starts the strategy afresh.
+    pub fn reset(&mut self) {
+        self.empty = 0;
+    }
+
+    /// After an empty poll: spin once (while the spin budget lasts) or yield.
+    pub fn wait(&mut self) {
+        match self.poll {
+            Poll::SpinThenYield(n) if self.empty < n => {
+                self.empty += 1;
+                std::hint::spin_loop();
+            }
+            _ => std::thread::yield_now(),
+        }
+    }
+}
+
+/// How a server loop waits between passes over its ports: by its [`Poll`]
+/// while the last message is recent (a 1 kHz controller keeps it so), in
+/// short sleeps after that (an idle server takes almost no CPU).
+pub struct ServerWait {
+    backoff: Backoff,
+    last_busy: Instant,
+}
+
+impl ServerWait {
+    /// How long after the last message the server keeps polling.
+    pub const HOT: Duration = Duration::from_millis(5);
+    /// The sleep of an idle server.
+    pub const IDLE_SLEEP: Duration = Duration::from_micros(100);
+
+    /// A server that was busy just now.
+    pub fn new(poll: Poll) -> Self {
+        ServerWait {
+            backoff: Backoff::new(poll),
+            last_busy: Instant::now(),
+        }
+    }
+
+    /// After one pass over the ports (`busy` if it found anything).
+    pub fn pass(&mut self, busy: bool) {
+        if busy {
+            self.backoff.reset();
+            self.last_busy = Instant::now();
+        } else if self.last_busy.elapsed() < Self::HOT {
+            self.backoff.wait();
+        } else {
+            std::thread::sleep(Self::IDLE_SLEEP);
+        }
+    }
+}
+
 /// Options of [`serve`].
 pub struct ServeOptions {
     /// iceoryx2 domain (resource prefix).
@@ -438,6 +545,8 @@ pub struct ServeOptions {
     pub stop: Arc<AtomicBool>,
     /// Called once the services are up.
     pub on_ready: Box<dyn FnOnce() + Send>,
+    /// How to wait between polls while traffic is recent.
+    pub poll: Poll,
 }
 
 /// Runs the planner server until SIGINT / SIGTERM or `stop`. Returns its counters.
@@ -470,7 +579,7 @@ pub fn serve(planner: &mut Planner, opts: ServeOptions) -> Result<Stats, CliErro
     (opts.on_ready)();
 
     let mut out = [0u8; MAX_FRAME];
-    let mut last_busy = Instant::now();
+    let mut wait = ServerWait::new(opts.poll);
     let mut last_housekeeping = Instant::now();
     let mut last_cleanup = Instant::now();
     loop {
@@ -501,9 +610,6 @@ pub fn serve(planner: &mut Planner, opts: ServeOptions) -> Result<Stats, CliErro
             }
         }
         let now = Instant::now();
-        if busy {
-            last_busy = now;
-        }
         if now.duration_since(last_housekeeping) >= Duration::from_millis(10) {
             last_housekeeping = now;
             if opts.stop.load(Ordering::Relaxed) || node.wait(Duration::ZERO).is_err() {
@@ -514,13 +620,7 @@ pub fn serve(planner: &mut Planner, opts: ServeOptions) -> Result<Stats, CliErro
                 planner.stats.dead_nodes_cleaned += node.try_cleanup_dead_nodes().cleanups;
             }
         }
-        // Poll by yielding while traffic is recent (a 1 kHz controller keeps it so);
-        // back off to short sleeps when idle. Never busy-spin.
-        if now.duration_since(last_busy) < Duration::from_millis(5) {
-            std::thread::yield_now();
-        } else {
-            std::thread::sleep(Duration::from_micros(100));
-        }
+        wait.pass(busy);
     }
     Ok(planner.stats.clone())
 }

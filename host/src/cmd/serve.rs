@@ -1,7 +1,7 @@
 //! `fixel serve`: the planner service over iceoryx2 (see [`crate::planner`]).
 
 use crate::error::{CliError, input_err};
-use crate::planner::{Planner, ServeOptions, load_catalog, serve};
+use crate::planner::{Planner, Poll, ServeOptions, load_catalog, serve};
 use std::io::{Read, Write};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -22,6 +22,10 @@ pub struct Args {
     /// Also stop when standard input reaches end of file (for supervisors such as `fixel demo`).
     #[arg(long, hide = true)]
     pub until_stdin_eof: bool,
+    /// How to wait between polls while traffic is recent: `yield` or
+    /// `spin:N` (N spin-loop polls, then yield; for `fixel bench-link`).
+    #[arg(long, hide = true, default_value_t = Poll::Yield)]
+    pub poll: Poll,
 }
 
 /// Runs `fixel serve` until SIGINT / SIGTERM: one `{"event":"ready",...}`
@@ -54,6 +58,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         ServeOptions {
             domain,
             stop,
+            poll: args.poll,
             on_ready: Box::new(move || {
                 println!(
                     "{}",
