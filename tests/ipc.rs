@@ -89,12 +89,40 @@ impl Domain {
     }
 }
 
+/// Where iceoryx2 keeps one directory per node.
+const NODES_DIR: &str = "/tmp/iceoryx2/nodes";
+
 fn is_domain_counter(p: &Path) -> bool {
     p.to_string_lossy().ends_with(".global_mgmt")
 }
 
+/// Removes whatever the domain's processes left in iceoryx2's directories,
+/// and the scratch directory. Drop runs on the success path and when a test
+/// panics midway alike (the panic unwinds through it), so a failing test
+/// leaves nothing behind for the next run. A test declares its `Domain`
+/// first, so that its processes (killed by [`Proc`]'s drop) and iceoryx2
+/// ports are gone before this runs. The success path still proves iceoryx2's
+/// own cleanup with [`Domain::wait_clean`] before it gets here.
 impl Drop for Domain {
     fn drop(&mut self) {
+        let mut parents = Vec::new();
+        for p in self.leftovers() {
+            let _ = if p.is_dir() {
+                std::fs::remove_dir_all(&p)
+            } else {
+                std::fs::remove_file(&p)
+            };
+            parents.extend(p.parent().map(Path::to_path_buf));
+        }
+        // A node's directory (/tmp/iceoryx2/nodes/<node id>) is named by its id,
+        // not the prefix: remove those this emptied (`remove_dir` fails on any
+        // directory that still holds something, such as another test's node).
+        let nodes = Path::new(NODES_DIR);
+        for d in parents {
+            if d.starts_with(nodes) && d != nodes {
+                let _ = std::fs::remove_dir(&d);
+            }
+        }
         let _ = std::fs::remove_dir_all(&self.dir);
     }
 }
