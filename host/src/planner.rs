@@ -400,22 +400,20 @@ pub fn remove_domain_counter(domain: &str) {
     }
 }
 
+/// A request/response service of byte frames (the plan service's type).
+pub type BytesService = iceoryx2::service::port_factory::request_response::PortFactory<
+    ipc::Service,
+    [u8],
+    (),
+    [u8],
+    (),
+>;
+
 /// Opens (or creates) the plan request/response service with the protocol's
 /// limits: the one declaration every host-side client and server uses, so
 /// their service settings cannot drift apart (firmware-sim declares the same
 /// settings from the same `wire::limits`).
-pub fn open_plan_service(
-    node: &Node<ipc::Service>,
-) -> Result<
-    iceoryx2::service::port_factory::request_response::PortFactory<
-        ipc::Service,
-        [u8],
-        (),
-        [u8],
-        (),
-    >,
-    CliError,
-> {
+pub fn open_plan_service(node: &Node<ipc::Service>) -> Result<BytesService, CliError> {
     node.service_builder(&SERVICE_PLAN.try_into().map_err(ipc_err)?)
         .request_response::<[u8], [u8]>()
         .max_clients(limits::MAX_CLIENTS)
@@ -600,14 +598,9 @@ pub fn serve(planner: &mut Planner, opts: ServeOptions) -> Result<Stats, CliErro
                 Err(_) => break,
             }
         }
-        loop {
-            match subscriber.receive() {
-                Ok(Some(s)) => {
-                    busy = true;
-                    planner.telemetry(s.payload());
-                }
-                Ok(None) | Err(_) => break,
-            }
+        while let Ok(Some(s)) = subscriber.receive() {
+            busy = true;
+            planner.telemetry(s.payload());
         }
         let now = Instant::now();
         if now.duration_since(last_housekeeping) >= Duration::from_millis(10) {

@@ -453,7 +453,8 @@ fn bench(args: &Args, domain: &str, scenario: &Path) -> Result<(), CliError> {
 
 fn ratio(udp: &Value, ipc: &Value, k: &str) -> Value {
     match (udp[k].as_f64(), ipc[k].as_f64()) {
-        (Some(u), Some(i)) if i > 0.0 => json!(((u / i) * 100.0).round() / 100.0),
+        // Three significant digits: a tail ratio can be far below 0.01.
+        (Some(u), Some(i)) if i > 0.0 => json!(format!("{:.2e}", u / i).parse::<f64>().ok()),
         _ => Value::Null,
     }
 }

@@ -12,7 +12,7 @@
 use super::wait::{GIVE_UP, Wait, poll_until};
 use super::{internal, ns_per_call, ready};
 use crate::error::CliError;
-use crate::planner::{Poll, ServerWait, domain_config};
+use crate::planner::{BytesService, Poll, ServerWait, domain_config};
 use fixel_core::wire::MAX_FRAME;
 use iceoryx2::port::client::Client as IxClient;
 use iceoryx2::port::listener::Listener;
@@ -32,15 +32,7 @@ pub const REQUEST_SENT: &str = "fixel/bench/bare/request-sent";
 /// Event: a response was sent (server → client).
 pub const RESPONSE_SENT: &str = "fixel/bench/bare/response-sent";
 
-type Rr = iceoryx2::service::port_factory::request_response::PortFactory<
-    ipc::Service,
-    [u8],
-    (),
-    [u8],
-    (),
->;
-
-fn open(node: &Node<ipc::Service>) -> Result<Rr, CliError> {
+fn open(node: &Node<ipc::Service>) -> Result<BytesService, CliError> {
     node.service_builder(&SERVICE.try_into().map_err(internal)?)
         .request_response::<[u8], [u8]>()
         .open_or_create()
