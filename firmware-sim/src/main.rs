@@ -218,6 +218,10 @@ fn run() -> Result<i32, (i32, String)> {
     let mut telemetry_sent: u64 = 0;
     let mut telemetry_failed: u64 = 0;
     let mut plans_received: u64 = 0;
+    // Every heartbeat sent ends as one RTT sample, one missed deadline, or
+    // the one still in flight when the run ends.
+    let mut heartbeats_sent: u64 = 0;
+    let mut heartbeats_missed: u64 = 0;
     let mut replan_reason: Option<ReplanReason> = None;
     let mut hold_allocs: u64 = 0;
     let mut seg_allocs = [0u64; 4]; // heartbeat, plan link, tick, telemetry (steady hold ticks)
@@ -246,6 +250,7 @@ fn run() -> Result<i32, (i32, String)> {
                 }),
             };
             if let Some(p) = send(&client, &f, &mut buf) {
+                heartbeats_sent += 1;
                 hb = Some(Outstanding {
                     id,
                     sent: Instant::now(),
@@ -291,6 +296,7 @@ fn run() -> Result<i32, (i32, String)> {
         {
             // The planner missed its deadline: count it, find out whether it is gone.
             deadline_misses = deadline_misses.saturating_add(1);
+            heartbeats_missed += 1;
             link.deadline_missed = true;
             link.planner_gone =
                 o.pending.number_of_server_connections() == 0 || !planner_alive(&node, &config);
@@ -424,6 +430,7 @@ fn run() -> Result<i32, (i32, String)> {
             std::thread::sleep(next_tick - now);
         }
     }
+    let heartbeats_in_flight = u64::from(hb.is_some());
     drop(hb);
     drop(plan_req);
 
@@ -448,7 +455,7 @@ fn run() -> Result<i32, (i32, String)> {
     };
     let reasons: Vec<String> = reasons.iter().map(|r| format!("\"{r}\"")).collect();
     emit(&format!(
-        "{{\"summary\":{{\"scenario\":{:?},\"ticks\":{},\"deadline_misses\":{deadline_misses},\"tick_overruns\":{tick_overruns},\"worst_tick_us\":{:.1},\"worst_margin\":{worst_margin},\"states\":{{{}}},\"rtt_us\":{{\"p50\":{},\"p99\":{},\"max\":{:.1},\"n\":{}}},\"tick_cost_us\":{{\"p50\":{},\"p99\":{},\"max\":{:.1}}},\"safety_violations\":{},\"final_state\":\"{}\",\"final_reason\":\"{}\",\"safe_reasons\":[{}],\"plans_received\":{plans_received},\"telemetry_sent\":{telemetry_sent},\"telemetry_failed\":{telemetry_failed},\"hold_ticks_checked_for_allocations\":{hold_ticks_counted},\"allocations_in_hold_ticks\":{hold_allocs},\"allocations_by_part\":{{\"heartbeat\":{},\"plan_link\":{},\"control_tick\":{},\"telemetry_publish\":{}}}}}}}",
+        "{{\"summary\":{{\"scenario\":{:?},\"ticks\":{},\"deadline_misses\":{deadline_misses},\"tick_overruns\":{tick_overruns},\"worst_tick_us\":{:.1},\"worst_margin\":{worst_margin},\"states\":{{{}}},\"rtt_us\":{{\"p50\":{},\"p99\":{},\"max\":{:.1},\"n\":{}}},\"tick_cost_us\":{{\"p50\":{},\"p99\":{},\"max\":{:.1}}},\"safety_violations\":{},\"final_state\":\"{}\",\"final_reason\":\"{}\",\"safe_reasons\":[{}],\"heartbeats\":{{\"sent\":{heartbeats_sent},\"answered\":{},\"missed\":{heartbeats_missed},\"in_flight\":{heartbeats_in_flight}}},\"plans_received\":{plans_received},\"telemetry_sent\":{telemetry_sent},\"telemetry_failed\":{telemetry_failed},\"hold_ticks_checked_for_allocations\":{hold_ticks_counted},\"allocations_in_hold_ticks\":{hold_allocs},\"allocations_by_part\":{{\"heartbeat\":{},\"plan_link\":{},\"control_tick\":{},\"telemetry_publish\":{}}}}}}}",
         scenario.name,
         ctl.ticks,
         worst_tick.as_secs_f64() * 1e6,
@@ -464,6 +471,7 @@ fn run() -> Result<i32, (i32, String)> {
         ctl.state.name(),
         ctl.reason.name(),
         reasons.join(","),
+        rtt.count,
         seg_allocs[0],
         seg_allocs[1],
         seg_allocs[2],

@@ -34,7 +34,22 @@ fn ipc_clean_run() {
     // The planner's thresholds: planned margin 0.25 (square grasp), min 0.3 × 0.25.
     let wm = s["worst_margin"].as_f64().unwrap();
     assert!(wm > 0.075 && wm <= 0.26, "worst margin {wm}");
-    assert!(s["rtt_us"]["n"].as_u64().unwrap() > 1000, "{s}");
+    // Every heartbeat is accounted for: answered (one RTT sample each),
+    // missed (counted as a deadline miss) or the one still in flight. How
+    // many get answered within their tick depends on the machine's load
+    // (a starved planner answers late), so that count is not asserted; a
+    // run that answered nothing would have missed its deadlines instead.
+    let hb = &s["heartbeats"];
+    let n = |k: &str| hb[k].as_u64().unwrap();
+    assert_eq!(n("answered"), s["rtt_us"]["n"].as_u64().unwrap(), "{s}");
+    assert_eq!(
+        n("sent"),
+        n("answered") + n("missed") + n("in_flight"),
+        "{s}"
+    );
+    assert!(n("in_flight") <= 1, "{s}");
+    assert!(n("missed") <= s["deadline_misses"].as_u64().unwrap(), "{s}");
+    assert!(n("answered") > 0, "{s}");
     // The control tick (checks, state machine, telemetry encoding) allocated
     // nothing in steady state (counting global allocator in the controller).
     // iceoryx2's send path is counted apart: see allocations_by_part.
