@@ -1,8 +1,10 @@
 //! Two-jaw deform closure (Gopalakrishnan & Goldberg; ALGORITHMS.md §6, §8.1).
 //!
-//! * One sparse Cholesky factorization of the grounded stiffness and 2p block
-//!   solves give the perimeter compliance C_pp; every pair's effective
-//!   stiffness is then k_ij = 1 / (b_ijᵀ C_pp b_ij) in O(1) (O(pad²) with pads).
+//! * One sparse Cholesky factorization of the grounded stiffness, with the
+//!   perimeter and its neighbouring nodes eliminated last, gives the perimeter
+//!   compliance C_pp from the dense trailing block (their Schur complement);
+//!   every pair's effective stiffness is then k_ij = 1 / (b_ijᵀ C_pp b_ij) in
+//!   O(1) (O(pad²) with pads).
 //! * The contact graph has a vertex per ordered pair of perimeter nodes and an
 //!   edge where one jaw moves to an adjacent perimeter node (optionally both:
 //!   8-neighbourhood). Vertex energy U(v, σ) = ½ k_v (σ0_v − σ)₊² (contracting)
@@ -19,6 +21,9 @@
 use crate::error::{CliError, input_err};
 use crate::fem::{Factor, Fem, Material, max_abs_principal};
 use crate::mesh::{Mesh, P2, point_in_polygon, segments_intersect};
+use faer::linalg::triangular_inverse::invert_lower_triangular;
+use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
+use faer::{Mat, Par};
 use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
@@ -102,15 +107,28 @@ pub struct Model {
     pub pad_elems: Vec<Vec<usize>>,
 }
 
-/// Timings of the set-up stages, seconds.
+/// Timings of the set-up stages, seconds: wall clock and process CPU time
+/// (the latter is what to compare on a shared machine).
 #[derive(Debug, Clone, Copy, Default, serde::Serialize)]
 pub struct SetupTimes {
     /// Assembly + factorization.
     pub factor: f64,
-    /// 2p block solves for the perimeter compliance.
+    /// Perimeter compliance and ring strains from the factor's trailing block.
     pub compliance: f64,
     /// All-pairs stiffness and admissibility.
     pub pairs: f64,
+    /// CPU time of `factor`.
+    pub factor_cpu: f64,
+    /// CPU time of `compliance`.
+    pub compliance_cpu: f64,
+    /// CPU time of `pairs`.
+    pub pairs_cpu: f64,
+}
+
+/// CPU time consumed by this process so far (all threads), seconds; NaN
+/// where the clock is unavailable.
+pub fn cpu_seconds() -> f64 {
+    cpu_time::ProcessTime::try_now().map_or(f64::NAN, |t| t.as_duration().as_secs_f64())
 }
 
 /// Per-pair analysis data (a start pair v0).
@@ -176,11 +194,9 @@ impl Model {
     ) -> Result<(Model, SetupTimes), CliError> {
         let mut times = SetupTimes::default();
         let t0 = std::time::Instant::now();
+        let c0 = cpu_seconds();
         let loops_nodes = mesh.boundary_loops()?;
         let fem = Fem::new(&mesh, &material);
-        let anchor = loops_nodes[0][0];
-        let factor = fem.factor(fem.grounding(anchor))?;
-        times.factor = t0.elapsed().as_secs_f64();
         let mut perim = Vec::new();
         let (mut next, mut prev, mut loop_of, mut loops) =
             (Vec::new(), Vec::new(), Vec::new(), Vec::new());
@@ -197,6 +213,13 @@ impl Model {
             }
             loops.push(ids);
         }
+        // the ring nodes (perimeter and their element neighbours) are eliminated
+        // last: their Schur complement gives the compliance and ring strains
+        let tail = ring_tail(&fem, &perim, mesh.nodes.len());
+        let anchor = loops_nodes[0][0];
+        let factor = fem.factor_with_tail(fem.grounding(anchor), &tail)?;
+        times.factor = t0.elapsed().as_secs_f64();
+        times.factor_cpu = cpu_seconds() - c0;
         let mut m = Model {
             mesh,
             fem,
@@ -218,14 +241,17 @@ impl Model {
         };
         m.pads = m.make_pads(opts.pad)?;
         let t1 = std::time::Instant::now();
+        let c1 = cpu_seconds();
         let (comp, ring_strain, pad_elems) = m.perimeter_compliance();
         m.comp = comp;
         m.ring_strain = ring_strain;
         m.pad_elems = pad_elems;
         times.compliance = t1.elapsed().as_secs_f64();
-        let t2 = std::time::Instant::now();
+        times.compliance_cpu = cpu_seconds() - c1;
+        let (t2, c2) = (std::time::Instant::now(), cpu_seconds());
         m.build_pairs();
         times.pairs = t2.elapsed().as_secs_f64();
+        times.pairs_cpu = cpu_seconds() - c2;
         Ok((m, times))
     }
 
@@ -298,13 +324,16 @@ impl Model {
         Ok(out)
     }
 
-    /// C_pp = E_pᵀ K_ff⁻¹ E_p from 2p unit-load solves, in blocks of 64; also
-    /// the strains of the elements touching the perimeter under each unit load.
+    /// C_pp = E_pᵀ K_ff⁻¹ E_p and the strains of the elements touching the
+    /// perimeter under each of the 2p perimeter unit loads, from the dense
+    /// trailing block of the factor (no sparse solve). With the ring DOFs R =
+    /// Q ∪ P eliminated last (perimeter P last of all), L22 L22ᵀ = S_RR and
+    /// (K⁻¹)_{R,P} = L22⁻ᵀ [0; L_PP⁻¹]: one triangular inverse and one
+    /// triangular solve.
     #[allow(clippy::type_complexity)]
     fn perimeter_compliance(&self) -> (Vec<f64>, Vec<[f64; 3]>, Vec<Vec<usize>>) {
         let p = self.p();
         let np = 2 * p;
-        let nf = self.factor.nfree;
         let nn = self.mesh.nodes.len();
         let dof = |a: usize, c: usize| 2 * self.perim[a] + c;
         let mut pidx = vec![usize::MAX; nn];
@@ -336,45 +365,62 @@ impl Model {
                 v
             })
             .collect();
+        // tail position of each full DOF; the free perimeter DOFs are the last npf
+        let mut tpos = vec![usize::MAX; self.fem.ndof()];
+        for (k, &d) in self.factor.tail.iter().enumerate() {
+            tpos[d] = k;
+        }
+        let t = self.factor.tail.len();
+        let npf = (0..np)
+            .filter(|&g| tpos[dof(g / 2, g % 2)] != usize::MAX)
+            .count();
+        let n0 = t - npf;
+        let l = self.factor.tail_factor();
+        let mut y = Mat::<f64>::zeros(t, npf);
+        invert_lower_triangular(
+            y.as_mut().submatrix_mut(n0, 0, npf, npf),
+            l.as_ref().submatrix(n0, n0, npf, npf),
+            Par::Seq,
+        );
+        solve_upper_triangular_in_place(l.as_ref().transpose(), y.as_mut(), Par::Seq);
+        // column of perimeter DOF g in y (usize::MAX where grounded)
+        let col: Vec<usize> = (0..np)
+            .map(|g| match tpos[dof(g / 2, g % 2)] {
+                usize::MAX => usize::MAX,
+                r => r - n0,
+            })
+            .collect();
         let mut comp = vec![0.0; np * np];
-        let mut ring_strain = vec![[0.0; 3]; ring.len() * np];
-        const BLK: usize = 256;
-        let mut col0 = 0;
-        let mut ue = [0.0; 6];
-        while col0 < np {
-            let m = BLK.min(np - col0);
-            let mut rhs = vec![0.0; nf * m];
-            for c in 0..m {
-                let gc = col0 + c;
-                let r = self.factor.map[dof(gc / 2, gc % 2)];
+        for (gc, &k) in col.iter().enumerate() {
+            if k == usize::MAX {
+                continue;
+            }
+            for row in 0..np {
+                let r = tpos[dof(row / 2, row % 2)];
                 if r != usize::MAX {
-                    rhs[c * nf + r] = 1.0;
+                    comp[row * np + gc] = y[(r, k)];
                 }
             }
-            self.factor.solve_reduced(&mut rhs, m);
-            for c in 0..m {
-                let gc = col0 + c;
-                let col = &rhs[c * nf..(c + 1) * nf];
-                let val = |d: usize| {
-                    let r = self.factor.map[d];
-                    if r == usize::MAX { 0.0 } else { col[r] }
-                };
-                for row in 0..np {
-                    comp[row * np + gc] = val(dof(row / 2, row % 2));
+        }
+        let mut ring_strain = vec![[0.0; 3]; ring.len() * np];
+        for (re, &e) in ring.iter().enumerate() {
+            let el = &self.fem.elements[e];
+            let rows = Fem::element_dofs(el).map(|d| tpos[d]);
+            for (gc, &k) in col.iter().enumerate() {
+                if k == usize::MAX {
+                    continue;
                 }
-                for (re, &e) in ring.iter().enumerate() {
-                    let el = &self.fem.elements[e];
-                    for (k, d) in Fem::element_dofs(el).iter().enumerate() {
-                        ue[k] = val(*d);
+                let mut s = [0.0; 3];
+                for (q, &r) in rows.iter().enumerate() {
+                    if r != usize::MAX {
+                        let u = y[(r, k)];
+                        for (sr, br) in s.iter_mut().zip(&el.b) {
+                            *sr += br[q] * u;
+                        }
                     }
-                    let mut s = [0.0; 3];
-                    for (r, sr) in s.iter_mut().enumerate() {
-                        *sr = (0..6).map(|q| el.b[r][q] * ue[q]).sum();
-                    }
-                    ring_strain[re * np + gc] = s;
                 }
+                ring_strain[re * np + gc] = s;
             }
-            col0 += m;
         }
         (comp, ring_strain, pad_elems)
     }
@@ -826,10 +872,11 @@ impl Model {
     /// Bottleneck value from one start vertex at internal t (single-source,
     /// stops at the first release vertex).
     pub fn bottleneck_from_t(&self, v0: usize, t: f64) -> f64 {
-        self.sweep_step(v0, t, false).map_or(f64::INFINITY, |s| {
-            let g = s.line.0 - s.line.1 * t;
-            0.5 * g.max(0.0).powi(2)
-        })
+        self.sweep_step(v0, t, false, &mut SweepWork::default())
+            .map_or(f64::INFINITY, |s| {
+                let g = s.line.0 - s.line.1 * t;
+                0.5 * g.max(0.0).powi(2)
+            })
     }
 
     /// U_A(v0) at internal t (single-source).
@@ -845,8 +892,9 @@ impl Model {
     /// keys (g_v(t), −√k_v) with g_v(t) = √k_v (σ0'_v − t). Returns the
     /// critical line, the path's vertices and the strictly-below set C with its
     /// boundary ∂C. None if no release vertex is reachable (caged).
-    fn sweep_step(&self, v0: usize, t: f64, want_sets: bool) -> Option<Step> {
+    fn sweep_step(&self, v0: usize, t: f64, want_sets: bool, ws: &mut SweepWork) -> Option<Step> {
         let n = self.valid.len();
+        ws.reset(n);
         let line = |v: usize| {
             let b = self.k[v].sqrt();
             (b * self.s0(v), b)
@@ -862,11 +910,6 @@ impl Model {
         };
         let lt = |x: (f64, f64), y: (f64, f64)| x.0 < y.0 || (x.0 == y.0 && x.1 < y.1);
         let kmax = |x: (f64, f64), y: (f64, f64)| if lt(x, y) { y } else { x };
-        let mut best: Vec<(f64, f64)> = vec![(f64::INFINITY, 0.0); n];
-        let mut crit = vec![u32::MAX; n];
-        let mut parent = vec![u32::MAX; n];
-        let mut done = vec![false; n];
-        let mut popped: Vec<usize> = Vec::new();
         #[derive(PartialEq, PartialOrd)]
         struct K(f64, f64, u32);
         impl Eq for K {}
@@ -876,48 +919,48 @@ impl Model {
             }
         }
         let mut heap = BinaryHeap::new();
-        best[v0] = key(v0);
-        crit[v0] = v0 as u32;
-        heap.push(Reverse(K(best[v0].0, best[v0].1, v0 as u32)));
+        ws.set(v0, key(v0), v0 as u32, u32::MAX);
+        heap.push(Reverse(K(ws.best[v0].0, ws.best[v0].1, v0 as u32)));
         let mut nb = Vec::with_capacity(8);
         while let Some(Reverse(K(_, _, v))) = heap.pop() {
             let v = v as usize;
-            if done[v] {
+            if ws.done[v] {
                 continue;
             }
-            done[v] = true;
+            ws.done[v] = true;
             if self.s0(v) <= t && v != v0 {
                 // reached release: path = parents from v
-                let c = crit[v] as usize;
+                let c = ws.crit[v] as usize;
                 let mut path = Vec::new();
-                let mut x = parent[v];
+                let mut x = ws.parent[v];
                 while x != u32::MAX {
                     path.push(x as usize);
-                    x = parent[x as usize];
+                    x = ws.parent[x as usize];
                 }
                 let (cset, boundary) = if want_sets {
-                    let bkey = best[v];
-                    let cset: Vec<usize> = popped
+                    let bkey = ws.best[v];
+                    let cset: Vec<usize> = ws
+                        .popped
                         .iter()
                         .copied()
-                        .filter(|&u| lt(best[u], bkey))
+                        .filter(|&u| lt(ws.best[u], bkey))
                         .collect();
-                    let mut inc = vec![false; 0];
-                    inc.resize(n, false);
+                    // mark: 1 = in C, 2 = already in ∂C
                     for &u in &cset {
-                        inc[u] = true;
+                        ws.mark[u] = 1;
                     }
                     let mut bd = Vec::new();
-                    let mut seen = vec![false; 0];
-                    seen.resize(n, false);
                     for &u in &cset {
                         self.neighbours(u, &mut nb);
                         for &w in &nb {
-                            if !inc[w] && !seen[w] {
-                                seen[w] = true;
+                            if ws.mark[w] == 0 {
+                                ws.mark[w] = 2;
                                 bd.push(w);
                             }
                         }
+                    }
+                    for &u in cset.iter().chain(&bd) {
+                        ws.mark[u] = 0;
                     }
                     (cset, bd)
                 } else {
@@ -931,18 +974,21 @@ impl Model {
                     boundary,
                 });
             }
-            popped.push(v);
+            ws.popped.push(v);
             self.neighbours(v, &mut nb);
             for &w in &nb {
-                if done[w] {
+                if ws.done[w] {
                     continue;
                 }
                 let kw = key(w);
-                let cw = kmax(best[v], kw);
-                if lt(cw, best[w]) {
-                    best[w] = cw;
-                    crit[w] = if lt(best[v], kw) { w as u32 } else { crit[v] };
-                    parent[w] = v as u32;
+                let cw = kmax(ws.best[v], kw);
+                if lt(cw, ws.best[w]) {
+                    let cr = if lt(ws.best[v], kw) {
+                        w as u32
+                    } else {
+                        ws.crit[v]
+                    };
+                    ws.set(w, cw, cr, v as u32);
                     heap.push(Reverse(K(cw.0, cw.1, w as u32)));
                 }
             }
@@ -1162,12 +1208,13 @@ impl Model {
         };
         let mut t = lo;
         let mut nbr = Vec::new();
+        let mut ws = SweepWork::default();
         self.neighbours(v0, &mut nbr);
         let scale = 1e-12 * (1.0 + hi.abs() + lo.abs());
         let mut pieces = 0usize;
         while t < hi {
             pieces += 1;
-            let Some(step) = self.sweep_step(v0, t, true) else {
+            let Some(step) = self.sweep_step(v0, t, true, &mut ws) else {
                 // caged until the next vertex is released: U_A = ∞, Q = U_L,
                 // largest at the end of the stretch
                 let mut tn = hi;
@@ -1283,6 +1330,31 @@ impl Model {
     }
 }
 
+/// The DOFs eliminated last: those of the nodes sharing an element with a
+/// perimeter node (Q), then the perimeter DOFs in perimeter order (P).
+fn ring_tail(fem: &Fem, perim: &[usize], nn: usize) -> Vec<usize> {
+    let mut on_perim = vec![false; nn];
+    for &n in perim {
+        on_perim[n] = true;
+    }
+    let mut in_q = vec![false; nn];
+    let mut q = Vec::new();
+    for el in &fem.elements {
+        if el.nodes.iter().any(|&n| on_perim[n]) {
+            for &n in &el.nodes {
+                if !on_perim[n] && !in_q[n] {
+                    in_q[n] = true;
+                    q.push(n);
+                }
+            }
+        }
+    }
+    q.iter()
+        .chain(perim)
+        .flat_map(|&n| [2 * n, 2 * n + 1])
+        .collect()
+}
+
 /// Result of [`Model::optimum_all_pairs`].
 #[derive(Debug, Clone, Default)]
 pub struct AllPairs {
@@ -1298,6 +1370,53 @@ pub struct AllPairs {
     pub certified: bool,
     /// The largest bound among the pairs not solved.
     pub next_bound: f64,
+}
+
+/// Per-vertex state of a single-source bottleneck search, kept across the
+/// searches of one sweep: only the entries a search touched are reset, so a
+/// search costs what it visits, not the graph size.
+#[derive(Default)]
+struct SweepWork {
+    best: Vec<(f64, f64)>,
+    crit: Vec<u32>,
+    parent: Vec<u32>,
+    done: Vec<bool>,
+    mark: Vec<u8>,
+    touched: Vec<usize>,
+    popped: Vec<usize>,
+}
+
+impl SweepWork {
+    fn reset(&mut self, n: usize) {
+        if self.best.len() != n {
+            *self = SweepWork {
+                best: vec![(f64::INFINITY, 0.0); n],
+                crit: vec![u32::MAX; n],
+                parent: vec![u32::MAX; n],
+                done: vec![false; n],
+                mark: vec![0; n],
+                ..SweepWork::default()
+            };
+            return;
+        }
+        for &v in &self.touched {
+            self.best[v] = (f64::INFINITY, 0.0);
+            self.crit[v] = u32::MAX;
+            self.parent[v] = u32::MAX;
+            self.done[v] = false;
+        }
+        self.touched.clear();
+        self.popped.clear();
+    }
+
+    fn set(&mut self, v: usize, best: (f64, f64), crit: u32, parent: u32) {
+        if self.best[v].0 == f64::INFINITY {
+            self.touched.push(v);
+        }
+        self.best[v] = best;
+        self.crit[v] = crit;
+        self.parent[v] = parent;
+    }
 }
 
 struct Step {

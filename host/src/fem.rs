@@ -11,10 +11,17 @@
 
 use crate::error::CliError;
 use crate::mesh::{Mesh, P2, cross3};
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
+use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::perm::PermRef;
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::linalg::amd;
+use faer::sparse::linalg::cholesky::supernodal::SupernodalLltRef;
+use faer::sparse::linalg::cholesky::{
+    CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
+    factorize_symbolic_cholesky,
+};
 use faer::sparse::{SparseColMat, Triplet};
-use faer::{MatMut, Side};
+use faer::{Conj, Mat, MatMut, Par, Side};
 
 pub use crate::mesh::Material;
 
@@ -40,17 +47,6 @@ pub struct Fem {
     pub d: [[f64; 3]; 3],
     /// Thickness.
     pub thickness: f64,
-}
-
-/// The grounded, factored stiffness.
-pub struct Factor {
-    /// full DOF → reduced index (usize::MAX for grounded DOFs).
-    pub map: Vec<usize>,
-    /// The grounded DOFs.
-    pub grounded: [usize; 3],
-    /// Number of free DOFs.
-    pub nfree: usize,
-    llt: Llt<usize, f64>,
 }
 
 /// Plane-stress D matrix.
@@ -200,29 +196,107 @@ impl Fem {
         [2 * anchor, 2 * anchor + 1, dof]
     }
 
-    /// Assembles the grounded K_ff (lower triangle) and factors it once.
+    /// Assembles the grounded K_ff (lower triangle) and factors it once
+    /// (fill-reducing AMD ordering).
     pub fn factor(&self, grounded: [usize; 3]) -> Result<Factor, CliError> {
-        let ndof = self.ndof();
+        self.factor_with_tail(grounded, &[])
+    }
+
+    /// As [`Fem::factor`], with the DOFs of `tail` (full DOF ids, grounded ones
+    /// skipped) eliminated last in the given order, so that
+    /// [`Factor::tail_factor`] gives the Cholesky factor of their Schur
+    /// complement.
+    pub fn factor_with_tail(
+        &self,
+        grounded: [usize; 3],
+        tail: &[usize],
+    ) -> Result<Factor, CliError> {
+        let elements = self
+            .elements
+            .iter()
+            .map(|e| Ok((Self::element_dofs(e), self.element_stiffness(e))));
+        Factor::assemble(self.ndof(), &grounded, elements, tail).map_err(|e| {
+            CliError::Internal(match e {
+                FactorError::NotPositive(m) => format!(
+                    "Cholesky failed ({m}): the stiffness is singular — is the mesh connected and the material valid?"
+                ),
+                FactorError::Other(m) => m,
+            })
+        })
+    }
+}
+
+/// Why [`Factor::assemble`] failed.
+#[derive(Debug)]
+pub enum FactorError {
+    /// The reduced matrix is not numerically positive definite (a rigid mode or
+    /// mechanism is left, or a material constant is invalid).
+    NotPositive(String),
+    /// Assembly, ordering or memory failure, or an element-matrix error.
+    Other(String),
+}
+
+impl From<CliError> for FactorError {
+    fn from(e: CliError) -> Self {
+        FactorError::Other(e.to_string())
+    }
+}
+
+/// A symmetric positive definite stiffness assembled from element matrices
+/// with some DOFs removed (grounded or clamped), factored once by sparse
+/// Cholesky (faer, supernodal where it pays); every load case is then a
+/// forward/back substitution. Shared by the CST model and the Morley plate.
+///
+/// Optionally a set of DOFs (the "tail") is eliminated last: with
+/// K = L Lᵀ, L = [L11 0; L21 L22], the trailing block satisfies
+/// L22 L22ᵀ = S = K_TT − K_TI K_II⁻¹ K_IT (the Schur complement on the tail), so
+/// (K⁻¹)_TT = L22⁻ᵀ L22⁻¹ comes from a dense t × t block without any sparse
+/// solve. The interior keeps AMD's relative order.
+pub struct Factor {
+    /// full DOF → reduced index (usize::MAX for removed DOFs).
+    pub map: Vec<usize>,
+    /// Number of free DOFs.
+    pub nfree: usize,
+    /// The tail as full DOF ids, in elimination order (removed DOFs skipped).
+    pub tail: Vec<usize>,
+    symbolic: SymbolicCholesky<usize>,
+    values: Vec<f64>,
+}
+
+impl Factor {
+    /// Assembles Σ_e K_e over the DOFs not in `removed` (lower triangle; `N`
+    /// DOFs per element) and factors it, with `tail` (full DOF ids) last.
+    pub fn assemble<const N: usize>(
+        ndof: usize,
+        removed: &[usize],
+        elements: impl Iterator<Item = Result<([usize; N], [[f64; N]; N]), CliError>>,
+        tail: &[usize],
+    ) -> Result<Factor, FactorError> {
+        let other = |what: &str, e: &dyn std::fmt::Debug| {
+            FactorError::Other(format!("{what} failed: {e:?}"))
+        };
         let mut map = vec![0usize; ndof];
+        for &d in removed {
+            if d < ndof {
+                map[d] = usize::MAX;
+            }
+        }
         let mut nfree = 0;
-        for (d, m) in map.iter_mut().enumerate() {
-            if grounded.contains(&d) {
-                *m = usize::MAX;
-            } else {
+        for m in map.iter_mut() {
+            if *m != usize::MAX {
                 *m = nfree;
                 nfree += 1;
             }
         }
-        let mut trips = Vec::with_capacity(self.elements.len() * 21);
-        for e in &self.elements {
-            let k = self.element_stiffness(e);
-            let d = Self::element_dofs(e);
-            for r in 0..6 {
+        let mut trips = Vec::new();
+        for el in elements {
+            let (d, k) = el?;
+            for r in 0..N {
                 let rr = map[d[r]];
                 if rr == usize::MAX {
                     continue;
                 }
-                for c in 0..6 {
+                for c in 0..N {
                     let cc = map[d[c]];
                     if cc == usize::MAX || rr < cc {
                         continue;
@@ -232,26 +306,92 @@ impl Fem {
             }
         }
         let kff = SparseColMat::<usize, f64>::try_new_from_triplets(nfree, nfree, &trips)
-            .map_err(|e| CliError::Internal(format!("sparse assembly failed: {e:?}")))?;
-        let sym = SymbolicLlt::try_new(kff.symbolic(), Side::Lower)
-            .map_err(|e| CliError::Internal(format!("symbolic Cholesky failed: {e:?}")))?;
-        let llt = Llt::try_new_with_symbolic(sym, kff.as_ref(), Side::Lower).map_err(|e| {
-            CliError::Internal(format!(
-                "Cholesky failed ({e:?}): the stiffness is singular — is the mesh connected and the material valid?"
-            ))
-        })?;
+            .map_err(|e| other("sparse assembly", &e))?;
+        drop(trips);
+        // tail: reduced ids in order, each once
+        let mut in_tail = vec![false; nfree];
+        let mut tail_red = Vec::with_capacity(tail.len());
+        let mut tail_full = Vec::with_capacity(tail.len());
+        for &d in tail {
+            if let Some(&r) = map.get(d)
+                && r != usize::MAX
+                && !in_tail[r]
+            {
+                in_tail[r] = true;
+                tail_red.push(r);
+                tail_full.push(d);
+            }
+        }
+        let params = CholeskySymbolicParams {
+            supernodal_flop_ratio_threshold: if tail_red.is_empty() {
+                SupernodalThreshold::AUTO
+            } else {
+                // the tail block is read from the supernodes
+                SupernodalThreshold::FORCE_SUPERNODAL
+            },
+            ..Default::default()
+        };
+        let symbolic = if tail_red.is_empty() {
+            factorize_symbolic_cholesky(kff.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
+                .map_err(|e| other("symbolic Cholesky", &e))?
+        } else {
+            // AMD on the whole matrix, then the tail moved to the end
+            let nnz = kff.compute_nnz();
+            let mut fwd = vec![0usize; nfree];
+            let mut inv = vec![0usize; nfree];
+            let mut buf =
+                MemBuffer::try_new(amd::order_maybe_unsorted_scratch::<usize>(nfree, nnz))
+                    .map_err(|e| other("ordering workspace", &e))?;
+            amd::order_maybe_unsorted(
+                &mut fwd,
+                &mut inv,
+                kff.symbolic(),
+                amd::Control::default(),
+                MemStack::new(&mut buf),
+            )
+            .map_err(|e| other("AMD ordering", &e))?;
+            let mut order: Vec<usize> = fwd.iter().copied().filter(|&r| !in_tail[r]).collect();
+            order.extend_from_slice(&tail_red);
+            for (k, &r) in order.iter().enumerate() {
+                inv[r] = k;
+            }
+            let perm = PermRef::new_checked(&order, &inv, nfree);
+            factorize_symbolic_cholesky(
+                kff.symbolic(),
+                Side::Lower,
+                SymmetricOrdering::Custom(perm),
+                params,
+            )
+            .map_err(|e| other("symbolic Cholesky", &e))?
+        };
+        let mut values = vec![0.0; symbolic.len_val()];
+        let par = Par::Seq;
+        let mut buf = MemBuffer::try_new(
+            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
+        )
+        .map_err(|e| other("factorization workspace", &e))?;
+        symbolic
+            .factorize_numeric_llt(
+                &mut values,
+                kff.as_ref(),
+                Side::Lower,
+                Default::default(),
+                par,
+                MemStack::new(&mut buf),
+                Default::default(),
+            )
+            .map_err(|e| FactorError::NotPositive(format!("{e:?}")))?;
         Ok(Factor {
             map,
-            grounded,
             nfree,
-            llt,
+            tail: tail_full,
+            symbolic,
+            values,
         })
     }
-}
 
-impl Factor {
-    /// Solves K_ff u_f = f_f for one full-length load vector; returns the full
-    /// displacement (zero at grounded DOFs).
+    /// Solves for one full-length load vector; returns the full displacement
+    /// (zero at removed DOFs).
     pub fn solve(&self, f: &[f64]) -> Vec<f64> {
         let mut out = vec![0.0; self.map.len()];
         self.solve_many(f, 1, &mut out);
@@ -286,11 +426,53 @@ impl Factor {
 
     /// Solves in place for `m` reduced right-hand sides (column-major, nfree · m).
     pub fn solve_reduced(&self, rhs: &mut [f64], m: usize) {
-        if m == 0 {
+        if m == 0 || self.nfree == 0 {
             return;
         }
+        let par = Par::Seq;
         let mat = MatMut::from_column_major_slice_mut(rhs, self.nfree, m);
-        self.llt.solve_in_place(mat);
+        let mut buf = MemBuffer::new(self.symbolic.solve_in_place_scratch::<f64>(m, par));
+        LltRef::new(&self.symbolic, &self.values).solve_in_place_with_conj(
+            Conj::No,
+            mat,
+            par,
+            MemStack::new(&mut buf),
+        );
+    }
+
+    /// The trailing t × t block L22 of the Cholesky factor (t = `tail.len()`,
+    /// rows and columns in `tail` order; lower triangular): L22 L22ᵀ is the
+    /// Schur complement of K_ff on the tail DOFs.
+    pub fn tail_factor(&self) -> Mat<f64> {
+        let t = self.tail.len();
+        let mut l = Mat::<f64>::zeros(t, t);
+        let SymbolicCholeskyRaw::Supernodal(sym) = self.symbolic.raw() else {
+            // only an empty tail is factored simplicially
+            return l;
+        };
+        let n0 = self.nfree - t;
+        let llt = SupernodalLltRef::new(sym, &self.values);
+        for s in 0..sym.n_supernodes() {
+            let sn = llt.supernode(s);
+            let (start, val) = (sn.start(), sn.val());
+            let w = val.ncols();
+            if start + w <= n0 {
+                continue;
+            }
+            for jj in 0..w {
+                let j = start + jj;
+                if j < n0 {
+                    continue;
+                }
+                for ii in jj..w {
+                    l[(start + ii - n0, j - n0)] = val[(ii, jj)];
+                }
+                for (pi, &r) in sn.pattern().iter().enumerate() {
+                    l[(r - n0, j - n0)] = val[(w + pi, jj)];
+                }
+            }
+        }
+        l
     }
 }
 

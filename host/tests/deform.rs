@@ -122,6 +122,51 @@ fn patch_uniform_tension_solve() {
     assert!((max_abs_principal(e) - tension / 3.0).abs() < 1e-9);
 }
 
+/// The perimeter compliance and the ring-element strains taken from the
+/// factor's dense trailing block (Schur complement on the ring DOFs) equal
+/// unit-load solves through a plain AMD factorization with the same grounding
+/// (an unstructured mesh with a hole: two boundary loops).
+#[test]
+fn trailing_block_compliance_matches_unit_load_solves() {
+    let m = Model::new(unstructured(), mat(), Options::default())
+        .unwrap()
+        .0;
+    let (p, np) = (m.p(), 2 * m.p());
+    let plain = m.fem.factor(m.fem.grounding(m.perim[0])).unwrap();
+    let on_perim: std::collections::HashSet<usize> = m.perim.iter().copied().collect();
+    let ring: Vec<usize> = (0..m.fem.elements.len())
+        .filter(|&e| m.fem.elements[e].nodes.iter().any(|n| on_perim.contains(n)))
+        .collect();
+    assert_eq!(m.ring_strain.len(), ring.len() * np);
+    let scale = m.comp.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let (mut worst_c, mut worst_s, mut s_scale) = (0.0f64, 0.0f64, 0.0f64);
+    for gc in (0..np).step_by(7) {
+        let mut f = vec![0.0; m.fem.ndof()];
+        f[2 * m.perim[gc / 2] + gc % 2] = 1.0;
+        let u = plain.solve(&f);
+        for row in 0..np {
+            let x = u[2 * m.perim[row / 2] + row % 2];
+            worst_c = worst_c.max((m.comp[row * np + gc] - x).abs());
+        }
+        for (re, &e) in ring.iter().enumerate() {
+            let s = m.fem.strain(&m.fem.elements[e], &u);
+            for q in 0..3 {
+                s_scale = s_scale.max(s[q].abs());
+                worst_s = worst_s.max((m.ring_strain[re * np + gc][q] - s[q]).abs());
+            }
+        }
+    }
+    assert!(p > 50 && m.loops.len() == 2, "{p}");
+    assert!(
+        worst_c < 1e-10 * scale,
+        "compliance: {worst_c:e} of {scale:e}"
+    );
+    assert!(
+        worst_s < 1e-10 * s_scale,
+        "ring strain: {worst_s:e} of {s_scale:e}"
+    );
+}
+
 /// k_ij from the one-factorization perimeter compliance equals one FEM solve per
 /// pair, for point jaws and for pads; and it is independent of the grounding.
 #[test]
