@@ -453,11 +453,15 @@ impl Model {
     /// The optimal (pair, σ) over all admissible pairs (one of each mirror
     /// pair). Branch and bound: `samples` super-source bottleneck passes on a
     /// σ grid give, for every pair, a rigorous upper bound on max_σ Q (U_A and U
-    /// are monotone in σ, so on a grid interval U_A ≤ B(left) − U(right); U_L is
-    /// bounded with the strain lower bound of [`Model::s_max_lower_bound`]).
-    /// Pairs are then solved exactly (one FEM solve for the strain, a kinetic
-    /// sweep for σ) in decreasing bound order until the best exact value beats
-    /// every remaining bound (`certified`), or `max_exact` pairs were solved.
+    /// are monotone in σ, so on a grid interval U_A ≤ B(left) − U(right), and
+    /// U_A = 0 on intervals where the pair cannot be a strict local minimum;
+    /// U_L is bounded with the strain lower bound of
+    /// [`Model::s_max_lower_bound`]). In decreasing bound order each pair's
+    /// bound is then refined by the kinetic sweep with that strain bound (no
+    /// FEM solve); pairs still above the best are solved exactly (one FEM
+    /// solve for the strain, a kinetic sweep for σ) until the best exact value
+    /// beats every remaining bound (`certified`), or `max_exact` pairs were
+    /// solved.
     pub fn optimum_all_pairs(
         &self,
         samples: usize,
@@ -500,7 +504,7 @@ impl Model {
             for (x, &v) in cands.iter().enumerate() {
                 let s0 = self.s0(v);
                 let dlo = s0 - c_ub[x];
-                if tb < dlo || ta >= s0 {
+                if tb < dlo || ta >= s0 || !self.may_be_local_min(v, ta.max(dlo), tb.min(s0)) {
                     continue;
                 }
                 let ua = b[v] - self.energy_t(v, tb);
@@ -525,18 +529,40 @@ impl Model {
         };
         let mut best_q = 0.0f64;
         let mut certified = true;
-        for (rank, &x) in order.iter().enumerate() {
+        // largest sweep bound among the pairs it excluded
+        let mut swept_bound = 0.0f64;
+        for &x in &order {
             if ub[x] <= best_q * (1.0 + 1e-12) || ub[x] <= 0.0 {
                 out.next_bound = ub[x];
                 break;
             }
-            if rank >= max_exact {
+            let v = cands[x];
+            if c_ub[x].is_finite() {
+                // exact sweep with c_ub ≥ c_L in place of c_L: U_A is exact and
+                // U_L, and the σ range, can only grow, so its optimum bounds the
+                // pair's Q without the FEM solve for s_max
+                let bound = PairData {
+                    v,
+                    sigma0: self.sigma0[v],
+                    k: self.k[v],
+                    s_max: e_l / c_ub[x],
+                    c_l: c_ub[x],
+                    u_unit: Vec::new(),
+                    s_max_element: 0,
+                };
+                let q = self.optimum_exact(&bound).quality;
+                out.swept += 1;
+                if q <= best_q * (1.0 + 1e-12) {
+                    swept_bound = swept_bound.max(q);
+                    continue;
+                }
+            }
+            if out.exact_solved >= max_exact {
                 certified = false;
                 out.next_bound = ub[x];
                 break;
             }
-            progress("exact", rank, max_exact.min(order.len()));
-            let v = cands[x];
+            progress("exact", out.exact_solved, max_exact.min(order.len()));
             let Ok(d) = self.pair_data(v) else { continue };
             let o = self.optimum_exact(&d);
             out.exact_solved += 1;
@@ -546,7 +572,21 @@ impl Model {
             }
         }
         out.certified = certified;
+        out.next_bound = out.next_bound.max(swept_bound);
         out
+    }
+
+    /// Whether v can be a strict local minimum of U somewhere in [a, b]
+    /// (b ≤ σ0'_v). On that interval g_v = √(2U_v) is linear and every
+    /// neighbour's g_w is convex, so g_w − g_v is convex: a neighbour with
+    /// U_w ≤ U_v at both ends has U_w ≤ U_v throughout, and v is no strict
+    /// minimum anywhere in [a, b] (then U_A = 0 there).
+    fn may_be_local_min(&self, v: usize, a: f64, b: f64) -> bool {
+        let mut nb = Vec::with_capacity(8);
+        self.neighbours(v, &mut nb);
+        let (ua, ub) = (self.energy_t(v, a), self.energy_t(v, b));
+        !nb.iter()
+            .any(|&w| self.energy_t(w, a) <= ua && self.energy_t(w, b) <= ub)
     }
 
     /// The pair load b_ij as (perimeter index, direction component, value) entries.
@@ -910,12 +950,20 @@ impl Model {
         };
         let lt = |x: (f64, f64), y: (f64, f64)| x.0 < y.0 || (x.0 == y.0 && x.1 < y.1);
         let kmax = |x: (f64, f64), y: (f64, f64)| if lt(x, y) { y } else { x };
-        #[derive(PartialEq, PartialOrd)]
+        // heap key: lexicographic (g, −√k, vertex); keys are never NaN
+        #[derive(PartialEq)]
         struct K(f64, f64, u32);
         impl Eq for K {}
+        impl PartialOrd for K {
+            fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+                Some(self.cmp(o))
+            }
+        }
         impl Ord for K {
             fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-                self.partial_cmp(o).unwrap_or(std::cmp::Ordering::Equal)
+                (self.0, self.1, self.2)
+                    .partial_cmp(&(o.0, o.1, o.2))
+                    .unwrap_or(std::cmp::Ordering::Equal)
             }
         }
         let mut heap = BinaryHeap::new();
@@ -1366,6 +1414,9 @@ pub struct AllPairs {
     pub samples: usize,
     /// Pairs solved exactly.
     pub exact_solved: usize,
+    /// Pairs whose grid bound was refined by a kinetic sweep with the strain
+    /// lower bound (no FEM solve).
+    pub swept: usize,
     /// Every unsolved pair's bound is below the best exact value.
     pub certified: bool,
     /// The largest bound among the pairs not solved.

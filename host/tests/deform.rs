@@ -580,3 +580,40 @@ fn paper_rectangle_mesh_sensitivity() {
         "point jaws soften and concentrate under refinement"
     );
 }
+
+/// The branch-and-bound all-pairs optimum is certified and equals the best
+/// exact optimum over every admissible pair by brute force (one FEM solve and
+/// one kinetic sweep per pair), on a rectangle (parallel sides: many pairs
+/// with near-equal bounds) and on the bundled C-shaped part.
+#[test]
+fn all_pairs_optimum_matches_brute_force() {
+    let rect = rect_model(16, 8, Options::default());
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/parts/c_shape.json");
+    let (part, mesh) = fixel_host::cmd::deform::load_mesh(&path, Some(2.0), &[]).unwrap();
+    let c_shape = Model::new(mesh, part.material, Options::default())
+        .unwrap()
+        .0;
+    for m in [rect, c_shape] {
+        let p = m.p();
+        let mut brute = 0.0f64;
+        for v in (0..p * p).filter(|&v| m.valid[v] && v / p < v % p) {
+            let d = m.pair_data(v).unwrap();
+            brute = brute.max(m.optimum_exact(&d).quality);
+        }
+        let all = m.optimum_all_pairs(64, 200, |_, _, _| {});
+        let (_, o) = all.best.clone().unwrap();
+        assert!(
+            all.certified,
+            "not certified: {} exact, next bound {}",
+            all.exact_solved, all.next_bound
+        );
+        assert!(all.next_bound <= o.quality * (1.0 + 1e-12));
+        assert!(brute > 0.0);
+        assert!(
+            (o.quality - brute).abs() <= 1e-12 * brute,
+            "all-pairs {} vs brute force {brute}",
+            o.quality
+        );
+    }
+}

@@ -158,6 +158,8 @@ pub struct AllPairsOut {
     pub samples: usize,
     /// Pairs solved exactly.
     pub exact_solved: usize,
+    /// Pairs bounded by a kinetic sweep without a FEM solve.
+    pub swept: usize,
     /// The optimum is certified over all pairs.
     pub certified: bool,
     /// Largest bound among unsolved pairs.
@@ -505,6 +507,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             pairs: a.pairs,
             samples: a.samples,
             exact_solved: a.exact_solved,
+            swept: a.swept,
             certified: a.certified,
             next_bound: a.next_bound,
         }),
