@@ -215,13 +215,12 @@ impl Fem {
             .elements
             .iter()
             .map(|e| Ok((Self::element_dofs(e), self.element_stiffness(e))));
-        Factor::assemble(self.ndof(), &grounded, elements, tail).map_err(|e| {
-            CliError::Internal(match e {
-                FactorError::NotPositive(m) => format!(
-                    "Cholesky failed ({m}): the stiffness is singular — is the mesh connected and the material valid?"
-                ),
-                FactorError::Other(m) => m,
-            })
+        Factor::assemble(self.ndof(), &grounded, elements, tail).map_err(|e| match e {
+            FactorError::NotPositive(m) => CliError::Internal(format!(
+                "Cholesky failed ({m}): the stiffness is singular — is the mesh connected and the material valid?"
+            )),
+            FactorError::Other(m) => CliError::Internal(m),
+            FactorError::Element(e) => e,
         })
     }
 }
@@ -232,13 +231,15 @@ pub enum FactorError {
     /// The reduced matrix is not numerically positive definite (a rigid mode or
     /// mechanism is left, or a material constant is invalid).
     NotPositive(String),
-    /// Assembly, ordering or memory failure, or an element-matrix error.
+    /// Assembly, ordering or memory failure.
     Other(String),
+    /// An element matrix could not be formed (passed through unchanged).
+    Element(CliError),
 }
 
 impl From<CliError> for FactorError {
     fn from(e: CliError) -> Self {
-        FactorError::Other(e.to_string())
+        FactorError::Element(e)
     }
 }
 

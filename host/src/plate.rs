@@ -22,11 +22,8 @@
 //! left normal of the edge directed from its lower to its higher node index).
 
 use crate::error::CliError;
+use crate::fem::{Factor, FactorError};
 use crate::mesh::{Mesh, P2};
-use faer::linalg::solvers::Solve;
-use faer::sparse::linalg::solvers::{Llt, SymbolicLlt};
-use faer::sparse::{SparseColMat, Triplet};
-use faer::{MatMut, Side};
 use std::collections::HashMap;
 
 /// A plate model: mesh, edges and element data.
@@ -266,97 +263,24 @@ impl Plate {
             .collect()
     }
 
-    /// Assembles K with the DOFs in `fixed` removed and factors it.
+    /// Assembles K with the DOFs in `fixed` removed and factors it (the shared
+    /// sparse assembly and Cholesky of [`crate::fem::Factor`]).
     pub fn factor(&self, fixed: &[usize]) -> Result<PlateFactor, CliError> {
-        let ndof = self.ndof();
-        let mut map = vec![0usize; ndof];
-        for &d in fixed {
-            if d < ndof {
-                map[d] = usize::MAX;
-            }
-        }
-        let mut nfree = 0;
-        for m in map.iter_mut() {
-            if *m != usize::MAX {
-                *m = nfree;
-                nfree += 1;
-            }
-        }
-        let mut trips = Vec::with_capacity(self.mesh.tris.len() * 21);
-        for t in 0..self.mesh.tris.len() {
-            let k = self.element_stiffness(t)?;
-            let d = self.tri_dofs(t);
-            for r in 0..6 {
-                let rr = map[d[r]];
-                if rr == usize::MAX {
-                    continue;
-                }
-                for c in 0..6 {
-                    let cc = map[d[c]];
-                    if cc == usize::MAX || rr < cc {
-                        continue;
-                    }
-                    trips.push(Triplet::new(rr, cc, k[r][c]));
-                }
-            }
-        }
-        let kff = SparseColMat::<usize, f64>::try_new_from_triplets(nfree, nfree, &trips)
-            .map_err(|e| CliError::Internal(format!("plate assembly failed: {e:?}")))?;
-        let sym = SymbolicLlt::try_new(kff.symbolic(), Side::Lower)
-            .map_err(|e| CliError::Internal(format!("plate symbolic Cholesky failed: {e:?}")))?;
-        let llt = Llt::try_new_with_symbolic(sym, kff.as_ref(), Side::Lower).map_err(|e| {
-            CliError::Internal(format!(
-                "plate Cholesky failed ({e:?}): the supports do not hold the sheet (rigid-body motion left)"
-            ))
-        })?;
-        Ok(PlateFactor { map, nfree, llt })
+        let elements =
+            (0..self.mesh.tris.len()).map(|t| Ok((self.tri_dofs(t), self.element_stiffness(t)?)));
+        Factor::assemble(self.ndof(), fixed, elements, &[]).map_err(|e| match e {
+            FactorError::NotPositive(m) => CliError::Internal(format!(
+                "plate Cholesky failed ({m}): the supports do not hold the sheet (rigid-body motion left)"
+            )),
+            FactorError::Other(m) => CliError::Internal(format!("plate {m}")),
+            FactorError::Element(e) => e,
+        })
     }
 }
 
-/// A factored constrained plate stiffness.
-pub struct PlateFactor {
-    map: Vec<usize>,
-    nfree: usize,
-    llt: Llt<usize, f64>,
-}
-
-impl PlateFactor {
-    /// Solves for one full-length load vector (constrained DOFs give 0).
-    pub fn solve(&self, f: &[f64]) -> Vec<f64> {
-        let mut out = vec![0.0; self.map.len()];
-        self.solve_many(f, 1, &mut out);
-        out
-    }
-
-    /// Solves `m` full-length load vectors (column-major) as one block.
-    pub fn solve_many(&self, f: &[f64], m: usize, out: &mut [f64]) {
-        let ndof = self.map.len();
-        if m == 0 {
-            return;
-        }
-        let mut rhs = vec![0.0; self.nfree * m];
-        for c in 0..m {
-            for d in 0..ndof {
-                let r = self.map[d];
-                if r != usize::MAX {
-                    rhs[c * self.nfree + r] = f[c * ndof + d];
-                }
-            }
-        }
-        let mat = MatMut::from_column_major_slice_mut(&mut rhs, self.nfree, m);
-        self.llt.solve_in_place(mat);
-        for c in 0..m {
-            for d in 0..ndof {
-                let r = self.map[d];
-                out[c * ndof + d] = if r == usize::MAX {
-                    0.0
-                } else {
-                    rhs[c * self.nfree + r]
-                };
-            }
-        }
-    }
-}
+/// A factored constrained plate stiffness: `solve` and `solve_many` take and
+/// return full-length vectors (constrained DOFs give 0).
+pub type PlateFactor = Factor;
 
 /// Navier's series for the centre deflection of a simply supported a × b
 /// plate under uniform pressure q (terms m, n odd up to `terms`).
