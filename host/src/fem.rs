@@ -5,6 +5,9 @@
 //! of one node and one DOF of a far node), assembles the reduced matrix K_ff as
 //! a sparse matrix and factors it once by sparse Cholesky (faer, AMD ordering);
 //! every later load case is a forward/back substitution against that factor.
+//! [`Fem::factor_with_tail`] eliminates chosen DOFs last so that the trailing
+//! dense block of the factor is the Cholesky factor of their Schur complement
+//! (how [`crate::deform`] gets the perimeter compliance without 2p solves).
 //! For self-equilibrated loads (zero net force and moment) the resulting
 //! displacement differs from K⁺f only by a rigid motion, so strains, stresses,
 //! energies and compliances bᵀK⁺b are independent of the grounding.
