@@ -23,7 +23,7 @@
 //! original wrenches before they are returned.
 
 use crate::inner::{SimplexFacets, SimplexGrasp};
-use crate::linalg::{Span, dot, span};
+use crate::linalg::{Qr, Span, dot};
 use crate::lp::{Columns, MAX_ROWS, Outcome, minimize};
 use crate::real::Tol;
 use crate::wrench::{MAX_DIM, Wrenches};
@@ -75,7 +75,8 @@ impl<T, const W: usize> Closure<T, W> {
     }
 }
 
-/// G expressed in the first r basis vectors of its span: column i is Q_rᵀ w_i.
+/// G expressed in the first r basis vectors of a given span: column i is Q_rᵀ w_i
+/// ([`Qr::coords`] without the explicit basis).
 pub(crate) fn projected<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
     s: &Span<T>,
@@ -129,26 +130,33 @@ impl<T: Real> Columns<T> for MarginLp<'_, T> {
 
 /// Decides form / relative form closure, with margin, forces and escape twist.
 pub fn closure<T: Real, const W: usize>(g: &Wrenches<T, W>) -> Result<Closure<T, W>, Error> {
-    let s = span::<T, W>(g.columns(), g.dim());
-    closure_with(g, &s)
+    let qr = Qr::<T, W>::new(g.columns(), g.dim());
+    let facets = crate::inner::simplex_facets(&qr);
+    closure_from(g, &qr, facets.as_ref())
 }
 
-/// [`closure`] with the span already computed.
+/// [`closure`] for a caller that holds `s = span(g)`: the same
+/// factorization is recomputed (the closure test needs all of it, not only
+/// the basis), so rank and basis agree with `s`.
 pub(crate) fn closure_with<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
     s: &Span<T>,
 ) -> Result<Closure<T, W>, Error> {
-    let simplex = crate::inner::simplex_facets(g, s);
-    closure_from(g, s, simplex.as_ref())
+    let out = closure(g)?;
+    if out.rank == s.rank {
+        Ok(out)
+    } else {
+        Err(Error::Numerical)
+    }
 }
 
-/// [`closure`] with the span and (for m = r + 1) the simplex analysis
+/// [`closure`] with the QR and (for m = r + 1) the simplex analysis
 /// already computed. A simplex grasp is decided in closed form: its forces
 /// are unique, so t* = min λ, and the escape twist comes from two rows of
 /// G̃⁻¹ ([`crate::inner::SimplexFacets::escape`]); everything else goes to the LP.
 pub(crate) fn closure_from<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
-    s: &Span<T>,
+    s: &Qr<T, W>,
     simplex: Option<&(SimplexGrasp<T, W>, SimplexFacets<T>)>,
 ) -> Result<Closure<T, W>, Error> {
     let n = g.dim();
@@ -156,7 +164,7 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
     if m == 0 {
         return Err(Error::Empty);
     }
-    let r = s.rank;
+    let r = s.rank();
     let mut out = Closure {
         verdict: Verdict::NotClosed,
         dim: n,
@@ -166,16 +174,12 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
         forces: None,
         escape_twist: None,
     };
-    let complement = if r < n { s.q.get(r).copied() } else { None };
+    let complement = (r < n).then(|| s.basis_vector(r));
     if r == 0 {
         out.escape_twist = complement.map(|d| g.twist_from_dual(d));
         return Ok(out);
     }
-    let scale = g
-        .columns()
-        .iter()
-        .map(|c| dot(n, c, c).sqrt())
-        .fold(T::zero(), |a, x| a.max(x));
+    let scale = s.scale();
     let tol_res = Tol::lp::<T>() * T::c(10.0 * (m as f64 + 1.0)) * scale.max(T::one());
     if let Some((sg, facets)) = simplex {
         // A nearly singular G̃ (near-duplicate wrenches) can give a certificate
@@ -184,7 +188,7 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
             return Ok(done);
         }
     }
-    let gr_all = projected(g, s);
+    let gr_all = s.coords();
     let gr = gr_all.get(..m).ok_or(Error::Numerical)?;
     let mut row_scale = [T::one(); MAX_DIM];
     let mut sum = [T::zero(); MAX_DIM];
@@ -217,7 +221,7 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
         for ((zk, yk), sk) in z.iter_mut().zip(y.iter()).zip(row_scale.iter()).take(r) {
             *zk = -*yk * *sk;
         }
-        s.lift(n, &z)
+        s.lift(&z)
     };
     match minimize(&lp, b.get(..=r).ok_or(Error::Numerical)?)? {
         Outcome::Optimal { basis, duals, .. } => {
@@ -262,14 +266,14 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
 /// its certificate fails its check.
 fn simplex_closure<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
-    s: &Span<T>,
+    s: &Qr<T, W>,
     sg: &SimplexGrasp<T, W>,
     facets: &SimplexFacets<T>,
     mut out: Closure<T, W>,
     complement: Option<[T; MAX_DIM]>,
     tol_res: T,
 ) -> Result<Closure<T, W>, Error> {
-    let (n, m, r) = (g.dim(), g.len(), s.rank);
+    let (n, m, r) = (g.dim(), g.len(), s.rank());
     let tol = Tol::margin::<T>();
     let lam = sg.lambda;
     if sg.min > tol {
@@ -298,7 +302,7 @@ fn simplex_closure<T: Real, const W: usize>(
             out.margin = Some(sg.min.max(T::zero()));
             out.forces = Some(forces);
         }
-        let d = s.lift(n, &facets.escape(sg, r));
+        let d = s.lift(&facets.escape(sg, r));
         out.escape_twist = Some(g.twist_from_dual(verify_escape(g, d, tol_res)?));
     }
     Ok(out)

@@ -9,8 +9,7 @@
 //! form closed iff all λ_i > 0, the **minimax index** is (max λ, min λ) (13)
 //! and the **volume measure** is m[G] = |det G̃| / r! (15).
 
-use crate::closure::projected;
-use crate::linalg::{MAX_SQ, Span, invert, span};
+use crate::linalg::{MAX_SQ, Qr};
 use crate::wrench::MAX_DIM;
 use crate::wrench::Wrenches;
 use crate::{Error, Real};
@@ -57,8 +56,8 @@ impl<T: Real, const W: usize> SimplexGrasp<T, W> {
 pub fn simplex_grasp<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
 ) -> Result<Option<SimplexGrasp<T, W>>, Error> {
-    let s = span::<T, W>(g.columns(), g.dim());
-    Ok(simplex_with(g, &s))
+    let qr = Qr::<T, W>::new(g.columns(), g.dim());
+    Ok(simplex_facets(&qr).map(|(sg, _)| sg))
 }
 
 /// What one inverse of G̃ gives beyond λ: the rows a_i of G̃⁻¹ = [a_iᵀ, λ_i]
@@ -139,58 +138,97 @@ impl<T: Real> SimplexFacets<T> {
 }
 
 /// The simplex analysis from the shared QR: `None` unless m = r + 1 and G̃ is
-/// nonsingular.
-pub(crate) fn simplex_with<T: Real, const W: usize>(
-    g: &Wrenches<T, W>,
-    s: &Span<T>,
-) -> Option<SimplexGrasp<T, W>> {
-    simplex_facets(g, s).map(|(sg, _)| sg)
-}
-
-/// [`simplex_with`] plus the facet data of G̃⁻¹.
+/// nonsingular to working precision.
+///
+/// In pivot order G̃ P = M = [R₁ r₂; 1ᵀ 1], with R₁ the r × r triangle of
+/// the QR and r₂ its last column. With u = R₁⁻¹ r₂, vᵀ = 1ᵀ R₁⁻¹ and the
+/// Schur complement s = 1 − 1ᵀu,
+///
+/// > M⁻¹ = [R₁⁻¹ + u vᵀ / s, −u / s; −vᵀ / s, 1 / s],  det M = det R₁ · s,
+///
+/// so λ (the last column) and the facet rows a_i cost one triangular
+/// inverse, and |det G̃| = |det M|. G̃ counts as singular when
+/// |s| ≤ 1000·eps·(1 + Σ|u_k|) (the rounding of 1 − Σu) or when R₁'s last
+/// pivot is at or below 1000·eps times its first.
 pub(crate) fn simplex_facets<T: Real, const W: usize>(
-    g: &Wrenches<T, W>,
-    s: &Span<T>,
+    qr: &Qr<T, W>,
 ) -> Option<(SimplexGrasp<T, W>, SimplexFacets<T>)> {
-    let r = s.rank;
-    let m = g.len();
+    let r = qr.rank();
+    let m = qr.len();
     if r == 0 || m != r + 1 || m > MAX_SQ {
         return None;
     }
-    let gr = projected(g, s);
-    let mut a = [[T::zero(); MAX_SQ]; MAX_SQ];
-    for (k, row) in a.iter_mut().enumerate().take(r) {
-        for (x, col) in row.iter_mut().zip(gr.iter()).take(m) {
-            *x = col.get(k).copied().unwrap_or(T::zero());
-        }
+    let cols = qr.pivoted();
+    let (r2, tri) = cols.split_last()?;
+    let rel = T::eps() * T::c(1e3);
+    let diag = |k: usize| {
+        tri.get(k)
+            .and_then(|c| c.get(k))
+            .copied()
+            .unwrap_or(T::zero())
+    };
+    if !(diag(r - 1).abs() > rel * diag(0).abs()) {
+        return None;
     }
-    if let Some(row) = a.get_mut(r) {
-        for x in row.iter_mut().take(m) {
-            *x = T::one();
+    // u = R₁⁻¹ r₂ (rows ≥ r of r₂ are the residual: dropped).
+    let mut u: [T; MAX_DIM] = core::array::from_fn(|i| {
+        if i < r {
+            r2.get(i).copied().unwrap_or(T::zero())
+        } else {
+            T::zero()
         }
+    });
+    back_substitute(tri, &mut u);
+    // Column j of R₁⁻¹ solves R₁ x = e_j (zero below row j).
+    let mut rinv = [[T::zero(); MAX_DIM]; MAX_DIM];
+    for (j, x) in rinv.iter_mut().enumerate().take(r) {
+        if let Some(xj) = x.get_mut(j) {
+            *xj = T::one();
+        }
+        back_substitute(tri.get(..=j).unwrap_or(&[]), x);
     }
-    let (inv, det) = invert(m, a, T::eps() * T::c(1e3))?;
+    let (sum, abs) = u
+        .iter()
+        .fold((T::zero(), T::zero()), |(s, a), x| (s + *x, a + x.abs()));
+    let schur = T::one() - sum;
+    if !(schur.abs() > rel * (T::one() + abs)) {
+        return None;
+    }
+    let inv_s = T::one() / schur;
+    // vᵀ / s, vᵀ = 1ᵀ R₁⁻¹: the column sums of R₁⁻¹.
+    let vs: [T; MAX_DIM] = core::array::from_fn(|j| {
+        rinv.get(j)
+            .map_or(T::zero(), |c| c.iter().fold(T::zero(), |a, x| a + *x))
+            * inv_s
+    });
     let mut lambda = [T::zero(); W];
-    let mut max = -T::max_value()?;
-    let mut min = T::max_value()?;
     let mut facets = SimplexFacets {
         a: [[T::zero(); MAX_SQ]; MAX_SQ],
     };
-    for ((l, row), fa) in lambda
-        .iter_mut()
-        .zip(inv.iter())
-        .zip(facets.a.iter_mut())
-        .take(m)
-    {
-        // λ = G̃⁻¹ e_{r+1}: the last column of the inverse.
-        let li = row.get(r).copied()?;
-        *l = li;
-        max = max.max(li);
-        min = min.min(li);
-        for (x, y) in fa.iter_mut().zip(row.iter()).take(r) {
-            *x = *y;
+    let mut det = schur;
+    for (k, p) in qr.perm().iter().enumerate() {
+        let (Some(l), Some(fa)) = (lambda.get_mut(*p), facets.a.get_mut(*p)) else {
+            return None;
+        };
+        if k < r {
+            let uk = u.get(k).copied().unwrap_or(T::zero());
+            *l = -uk * inv_s;
+            det *= diag(k);
+            // Row k of R₁⁻¹ + u vᵀ / s.
+            for (j, (x, c)) in fa.iter_mut().zip(rinv.iter()).enumerate().take(r) {
+                let vj = vs.get(j).copied().unwrap_or(T::zero());
+                *x = c.get(k).copied().unwrap_or(T::zero()) + uk * vj;
+            }
+        } else {
+            *l = inv_s;
+            for (x, vj) in fa.iter_mut().zip(vs.iter()).take(r) {
+                *x = -*vj;
+            }
         }
     }
+    let lam = lambda.get(..m).unwrap_or(&[]);
+    let max = lam.iter().copied().fold(-T::max_value()?, |a, x| a.max(x));
+    let min = lam.iter().copied().fold(T::max_value()?, |a, x| a.min(x));
     let mut fact = T::one();
     for k in 2..=r {
         fact *= T::c(k as f64);
@@ -205,4 +243,23 @@ pub(crate) fn simplex_facets<T: Real, const W: usize>(
         },
         facets,
     ))
+}
+
+/// Solves R x = b in place for the upper triangle R whose column k is
+/// `tri[k]` (k < tri.len(), exact zeros below the diagonal): b enters as
+/// `x`, entries ≥ tri.len() must be zero. Column-oriented back substitution
+/// on full 6-entry columns.
+fn back_substitute<T: Real>(tri: &[[T; MAX_DIM]], x: &mut [T; MAX_DIM]) {
+    for (k, col) in tri.iter().enumerate().rev() {
+        let (Some(xk), Some(rkk)) = (x.get(k).copied(), col.get(k).copied()) else {
+            return;
+        };
+        let xk = xk / rkk;
+        for (xi, ci) in x.iter_mut().zip(col.iter()) {
+            *xi -= xk * *ci;
+        }
+        if let Some(slot) = x.get_mut(k) {
+            *slot = xk;
+        }
+    }
 }

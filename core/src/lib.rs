@@ -108,11 +108,11 @@ pub fn analyze<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
     opts: &Options,
 ) -> Result<Analysis<T, W>, Error> {
-    let s = linalg::span::<T, W>(g.columns(), g.dim());
-    let facets = inner::simplex_facets(g, &s);
+    let s = linalg::Qr::<T, W>::new(g.columns(), g.dim());
+    let facets = inner::simplex_facets(&s);
     let closure = closure::closure_from(g, &s, facets.as_ref())?;
     let simplex = facets.map(|(sg, _)| sg);
-    let singular = singular_values(g)?;
+    let singular = quality::singular_from(&s)?;
     let epsilon = opts.epsilon.then(|| {
         quality::epsilon_with(
             g,

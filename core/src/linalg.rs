@@ -57,87 +57,222 @@ pub fn dot<T: Real>(n: usize, a: &[T; MAX_DIM], b: &[T; MAX_DIM]) -> T {
 }
 
 /// Rank and orthonormal basis of the span of `cols` (each of dimension `n`),
-/// by Householder QR with column pivoting. A remaining column norm at or below
-/// `64·eps·max(n, m)·‖largest column‖` counts as zero.
+/// by Householder QR with column pivoting ([`Qr`]). A remaining column norm
+/// at or below `64·eps·max(n, m)·‖largest column‖` counts as zero.
 pub fn span<T: Real, const W: usize>(cols: &[[T; MAX_DIM]], n: usize) -> Span<T> {
-    let n = n.min(MAX_DIM);
-    let m = cols.len().min(W);
-    let mut a = [[T::zero(); MAX_DIM]; W];
-    for (dst, src) in a.iter_mut().zip(cols.iter()) {
-        *dst = *src;
-    }
-    // Householder vectors v_k (entries k..n) with H_k = I − 2 v vᵀ / (vᵀv).
-    let mut vs = [[T::zero(); MAX_DIM]; MAX_DIM];
-    let mut rank = 0;
-    let mut scale = T::zero();
-    let tol_factor = Tol::rank::<T>() * T::c(n.max(m) as f64);
-    for k in 0..n {
-        // Pivot: the column (k..m) with the largest norm in rows k..n.
-        let mut best = T::zero();
-        let mut piv = None;
-        for (j, col) in a.iter().enumerate().take(m).skip(k) {
-            let s = col
-                .iter()
-                .take(n)
-                .skip(k)
-                .fold(T::zero(), |acc, x| acc + *x * *x);
-            if s > best {
-                best = s;
-                piv = Some(j);
-            }
-        }
-        let Some(piv) = piv else { break };
-        let norm = best.sqrt();
-        if k == 0 {
-            scale = norm;
-        }
-        if norm <= tol_factor * scale {
-            break;
-        }
-        swap(&mut a, k, piv);
-        // Householder vector for column k, rows k..n.
-        let Some(col) = a.get(k).copied() else { break };
-        let alpha = if col.get(k).copied().unwrap_or(T::zero()) >= T::zero() {
-            -norm
-        } else {
-            norm
+    Qr::<T, W>::new(cols, n).span()
+}
+
+/// The column-pivoted Householder QR of G (n × m), G P = Q R, kept whole so
+/// that the closure test, the simplex analysis and the singular values share
+/// one factorization: R's columns are G's columns in coordinates of L[G]
+/// (what [`Span::project`] computes), its triangle gives G̃⁻¹ for a simplex
+/// grasp, and R Rᵀ has the eigenvalues of G Gᵀ.
+///
+/// All kernels run on full [`MAX_DIM`]-row columns: the rows n..6 of the
+/// padded wrenches are exact zeros, so they change no sum, and fixed-length
+/// loops compile without bounds checks.
+#[derive(Clone, Copy, Debug)]
+pub struct Qr<T, const W: usize> {
+    n: usize,
+    m: usize,
+    rank: usize,
+    /// The largest column norm ‖w_j‖ (the scale of the rank tolerance).
+    scale: T,
+    /// Column k is Qᵀ w_{perm[k]}: rows 0..rank are R (upper trapezoidal,
+    /// exact zeros below the diagonal), rows rank..n the residual that
+    /// counted as zero.
+    r: [[T; MAX_DIM]; W],
+    /// `perm[k]`: the wrench in pivot position k.
+    perm: [usize; W],
+    /// Householder vectors v_k (zero in rows < k), H_k = I − 2 v vᵀ / (vᵀv).
+    v: [[T; MAX_DIM]; MAX_DIM],
+    /// vᵀv of each Householder vector.
+    vtv: [T; MAX_DIM],
+}
+
+impl<T: Real, const W: usize> Qr<T, W> {
+    /// Factors the first min(len, W) columns, of dimension `n` (≤ 6; entries
+    /// n..6 must be zero, as [`crate::Wrenches`] pads them). The pivot is the
+    /// first remaining column of largest norm in rows k..n; the factorization
+    /// stops when that norm is at or below `64·eps·max(n, m)·scale`.
+    pub fn new(cols: &[[T; MAX_DIM]], n: usize) -> Self {
+        let n = n.min(MAX_DIM);
+        let m = cols.len().min(W);
+        let mut qr = Qr {
+            n,
+            m,
+            rank: 0,
+            scale: T::zero(),
+            r: [[T::zero(); MAX_DIM]; W],
+            perm: [0; W],
+            v: [[T::zero(); MAX_DIM]; MAX_DIM],
+            vtv: [T::zero(); MAX_DIM],
         };
-        let mut v = [T::zero(); MAX_DIM];
-        for i in k..n {
-            if let (Some(vi), Some(ci)) = (v.get_mut(i), col.get(i)) {
-                *vi = *ci;
+        for (j, ((dst, src), p)) in qr
+            .r
+            .iter_mut()
+            .zip(cols.iter())
+            .zip(qr.perm.iter_mut())
+            .enumerate()
+        {
+            *dst = *src;
+            *p = j;
+        }
+        let tol_factor = Tol::rank::<T>() * T::c(n.max(m) as f64);
+        let a = qr.r.get_mut(..m).unwrap_or(&mut []);
+        for (k, (vk, vtvk)) in qr.v.iter_mut().zip(qr.vtv.iter_mut()).enumerate().take(n) {
+            // Pivot: the column (k..m) with the largest norm in rows k..n.
+            let mut best = T::zero();
+            let mut piv = None;
+            for (j, col) in a.iter().enumerate().skip(k) {
+                let s = col
+                    .iter()
+                    .enumerate()
+                    .fold(T::zero(), |acc, (i, x)| if i >= k { acc + *x * *x } else { acc });
+                if s > best {
+                    best = s;
+                    piv = Some(j);
+                }
             }
-        }
-        if let Some(vk) = v.get_mut(k) {
-            *vk -= alpha;
-        }
-        let vtv = v.iter().fold(T::zero(), |acc, x| acc + *x * *x);
-        if vtv > T::zero() {
-            for colj in a.iter_mut().take(m).skip(k) {
-                reflect(&v, vtv, colj);
+            let Some(piv) = piv else { break };
+            let norm = best.sqrt();
+            if k == 0 {
+                qr.scale = norm;
             }
-        }
-        if let Some(slot) = vs.get_mut(k) {
-            *slot = v;
-        }
-        rank = k + 1;
-    }
-    // Q = H_0 H_1 … H_{r−1}; column j is Q e_j = H_0(H_1(…(H_{r−1} e_j))).
-    let mut q = [[T::zero(); MAX_DIM]; MAX_DIM];
-    for (j, qj) in q.iter_mut().enumerate().take(n) {
-        let mut e = [T::zero(); MAX_DIM];
-        if let Some(ej) = e.get_mut(j) {
-            *ej = T::one();
-        }
-        for v in vs.iter().take(rank).rev() {
+            if norm <= tol_factor * qr.scale {
+                break;
+            }
+            swap(a, k, piv);
+            swap(&mut qr.perm, k, piv);
+            let Some((col, rest)) = a.get_mut(k..).and_then(|t| t.split_first_mut()) else {
+                break;
+            };
+            // Householder vector for column k, rows k..n; H_k col = alpha e_k.
+            let xk = col.get(k).copied().unwrap_or(T::zero());
+            let alpha = if xk >= T::zero() { -norm } else { norm };
+            let mut v = [T::zero(); MAX_DIM];
+            for (i, (vi, ci)) in v.iter_mut().zip(col.iter_mut()).enumerate() {
+                if i > k {
+                    *vi = *ci;
+                    *ci = T::zero();
+                } else if i == k {
+                    *vi = *ci - alpha;
+                    *ci = alpha;
+                }
+            }
             let vtv = v.iter().fold(T::zero(), |acc, x| acc + *x * *x);
             if vtv > T::zero() {
-                reflect(v, vtv, &mut e);
+                for colj in rest.iter_mut() {
+                    reflect(&v, vtv, colj);
+                }
+            }
+            *vk = v;
+            *vtvk = vtv;
+            qr.rank = k + 1;
+        }
+        qr
+    }
+
+    /// Numerical rank r.
+    pub fn rank(&self) -> usize {
+        self.rank
+    }
+    /// Dimension n of the columns.
+    pub fn dim(&self) -> usize {
+        self.n
+    }
+    /// Number of columns m.
+    pub fn len(&self) -> usize {
+        self.m
+    }
+    /// `true` when there are no columns.
+    pub fn is_empty(&self) -> bool {
+        self.m == 0
+    }
+    /// The largest column norm.
+    pub fn scale(&self) -> T {
+        self.scale
+    }
+    /// The reduced columns Qᵀ w in pivot order (column k is wrench `perm()[k]`).
+    pub fn pivoted(&self) -> &[[T; MAX_DIM]] {
+        self.r.get(..self.m).unwrap_or(&[])
+    }
+    /// The pivot order: entry k is the wrench in pivot position k.
+    pub fn perm(&self) -> &[usize] {
+        self.perm.get(..self.m).unwrap_or(&[])
+    }
+
+    /// Q x = H_0 H_1 … H_{r−1} x.
+    pub fn apply_q(&self, mut x: [T; MAX_DIM]) -> [T; MAX_DIM] {
+        for (v, vtv) in self.v.iter().zip(self.vtv.iter()).take(self.rank).rev() {
+            if *vtv > T::zero() {
+                reflect(v, *vtv, &mut x);
             }
         }
-        *qj = e;
+        x
     }
-    Span { rank, q }
+
+    /// The vector of R^n with coordinates `y` in the first `rank` basis
+    /// vectors of Q: Q_r y (the same as [`Span::lift`]).
+    pub fn lift(&self, y: &[T; MAX_DIM]) -> [T; MAX_DIM] {
+        let x = core::array::from_fn(|i| {
+            if i < self.rank {
+                y.get(i).copied().unwrap_or(T::zero())
+            } else {
+                T::zero()
+            }
+        });
+        self.apply_q(x)
+    }
+
+    /// The k-th column of Q (a unit vector; for k ≥ rank, in ker Gᵀ).
+    pub fn basis_vector(&self, k: usize) -> [T; MAX_DIM] {
+        self.apply_q(core::array::from_fn(|i| {
+            if i == k { T::one() } else { T::zero() }
+        }))
+    }
+
+    /// The rank and the explicit basis Q.
+    pub fn span(&self) -> Span<T> {
+        let mut q = [[T::zero(); MAX_DIM]; MAX_DIM];
+        for (j, qj) in q.iter_mut().enumerate().take(self.n) {
+            *qj = self.basis_vector(j);
+        }
+        Span {
+            rank: self.rank,
+            q,
+        }
+    }
+
+    /// Each wrench in coordinates of L[G], in the original order: column i is
+    /// Q_rᵀ w_i (entries rank..6 zero), what [`Span::project`] gives.
+    pub fn coords(&self) -> [[T; MAX_DIM]; W] {
+        let mut out = [[T::zero(); MAX_DIM]; W];
+        for (col, p) in self.pivoted().iter().zip(self.perm()) {
+            if let Some(o) = out.get_mut(*p) {
+                for (i, (x, y)) in o.iter_mut().zip(col.iter()).enumerate() {
+                    if i < self.rank {
+                        *x = *y;
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// R Rᵀ (n × n, zero beyond): Qᵀ G Gᵀ Q, with the eigenvalues of G Gᵀ.
+    pub fn gram(&self) -> [[T; MAX_DIM]; MAX_DIM] {
+        let mut g = [[T::zero(); MAX_DIM]; MAX_DIM];
+        for col in self.pivoted() {
+            for (row, ci) in g.iter_mut().zip(col.iter()) {
+                for (e, cj) in row.iter_mut().zip(col.iter()) {
+                    *e += *ci * *cj;
+                }
+            }
+        }
+        g
+    }
 }
 
 /// x ← (I − 2 v vᵀ / vᵀv) x
@@ -213,7 +348,7 @@ pub fn solve<T: Real>(
 
 /// Swaps two entries without a panic path (out-of-range indices do nothing).
 #[inline]
-pub fn swap<E: Copy, const N: usize>(a: &mut [E; N], i: usize, j: usize) {
+pub fn swap<E: Copy>(a: &mut [E], i: usize, j: usize) {
     if let (Some(x), Some(y)) = (a.get(i).copied(), a.get(j).copied()) {
         if let Some(s) = a.get_mut(i) {
             *s = y;
@@ -233,78 +368,11 @@ pub fn swap<E: Copy, const N: usize>(a: &mut [E; N], i: usize, j: usize) {
 /// keeps panic paths in a linked firmware image.
 pub fn symmetric_eigenvalues<T: Real>(
     n: usize,
-    mut a: [[T; MAX_DIM]; MAX_DIM],
+    a: [[T; MAX_DIM]; MAX_DIM],
 ) -> Result<[T; MAX_DIM], crate::Error> {
     let n = n.min(MAX_DIM);
-    let at = |a: &[[T; MAX_DIM]; MAX_DIM], i: usize, j: usize| {
-        a.get(i)
-            .and_then(|r| r.get(j))
-            .copied()
-            .unwrap_or(T::zero())
-    };
-    let mut d = [T::zero(); MAX_DIM];
-    let mut e = [T::zero(); MAX_DIM];
-    // Householder tridiagonalization of the lower triangle (rows n−1 … 1).
-    for i in (1..n).rev() {
-        let l = i - 1;
-        let mut h = T::zero();
-        if l > 0 {
-            let mut scale = T::zero();
-            for k in 0..=l {
-                scale += at(&a, i, k).abs();
-            }
-            if scale == T::zero() {
-                set(&mut e, i, at(&a, i, l));
-            } else {
-                if let Some(row) = a.get_mut(i) {
-                    for x in row.iter_mut().take(l + 1) {
-                        *x /= scale;
-                        h += *x * *x;
-                    }
-                }
-                let f = at(&a, i, l);
-                let g = if f >= T::zero() { -h.sqrt() } else { h.sqrt() };
-                set(&mut e, i, scale * g);
-                h -= f * g;
-                set2(&mut a, i, l, f - g);
-                let mut ff = T::zero();
-                for j in 0..=l {
-                    let mut g = T::zero();
-                    for k in 0..=j {
-                        g += at(&a, j, k) * at(&a, i, k);
-                    }
-                    for k in (j + 1)..=l {
-                        g += at(&a, k, j) * at(&a, i, k);
-                    }
-                    let ej = g / h;
-                    set(&mut e, j, ej);
-                    ff += ej * at(&a, i, j);
-                }
-                let hh = ff / (h + h);
-                for j in 0..=l {
-                    let f = at(&a, i, j);
-                    let g = get(&e, j) - hh * f;
-                    set(&mut e, j, g);
-                    for k in 0..=j {
-                        let v = at(&a, j, k) - (f * get(&e, k) + g * at(&a, i, k));
-                        set2(&mut a, j, k, v);
-                    }
-                }
-            }
-        } else {
-            set(&mut e, i, at(&a, i, l));
-        }
-        let _ = h;
-    }
-    for (i, di) in d.iter_mut().enumerate().take(n) {
-        *di = at(&a, i, i);
-    }
-    // Implicit QL on (d, e): e[i] is the subdiagonal entry (i, i−1); shift down.
-    for i in 1..n {
-        let v = get(&e, i);
-        set(&mut e, i - 1, v);
-    }
-    set(&mut e, n.saturating_sub(1), T::zero());
+    let (mut d, mut e) = tridiagonalize(n, a);
+    // Implicit QL on (d, e), e[i] the entry (i + 1, i).
     for l in 0..n {
         let mut iter = 0;
         loop {
@@ -378,6 +446,75 @@ pub fn symmetric_eigenvalues<T: Real>(
     Ok(d)
 }
 
+/// Householder reduction of the symmetric n × n block of `a` to tridiagonal
+/// form: the diagonal d and the subdiagonal e (e[k] = entry (k + 1, k), zero
+/// from n − 1 on). Step k reflects rows and columns k+1..n with
+/// H = I − β v vᵀ: A ← H A H = A − v wᵀ − w vᵀ, with p = β A v and
+/// w = p − (β pᵀv / 2) v. The kernels run on the full 6 × 6 array, with
+/// zeros outside the block, and only the trailing block k+1..n is updated
+/// (v and w vanish elsewhere).
+fn tridiagonalize<T: Real>(
+    n: usize,
+    a: [[T; MAX_DIM]; MAX_DIM],
+) -> ([T; MAX_DIM], [T; MAX_DIM]) {
+    let mut a: [[T; MAX_DIM]; MAX_DIM] = core::array::from_fn(|i| {
+        let row = a.get(i).copied().unwrap_or([T::zero(); MAX_DIM]);
+        core::array::from_fn(|j| {
+            if i < n && j < n {
+                row.get(j).copied().unwrap_or(T::zero())
+            } else {
+                T::zero()
+            }
+        })
+    });
+    let mut d = [T::zero(); MAX_DIM];
+    let mut e = [T::zero(); MAX_DIM];
+    for (k, (dk, ek)) in d.iter_mut().zip(e.iter_mut()).enumerate().take(n) {
+        let row = a.get(k).copied().unwrap_or([T::zero(); MAX_DIM]);
+        *dk = row.get(k).copied().unwrap_or(T::zero());
+        // x = column k below the diagonal (= row k right of it).
+        let norm2 = row
+            .iter()
+            .enumerate()
+            .fold(T::zero(), |s, (j, x)| if j > k { s + *x * *x } else { s });
+        if k + 2 >= n || norm2 == T::zero() {
+            *ek = row.get(k + 1).copied().unwrap_or(T::zero());
+            continue;
+        }
+        let norm = norm2.sqrt();
+        let x1 = row.get(k + 1).copied().unwrap_or(T::zero());
+        let alpha = if x1 >= T::zero() { -norm } else { norm };
+        *ek = alpha;
+        let v: [T; MAX_DIM] = core::array::from_fn(|j| {
+            let x = row.get(j).copied().unwrap_or(T::zero());
+            if j == k + 1 {
+                x - alpha
+            } else if j > k + 1 {
+                x
+            } else {
+                T::zero()
+            }
+        });
+        let beta = T::c(2.0) / v.iter().fold(T::zero(), |s, x| s + *x * *x);
+        let mut p = [T::zero(); MAX_DIM];
+        for (i, (pi, ai)) in p.iter_mut().zip(a.iter()).enumerate() {
+            if i > k {
+                *pi = beta * ai.iter().zip(v.iter()).fold(T::zero(), |s, (x, y)| s + *x * *y);
+            }
+        }
+        let kk = T::c(0.5) * beta * p.iter().zip(v.iter()).fold(T::zero(), |s, (x, y)| s + *x * *y);
+        let w: [T; MAX_DIM] = core::array::from_fn(|i| {
+            p.get(i).copied().unwrap_or(T::zero()) - kk * v.get(i).copied().unwrap_or(T::zero())
+        });
+        for (ai, (vi, wi)) in a.iter_mut().zip(v.iter().zip(w.iter())) {
+            for (x, (vj, wj)) in ai.iter_mut().zip(v.iter().zip(w.iter())) {
+                *x -= *vi * *wj + *wi * *vj;
+            }
+        }
+    }
+    (d, e)
+}
+
 #[inline]
 fn get<T: Copy + Default>(v: &[T; MAX_DIM], i: usize) -> T {
     v.get(i).copied().unwrap_or_default()
@@ -386,13 +523,6 @@ fn get<T: Copy + Default>(v: &[T; MAX_DIM], i: usize) -> T {
 #[inline]
 fn set<T>(v: &mut [T; MAX_DIM], i: usize, x: T) {
     if let Some(s) = v.get_mut(i) {
-        *s = x;
-    }
-}
-
-#[inline]
-fn set2<T>(a: &mut [[T; MAX_DIM]; MAX_DIM], i: usize, j: usize, x: T) {
-    if let Some(s) = a.get_mut(i).and_then(|r| r.get_mut(j)) {
         *s = x;
     }
 }

@@ -13,9 +13,10 @@
 //!   of 1/‖a‖. This is exact for degenerate (coplanar) inputs too, costs
 //!   C(m, n) small solves, and is bounded by a caller-given budget.
 //! * **Singular values** of G (σ_min, σ_max, isotropy σ_min/σ_max), from the
-//!   symmetric eigenvalues of G Gᵀ (n × n, bounded cyclic Jacobi in [`crate::linalg`]).
+//!   symmetric eigenvalues of R Rᵀ = Qᵀ G Gᵀ Q, R the triangle of the shared
+//!   QR ([`crate::linalg::Qr::gram`]; bounded tridiagonal QL in [`crate::linalg`]).
 
-use crate::linalg::{MAX_SQ, dot, solve, symmetric_eigenvalues};
+use crate::linalg::{MAX_SQ, Qr, dot, solve, symmetric_eigenvalues};
 use crate::wrench::{MAX_DIM, Wrenches};
 use crate::{Error, Real};
 
@@ -32,15 +33,14 @@ pub struct Singular<T> {
 
 /// Singular values of G (n × m), from the eigenvalues of G Gᵀ.
 pub fn singular_values<T: Real, const W: usize>(g: &Wrenches<T, W>) -> Result<Singular<T>, Error> {
-    let n = g.dim();
-    let mut ggt = [[T::zero(); MAX_DIM]; MAX_DIM];
-    for w in g.columns() {
-        for (row, wi) in ggt.iter_mut().zip(w.iter()).take(n) {
-            for (e, wj) in row.iter_mut().zip(w.iter()).take(n) {
-                *e += *wi * *wj;
-            }
-        }
-    }
+    singular_from(&Qr::<T, W>::new(g.columns(), g.dim()))
+}
+
+/// [`singular_values`] from the QR of G: G Gᵀ = Q R Rᵀ Qᵀ has the
+/// eigenvalues of R Rᵀ.
+pub(crate) fn singular_from<T: Real, const W: usize>(qr: &Qr<T, W>) -> Result<Singular<T>, Error> {
+    let n = qr.dim();
+    let ggt = qr.gram();
     let ev = symmetric_eigenvalues(n, ggt)?;
     let max = ev
         .first()
@@ -100,10 +100,10 @@ pub fn epsilon<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
     budget: u64,
 ) -> Result<Epsilon<T>, Error> {
-    let s = crate::linalg::span::<T, W>(g.columns(), g.dim());
-    let facets = crate::inner::simplex_facets(g, &s);
-    let closed = crate::closure::closure_from(g, &s, facets.as_ref())?.is_form_closed();
-    epsilon_with(g, &s, facets.as_ref(), closed, budget)
+    let qr = Qr::<T, W>::new(g.columns(), g.dim());
+    let facets = crate::inner::simplex_facets(&qr);
+    let closed = crate::closure::closure_from(g, &qr, facets.as_ref())?.is_form_closed();
+    epsilon_with(g, &qr, facets.as_ref(), closed, budget)
 }
 
 /// Epsilon from the shared QR and simplex analysis: 0 unless `closed`; a
@@ -111,7 +111,7 @@ pub fn epsilon<T: Real, const W: usize>(
 /// from G̃⁻¹ in closed form; otherwise facet enumeration.
 pub(crate) fn epsilon_with<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
-    s: &crate::linalg::Span<T>,
+    s: &Qr<T, W>,
     facets: Option<&(
         crate::inner::SimplexGrasp<T, W>,
         crate::inner::SimplexFacets<T>,
@@ -125,10 +125,10 @@ pub(crate) fn epsilon_with<T: Real, const W: usize>(
             direction: [T::zero(); MAX_DIM],
         });
     }
-    match facets.and_then(|(sg, f)| f.nearest_facet(sg, s.rank)) {
+    match facets.and_then(|(sg, f)| f.nearest_facet(sg, s.rank())) {
         Some((value, dir)) => Ok(Epsilon {
             value,
-            direction: s.lift(g.dim(), &dir),
+            direction: s.lift(&dir),
         }),
         None => epsilon_of_closed(g, budget),
     }

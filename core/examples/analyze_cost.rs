@@ -1,0 +1,163 @@
+//! Fixed inputs for counting the instructions of one `analyze` call with
+//! callgrind (the instruction count is what a per-check cost comparison on a
+//! shared machine can rely on):
+//!
+//! ```text
+//! cargo build --release -p fixel-core --example analyze_cost
+//! valgrind --tool=callgrind --callgrind-out-file=cg.out target/release/examples/analyze_cost
+//! callgrind_annotate --inclusive=yes cg.out | grep batch_
+//! ```
+//!
+//! Each `batch_*` function runs `analyze` once on each of [`PER_CASE`] grasps
+//! of one kind, at the capacity the host picks for it; divide its inclusive
+//! count by [`PER_CASE`]. The 7-contact cases include the epsilon (as `fixel
+//! closure` computes it); the 16-contact and cone cases leave it out, since
+//! their facet enumeration (C(16, 6) and C(32, 6) solves) would swamp the rest.
+
+use fixel_core::{Analysis, Contact3, ContactModel, Frame, Options, Real, Wrenches, analyze};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use std::hint::black_box;
+
+/// Grasps per case.
+const PER_CASE: usize = 100;
+
+/// `count` contacts on the unit sphere with inward normals tilted by up to
+/// 0.5 rad (the same generator as `benches/closure.rs`).
+fn sphere_contacts<T: Real>(rng: &mut ChaCha8Rng, count: usize) -> Vec<Contact3<T>> {
+    let unit = |rng: &mut ChaCha8Rng| loop {
+        let v: [f64; 3] = [
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        ];
+        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        if l > 0.1 && l <= 1.0 {
+            return [v[0] / l, v[1] / l, v[2] / l];
+        }
+    };
+    (0..count)
+        .map(|_| {
+            let p = unit(rng);
+            let t = unit(rng);
+            let n = [-p[0] + 0.5 * t[0], -p[1] + 0.5 * t[1], -p[2] + 0.5 * t[2]];
+            let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+            Contact3 {
+                p: [T::c(p[0]), T::c(p[1]), T::c(p[2])],
+                n: [T::c(n[0] / l), T::c(n[1] / l), T::c(n[2] / l)],
+            }
+        })
+        .collect()
+}
+
+/// `PER_CASE` grasps of `count` contacts whose verdict is `closed`.
+fn grasps<T: Real, const W: usize>(
+    count: usize,
+    model: ContactModel<T>,
+    closed: bool,
+) -> Vec<Wrenches<T, W>> {
+    let mut rng = ChaCha8Rng::seed_from_u64(7);
+    let mut out = Vec::new();
+    let opts = Options {
+        epsilon: false,
+        ..Options::default()
+    };
+    for _ in 0..1_000_000 {
+        if out.len() == PER_CASE {
+            break;
+        }
+        let c = sphere_contacts::<T>(&mut rng, count);
+        let Ok(g) = Wrenches::<T, W>::from_spatial(&c, model, Frame::default()) else {
+            continue;
+        };
+        if analyze(&g, &opts).is_ok_and(|a| a.closure.is_form_closed() == closed) {
+            out.push(g);
+        }
+    }
+    out
+}
+
+fn run<T: Real, const W: usize>(gs: &[Wrenches<T, W>], epsilon: bool) -> usize {
+    let opts = Options {
+        epsilon,
+        ..Options::default()
+    };
+    let mut closed = 0;
+    for g in gs {
+        let a: Result<Analysis<T, W>, _> = analyze(black_box(g), black_box(&opts));
+        if black_box(a).is_ok_and(|a| a.closure.is_form_closed()) {
+            closed += 1;
+        }
+    }
+    closed
+}
+
+#[inline(never)]
+fn batch_f64_7_closed(gs: &[Wrenches<f64, 8>]) -> usize {
+    run(gs, true)
+}
+#[inline(never)]
+fn batch_f64_7_open(gs: &[Wrenches<f64, 8>]) -> usize {
+    run(gs, true)
+}
+#[inline(never)]
+fn batch_f32_7_closed(gs: &[Wrenches<f32, 8>]) -> usize {
+    run(gs, true)
+}
+#[inline(never)]
+fn batch_f64_16_closed(gs: &[Wrenches<f64, 16>]) -> usize {
+    run(gs, false)
+}
+#[inline(never)]
+fn batch_f64_16_open(gs: &[Wrenches<f64, 16>]) -> usize {
+    run(gs, false)
+}
+#[inline(never)]
+fn batch_f64_4x8_closed(gs: &[Wrenches<f64, 32>]) -> usize {
+    run(gs, false)
+}
+#[inline(never)]
+fn batch_f64_4x8_open(gs: &[Wrenches<f64, 32>]) -> usize {
+    run(gs, false)
+}
+
+/// With an argument (a case name such as `f64-7-closed`), runs that case
+/// only, so that `--toggle-collect='*batch_*'` profiles it alone.
+fn main() {
+    let only = std::env::args().nth(1);
+    let want = |name: &str| only.as_deref().is_none_or(|o| o == name);
+    let fr = ContactModel::Frictionless;
+    let cone = ContactModel::Coulomb { mu: 0.5, edges: 8 };
+    if want("f64-7-closed") {
+        let gs = grasps::<f64, 8>(7, fr, true);
+        report("f64-7-closed", gs.len(), batch_f64_7_closed(&gs));
+    }
+    if want("f64-7-open") {
+        let gs = grasps::<f64, 8>(7, fr, false);
+        report("f64-7-open", gs.len(), batch_f64_7_open(&gs));
+    }
+    if want("f32-7-closed") {
+        let gs = grasps::<f32, 8>(7, ContactModel::Frictionless, true);
+        report("f32-7-closed", gs.len(), batch_f32_7_closed(&gs));
+    }
+    if want("f64-16-closed") {
+        let gs = grasps::<f64, 16>(16, fr, true);
+        report("f64-16-closed", gs.len(), batch_f64_16_closed(&gs));
+    }
+    if want("f64-16-open") {
+        let gs = grasps::<f64, 16>(16, fr, false);
+        report("f64-16-open", gs.len(), batch_f64_16_open(&gs));
+    }
+    if want("f64-4x8-closed") {
+        let gs = grasps::<f64, 32>(4, cone, true);
+        report("f64-4x8-closed", gs.len(), batch_f64_4x8_closed(&gs));
+    }
+    if want("f64-4x8-open") {
+        let gs = grasps::<f64, 32>(4, cone, false);
+        report("f64-4x8-open", gs.len(), batch_f64_4x8_open(&gs));
+    }
+}
+
+fn report(name: &str, grasps: usize, closed: usize) {
+    println!("{name}: {grasps} grasps, {closed} closed");
+}
