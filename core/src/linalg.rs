@@ -9,6 +9,7 @@
 
 use crate::Real;
 use crate::real::Tol;
+use core::cell::Cell;
 use crate::wrench::MAX_DIM;
 
 /// Largest square system solved here: the augmented simplex matrix [G; 1ᵀ] of a 6-D grasp.
@@ -262,10 +263,14 @@ impl<T: Real, const W: usize> Qr<T, W> {
     }
 
     /// R Rᵀ (n × n, zero beyond): Qᵀ G Gᵀ Q, with the eigenvalues of G Gᵀ.
+    /// Pivot column k < rank is zero below row k, so it adds only to the
+    /// first k + 1 rows (the other rows follow by symmetry of the sums:
+    /// entry (i, j) with i ≤ k < j gets c_i·0).
     pub fn gram(&self) -> [[T; MAX_DIM]; MAX_DIM] {
         let mut g = [[T::zero(); MAX_DIM]; MAX_DIM];
-        for col in self.pivoted() {
-            for (row, ci) in g.iter_mut().zip(col.iter()) {
+        for (k, col) in self.pivoted().iter().enumerate() {
+            let len = if k < self.rank { k + 1 } else { MAX_DIM };
+            for (row, ci) in g.iter_mut().zip(col.iter()).take(len) {
                 for (e, cj) in row.iter_mut().zip(col.iter()) {
                     *e += *ci * *cj;
                 }
@@ -372,63 +377,10 @@ pub fn symmetric_eigenvalues<T: Real>(
 ) -> Result<[T; MAX_DIM], crate::Error> {
     let n = n.min(MAX_DIM);
     let (mut d, mut e) = tridiagonalize(n, a);
-    // Implicit QL on (d, e), e[i] the entry (i + 1, i).
-    for l in 0..n {
-        let mut iter = 0;
-        loop {
-            let mut m = l;
-            while m + 1 < n {
-                let dd = get(&d, m).abs() + get(&d, m + 1).abs();
-                if get(&e, m).abs() <= T::eps() * dd {
-                    break;
-                }
-                m += 1;
-            }
-            if m == l {
-                break;
-            }
-            iter += 1;
-            if iter > 30 {
-                return Err(crate::Error::IterationLimit);
-            }
-            let el = get(&e, l);
-            let mut g = (get(&d, l + 1) - get(&d, l)) / (T::c(2.0) * el);
-            let mut r = (g * g + T::one()).sqrt();
-            let sr = if g >= T::zero() { r } else { -r };
-            g = get(&d, m) - get(&d, l) + el / (g + sr);
-            let (mut s, mut c, mut p) = (T::one(), T::one(), T::zero());
-            let mut underflow = false;
-            let mut i = m;
-            while i > l {
-                i -= 1;
-                let f = s * get(&e, i);
-                let b = c * get(&e, i);
-                r = (f * f + g * g).sqrt();
-                set(&mut e, i + 1, r);
-                if r == T::zero() {
-                    let v = get(&d, i + 1) - p;
-                    set(&mut d, i + 1, v);
-                    set(&mut e, m, T::zero());
-                    underflow = true;
-                    break;
-                }
-                s = f / r;
-                c = g / r;
-                let gg = get(&d, i + 1) - p;
-                r = (get(&d, i) - gg) * s + T::c(2.0) * c * b;
-                p = s * r;
-                set(&mut d, i + 1, gg + p);
-                g = c * r - b;
-            }
-            if underflow {
-                continue;
-            }
-            let v = get(&d, l) - p;
-            set(&mut d, l, v);
-            set(&mut e, l, g);
-            set(&mut e, m, T::zero());
-        }
-    }
+    tridiagonal_ql(
+        Cell::from_mut(d.get_mut(..n).unwrap_or(&mut [])).as_slice_of_cells(),
+        Cell::from_mut(e.get_mut(..n).unwrap_or(&mut [])).as_slice_of_cells(),
+    )?;
     // Descending insertion sort of the n entries.
     for i in 1..n {
         let mut j = i;
@@ -446,6 +398,84 @@ pub fn symmetric_eigenvalues<T: Real>(
     Ok(d)
 }
 
+/// The implicit QL method on the symmetric tridiagonal matrix with
+/// diagonal `d` and subdiagonal `e` (e[i] the entry (i + 1, i), the last
+/// entry unused): the eigenvalues overwrite `d`, unsorted. Cells let the
+/// sweeps walk neighbouring entries in pairs (`windows(2)`) without indexing.
+fn tridiagonal_ql<T: Real>(d: &[Cell<T>], e: &[Cell<T>]) -> Result<(), crate::Error> {
+    let n = d.len();
+    for l in 0..n {
+        let mut iter = 0;
+        loop {
+            // m ≥ l: the first negligible subdiagonal entry (the block l..=m splits off).
+            let (Some(dl), Some(el)) = (d.get(l..), e.get(l..)) else {
+                break;
+            };
+            let m = l + dl
+                .windows(2)
+                .zip(el.iter())
+                .position(|(w, ei)| match w {
+                    [a, b] => ei.get().abs() <= T::eps() * (a.get().abs() + b.get().abs()),
+                    _ => true,
+                })
+                .unwrap_or(dl.len().saturating_sub(1));
+            if m == l {
+                break;
+            }
+            iter += 1;
+            if iter > 30 {
+                return Err(crate::Error::IterationLimit);
+            }
+            let (Some(ds), Some(es)) = (d.get(l..=m), e.get(l..=m)) else {
+                break;
+            };
+            let (Some(d0), Some(d1), Some(dm), Some(e0), Some(em)) =
+                (ds.first(), ds.get(1), ds.last(), es.first(), es.last())
+            else {
+                break;
+            };
+            // Wilkinson-type shift from the leading 2 × 2 block.
+            let el = e0.get();
+            let mut g = (d1.get() - d0.get()) / (T::c(2.0) * el);
+            let r = (g * g + T::one()).sqrt();
+            let sr = if g >= T::zero() { r } else { -r };
+            g = dm.get() - d0.get() + el / (g + sr);
+            let (mut s, mut c, mut p) = (T::one(), T::one(), T::zero());
+            let mut underflow = false;
+            // Givens rotations chase the bulge from (m, m−1) up to (l + 1, l).
+            for (dw, ew) in ds.windows(2).rev().zip(es.windows(2).rev()) {
+                let ([di, di1], [ei, ei1]) = (dw, ew) else {
+                    break;
+                };
+                let f = s * ei.get();
+                let b = c * ei.get();
+                let r = (f * f + g * g).sqrt();
+                ei1.set(r);
+                if r == T::zero() {
+                    di1.set(di1.get() - p);
+                    em.set(T::zero());
+                    underflow = true;
+                    break;
+                }
+                s = f / r;
+                c = g / r;
+                let gg = di1.get() - p;
+                let r = (di.get() - gg) * s + T::c(2.0) * c * b;
+                p = s * r;
+                di1.set(gg + p);
+                g = c * r - b;
+            }
+            if underflow {
+                continue;
+            }
+            d0.set(d0.get() - p);
+            e0.set(g);
+            em.set(T::zero());
+        }
+    }
+    Ok(())
+}
+
 /// Householder reduction of the symmetric n × n block of `a` to tridiagonal
 /// form: the diagonal d and the subdiagonal e (e[k] = entry (k + 1, k), zero
 /// from n − 1 on). Step k reflects rows and columns k+1..n with
@@ -453,6 +483,7 @@ pub fn symmetric_eigenvalues<T: Real>(
 /// w = p − (β pᵀv / 2) v. The kernels run on the full 6 × 6 array, with
 /// zeros outside the block, and only the trailing block k+1..n is updated
 /// (v and w vanish elsewhere).
+#[inline(never)]
 fn tridiagonalize<T: Real>(
     n: usize,
     a: [[T; MAX_DIM]; MAX_DIM],
@@ -513,18 +544,6 @@ fn tridiagonalize<T: Real>(
         }
     }
     (d, e)
-}
-
-#[inline]
-fn get<T: Copy + Default>(v: &[T; MAX_DIM], i: usize) -> T {
-    v.get(i).copied().unwrap_or_default()
-}
-
-#[inline]
-fn set<T>(v: &mut [T; MAX_DIM], i: usize, x: T) {
-    if let Some(s) = v.get_mut(i) {
-        *s = x;
-    }
 }
 
 /// Inverts the k × k matrix `a` (row-major) by Gauss–Jordan elimination with
