@@ -9,8 +9,8 @@
 
 use crate::Real;
 use crate::real::Tol;
-use core::cell::Cell;
 use crate::wrench::MAX_DIM;
+use core::cell::Cell;
 
 /// Largest square system solved here: the augmented simplex matrix [G; 1ᵀ] of a 6-D grasp.
 pub const MAX_SQ: usize = MAX_DIM + 1;
@@ -110,12 +110,11 @@ impl<T: Real, const W: usize> Qr<T, W> {
             v: [[T::zero(); MAX_DIM]; MAX_DIM],
             vtv: [T::zero(); MAX_DIM],
         };
-        for (j, ((dst, src), p)) in qr
-            .r
-            .iter_mut()
-            .zip(cols.iter())
-            .zip(qr.perm.iter_mut())
-            .enumerate()
+        for (j, ((dst, src), p)) in
+            qr.r.iter_mut()
+                .zip(cols.iter())
+                .zip(qr.perm.iter_mut())
+                .enumerate()
         {
             *dst = *src;
             *p = j;
@@ -127,10 +126,9 @@ impl<T: Real, const W: usize> Qr<T, W> {
             let mut best = T::zero();
             let mut piv = None;
             for (j, col) in a.iter().enumerate().skip(k) {
-                let s = col
-                    .iter()
-                    .enumerate()
-                    .fold(T::zero(), |acc, (i, x)| if i >= k { acc + *x * *x } else { acc });
+                let s = col.iter().enumerate().fold(T::zero(), |acc, (i, x)| {
+                    if i >= k { acc + *x * *x } else { acc }
+                });
                 if s > best {
                     best = s;
                     piv = Some(j);
@@ -240,10 +238,7 @@ impl<T: Real, const W: usize> Qr<T, W> {
         for (j, qj) in q.iter_mut().enumerate().take(self.n) {
             *qj = self.basis_vector(j);
         }
-        Span {
-            rank: self.rank,
-            q,
-        }
+        Span { rank: self.rank, q }
     }
 
     /// Each wrench in coordinates of L[G], in the original order: column i is
@@ -398,6 +393,116 @@ pub fn symmetric_eigenvalues<T: Real>(
     Ok(d)
 }
 
+/// The smallest and largest eigenvalue of the symmetric n × n block (n ≤ 6)
+/// of `a`, as `(min, max)`: the tridiagonal form of
+/// [`symmetric_eigenvalues`], then Laguerre's method on its characteristic
+/// polynomial from outside the Gershgorin interval. For a polynomial with
+/// real roots, Laguerre's iterates from above the largest root (below the
+/// smallest) move monotonically to it, cubically for a simple root; a
+/// cluster of roots slows it to a linear rate, so after [`LAGUERRE_STEPS`]
+/// steps the full QL iteration decides instead (the same values to rounding).
+pub fn extreme_eigenvalues<T: Real>(
+    n: usize,
+    a: [[T; MAX_DIM]; MAX_DIM],
+) -> Result<(T, T), crate::Error> {
+    let n = n.min(MAX_DIM);
+    let (mut d, mut e) = tridiagonalize(n, a);
+    let (Some(dn), Some(en)) = (d.get(..n), e.get(..n)) else {
+        return Ok((T::zero(), T::zero()));
+    };
+    // Gershgorin interval [lo, hi] and its scale.
+    let mut lo = T::zero();
+    let mut hi = T::zero();
+    let mut scale = T::zero();
+    let mut prev = T::zero();
+    for (k, (dk, ek)) in dn.iter().zip(en.iter()).enumerate() {
+        let radius = prev.abs() + ek.abs();
+        if k == 0 {
+            lo = *dk - radius;
+            hi = *dk + radius;
+        } else {
+            lo = lo.min(*dk - radius);
+            hi = hi.max(*dk + radius);
+        }
+        scale = scale.max(dk.abs() + radius);
+        prev = *ek;
+    }
+    if !(scale > T::zero()) {
+        return Ok((T::zero(), T::zero()));
+    }
+    let margin = T::eps() * T::c(8.0) * scale;
+    let e2: [T; MAX_DIM] = core::array::from_fn(|k| {
+        let x = en.get(k).copied().unwrap_or(T::zero());
+        x * x
+    });
+    let max = laguerre(dn, &e2, hi + margin, false);
+    let min = laguerre(dn, &e2, lo - margin, true);
+    if let (Some(min), Some(max)) = (min, max) {
+        return Ok((min, max));
+    }
+    tridiagonal_ql(
+        Cell::from_mut(d.get_mut(..n).unwrap_or(&mut [])).as_slice_of_cells(),
+        Cell::from_mut(e.get_mut(..n).unwrap_or(&mut [])).as_slice_of_cells(),
+    )?;
+    let ev = d.get(..n).unwrap_or(&[]);
+    let min = ev.iter().copied().fold(hi, |a, x| a.min(x));
+    let max = ev.iter().copied().fold(lo, |a, x| a.max(x));
+    Ok((min, max))
+}
+
+/// Laguerre steps per extreme eigenvalue before the QL iteration takes over
+/// (a simple root takes 3–7 from the Gershgorin bound).
+pub const LAGUERRE_STEPS: usize = 12;
+
+/// The root of f(x) = det(T − x I) next to `x0`, which lies above all roots
+/// (`upward` false) or below all of them (`upward` true); T is tridiagonal
+/// with diagonal `d` and squared subdiagonal `e2` (e2[k] = e_k², k + 1 < n).
+/// f is evaluated through the pivots q_k = d_k − x − e2_{k−1}/q_{k−1} of
+/// T − x I (no overflow), with G = f′/f = Σ q_k′/q_k and
+/// H = G² − f″/f = Σ (q_k′/q_k)² − q_k″/q_k. `None` after
+/// [`LAGUERRE_STEPS`] steps or on a non-finite step.
+fn laguerre<T: Real>(d: &[T], e2: &[T; MAX_DIM], x0: T, upward: bool) -> Option<T> {
+    let n = T::c(d.len() as f64);
+    let mut x = x0;
+    for _ in 0..LAGUERRE_STEPS {
+        let (mut q, mut qp, mut qpp) = (T::one(), T::zero(), T::zero());
+        let (mut g, mut h) = (T::zero(), T::zero());
+        let mut e2_prev = T::zero();
+        for (dk, e2k) in d.iter().zip(e2.iter()) {
+            let inv = T::one() / q;
+            let t = e2_prev * inv;
+            let qk = *dk - x - t;
+            let qkp = t * qp * inv - T::one();
+            let qkpp = t * inv * (qpp - T::c(2.0) * qp * qp * inv);
+            if qk == T::zero() {
+                // x is a root of a leading block, which outside the spectrum
+                // of T means of T itself (interlacing).
+                return Some(x);
+            }
+            let r = qkp / qk;
+            g += r;
+            h += r * r - qkpp / qk;
+            (q, qp, qpp) = (qk, qkp, qkpp);
+            e2_prev = *e2k;
+        }
+        let disc = ((n - T::one()) * (n * h - g * g)).max(T::zero()).sqrt();
+        let den = if g >= T::zero() { g + disc } else { g - disc };
+        let xn = x - n / den;
+        if !xn.finite() {
+            return None;
+        }
+        let moved = if upward { xn > x } else { xn < x };
+        if !moved {
+            return Some(x);
+        }
+        if (x - xn).abs() <= T::eps() * xn.abs() {
+            return Some(xn);
+        }
+        x = xn;
+    }
+    None
+}
+
 /// The implicit QL method on the symmetric tridiagonal matrix with
 /// diagonal `d` and subdiagonal `e` (e[i] the entry (i + 1, i), the last
 /// entry unused): the eigenvalues overwrite `d`, unsorted. Cells let the
@@ -484,10 +589,7 @@ fn tridiagonal_ql<T: Real>(d: &[Cell<T>], e: &[Cell<T>]) -> Result<(), crate::Er
 /// zeros outside the block, and only the trailing block k+1..n is updated
 /// (v and w vanish elsewhere).
 #[inline(never)]
-fn tridiagonalize<T: Real>(
-    n: usize,
-    a: [[T; MAX_DIM]; MAX_DIM],
-) -> ([T; MAX_DIM], [T; MAX_DIM]) {
+fn tridiagonalize<T: Real>(n: usize, a: [[T; MAX_DIM]; MAX_DIM]) -> ([T; MAX_DIM], [T; MAX_DIM]) {
     let mut a: [[T; MAX_DIM]; MAX_DIM] = core::array::from_fn(|i| {
         let row = a.get(i).copied().unwrap_or([T::zero(); MAX_DIM]);
         core::array::from_fn(|j| {
@@ -530,10 +632,17 @@ fn tridiagonalize<T: Real>(
         let mut p = [T::zero(); MAX_DIM];
         for (i, (pi, ai)) in p.iter_mut().zip(a.iter()).enumerate() {
             if i > k {
-                *pi = beta * ai.iter().zip(v.iter()).fold(T::zero(), |s, (x, y)| s + *x * *y);
+                *pi = beta
+                    * ai.iter()
+                        .zip(v.iter())
+                        .fold(T::zero(), |s, (x, y)| s + *x * *y);
             }
         }
-        let kk = T::c(0.5) * beta * p.iter().zip(v.iter()).fold(T::zero(), |s, (x, y)| s + *x * *y);
+        let kk = T::c(0.5)
+            * beta
+            * p.iter()
+                .zip(v.iter())
+                .fold(T::zero(), |s, (x, y)| s + *x * *y);
         let w: [T; MAX_DIM] = core::array::from_fn(|i| {
             p.get(i).copied().unwrap_or(T::zero()) - kk * v.get(i).copied().unwrap_or(T::zero())
         });

@@ -14,9 +14,10 @@
 //!   C(m, n) small solves, and is bounded by a caller-given budget.
 //! * **Singular values** of G (σ_min, σ_max, isotropy σ_min/σ_max), from the
 //!   symmetric eigenvalues of R Rᵀ = Qᵀ G Gᵀ Q, R the triangle of the shared
-//!   QR ([`crate::linalg::Qr::gram`]; bounded tridiagonal QL in [`crate::linalg`]).
+//!   QR ([`crate::linalg::Qr::gram`]), only the two extremes
+//!   ([`crate::linalg::extreme_eigenvalues`], bounded).
 
-use crate::linalg::{MAX_SQ, Qr, dot, solve, symmetric_eigenvalues};
+use crate::linalg::{MAX_SQ, Qr, dot, extreme_eigenvalues, solve};
 use crate::wrench::{MAX_DIM, Wrenches};
 use crate::{Error, Real};
 
@@ -41,19 +42,9 @@ pub fn singular_values<T: Real, const W: usize>(g: &Wrenches<T, W>) -> Result<Si
 pub(crate) fn singular_from<T: Real, const W: usize>(qr: &Qr<T, W>) -> Result<Singular<T>, Error> {
     let n = qr.dim();
     let ggt = qr.gram();
-    let ev = symmetric_eigenvalues(n, ggt)?;
-    let max = ev
-        .first()
-        .copied()
-        .unwrap_or(T::zero())
-        .max(T::zero())
-        .sqrt();
-    let min = ev
-        .get(n.saturating_sub(1))
-        .copied()
-        .unwrap_or(T::zero())
-        .max(T::zero())
-        .sqrt();
+    let (lo, hi) = extreme_eigenvalues(n, ggt)?;
+    let max = hi.max(T::zero()).sqrt();
+    let min = lo.max(T::zero()).sqrt();
     // Round-off floor: eigenvalues below 64·eps·λ_max count as zero.
     let min = if min * min <= T::eps() * T::c(64.0) * max * max {
         T::zero()
