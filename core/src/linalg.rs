@@ -511,11 +511,8 @@ fn tridiagonal_ql<T: Real>(d: &[Cell<T>], e: &[Cell<T>]) -> Result<(), crate::Er
     let n = d.len();
     for l in 0..n {
         let mut iter = 0;
-        loop {
-            // m ≥ l: the first negligible subdiagonal entry (the block l..=m splits off).
-            let (Some(dl), Some(el)) = (d.get(l..), e.get(l..)) else {
-                break;
-            };
+        // m ≥ l: the first negligible subdiagonal entry (the block l..=m splits off).
+        while let (Some(dl), Some(el)) = (d.get(l..), e.get(l..)) {
             let m = l + dl
                 .windows(2)
                 .zip(el.iter())
