@@ -131,31 +131,61 @@ fn main() {
     if want("f64-7-closed") {
         let gs = grasps::<f64, 8>(7, fr, true);
         report("f64-7-closed", gs.len(), batch_f64_7_closed(&gs));
+        for _ in 0..repeat() {
+            black_box(batch_f64_7_closed(&gs));
+        }
     }
     if want("f64-7-open") {
         let gs = grasps::<f64, 8>(7, fr, false);
         report("f64-7-open", gs.len(), batch_f64_7_open(&gs));
+        for _ in 0..repeat() {
+            black_box(batch_f64_7_open(&gs));
+        }
     }
     if want("f32-7-closed") {
         let gs = grasps::<f32, 8>(7, ContactModel::Frictionless, true);
         report("f32-7-closed", gs.len(), batch_f32_7_closed(&gs));
+        for _ in 0..repeat() {
+            black_box(batch_f32_7_closed(&gs));
+        }
     }
     if want("f64-16-closed") {
         let gs = grasps::<f64, 16>(16, fr, true);
         report("f64-16-closed", gs.len(), batch_f64_16_closed(&gs));
+        for _ in 0..repeat() {
+            black_box(batch_f64_16_closed(&gs));
+        }
     }
     if want("f64-16-open") {
         let gs = grasps::<f64, 16>(16, fr, false);
         report("f64-16-open", gs.len(), batch_f64_16_open(&gs));
+        for _ in 0..repeat() {
+            black_box(batch_f64_16_open(&gs));
+        }
     }
     if want("f64-4x8-closed") {
         let gs = grasps::<f64, 32>(4, cone, true);
         report("f64-4x8-closed", gs.len(), batch_f64_4x8_closed(&gs));
+        for _ in 0..repeat() {
+            black_box(batch_f64_4x8_closed(&gs));
+        }
     }
     if want("f64-4x8-open") {
         let gs = grasps::<f64, 32>(4, cone, false);
         report("f64-4x8-open", gs.len(), batch_f64_4x8_open(&gs));
+        for _ in 0..repeat() {
+            black_box(batch_f64_4x8_open(&gs));
+        }
     }
+}
+
+/// `REPEAT=N` (environment) runs each selected batch N more times, for CPU
+/// timing with `/usr/bin/time` (subtract a run with `REPEAT=0`).
+fn repeat() -> usize {
+    std::env::var("REPEAT")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(0)
 }
 
 fn report(name: &str, grasps: usize, closed: usize) {

@@ -465,11 +465,11 @@ fn laguerre<T: Real>(d: &[T], e2: &[T; MAX_DIM], x0: T, upward: bool) -> Option<
     let n = T::c(d.len() as f64);
     let mut x = x0;
     for _ in 0..LAGUERRE_STEPS {
-        let (mut q, mut qp, mut qpp) = (T::one(), T::zero(), T::zero());
+        // inv = 1/q_{k−1}, q′_{k−1}, q″_{k−1}: one division per pivot.
+        let (mut inv, mut qp, mut qpp) = (T::one(), T::zero(), T::zero());
         let (mut g, mut h) = (T::zero(), T::zero());
         let mut e2_prev = T::zero();
         for (dk, e2k) in d.iter().zip(e2.iter()) {
-            let inv = T::one() / q;
             let t = e2_prev * inv;
             let qk = *dk - x - t;
             let qkp = t * qp * inv - T::one();
@@ -479,10 +479,11 @@ fn laguerre<T: Real>(d: &[T], e2: &[T; MAX_DIM], x0: T, upward: bool) -> Option<
                 // of T means of T itself (interlacing).
                 return Some(x);
             }
-            let r = qkp / qk;
+            inv = T::one() / qk;
+            let r = qkp * inv;
             g += r;
-            h += r * r - qkpp / qk;
-            (q, qp, qpp) = (qk, qkp, qkpp);
+            h += r * r - qkpp * inv;
+            (qp, qpp) = (qkp, qkpp);
             e2_prev = *e2k;
         }
         let disc = ((n - T::one()) * (n * h - g * g)).max(T::zero()).sqrt();
@@ -585,6 +586,7 @@ fn tridiagonal_ql<T: Real>(d: &[Cell<T>], e: &[Cell<T>]) -> Result<(), crate::Er
 /// w = p − (β pᵀv / 2) v. The kernels run on the full 6 × 6 array, with
 /// zeros outside the block, and only the trailing block k+1..n is updated
 /// (v and w vanish elsewhere).
+// Out of line: inlined into `analyze` it measured ~90 more instructions per call.
 #[inline(never)]
 fn tridiagonalize<T: Real>(n: usize, a: [[T; MAX_DIM]; MAX_DIM]) -> ([T; MAX_DIM], [T; MAX_DIM]) {
     let mut a: [[T; MAX_DIM]; MAX_DIM] = core::array::from_fn(|i| {
