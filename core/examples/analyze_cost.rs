@@ -130,6 +130,7 @@ fn main() {
     let cone = ContactModel::Coulomb { mu: 0.5, edges: 8 };
     if want("f64-7-closed") {
         let gs = grasps::<f64, 8>(7, fr, true);
+        dump("f64-7-closed", &gs);
         report("f64-7-closed", gs.len(), batch_f64_7_closed(&gs));
         for _ in 0..repeat() {
             black_box(batch_f64_7_closed(&gs));
@@ -137,6 +138,7 @@ fn main() {
     }
     if want("f64-7-open") {
         let gs = grasps::<f64, 8>(7, fr, false);
+        dump("f64-7-open", &gs);
         report("f64-7-open", gs.len(), batch_f64_7_open(&gs));
         for _ in 0..repeat() {
             black_box(batch_f64_7_open(&gs));
@@ -144,6 +146,7 @@ fn main() {
     }
     if want("f32-7-closed") {
         let gs = grasps::<f32, 8>(7, ContactModel::Frictionless, true);
+        dump("f32-7-closed", &gs);
         report("f32-7-closed", gs.len(), batch_f32_7_closed(&gs));
         for _ in 0..repeat() {
             black_box(batch_f32_7_closed(&gs));
@@ -151,6 +154,7 @@ fn main() {
     }
     if want("f64-16-closed") {
         let gs = grasps::<f64, 16>(16, fr, true);
+        dump("f64-16-closed", &gs);
         report("f64-16-closed", gs.len(), batch_f64_16_closed(&gs));
         for _ in 0..repeat() {
             black_box(batch_f64_16_closed(&gs));
@@ -158,6 +162,7 @@ fn main() {
     }
     if want("f64-16-open") {
         let gs = grasps::<f64, 16>(16, fr, false);
+        dump("f64-16-open", &gs);
         report("f64-16-open", gs.len(), batch_f64_16_open(&gs));
         for _ in 0..repeat() {
             black_box(batch_f64_16_open(&gs));
@@ -165,6 +170,7 @@ fn main() {
     }
     if want("f64-4x8-closed") {
         let gs = grasps::<f64, 32>(4, cone, true);
+        dump("f64-4x8-closed", &gs);
         report("f64-4x8-closed", gs.len(), batch_f64_4x8_closed(&gs));
         for _ in 0..repeat() {
             black_box(batch_f64_4x8_closed(&gs));
@@ -172,6 +178,7 @@ fn main() {
     }
     if want("f64-4x8-open") {
         let gs = grasps::<f64, 32>(4, cone, false);
+        dump("f64-4x8-open", &gs);
         report("f64-4x8-open", gs.len(), batch_f64_4x8_open(&gs));
         for _ in 0..repeat() {
             black_box(batch_f64_4x8_open(&gs));
@@ -186,6 +193,50 @@ fn repeat() -> usize {
         .ok()
         .and_then(|s| s.parse().ok())
         .unwrap_or(0)
+}
+
+/// `DUMP=1` (environment) prints the results of every grasp of the selected
+/// cases, for comparing two builds.
+fn dump<T: Real, const W: usize>(name: &str, gs: &[Wrenches<T, W>]) {
+    if std::env::var("DUMP").is_err() {
+        return;
+    }
+    for (i, g) in gs.iter().enumerate() {
+        let Ok(a) = analyze(g, &Options::default()) else {
+            println!("{name} {i} error");
+            continue;
+        };
+        let c = &a.closure;
+        let f = |x: T| x.to_f64();
+        let mut line = format!(
+            "{name} {i} {:?} rank {} margin {:?} sigma {:e} {:e}",
+            c.verdict,
+            c.rank,
+            c.margin.map(f),
+            f(a.singular.min),
+            f(a.singular.max)
+        );
+        if let Some(l) = c.forces {
+            line += &format!(
+                " forces {:?}",
+                l.iter().take(g.len()).map(|x| f(*x)).collect::<Vec<_>>()
+            );
+        }
+        if let Some(t) = c.escape_twist {
+            line += &format!(" twist {:?}", t.iter().map(|x| f(*x)).collect::<Vec<_>>());
+        }
+        if let Some(s) = a.simplex {
+            line += &format!(" simplex {:e} {:e} {:e}", f(s.min), f(s.max), f(s.volume));
+        }
+        if let Some(Ok(e)) = a.epsilon {
+            line += &format!(
+                " eps {:e} dir {:?}",
+                f(e.value),
+                e.direction.iter().map(|x| f(*x)).collect::<Vec<_>>()
+            );
+        }
+        println!("{line}");
+    }
 }
 
 fn report(name: &str, grasps: usize, closed: usize) {

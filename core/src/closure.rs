@@ -75,8 +75,7 @@ impl<T, const W: usize> Closure<T, W> {
     }
 }
 
-/// G expressed in the first r basis vectors of a given span: column i is Q_rᵀ w_i
-/// ([`Qr::coords`] without the explicit basis).
+/// G expressed in the first r basis vectors of a given span: column i is Q_rᵀ w_i.
 pub(crate) fn projected<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
     s: &Span<T>,
@@ -188,7 +187,11 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
             return Ok(done);
         }
     }
-    let gr_all = s.coords();
+    // The LP reads G in the explicit basis (Span::project), not R's columns:
+    // they agree to rounding, but the LP's optimal λ and its dual need not be
+    // unique, and this basis keeps them the ones [`projected`] has always given.
+    let basis = s.span();
+    let gr_all = projected(g, &basis);
     let gr = gr_all.get(..m).ok_or(Error::Numerical)?;
     let mut row_scale = [T::one(); MAX_DIM];
     let mut sum = [T::zero(); MAX_DIM];
@@ -221,7 +224,7 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
         for ((zk, yk), sk) in z.iter_mut().zip(y.iter()).zip(row_scale.iter()).take(r) {
             *zk = -*yk * *sk;
         }
-        s.lift(&z)
+        basis.lift(n, &z)
     };
     match minimize(&lp, b.get(..=r).ok_or(Error::Numerical)?)? {
         Outcome::Optimal { basis, duals, .. } => {

@@ -241,22 +241,6 @@ impl<T: Real, const W: usize> Qr<T, W> {
         Span { rank: self.rank, q }
     }
 
-    /// Each wrench in coordinates of L[G], in the original order: column i is
-    /// Q_rᵀ w_i (entries rank..6 zero), what [`Span::project`] gives.
-    pub fn coords(&self) -> [[T; MAX_DIM]; W] {
-        let mut out = [[T::zero(); MAX_DIM]; W];
-        for (col, p) in self.pivoted().iter().zip(self.perm()) {
-            if let Some(o) = out.get_mut(*p) {
-                for (i, (x, y)) in o.iter_mut().zip(col.iter()).enumerate() {
-                    if i < self.rank {
-                        *x = *y;
-                    }
-                }
-            }
-        }
-        out
-    }
-
     /// R Rᵀ (n × n, zero beyond): Qᵀ G Gᵀ Q, with the eigenvalues of G Gᵀ.
     /// Pivot column k < rank is zero below row k, so it adds only to the
     /// first k + 1 rows (the other rows follow by symmetry of the sums:
