@@ -29,13 +29,17 @@ pub fn from_json_str<T: DeserializeOwned>(text: &str) -> Result<T, CliError> {
     let de = &mut serde_json::Deserializer::from_str(text);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
-        let inner = e.into_inner();
-        if path == "." || path.is_empty() {
-            input_err(inner.to_string())
-        } else {
-            input_err(format!("field `{path}`: {inner}"))
-        }
+        at_field(&path, &e.into_inner().to_string())
     })
+}
+
+/// An input error at a field path (`.` is the document itself).
+fn at_field(path: &str, what: &str) -> CliError {
+    if path == "." || path.is_empty() {
+        input_err(what)
+    } else {
+        input_err(format!("field `{path}`: {what}"))
+    }
 }
 
 /// Parses a TOML string into `T`, naming the field path on error.
@@ -43,8 +47,7 @@ pub fn from_toml_str<T: DeserializeOwned>(text: &str) -> Result<T, CliError> {
     let de = toml::Deserializer::parse(text).map_err(|e| input_err(e.to_string()))?;
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();
-        let inner = e.into_inner();
-        input_err(format!("field `{path}`: {}", inner.message()))
+        at_field(&path, e.into_inner().message())
     })
 }
 

@@ -48,7 +48,7 @@ use fixel_core::wire::{
 use iceoryx2::prelude::*;
 use serde_json::{Map, Value, json};
 use std::hint::black_box;
-use std::io::{BufRead, BufReader, Write};
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdout, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -95,8 +95,7 @@ fn ready(extra: Value) -> Result<(), CliError> {
     if let (Some(o), Value::Object(e)) = (v.as_object_mut(), extra) {
         o.extend(e);
     }
-    println!("{v}");
-    std::io::stdout().flush().map_err(internal)
+    super::emit(true, &v, String::new)
 }
 
 fn percentiles(v: &mut [f64]) -> Value {
@@ -443,12 +442,8 @@ fn bench(args: &Args, domain: &str, scenario: &Path) -> Result<(), CliError> {
         "telemetry_1khz": telemetry,
         "planner": planner_stats,
     });
-    if args.json {
-        println!("{out}");
-    } else {
-        println!("{}", serde_json::to_string_pretty(&out).map_err(internal)?);
-    }
-    Ok(())
+    let pretty = serde_json::to_string_pretty(&out).map_err(internal)?;
+    super::emit(args.json, &out, || pretty + "\n")
 }
 
 fn ratio(udp: &Value, ipc: &Value, k: &str) -> Value {

@@ -1,6 +1,6 @@
 //! `fixel serve`: the planner service over iceoryx2 (see [`crate::planner`]).
 
-use crate::error::{CliError, input_err};
+use crate::error::CliError;
 use crate::planner::{Planner, Poll, ServeOptions, load_catalog, serve};
 use std::io::{Read, Write};
 use std::path::PathBuf;
@@ -60,18 +60,17 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             stop,
             poll: args.poll,
             on_ready: Box::new(move || {
-                println!(
+                // The planner keeps serving if nobody reads its stdout.
+                let mut out = std::io::stdout().lock();
+                let _ = writeln!(
+                    out,
                     "{}",
                     serde_json::json!({"event": "ready", "domain": d, "parts": n_parts, "pid": std::process::id()})
                 );
-                let _ = std::io::stdout().flush();
+                let _ = out.flush();
             }),
         },
     )?;
     let line = serde_json::json!({ "planner": stats });
-    println!("{line}");
-    std::io::stdout()
-        .flush()
-        .map_err(|e| input_err(e.to_string()))?;
-    Ok(())
+    super::emit(true, &line, String::new)
 }

@@ -378,6 +378,15 @@ pub enum Shape {
     Polygon(Polygon),
 }
 
+/// A validation message `"name: what is wrong"` as an input error naming
+/// the field `prefix` + `name`.
+fn field_error(prefix: &str, e: &str) -> CliError {
+    match e.split_once(": ") {
+        Some((name, what)) => input_err(format!("field `{prefix}{name}`: {what}")),
+        None => input_err(format!("field `{}`: {e}", prefix.trim_end_matches('.'))),
+    }
+}
+
 impl PartFile {
     /// The `mesh` section as one of the common forms (`None` when absent).
     pub fn mesh_spec(&self) -> Result<Option<MeshSpec>, CliError> {
@@ -403,15 +412,14 @@ impl PartFile {
                 }
                 c.build()
                     .map(Shape::Curve)
-                    .map_err(|e| input_err(format!("field `curve.{e}`")))
+                    .map_err(|e| field_error("curve.", &e))
             }
             (None, Some(o)) => {
                 let p = Polygon {
                     outer: o.clone(),
                     holes: self.holes.clone(),
                 };
-                p.validate()
-                    .map_err(|e| input_err(format!("field `{e}`")))?;
+                p.validate().map_err(|e| field_error("", &e))?;
                 Ok(Shape::Polygon(p))
             }
         }
