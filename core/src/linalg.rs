@@ -95,8 +95,10 @@ pub struct Qr<T, const W: usize> {
 impl<T: Real, const W: usize> Qr<T, W> {
     /// Factors the first min(len, W) columns, of dimension `n` (≤ 6; entries
     /// n..6 must be zero, as [`crate::Wrenches`] pads them). The pivot is the
-    /// first remaining column of largest norm in rows k..n; the factorization
-    /// stops when that norm is at or below `64·eps·max(n, m)·scale`.
+    /// first remaining column of largest norm in rows k..n (norms downdated
+    /// step to step, so a near-tie within √eps may go either way); the
+    /// factorization stops when that column's exactly summed norm is at or
+    /// below `64·eps·max(n, m)·scale`.
     pub fn new(cols: &[[T; MAX_DIM]], n: usize) -> Self {
         let n = n.min(MAX_DIM);
         let m = cols.len().min(W);
@@ -121,29 +123,43 @@ impl<T: Real, const W: usize> Qr<T, W> {
         }
         let tol_factor = Tol::rank::<T>() * T::c(n.max(m) as f64);
         let a = qr.r.get_mut(..m).unwrap_or(&mut []);
+        // Squared norms (s_j, e_j) of the columns in rows k..n: s_j is
+        // downdated after each step (s_j ← s_j − r_kj², as LAPACK's xLAQP2
+        // does) instead of recomputed; e_j is the last exactly summed value,
+        // and when cancellation has eaten all but √eps of it the sum is redone.
+        let mut sq = [(T::zero(), T::zero()); W];
+        for (s, col) in sq.iter_mut().zip(a.iter()) {
+            let e = partial_sq(col, 0);
+            *s = (e, e);
+        }
+        let recompute_below = T::eps().sqrt();
         for (k, (vk, vtvk)) in qr.v.iter_mut().zip(qr.vtv.iter_mut()).enumerate().take(n) {
-            // Pivot: the column (k..m) with the largest norm in rows k..n.
+            // Pivot: the first column (k..m) of largest downdated norm.
             let mut best = T::zero();
             let mut piv = None;
-            for (j, col) in a.iter().enumerate().skip(k) {
-                let s = col.iter().enumerate().fold(T::zero(), |acc, (i, x)| {
-                    if i >= k { acc + *x * *x } else { acc }
-                });
-                if s > best {
-                    best = s;
-                    piv = Some(j);
+            for (j, (s, _)) in sq.get(k..m).unwrap_or(&[]).iter().enumerate() {
+                if *s > best {
+                    best = *s;
+                    piv = Some(k + j);
                 }
             }
             let Some(piv) = piv else { break };
-            let norm = best.sqrt();
+            swap(a, k, piv);
+            swap(&mut qr.perm, k, piv);
+            swap(&mut sq, k, piv);
+            // The pivot's own norm is summed exactly (at k = 0 it already
+            // is): it sets alpha and the rank decision.
+            let pivot_sq = match a.get(k) {
+                Some(col) if k > 0 => partial_sq(col, k),
+                _ => best,
+            };
+            let norm = pivot_sq.sqrt();
             if k == 0 {
                 qr.scale = norm;
             }
             if norm <= tol_factor * qr.scale {
                 break;
             }
-            swap(a, k, piv);
-            swap(&mut qr.perm, k, piv);
             let Some((col, rest)) = a.get_mut(k..).and_then(|t| t.split_first_mut()) else {
                 break;
             };
@@ -160,10 +176,18 @@ impl<T: Real, const W: usize> Qr<T, W> {
                     *ci = alpha;
                 }
             }
-            let vtv = v.iter().fold(T::zero(), |acc, x| acc + *x * *x);
+            // vᵀv = ‖x‖² − 2·alpha·x_k + alpha² = 2·norm·(norm + |x_k|).
+            let vtv = T::c(2.0) * norm * (norm + xk.abs());
             if vtv > T::zero() {
-                for colj in rest.iter_mut() {
+                let downdate = sq.get_mut(k + 1..).unwrap_or(&mut []);
+                for (colj, (s, e)) in rest.iter_mut().zip(downdate.iter_mut()) {
                     reflect(&v, vtv, colj);
+                    let rkj = colj.get(k).copied().unwrap_or(T::zero());
+                    *s -= rkj * rkj;
+                    if *s <= recompute_below * *e {
+                        *s = partial_sq(colj, k + 1);
+                        *e = *s;
+                    }
                 }
             }
             *vk = v;
@@ -259,6 +283,16 @@ impl<T: Real, const W: usize> Qr<T, W> {
     }
 }
 
+/// Σ_{i ≥ from} x_i², the squared norm of rows from..6.
+#[inline]
+fn partial_sq<T: Real>(x: &[T; MAX_DIM], from: usize) -> T {
+    // A select rather than `skip(from)`: the fixed-length loop unrolls.
+    x.iter().enumerate().fold(
+        T::zero(),
+        |acc, (i, v)| if i >= from { acc + *v * *v } else { acc },
+    )
+}
+
 /// x ← (I − 2 v vᵀ / vᵀv) x
 #[inline]
 fn reflect<T: Real>(v: &[T; MAX_DIM], vtv: T, x: &mut [T; MAX_DIM]) {
@@ -333,6 +367,9 @@ pub fn solve<T: Real>(
 /// Swaps two entries without a panic path (out-of-range indices do nothing).
 #[inline]
 pub fn swap<E: Copy>(a: &mut [E], i: usize, j: usize) {
+    if i == j {
+        return;
+    }
     if let (Some(x), Some(y)) = (a.get(i).copied(), a.get(j).copied()) {
         if let Some(s) = a.get_mut(i) {
             *s = y;
@@ -719,4 +756,72 @@ fn pivot_row<T: Real>(a: &[[T; MAX_SQ]; MAX_SQ], k: usize, c: usize, tol: T) -> 
         }
     }
     (best > tol).then_some(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Checks G P = Q R entry by entry and the pivoting property of R:
+    /// |r_kk| is at least the norm of every later column in rows k..n (up to
+    /// the √eps slack of the downdated norms).
+    fn check_factorization(cols: &[[f64; MAX_DIM]], n: usize) -> Qr<f64, 8> {
+        let qr = Qr::<f64, 8>::new(cols, n);
+        let scale = qr.scale();
+        for (k, (r, &j)) in qr.pivoted().iter().zip(qr.perm()).enumerate() {
+            let back = qr.apply_q(*r);
+            for (x, y) in back.iter().zip(cols[j].iter()) {
+                assert!(
+                    (x - y).abs() <= 1e-13 * scale,
+                    "column {j}: {back:?} vs {:?}",
+                    cols[j]
+                );
+            }
+            if k < qr.rank() {
+                let rkk = r[k].abs();
+                for later in qr.pivoted().iter().skip(k + 1) {
+                    let rest = partial_sq(later, k).sqrt();
+                    assert!(
+                        rest <= rkk * (1.0 + 1e-7) + 1e-13 * scale,
+                        "pivot {k}: {rest} > {rkk}"
+                    );
+                }
+            }
+        }
+        qr
+    }
+
+    #[test]
+    fn pivoted_qr_reconstructs_and_pivots_on_the_largest_remaining_norm() {
+        // Eight deterministic 6-D columns of different scales (full rank 6).
+        let cols: [[f64; MAX_DIM]; 8] = core::array::from_fn(|j| {
+            core::array::from_fn(|i| ((3 * i + 7 * j) % 11) as f64 - 5.0 + 0.1 * (i * j) as f64)
+        });
+        let qr = check_factorization(&cols, 6);
+        assert_eq!(qr.rank(), 6);
+        // Rank 3: the later columns are combinations of the first three.
+        let mut deficient = cols;
+        for (j, col) in deficient.iter_mut().enumerate().skip(3) {
+            let t = j as f64;
+            for (i, x) in col.iter_mut().enumerate() {
+                *x = cols[0][i] * t - 2.0 * cols[1][i] + cols[2][i] / t;
+            }
+        }
+        assert_eq!(check_factorization(&deficient, 6).rank(), 3);
+    }
+
+    #[test]
+    fn downdated_norm_is_resummed_after_cancellation() {
+        // Column 1 is column 0 plus 1e-9 e_1: after the first step its
+        // downdated squared norm 1 + 1e-18 − 1 has cancelled to 0, yet its true
+        // remaining norm 1e-9 is far above the rank tolerance (~1e-13), so the
+        // rank is 2 only if the norm is summed again.
+        let mut cols = [[0.0; MAX_DIM]; 2];
+        cols[0][0] = 1.0;
+        cols[1][0] = 1.0;
+        cols[1][1] = 1e-9;
+        let qr = check_factorization(&cols, 6);
+        assert_eq!(qr.rank(), 2);
+        assert!((qr.pivoted()[1][1].abs() - 1e-9).abs() <= 1e-18);
+    }
 }
