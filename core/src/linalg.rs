@@ -648,7 +648,8 @@ fn tridiagonalize<T: Real>(n: usize, a: [[T; MAX_DIM]; MAX_DIM]) -> ([T; MAX_DIM
                 T::zero()
             }
         });
-        let beta = T::c(2.0) / v.iter().fold(T::zero(), |s, x| s + *x * *x);
+        // vᵀv = 2·norm·(norm + |x1|), as in [`Qr::new`].
+        let beta = T::one() / (norm * (norm + x1.abs()));
         let mut p = [T::zero(); MAX_DIM];
         for (i, (pi, ai)) in p.iter_mut().zip(a.iter()).enumerate() {
             if i > k {
@@ -666,7 +667,9 @@ fn tridiagonalize<T: Real>(n: usize, a: [[T; MAX_DIM]; MAX_DIM]) -> ([T; MAX_DIM
         let w: [T; MAX_DIM] = core::array::from_fn(|i| {
             p.get(i).copied().unwrap_or(T::zero()) - kk * v.get(i).copied().unwrap_or(T::zero())
         });
-        for (ai, (vi, wi)) in a.iter_mut().zip(v.iter().zip(w.iter())) {
+        // v and w vanish in rows 0..=k, so the update leaves those rows
+        // (and, by symmetry, those columns) as they are: skip the rows.
+        for (ai, (vi, wi)) in a.iter_mut().zip(v.iter().zip(w.iter())).skip(k + 1) {
             for (x, (vj, wj)) in ai.iter_mut().zip(v.iter().zip(w.iter())) {
                 *x -= *vi * *wj + *wi * *vj;
             }
