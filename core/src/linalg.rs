@@ -486,25 +486,28 @@ fn laguerre<T: Real>(d: &[T], e2: &[T; MAX_DIM], x0: T, upward: bool) -> Option<
     let n = T::c(d.len() as f64);
     let mut x = x0;
     for _ in 0..LAGUERRE_STEPS {
-        // inv = 1/q_{k−1}, q′_{k−1}, q″_{k−1}: one division per pivot.
-        let (mut inv, mut qp, mut qpp) = (T::one(), T::zero(), T::zero());
+        // Of the previous pivot: inv = 1/q, r = q′/q, rr = r², s = q″/q (one
+        // division per pivot). With t = e2/q_{k−1}:
+        // q_k′ = t·r − 1 and q_k″ = t·(s − 2·rr).
+        let (mut inv, mut r, mut rr, mut s) = (T::one(), T::zero(), T::zero(), T::zero());
         let (mut g, mut h) = (T::zero(), T::zero());
         let mut e2_prev = T::zero();
         for (dk, e2k) in d.iter().zip(e2.iter()) {
             let t = e2_prev * inv;
             let qk = *dk - x - t;
-            let qkp = t * qp * inv - T::one();
-            let qkpp = t * inv * (qpp - T::c(2.0) * qp * qp * inv);
+            let qkp = t * r - T::one();
+            let qkpp = t * (s - T::c(2.0) * rr);
             if qk == T::zero() {
                 // x is a root of a leading block, which outside the spectrum
                 // of T means of T itself (interlacing).
                 return Some(x);
             }
             inv = T::one() / qk;
-            let r = qkp * inv;
+            r = qkp * inv;
+            rr = r * r;
+            s = qkpp * inv;
             g += r;
-            h += r * r - qkpp * inv;
-            (qp, qpp) = (qkp, qkpp);
+            h += rr - s;
             e2_prev = *e2k;
         }
         let disc = ((n - T::one()) * (n * h - g * g)).max(T::zero()).sqrt();
