@@ -11,7 +11,8 @@
 //! [`GraspIn`](super::GraspIn), which accepts the same grasps and names
 //! the offending field when there is one. So the fast path changes speed,
 //! never answers or messages. Numbers are read by the JSON grammar and
-//! converted by `str::parse::<f64>` (correctly rounded).
+//! converted exactly (Clinger's fast path) or by `fast_float2`; both round
+//! correctly, as serde_json's `float_roundtrip` does.
 
 use super::{
     ModelIn, default_edges, frame_of, planar_wrenches, raw_wrenches, spatial_wrenches, wrench_count,
@@ -122,12 +123,7 @@ impl LineGrasp {
     }
 
     fn parse_opt(&mut self, line: &[u8]) -> Option<()> {
-        let text = std::str::from_utf8(line).ok()?;
-        let mut c = Cursor {
-            s: text.as_bytes(),
-            t: text,
-            i: 0,
-        };
+        let mut c = Cursor { s: line, i: 0 };
         let (mut contacts, mut wrenches) = (None, None);
         let mut model: Option<ModelIn> = None;
         let mut torque_scale: Option<Option<f64>> = None;
@@ -241,10 +237,12 @@ impl LineGrasp {
     }
 }
 
-/// A position in the line (`s` is `t` as bytes).
+/// A position in the line. The line is read as bytes, with no UTF-8 pass:
+/// every token the fast path accepts is ASCII (a key is compared with ASCII
+/// names, numbers and whitespace are ASCII), so a line with other bytes is
+/// refused here and judged by the serde path.
 struct Cursor<'a> {
     s: &'a [u8],
-    t: &'a str,
     i: usize,
 }
 
@@ -253,6 +251,34 @@ const POW10: [f64; 23] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
+
+/// The ASCII digits of `s` from `i` on, appended to the decimal `m`
+/// (wrapping: `m` is only used while it has at most 19 digits); returns
+/// the index after the last digit.
+fn digits(s: &[u8], mut i: usize, m: &mut u64) -> usize {
+    while let Some(v) = s.get(i..i + 8).and_then(eight_digits) {
+        *m = m.wrapping_mul(100_000_000).wrapping_add(v);
+        i += 8;
+    }
+    while let Some(&b) = s.get(i).filter(|b| b.is_ascii_digit()) {
+        *m = m.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
+        i += 1;
+    }
+    i
+}
+
+/// The value of 8 bytes if all are ASCII digits (the SWAR reduction of
+/// Lemire's fast_float: pairs, then quads, then the eight).
+fn eight_digits(b: &[u8]) -> Option<u64> {
+    let v = u64::from_le_bytes(b.try_into().ok()?);
+    let d = v.wrapping_sub(0x3030_3030_3030_3030);
+    if (v.wrapping_add(0x4646_4646_4646_4646) | d) & 0x8080_8080_8080_8080 != 0 {
+        return None;
+    }
+    let d = (d.wrapping_mul(10) + (d >> 8)) & 0x00ff_00ff_00ff_00ff;
+    let d = (d.wrapping_mul(100) + (d >> 16)) & 0x0000_ffff_0000_ffff;
+    Some((d.wrapping_mul(10_000) + (d >> 32)) & 0xffff_ffff)
+}
 
 impl<'a> Cursor<'a> {
     fn ws(&mut self) {
@@ -314,94 +340,70 @@ impl<'a> Cursor<'a> {
         self.i - start
     }
 
-    /// Digits into the decimal significand `m` (while it has at most 19
-    /// digits; `*k` counts them all); how many digits were read.
-    fn digits_into(&mut self, m: &mut u64, k: &mut usize) -> usize {
-        let start = self.i;
-        while *k + 8 <= 19 {
-            let Some(v) = self.eight_digits() else { break };
-            *m = *m * 100_000_000 + v;
-            *k += 8;
-            self.i += 8;
-        }
-        while let Some(&b) = self.s.get(self.i).filter(|b| b.is_ascii_digit()) {
-            if *k < 19 {
-                *m = *m * 10 + u64::from(b - b'0');
-            }
-            *k += 1;
-            self.i += 1;
-        }
-        self.i - start
-    }
-
-    /// The value of the next 8 bytes if all are ASCII digits (the SWAR
-    /// reduction of Lemire's fast_float: pairs, then quads, then the eight).
-    fn eight_digits(&self) -> Option<u64> {
-        let b: [u8; 8] = self.s.get(self.i..self.i + 8)?.try_into().ok()?;
-        let v = u64::from_le_bytes(b);
-        let d = v.wrapping_sub(0x3030_3030_3030_3030);
-        if (v.wrapping_add(0x4646_4646_4646_4646) | d) & 0x8080_8080_8080_8080 != 0 {
-            return None;
-        }
-        let d = (d.wrapping_mul(10) + (d >> 8)) & 0x00ff_00ff_00ff_00ff;
-        let d = (d.wrapping_mul(100) + (d >> 16)) & 0x0000_ffff_0000_ffff;
-        Some((d.wrapping_mul(10_000) + (d >> 32)) & 0xffff_ffff)
-    }
-
-    /// A JSON number (RFC 8259 grammar) as a finite f64, correctly rounded:
-    /// when the significand m ≤ 2^53 and |e| ≤ 22, m · 10^e is one exact
-    /// operand times (or over) another, so one IEEE operation rounds it
-    /// correctly (Clinger's fast path); otherwise `str::parse::<f64>`.
+    /// A JSON number (RFC 8259 grammar) as a finite f64, correctly rounded.
+    /// The grammar is checked here, and the significand m and exponent e
+    /// of m · 10^e are gathered on the way (eight digits at a time). When
+    /// m ≤ 2^53 and |e| ≤ 22, both are exact in f64, so one IEEE operation
+    /// rounds m · 10^e correctly (Clinger's fast path: most numbers of 16
+    /// or fewer digits). Any other number (17 significant digits, as 35 %
+    /// of what Python writes) goes to `fast_float2` (Eisel–Lemire with an
+    /// exact fallback: correctly rounded, as `str::parse` and serde_json's
+    /// `float_roundtrip`), which must read exactly the same text.
     fn number(&mut self) -> Option<f64> {
         self.ws();
-        let start = self.i;
-        let neg = self.s.get(self.i) == Some(&b'-');
-        if neg {
-            self.i += 1;
-        }
-        let (mut m, mut k) = (0u64, 0usize);
-        match self.s.get(self.i) {
-            Some(b'0') => self.i += 1,
-            Some(b'1'..=b'9') => {
-                self.digits_into(&mut m, &mut k);
-            }
+        let rest = self.s.get(self.i..)?;
+        let neg = rest.first() == Some(&b'-');
+        let start = usize::from(neg);
+        let mut m = 0u64;
+        let int_end = match rest.get(start..)? {
+            [b'0', b'0'..=b'9', ..] => return None,
+            [b'0', ..] => start + 1,
+            [b'1'..=b'9', ..] => digits(rest, start, &mut m),
             _ => return None,
-        }
-        let mut e: i64 = 0;
-        if self.s.get(self.i) == Some(&b'.') {
-            self.i += 1;
-            let before = k;
-            let f = self.digits_into(&mut m, &mut k);
-            (f > 0).then_some(())?;
-            e -= (k.min(19) - before.min(19)) as i64;
-        }
-        let mut exact = k <= 19;
-        if let Some(b'e' | b'E') = self.s.get(self.i) {
-            self.i += 1;
-            let sign = match self.s.get(self.i) {
-                Some(b'-') => {
-                    self.i += 1;
-                    -1
-                }
-                Some(b'+') => {
-                    self.i += 1;
-                    1
-                }
-                _ => 1,
-            };
-            let (mut x, mut kx) = (0u64, 0usize);
-            (self.digits_into(&mut x, &mut kx) > 0).then_some(())?;
-            exact &= kx <= 6;
-            e += sign * x as i64;
-        }
-        let v = if exact && m <= 1 << 53 && (-22..=22).contains(&e) {
-            let x = m as f64;
-            let p = *POW10.get(e.unsigned_abs() as usize)?;
-            let x = if e < 0 { x / p } else { x * p };
-            if neg { -x } else { x }
-        } else {
-            self.t.get(start..self.i)?.parse::<f64>().ok()?
         };
+        let mut end = int_end;
+        let mut frac = 0;
+        if rest.get(end) == Some(&b'.') {
+            let f_end = digits(rest, end + 1, &mut m);
+            frac = f_end - (end + 1);
+            if frac == 0 {
+                return None;
+            }
+            end = f_end;
+        }
+        let (mut exp, mut small_exp) = (0i64, true);
+        if let Some(b'e' | b'E') = rest.get(end) {
+            end += 1;
+            let neg_exp = rest.get(end) == Some(&b'-');
+            if let Some(b'-' | b'+') = rest.get(end) {
+                end += 1;
+            }
+            let mut x = 0u64;
+            let e_end = digits(rest, end, &mut x);
+            if e_end == end {
+                return None;
+            }
+            // At most 4 digits: |exp| < 10^4 (longer ones go to fast_float2).
+            small_exp = e_end - end <= 4;
+            if small_exp {
+                exp = if neg_exp { -(x as i64) } else { x as i64 };
+            }
+            end = e_end;
+        }
+        // Digits in m (leading zeros too: conservative); m is exact up to 19.
+        let n = int_end - start + frac;
+        let e = exp - frac as i64;
+        let v = match POW10.get(e.unsigned_abs() as usize) {
+            Some(&p) if small_exp && n <= 19 && m <= 1 << 53 => {
+                let x = if e < 0 { m as f64 / p } else { m as f64 * p };
+                if neg { -x } else { x }
+            }
+            _ => {
+                let (v, len) = fast_float2::parse_partial::<f64, _>(rest.get(..end)?).ok()?;
+                (len == end).then_some(v)?
+            }
+        };
+        self.i += end;
         v.is_finite().then_some(v)
     }
 
@@ -413,10 +415,18 @@ impl<'a> Cursor<'a> {
         if k == 0 || (k > 1 && self.s.get(start) == Some(&b'0')) {
             return None;
         }
+        if k > 3 {
+            return None;
+        }
         if let Some(b'.' | b'e' | b'E') = self.s.get(self.i) {
             return None;
         }
-        self.t.get(start..self.i)?.parse::<u8>().ok()
+        let v = self
+            .s
+            .get(start..self.i)?
+            .iter()
+            .fold(0u32, |v, &d| v * 10 + u32::from(d - b'0'));
+        u8::try_from(v).ok()
     }
 
     /// `[x, ...]` into `out`; the count, `None` if more than `out` holds.
@@ -519,7 +529,6 @@ mod tests {
     fn num(s: &str) -> Option<f64> {
         let mut c = Cursor {
             s: s.as_bytes(),
-            t: s,
             i: 0,
         };
         let v = c.number()?;
@@ -592,7 +601,8 @@ mod tests {
     #[test]
     fn non_json_numbers_are_refused() {
         for s in [
-            "", "-", "01", "1.", ".5", "+1", "1e", "1e+", "inf", "NaN", "0x10", "1e400", "- 1",
+            "", "-", "01", "-01", "00", "1.", "1.e5", "-.5", ".5", "+1", "1e", "1e+", "1.5e",
+            "inf", "-inf", "NaN", "0x10", "1e400", "-1e400", "- 1", "1_0",
         ] {
             assert_eq!(num(s), None, "{s:?}");
         }

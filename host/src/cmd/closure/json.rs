@@ -4,6 +4,12 @@
 //! `writer_matches_serde` checks this byte for byte against
 //! `serde_json::to_vec` of [`Report`](super::Report)). Field names and order
 //! are those of [`Report`](super::Report), the CLI contract.
+//!
+//! Formatting a float is most of the cost, and a report repeats floats: a
+//! simplex grasp's `inner_forces` are its `forces`, and the `mmi` values
+//! are two of them. So the bytes of the `forces` (or `inner_forces`) are
+//! remembered and copied where the same float (bit for bit) comes again:
+//! formatting is deterministic, so the output is the same.
 
 use super::{Parts, epsilon_fields, verdict_name, warnings};
 use fixel_core::Wrenches;
@@ -22,19 +28,25 @@ pub(super) fn write<const W: usize>(out: &mut Vec<u8>, g: &Wrenches<f64, W>, p: 
     o.uint("rank", c.map(|c| c.rank));
     o.bool("c_determinate", c.map(|c| c.c_determinate));
     o.num("margin", c.and_then(|c| c.margin));
-    o.nums(
-        "forces",
-        c.and_then(|c| c.forces.as_ref()).and_then(|f| f.get(..m)),
-    );
+    let forces = c.and_then(|c| c.forces.as_ref()).and_then(|f| f.get(..m));
+    let mut seen = Seen::default();
+    o.key("forces");
+    seen.nums(o.out, forces);
     o.bool("simplex", simplex.map(Option::is_some));
-    o.nums("inner_forces", inner.and_then(|s| s.lambda.get(..s.len)));
+    o.key("inner_forces");
+    let lambda = inner.and_then(|s| s.lambda.get(..s.len));
+    match (lambda, forces) {
+        (Some(l), Some(f)) if same_bits(l, f) => o.out.extend_from_within(seen.array.clone()),
+        _ => seen.nums(o.out, lambda),
+    }
     o.key("mmi");
     match inner {
         Some(s) => {
-            let mut mmi = Obj::new(o.out);
-            mmi.num("max", Some(s.max));
-            mmi.num("min", Some(s.min));
-            mmi.end();
+            o.out.extend_from_slice(b"{\"max\":");
+            seen.float(o.out, s.max);
+            o.out.extend_from_slice(b",\"min\":");
+            seen.float(o.out, s.min);
+            o.out.push(b'}');
         }
         None => o.out.extend_from_slice(b"null"),
     }
@@ -82,6 +94,7 @@ impl<'a> Obj<'a> {
     }
 
     /// `"name":` (names are plain ASCII identifiers: nothing to escape).
+    #[inline(always)]
     fn key(&mut self, name: &str) {
         if !self.first {
             self.out.push(b',');
@@ -92,6 +105,7 @@ impl<'a> Obj<'a> {
         self.out.extend_from_slice(b"\":");
     }
 
+    #[inline(always)]
     fn str(&mut self, name: &str, v: Option<&str>) {
         self.key(name);
         match v {
@@ -105,6 +119,7 @@ impl<'a> Obj<'a> {
         }
     }
 
+    #[inline(always)]
     fn uint(&mut self, name: &str, v: Option<usize>) {
         self.key(name);
         match v {
@@ -115,6 +130,7 @@ impl<'a> Obj<'a> {
         }
     }
 
+    #[inline(always)]
     fn bool(&mut self, name: &str, v: Option<bool>) {
         self.key(name);
         self.out.extend_from_slice(match v {
@@ -124,6 +140,7 @@ impl<'a> Obj<'a> {
         });
     }
 
+    #[inline(always)]
     fn num(&mut self, name: &str, v: Option<f64>) {
         self.key(name);
         match v {
@@ -132,6 +149,7 @@ impl<'a> Obj<'a> {
         }
     }
 
+    #[inline(always)]
     fn nums(&mut self, name: &str, v: Option<&[f64]>) {
         self.key(name);
         match v {
@@ -150,9 +168,74 @@ impl<'a> Obj<'a> {
     }
 }
 
-/// A float as serde_json writes it: shortest round-trip digits, `null` if not finite.
+/// Whether two float slices are equal bit for bit.
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+/// Most array elements [`Seen`] remembers.
+const SEEN: usize = 16;
+
+/// Where the floats of the last array written by [`Seen::nums`] are in the
+/// output: the whole array (brackets included), and each of its first
+/// [`SEEN`] elements.
+#[derive(Default)]
+struct Seen {
+    array: std::ops::Range<usize>,
+    bits: [u64; SEEN],
+    at: [(usize, usize); SEEN],
+    len: usize,
+}
+
+impl Seen {
+    /// `[x, ...]` or `null`, remembering where each float went.
+    fn nums(&mut self, out: &mut Vec<u8>, v: Option<&[f64]>) {
+        self.len = 0;
+        let Some(xs) = v else {
+            self.array = 0..0;
+            out.extend_from_slice(b"null");
+            return;
+        };
+        let start = out.len();
+        out.push(b'[');
+        for (k, &x) in xs.iter().enumerate() {
+            if k > 0 {
+                out.push(b',');
+            }
+            let from = out.len();
+            float(out, x);
+            if let (Some(b), Some(a)) = (self.bits.get_mut(k), self.at.get_mut(k)) {
+                *b = x.to_bits();
+                *a = (from, out.len());
+                self.len = k + 1;
+            }
+        }
+        out.push(b']');
+        self.array = start..out.len();
+    }
+
+    /// `x` as [`float`] writes it, copied from the last array when it is there.
+    fn float(&self, out: &mut Vec<u8>, x: f64) {
+        let bits = x.to_bits();
+        let hit = self
+            .bits
+            .iter()
+            .zip(&self.at)
+            .take(self.len)
+            .find(|(b, _)| **b == bits);
+        match hit {
+            Some((_, &(from, to))) => out.extend_from_within(from..to),
+            None => float(out, x),
+        }
+    }
+}
+
+/// A float as serde_json writes it: shortest round-trip digits, `null` if
+/// not finite. 1.0 (the usual torque scale) is written without formatting.
 fn float(out: &mut Vec<u8>, x: f64) {
-    if x.is_finite() {
+    if x == 1.0 {
+        out.extend_from_slice(b"1.0");
+    } else if x.is_finite() {
         out.extend_from_slice(zmij::Buffer::new().format_finite(x).as_bytes());
     } else {
         out.extend_from_slice(b"null");
