@@ -96,6 +96,17 @@ impl From<ModelIn> for ContactModel<f64> {
     }
 }
 
+/// The top-level keys of a `fixel closure` input (`description` is free
+/// text for the reader; any other key is an error).
+pub const GRASP_KEYS: [&str; 6] = [
+    "contacts",
+    "wrenches",
+    "model",
+    "torque_scale",
+    "reference_point",
+    "description",
+];
+
 /// A grasp as given in a file: either `contacts` (with `model`,
 /// `torque_scale`, `reference_point`) or raw `wrenches`.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq, Default)]

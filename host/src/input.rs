@@ -2,7 +2,8 @@
 //! structs, with errors that name the file and the field path (`contacts[2].n`).
 
 use crate::error::{CliError, input_err};
-use serde::de::DeserializeOwned;
+use serde::de::{DeserializeOwned, IgnoredAny};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// The format of an input file.
@@ -60,4 +61,35 @@ pub fn load<T: DeserializeOwned>(path: &Path) -> Result<T, CliError> {
         Format::Toml => from_toml_str(&text),
     };
     parsed.map_err(|e| e.at(&path.display().to_string()))
+}
+
+/// Fails on the first top-level key of `text` that is not in `allowed` (a
+/// typo such as `wrenchs` must not be ignored silently). `text` must
+/// already have parsed as the document's type.
+pub fn reject_unknown_keys(text: &str, format: Format, allowed: &[&str]) -> Result<(), CliError> {
+    let keys: BTreeMap<String, IgnoredAny> = match format {
+        Format::Json => from_json_str(text)?,
+        Format::Toml => from_toml_str(text)?,
+    };
+    match keys.keys().find(|k| !allowed.contains(&k.as_str())) {
+        Some(k) => Err(input_err(format!(
+            "field `{k}`: unknown field, expected one of {}",
+            allowed
+                .iter()
+                .map(|a| format!("`{a}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// [`load`], and every top-level key must be in `allowed`.
+pub fn load_known<T: DeserializeOwned>(path: &Path, allowed: &[&str]) -> Result<T, CliError> {
+    let value: T = load(path)?;
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| input_err(format!("{}: cannot read: {e}", path.display())))?;
+    reject_unknown_keys(&text, Format::of(path), allowed)
+        .map_err(|e| e.at(&path.display().to_string()))?;
+    Ok(value)
 }

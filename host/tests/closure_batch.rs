@@ -1,4 +1,4 @@
-//! `fixel closure --batch`: one result per line in input order, whatever the
+//! `fixel closure` input handling. `--batch`: one result per line in input order, whatever the
 //! thread count; the same report as for a single file; bad lines reported per
 //! line with the field and the line number; blank lines and CRLF endings.
 
@@ -22,7 +22,7 @@ const GOOD: [&str; 4] = [
     r#"{"wrenches":[[1,0,0],[0,1,0],[0,0,1],[-1,-1,-1]]}"#,
     r#"{"contacts": [{"p": [0.5, 0, 0], "n": [-1, 0, 0]}, {"p": [-0.5, 0, 0], "n": [1, 0, 0]}], "model": {"coulomb": {"mu": 0.5, "edges": 8}}}"#,
     r#"{"wrenches":[[1,0],[0,1],[-1,-1]]}"#,
-    r#"{"contacts":[{"p":[1,0],"n":[-1,0]}],"note":"unknown keys are ignored"}"#,
+    r#"{"contacts":[{"p":[1,0],"n":[-1,0]}],"description":"free text, as in the other inputs"}"#,
 ];
 
 #[test]
@@ -70,12 +70,13 @@ fn batch_lines_match_single_files_in_order_for_any_thread_count() {
 #[test]
 fn bad_lines_are_reported_per_line_and_the_rest_analysed() {
     let text = format!(
-        "{}\r\n\n   \n{}\n{}\n{}\nnot json\n{}",
+        "{}\r\n\n   \n{}\n{}\n{}\nnot json\n{}\n{}",
         GOOD[0],
         r#"{"contacts":[{"p":[0,0],"n":[1,0,0]}]}"#,
         r#"{"contacts":[{"p":[1,0],"n":[-2,0]}]}"#,
         r#"{"wrenches":[[1,0],[0,1]],"contacts":[{"p":[1,0],"n":[-1,0]}]}"#,
-        GOOD[2]
+        GOOD[2],
+        r#"{"wrenches":[[1,0],[0,1],[-1,-1]],"wrenchs":[[1,0]]}"#
     );
     let batch = temp("bad.jsonl", &text);
     let b = batch.to_str().unwrap();
@@ -86,7 +87,7 @@ fn bad_lines_are_reported_per_line_and_the_rest_analysed() {
         .lines()
         .map(|l| serde_json::from_str(l).unwrap())
         .collect();
-    assert_eq!(rows.len(), 6);
+    assert_eq!(rows.len(), 7);
     assert_eq!(rows[0]["closure"], "form");
     assert_eq!(rows[5]["closure"], "form");
     let err = |k: usize, line: u64, needle: &str| {
@@ -101,12 +102,14 @@ fn bad_lines_are_reported_per_line_and_the_rest_analysed() {
     err(2, 5, "field `contacts[0].n`: not a unit vector (length 2)");
     err(3, 6, "give either `contacts` or `wrenches`, not both");
     err(4, 7, "expected");
+    // A misspelt key is an error, not silently ignored.
+    err(6, 9, "field `wrenchs`: unknown field");
     let stderr = String::from_utf8(o.stderr).unwrap();
     assert!(
         stderr.contains("bad.jsonl:4: field `contacts[0].n`"),
         "{stderr}"
     );
-    assert!(stderr.contains("4 line(s)"), "{stderr}");
+    assert!(stderr.contains("5 line(s)"), "{stderr}");
     // --normalize accepts the long normal.
     let o = fixel(&["closure", "--batch", b, "--json", "--normalize"]);
     let out = String::from_utf8(o.stdout).unwrap();
@@ -140,4 +143,35 @@ fn only_needs_json_and_leaves_other_fields_null() {
     ]);
     assert_eq!(o.status.code(), Some(2));
     let _ = std::fs::remove_file(batch);
+}
+
+#[test]
+fn a_misspelt_key_in_a_grasp_file_is_an_error_naming_it() {
+    let json = temp(
+        "typo.json",
+        r#"{"wrenches":[[1,0],[-1,0]],"torque_scal":2}"#,
+    );
+    let toml = temp(
+        "typo.toml",
+        "wrenches = [[1, 0], [-1, 0]]\nmodle = \"frictionless\"\n",
+    );
+    for (p, key) in [(&json, "torque_scal"), (&toml, "modle")] {
+        let o = fixel(&["closure", p.to_str().unwrap(), "--json"]);
+        assert_eq!(o.status.code(), Some(2));
+        let err = String::from_utf8(o.stderr).unwrap();
+        assert!(
+            err.contains(&format!("field `{key}`: unknown field")),
+            "{err}"
+        );
+        assert!(err.contains(p.to_str().unwrap()), "{err}");
+    }
+    // `description` is the free-text key.
+    let ok = temp(
+        "desc.json",
+        r#"{"wrenches":[[1,0],[-1,0]],"description":"a pinch"}"#,
+    );
+    assert!(fixel(&["closure", ok.to_str().unwrap()]).status.success());
+    for p in [json, toml, ok] {
+        let _ = std::fs::remove_file(p);
+    }
 }

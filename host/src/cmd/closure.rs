@@ -1,8 +1,8 @@
 //! `fixel closure`: form / relative form closure and quality of a grasp.
 
 use crate::error::{CliError, input_err};
-use crate::grasp::{CAPACITY, GraspIn, WrenchSource, line};
-use crate::input::{from_json_str, load};
+use crate::grasp::{CAPACITY, GRASP_KEYS, GraspIn, WrenchSource, line};
+use crate::input::{Format, from_json_str, load_known, reject_unknown_keys};
 use fixel_core::{
     Analysis, Closure, Epsilon, Error, Options, SimplexGrasp, Singular, Verdict, Wrenches, analyze,
 };
@@ -312,7 +312,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let io = |e: std::io::Error| CliError::Internal(e.to_string());
     let mut buf = Vec::new();
     for path in &args.files {
-        let grasp: GraspIn = load(path)?;
+        let grasp: GraspIn = load_known(path, &GRASP_KEYS)?;
         let name = path.display().to_string();
         buf.clear();
         if args.json {
@@ -344,6 +344,7 @@ fn batch_line(
     let text =
         std::str::from_utf8(line).map_err(|e| input_err(format!("the line is not UTF-8: {e}")))?;
     let g: GraspIn = from_json_str(text)?;
+    reject_unknown_keys(text, Format::Json, &GRASP_KEYS)?;
     by_capacity!(g.wrench_count(), emit, &g, args, &label, out)
 }
 
