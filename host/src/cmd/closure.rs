@@ -638,7 +638,8 @@ mod tests {
         let mut grasps = random_grasps(400, 11);
         let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../examples/grasps");
         for e in std::fs::read_dir(dir).expect("examples") {
-            grasps.push(load(&e.expect("entry").path()).expect("example parses"));
+            grasps
+                .push(load_known(&e.expect("entry").path(), &GRASP_KEYS).expect("example parses"));
         }
         let mut seen_warning = false;
         for (k, g) in grasps.iter().enumerate() {
