@@ -179,5 +179,26 @@ fn bad_input_exits_2_naming_file_and_field() {
     assert_eq!(out.status.code(), Some(2));
     let e = String::from_utf8_lossy(&out.stderr);
     assert!(e.contains("hexagon.json") && e.contains("--hk-svg"), "{e}");
+    // A self-intersecting outline (a bow tie) and a hole outside the part:
+    // polygon parts get the same checks as every other polygon input.
+    for (text, needle) in [
+        (
+            r#"{"outer": [[0, 0], [2, 2], [2, 0], [0, 2]]}"#,
+            "field `outer`: boundary is self-intersecting",
+        ),
+        (
+            r#"{"outer": [[0, 0], [2, 0], [2, 2], [0, 2]], "holes": [[[3, 3], [4, 3], [4, 4]]]}"#,
+            "field `holes[0][0]`: hole vertex lies outside the part",
+        ),
+    ] {
+        std::fs::write(&f, text).unwrap();
+        let out = fixel()
+            .args(["regions", f.to_str().unwrap()])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2));
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(e.contains("bad.json") && e.contains(needle), "{e}");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

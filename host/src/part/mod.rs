@@ -69,25 +69,11 @@ pub fn signed_area(pts: &[[f64; 2]]) -> f64 {
 }
 
 impl Polygon {
-    /// Checks vertex counts, finiteness and non-zero area.
-    pub fn validate(&self) -> Result<(), String> {
-        let ring = |r: &[[f64; 2]], name: &str| -> Result<(), String> {
-            if r.len() < 3 {
-                return Err(format!("{name}: a polygon needs at least 3 vertices"));
-            }
-            if r.iter().flatten().any(|x| !x.is_finite()) {
-                return Err(format!("{name}: a coordinate is not finite"));
-            }
-            if signed_area(r).abs() <= 0.0 {
-                return Err(format!("{name}: the polygon has zero area"));
-            }
-            Ok(())
-        };
-        ring(&self.outer, "outer")?;
-        for (k, h) in self.holes.iter().enumerate() {
-            ring(h, &format!("holes[{k}]"))?;
-        }
-        Ok(())
+    /// Checks the outline and holes as every polygon input is checked
+    /// ([`crate::mesh::validate_polygon`]: vertex counts, finite points, no
+    /// zero-length edge, no self-intersection, non-zero area, holes inside).
+    pub fn validate(&self) -> Result<(), CliError> {
+        crate::mesh::validate_polygon(&self.outer, &self.holes)
     }
     /// The outline counter-clockwise, holes clockwise.
     pub fn normalized(&self) -> Polygon {
@@ -419,7 +405,7 @@ impl PartFile {
                     outer: o.clone(),
                     holes: self.holes.clone(),
                 };
-                p.validate().map_err(|e| field_error("", &e))?;
+                p.validate()?;
                 Ok(Shape::Polygon(p))
             }
         }
