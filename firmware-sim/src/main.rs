@@ -13,7 +13,7 @@
 
 use fixel_core::wire::{
     self, CONTROLLER_NODE, Frame, MAX_FRAME, Message, PLANNER_NODE, ReplanReason, Request,
-    SERVICE_PLAN, SERVICE_TELEMETRY, SafeReason, State, limits,
+    SafeReason, State,
 };
 use fixel_firmware_sim::{Controller, Histogram, LinkView, Scenario, Sensors, state_seconds};
 use iceoryx2::node::NodeView;
@@ -70,16 +70,6 @@ fn parse_args() -> Result<Args, (i32, String)> {
         return Err((2, "give a SCENARIO.json".to_string()));
     }
     Ok(a)
-}
-
-/// The iceoryx2 config for a domain: the domain becomes the resource prefix.
-pub fn domain_config(domain: Option<&str>) -> Result<Config, String> {
-    let mut config = Config::global_config().clone();
-    if let Some(d) = domain {
-        config.global.prefix =
-            FileName::new(d.as_bytes()).map_err(|e| format!("bad domain `{d}`: {e:?}"))?;
-    }
-    Ok(config)
 }
 
 type Client = iceoryx2::port::client::Client<ipc::Service, [u8], (), [u8], ()>;
@@ -154,38 +144,22 @@ fn run() -> Result<i32, (i32, String)> {
         .map_err(|e| (2, format!("{}: field {e}", args.scenario)))?;
 
     let link_err = |e: &dyn std::fmt::Debug| (1, format!("iceoryx2: {e:?}"));
-    let config = domain_config(args.domain.as_deref()).map_err(|e| (2, e))?;
+    let config =
+        fixel_link::domain_config(args.domain.as_deref()).map_err(|e| (2, e.to_string()))?;
     let node = NodeBuilder::new()
         .name(&NodeName::new(CONTROLLER_NODE).map_err(|e| link_err(&e))?)
         .config(&config)
         .create::<ipc::Service>()
         .map_err(|e| link_err(&e))?;
     let _ = node.try_cleanup_dead_nodes();
-    let plan_service = node
-        .service_builder(&SERVICE_PLAN.try_into().map_err(|e| link_err(&e))?)
-        .request_response::<[u8], [u8]>()
-        .max_clients(limits::MAX_CLIENTS)
-        .max_servers(limits::MAX_SERVERS)
-        .max_active_requests_per_client(limits::MAX_ACTIVE_REQUESTS)
-        .max_nodes(limits::MAX_NODES)
-        .open_or_create()
-        .map_err(|e| link_err(&e))?;
+    let plan_service = fixel_link::open_plan_service(&node).map_err(|e| link_err(&e))?;
     let client = plan_service
         .client_builder()
         .initial_max_slice_len(MAX_FRAME)
         .allocation_strategy(AllocationStrategy::Static)
         .create()
         .map_err(|e| link_err(&e))?;
-    let telemetry_service = node
-        .service_builder(&SERVICE_TELEMETRY.try_into().map_err(|e| link_err(&e))?)
-        .publish_subscribe::<[u8]>()
-        .subscriber_max_buffer_size(limits::TELEMETRY_BUFFER)
-        .history_size(0)
-        .max_publishers(limits::TELEMETRY_PORTS)
-        .max_subscribers(limits::TELEMETRY_PORTS)
-        .max_nodes(limits::MAX_NODES)
-        .open_or_create()
-        .map_err(|e| link_err(&e))?;
+    let telemetry_service = fixel_link::open_telemetry_service(&node).map_err(|e| link_err(&e))?;
     let publisher: Publisher = telemetry_service
         .publisher_builder()
         .initial_max_slice_len(MAX_FRAME)

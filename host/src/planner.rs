@@ -7,7 +7,7 @@
 //! for contacts sent by the controller. Plans are cached per part id.
 //!
 //! [`serve`] runs it as an iceoryx2 request/response server on
-//! [`SERVICE_PLAN`], subscribes to [`SERVICE_TELEMETRY`] (counting messages
+//! [`wire::SERVICE_PLAN`], subscribes to [`wire::SERVICE_TELEMETRY`] (counting messages
 //! and gaps in the tick sequence), cleans up after dead peers
 //! (`try_cleanup_dead_nodes`), and keeps going after any malformed frame.
 
@@ -16,8 +16,7 @@ use crate::error::{CliError, input_err};
 use crate::grasp::{ContactIn, GraspIn, ModelIn};
 use fixel_core::wire::{
     self, Ack, Band, Contact, ContactSet, ErrorCode, ErrorReply, Frame, MAX_CONTACTS, MAX_FRAME,
-    Message, Model, PLANNER_NODE, Plan, PlannedContact, Request, SERVICE_PLAN, SERVICE_TELEMETRY,
-    limits,
+    Message, Model, PLANNER_NODE, Plan, PlannedContact, Request,
 };
 use iceoryx2::prelude::*;
 use serde::Deserialize;
@@ -374,17 +373,10 @@ impl Planner {
     }
 }
 
-/// The iceoryx2 config for a domain (the domain is the resource prefix).
+/// The iceoryx2 configuration of `--domain` ([`fixel_link::domain_config`]);
+/// a bad domain is bad input.
 pub fn domain_config(domain: Option<&str>) -> Result<Config, CliError> {
-    let mut config = Config::global_config().clone();
-    if let Some(d) = domain {
-        config.global.prefix = FileName::new(d.as_bytes()).map_err(|e| {
-            input_err(format!(
-                "--domain `{d}`: not a valid file name prefix ({e:?})"
-            ))
-        })?;
-    }
-    Ok(config)
+    fixel_link::domain_config(domain).map_err(|e| input_err(format!("--domain: {}", e.0)))
 }
 
 /// Removes a finished domain's one persistent file, iceoryx2's per-domain node
@@ -399,30 +391,6 @@ pub fn remove_domain_counter(domain: &str) {
             }
         }
     }
-}
-
-/// A request/response service of byte frames (the plan service's type).
-pub type BytesService = iceoryx2::service::port_factory::request_response::PortFactory<
-    ipc::Service,
-    [u8],
-    (),
-    [u8],
-    (),
->;
-
-/// Opens (or creates) the plan request/response service with the protocol's
-/// limits: the one declaration every host-side client and server uses, so
-/// their service settings cannot drift apart (firmware-sim declares the same
-/// settings from the same `wire::limits`).
-pub fn open_plan_service(node: &Node<ipc::Service>) -> Result<BytesService, CliError> {
-    node.service_builder(&SERVICE_PLAN.try_into().map_err(ipc_err)?)
-        .request_response::<[u8], [u8]>()
-        .max_clients(limits::MAX_CLIENTS)
-        .max_servers(limits::MAX_SERVERS)
-        .max_active_requests_per_client(limits::MAX_ACTIVE_REQUESTS)
-        .max_nodes(limits::MAX_NODES)
-        .open_or_create()
-        .map_err(ipc_err)
 }
 
 fn ipc_err(e: impl std::fmt::Debug) -> CliError {
@@ -557,23 +525,14 @@ pub fn serve(planner: &mut Planner, opts: ServeOptions) -> Result<Stats, CliErro
         .create::<ipc::Service>()
         .map_err(ipc_err)?;
     planner.stats.dead_nodes_cleaned += node.try_cleanup_dead_nodes().cleanups;
-    let service = open_plan_service(&node)?;
+    let service = fixel_link::open_plan_service(&node).map_err(ipc_err)?;
     let server = service
         .server_builder()
         .initial_max_slice_len(MAX_FRAME)
         .allocation_strategy(AllocationStrategy::Static)
         .create()
         .map_err(ipc_err)?;
-    let telemetry = node
-        .service_builder(&SERVICE_TELEMETRY.try_into().map_err(ipc_err)?)
-        .publish_subscribe::<[u8]>()
-        .subscriber_max_buffer_size(limits::TELEMETRY_BUFFER)
-        .history_size(0)
-        .max_publishers(limits::TELEMETRY_PORTS)
-        .max_subscribers(limits::TELEMETRY_PORTS)
-        .max_nodes(limits::MAX_NODES)
-        .open_or_create()
-        .map_err(ipc_err)?;
+    let telemetry = fixel_link::open_telemetry_service(&node).map_err(ipc_err)?;
     let subscriber = telemetry.subscriber_builder().create().map_err(ipc_err)?;
     (opts.on_ready)();
 

@@ -2,7 +2,7 @@
 //! it must answer every one (an error frame for each bad one), keep answering
 //! valid requests correctly in between, and stay up.
 
-use fixel_core::wire::{self, ErrorCode, Frame, MAX_FRAME, Message, Request, SERVICE_PLAN, limits};
+use fixel_core::wire::{self, ErrorCode, Frame, MAX_FRAME, Message, Request};
 use fixel_tests::ipc::{Domain, Proc, planner_stats};
 use iceoryx2::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -34,21 +34,12 @@ fn ipc_hostile_frames_are_answered_with_errors_and_valid_requests_still_served()
     let sc = d.scenario("s.json", |_| {});
     let planner = Proc::planner(&d, &sc);
 
-    let mut config = Config::global_config().clone();
-    config.global.prefix = FileName::new(d.name.as_bytes()).unwrap();
+    let config = fixel_link::domain_config(Some(&d.name)).unwrap();
     let node = NodeBuilder::new()
         .config(&config)
         .create::<ipc::Service>()
         .unwrap();
-    let service = node
-        .service_builder(&SERVICE_PLAN.try_into().unwrap())
-        .request_response::<[u8], [u8]>()
-        .max_clients(limits::MAX_CLIENTS)
-        .max_servers(limits::MAX_SERVERS)
-        .max_active_requests_per_client(limits::MAX_ACTIVE_REQUESTS)
-        .max_nodes(limits::MAX_NODES)
-        .open_or_create()
-        .unwrap();
+    let service = fixel_link::open_plan_service(&node).unwrap();
     let client = service
         .client_builder()
         .initial_max_slice_len(4 * MAX_FRAME)

@@ -40,10 +40,9 @@ pub use wait::Wait;
 
 use crate::cmd::demo::BUNDLED_SCENARIO;
 use crate::error::CliError;
-use crate::planner::{Planner, Poll, domain_config, load_catalog, open_plan_service};
+use crate::planner::{Planner, Poll, domain_config, load_catalog};
 use fixel_core::wire::{
-    self, Checks, Frame, MAX_FRAME, Message, Request, SERVICE_TELEMETRY, SafeReason, State,
-    Telemetry, limits,
+    self, Checks, Frame, MAX_FRAME, Message, Request, SafeReason, State, Telemetry,
 };
 use iceoryx2::prelude::*;
 use serde_json::{Map, Value, json};
@@ -355,7 +354,7 @@ fn bench(args: &Args, domain: &str, scenario: &Path) -> Result<(), CliError> {
         .config(&config)
         .create::<ipc::Service>()
         .map_err(internal)?;
-    let service = open_plan_service(&node)?;
+    let service = fixel_link::open_plan_service(&node).map_err(internal)?;
     let mut plan_ipc = Map::new();
     let mut planner_stats = Map::new();
     let mut telemetry = Value::Null;
@@ -549,16 +548,7 @@ fn in_process(req: &[u8]) -> Result<Value, CliError> {
 
 /// Publishes telemetry at 1 kHz for `secs` seconds; returns what was sent.
 fn publish_telemetry(node: &Node<ipc::Service>, secs: u64) -> Result<Value, CliError> {
-    let ts = node
-        .service_builder(&SERVICE_TELEMETRY.try_into().map_err(internal)?)
-        .publish_subscribe::<[u8]>()
-        .subscriber_max_buffer_size(limits::TELEMETRY_BUFFER)
-        .history_size(0)
-        .max_publishers(limits::TELEMETRY_PORTS)
-        .max_subscribers(limits::TELEMETRY_PORTS)
-        .max_nodes(limits::MAX_NODES)
-        .open_or_create()
-        .map_err(internal)?;
+    let ts = fixel_link::open_telemetry_service(node).map_err(internal)?;
     let publisher = ts
         .publisher_builder()
         .initial_max_slice_len(MAX_FRAME)

@@ -12,8 +12,9 @@
 use super::wait::{GIVE_UP, Wait, poll_until};
 use super::{internal, ns_per_call, ready};
 use crate::error::CliError;
-use crate::planner::{BytesService, Poll, ServerWait, domain_config};
+use crate::planner::{Poll, ServerWait, domain_config};
 use fixel_core::wire::MAX_FRAME;
+use fixel_link::PlanService;
 use iceoryx2::port::client::Client as IxClient;
 use iceoryx2::port::listener::Listener;
 use iceoryx2::port::notifier::Notifier;
@@ -32,7 +33,9 @@ pub const REQUEST_SENT: &str = "fixel/bench/bare/request-sent";
 /// Event: a response was sent (server → client).
 pub const RESPONSE_SENT: &str = "fixel/bench/bare/response-sent";
 
-fn open(node: &Node<ipc::Service>) -> Result<BytesService, CliError> {
+/// The bare echo: a request/response service of byte frames like the plan
+/// service, with iceoryx2's default limits.
+fn open(node: &Node<ipc::Service>) -> Result<PlanService, CliError> {
     node.service_builder(&SERVICE.try_into().map_err(internal)?)
         .request_response::<[u8], [u8]>()
         .open_or_create()
