@@ -43,6 +43,18 @@ pub enum Verdict {
     NotClosed,
 }
 
+impl Verdict {
+    /// The verdict of wrenches that positively span their span, of rank `r`
+    /// in an `n`-dimensional wrench space: form closure when `r == n`.
+    fn closed(r: usize, n: usize) -> Verdict {
+        if r == n {
+            Verdict::Form
+        } else {
+            Verdict::Relative { rank: r }
+        }
+    }
+}
+
 /// The result of [`closure`].
 #[derive(Clone, Copy, Debug)]
 pub struct Closure<T, const W: usize> {
@@ -245,11 +257,7 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
             out.margin = Some(t);
             out.forces = Some(forces);
             if t > Tol::margin::<T>() {
-                out.verdict = if r == n {
-                    Verdict::Form
-                } else {
-                    Verdict::Relative { rank: r }
-                };
+                out.verdict = Verdict::closed(r, n);
                 out.escape_twist = complement.map(|d| g.twist_from_dual(d));
             } else {
                 let d = escape_from(&duals);
@@ -283,11 +291,7 @@ fn simplex_closure<T: Real, const W: usize>(
         verify_equilibrium(g, &lam, tol_res)?;
         out.margin = Some(sg.min);
         out.forces = Some(lam);
-        out.verdict = if r == n {
-            Verdict::Form
-        } else {
-            Verdict::Relative { rank: r }
-        };
+        out.verdict = Verdict::closed(r, n);
         out.escape_twist = complement.map(|d| g.twist_from_dual(d));
     } else {
         if sg.min >= -tol {
