@@ -72,9 +72,8 @@ fn parse_args() -> Result<Args, (i32, String)> {
     Ok(a)
 }
 
-type Client = iceoryx2::port::client::Client<ipc::Service, [u8], (), [u8], ()>;
+use fixel_link::{FrameClient as Client, FramePublisher as Publisher};
 type Pending = iceoryx2::pending_response::PendingResponse<ipc::Service, [u8], (), [u8], ()>;
-type Publisher = iceoryx2::port::publisher::Publisher<ipc::Service, [u8], ()>;
 
 struct Outstanding {
     id: u32,
@@ -153,19 +152,10 @@ fn run() -> Result<i32, (i32, String)> {
         .map_err(|e| link_err(&e))?;
     let _ = node.try_cleanup_dead_nodes();
     let plan_service = fixel_link::open_plan_service(&node).map_err(|e| link_err(&e))?;
-    let client = plan_service
-        .client_builder()
-        .initial_max_slice_len(MAX_FRAME)
-        .allocation_strategy(AllocationStrategy::Static)
-        .create()
-        .map_err(|e| link_err(&e))?;
+    let client = fixel_link::frame_client(&plan_service).map_err(|e| link_err(&e))?;
     let telemetry_service = fixel_link::open_telemetry_service(&node).map_err(|e| link_err(&e))?;
-    let publisher: Publisher = telemetry_service
-        .publisher_builder()
-        .initial_max_slice_len(MAX_FRAME)
-        .allocation_strategy(AllocationStrategy::Static)
-        .create()
-        .map_err(|e| link_err(&e))?;
+    let publisher: Publisher =
+        fixel_link::frame_publisher(&telemetry_service).map_err(|e| link_err(&e))?;
 
     let rate = scenario.rate_hz;
     let period = Duration::from_nanos(1_000_000_000 / u64::from(rate));

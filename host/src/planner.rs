@@ -526,12 +526,7 @@ pub fn serve(planner: &mut Planner, opts: ServeOptions) -> Result<Stats, CliErro
         .map_err(ipc_err)?;
     planner.stats.dead_nodes_cleaned += node.try_cleanup_dead_nodes().cleanups;
     let service = fixel_link::open_plan_service(&node).map_err(ipc_err)?;
-    let server = service
-        .server_builder()
-        .initial_max_slice_len(MAX_FRAME)
-        .allocation_strategy(AllocationStrategy::Static)
-        .create()
-        .map_err(ipc_err)?;
+    let server = fixel_link::frame_server(&service).map_err(ipc_err)?;
     let telemetry = fixel_link::open_telemetry_service(&node).map_err(ipc_err)?;
     let subscriber = telemetry.subscriber_builder().create().map_err(ipc_err)?;
     (opts.on_ready)();

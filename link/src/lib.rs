@@ -8,7 +8,7 @@
 //! apart. The names are [`SERVICE_PLAN`] and [`SERVICE_TELEMETRY`]; each
 //! domain (a file-name prefix of every shared resource) is a separate link.
 
-use fixel_core::wire::{SERVICE_PLAN, SERVICE_TELEMETRY, limits};
+use fixel_core::wire::{MAX_FRAME, SERVICE_PLAN, SERVICE_TELEMETRY, limits};
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::{publish_subscribe, request_response};
 
@@ -19,6 +19,13 @@ pub type PlanService = request_response::PortFactory<ipc::Service, [u8], (), [u8
 /// The telemetry service: the controller publishes byte frames, the planner
 /// subscribes.
 pub type TelemetryService = publish_subscribe::PortFactory<ipc::Service, [u8], ()>;
+
+/// A server of byte frames on the plan service.
+pub type FrameServer = iceoryx2::port::server::Server<ipc::Service, [u8], (), [u8], ()>;
+/// A client of byte frames on the plan service.
+pub type FrameClient = iceoryx2::port::client::Client<ipc::Service, [u8], (), [u8], ()>;
+/// A publisher of byte frames (telemetry).
+pub type FramePublisher = iceoryx2::port::publisher::Publisher<ipc::Service, [u8], ()>;
 
 /// What went wrong opening the link, as iceoryx2 said it.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -74,6 +81,37 @@ pub fn open_telemetry_service(node: &Node<ipc::Service>) -> Result<TelemetryServ
         .max_subscribers(limits::TELEMETRY_PORTS)
         .max_nodes(limits::MAX_NODES)
         .open_or_create()
+        .map_err(link_err)
+}
+
+/// A server whose responses hold up to [`MAX_FRAME`] bytes, with memory
+/// allocated once up front (no reallocation while serving).
+pub fn frame_server(service: &PlanService) -> Result<FrameServer, LinkError> {
+    service
+        .server_builder()
+        .initial_max_slice_len(MAX_FRAME)
+        .allocation_strategy(AllocationStrategy::Static)
+        .create()
+        .map_err(link_err)
+}
+
+/// A client whose requests hold up to [`MAX_FRAME`] bytes, allocated once.
+pub fn frame_client(service: &PlanService) -> Result<FrameClient, LinkError> {
+    service
+        .client_builder()
+        .initial_max_slice_len(MAX_FRAME)
+        .allocation_strategy(AllocationStrategy::Static)
+        .create()
+        .map_err(link_err)
+}
+
+/// A publisher of frames of up to [`MAX_FRAME`] bytes, allocated once.
+pub fn frame_publisher(service: &TelemetryService) -> Result<FramePublisher, LinkError> {
+    service
+        .publisher_builder()
+        .initial_max_slice_len(MAX_FRAME)
+        .allocation_strategy(AllocationStrategy::Static)
+        .create()
         .map_err(link_err)
 }
 

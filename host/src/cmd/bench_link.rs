@@ -369,12 +369,7 @@ fn bench(args: &Args, domain: &str, scenario: &Path) -> Result<(), CliError> {
             &p.to_string(),
         ]);
         let peer = Peer::spawn(cmd)?;
-        let client = service
-            .client_builder()
-            .initial_max_slice_len(MAX_FRAME)
-            .allocation_strategy(AllocationStrategy::Static)
-            .create()
-            .map_err(internal)?;
+        let client = fixel_link::frame_client(&service).map_err(internal)?;
         let mut v = measure(nw.0, nw.1, || {
             let pending = client
                 .loan_slice_uninit(req.len())
@@ -549,12 +544,7 @@ fn in_process(req: &[u8]) -> Result<Value, CliError> {
 /// Publishes telemetry at 1 kHz for `secs` seconds; returns what was sent.
 fn publish_telemetry(node: &Node<ipc::Service>, secs: u64) -> Result<Value, CliError> {
     let ts = fixel_link::open_telemetry_service(node).map_err(internal)?;
-    let publisher = ts
-        .publisher_builder()
-        .initial_max_slice_len(MAX_FRAME)
-        .allocation_strategy(AllocationStrategy::Static)
-        .create()
-        .map_err(internal)?;
+    let publisher = fixel_link::frame_publisher(&ts).map_err(internal)?;
     let mut buf = [0u8; MAX_FRAME];
     let period = Duration::from_millis(1);
     let start = Instant::now();

@@ -13,7 +13,6 @@ use super::wait::{GIVE_UP, Wait, poll_until};
 use super::{internal, ns_per_call, ready};
 use crate::error::CliError;
 use crate::planner::{Poll, ServerWait, domain_config};
-use fixel_core::wire::MAX_FRAME;
 use fixel_link::PlanService;
 use iceoryx2::port::client::Client as IxClient;
 use iceoryx2::port::listener::Listener;
@@ -67,12 +66,8 @@ fn topic(node: &Node<ipc::Service>, name: &str) -> Result<Topic, CliError> {
         .map_err(internal)
 }
 
-fn publisher(t: &Topic) -> Result<Publisher<ipc::Service, [u8], ()>, CliError> {
-    t.publisher_builder()
-        .initial_max_slice_len(MAX_FRAME)
-        .allocation_strategy(AllocationStrategy::Static)
-        .create()
-        .map_err(internal)
+fn publisher(t: &Topic) -> Result<fixel_link::FramePublisher, CliError> {
+    fixel_link::frame_publisher(t).map_err(internal)
 }
 
 /// Publishes `bytes`.
@@ -108,12 +103,7 @@ fn stop_on_stdin_eof() -> Arc<AtomicBool> {
 pub fn serve(domain: &str, wait: Wait) -> Result<(), CliError> {
     let node = node(domain)?;
     let rr = open(&node)?;
-    let server = rr
-        .server_builder()
-        .initial_max_slice_len(MAX_FRAME)
-        .allocation_strategy(AllocationStrategy::Static)
-        .create()
-        .map_err(internal)?;
+    let server = fixel_link::frame_server(&rr).map_err(internal)?;
     let stop = stop_on_stdin_eof();
     // Answers every pending request; true if there was one.
     let echo = || -> Result<bool, CliError> {
@@ -183,12 +173,7 @@ impl Client {
     /// Connects in `domain`, waiting by `wait`.
     pub fn connect(domain: &str, wait: Wait) -> Result<Self, CliError> {
         let node = node(domain)?;
-        let client = open(&node)?
-            .client_builder()
-            .initial_max_slice_len(MAX_FRAME)
-            .allocation_strategy(AllocationStrategy::Static)
-            .create()
-            .map_err(internal)?;
+        let client = fixel_link::frame_client(&open(&node)?).map_err(internal)?;
         let (wake, poll) = match wait {
             Wait::Poll(p) => (None, p),
             Wait::Event => {
@@ -253,18 +238,8 @@ impl Client {
 pub fn in_thread_round_trip_ns(domain: &str, req: &[u8], k: u32) -> Result<f64, CliError> {
     let node = node(domain)?;
     let rr = open(&node)?;
-    let server = rr
-        .server_builder()
-        .initial_max_slice_len(MAX_FRAME)
-        .allocation_strategy(AllocationStrategy::Static)
-        .create()
-        .map_err(internal)?;
-    let client = rr
-        .client_builder()
-        .initial_max_slice_len(MAX_FRAME)
-        .allocation_strategy(AllocationStrategy::Static)
-        .create()
-        .map_err(internal)?;
+    let server = fixel_link::frame_server(&rr).map_err(internal)?;
+    let client = fixel_link::frame_client(&rr).map_err(internal)?;
     let once = || -> Result<(), CliError> {
         let pending = client
             .loan_slice_uninit(req.len())
