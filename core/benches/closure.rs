@@ -7,37 +7,16 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use fixel_core::{
     Contact3, ContactModel, Frame, Options, Real, Wrenches, analyze, closure, epsilon,
 };
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 
-/// `count` contacts on the unit sphere with inward normals tilted by up to
-/// 0.5 rad so that they exert torques; seeded, so every run sees the same set.
+#[path = "support/sphere.rs"]
+mod sphere;
+
+/// The benchmark's contacts: seeded, so every run sees the same set.
 fn sphere_contacts<T: Real>(count: usize, seed: u64) -> Vec<Contact3<T>> {
-    let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let unit = |rng: &mut ChaCha8Rng| loop {
-        let v: [f64; 3] = [
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-1.0..1.0),
-            rng.random_range(-1.0..1.0),
-        ];
-        let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        if l > 0.1 && l <= 1.0 {
-            return [v[0] / l, v[1] / l, v[2] / l];
-        }
-    };
-    (0..count)
-        .map(|_| {
-            let p = unit(&mut rng);
-            let t = unit(&mut rng);
-            let n = [-p[0] + 0.5 * t[0], -p[1] + 0.5 * t[1], -p[2] + 0.5 * t[2]];
-            let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-            Contact3 {
-                p: [T::c(p[0]), T::c(p[1]), T::c(p[2])],
-                n: [T::c(n[0] / l), T::c(n[1] / l), T::c(n[2] / l)],
-            }
-        })
-        .collect()
+    sphere::sphere_contacts(&mut ChaCha8Rng::seed_from_u64(seed), count)
 }
 
 fn bench_case<T: Real>(c: &mut Criterion, name: &str, count: usize, model: ContactModel<T>) {
