@@ -141,24 +141,17 @@ impl<T: Real> Columns<T> for MarginLp<'_, T> {
 
 /// Decides form / relative form closure, with margin, forces and escape twist.
 pub fn closure<T: Real, const W: usize>(g: &Wrenches<T, W>) -> Result<Closure<T, W>, Error> {
-    let qr = Qr::<T, W>::new(g.columns(), g.dim());
-    let facets = crate::inner::simplex_facets(&qr);
-    closure_from(g, &qr, facets.as_ref())
+    closure_of_qr(g, &Qr::<T, W>::new(g.columns(), g.dim()))
 }
 
-/// [`closure`] for a caller that holds `s = span(g)`: the same
-/// factorization is recomputed (the closure test needs all of it, not only
-/// the basis), so rank and basis agree with `s`.
-pub(crate) fn closure_with<T: Real, const W: usize>(
+/// [`closure`] for a caller that also needs the QR of `g` (the elastic
+/// grasp takes its span basis from the same factorization).
+pub(crate) fn closure_of_qr<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
-    s: &Span<T>,
+    qr: &Qr<T, W>,
 ) -> Result<Closure<T, W>, Error> {
-    let out = closure(g)?;
-    if out.rank == s.rank {
-        Ok(out)
-    } else {
-        Err(Error::Numerical)
-    }
+    let facets = crate::inner::simplex_facets(qr);
+    closure_from(g, qr, facets.as_ref())
 }
 
 /// [`closure`] with the QR and (for m = r + 1) the simplex analysis

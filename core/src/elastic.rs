@@ -66,8 +66,8 @@
 //! Twists given to [`Elastic::deformation`] or [`Envelope::motion_membership`]
 //! may have components in ker Gᵀ: they deform no contact (but count in De).
 
-use crate::closure::{closure_with, projected};
-use crate::linalg::{MAX_SQ, Span, dot, invert, span};
+use crate::closure::{closure_of_qr, projected};
+use crate::linalg::{MAX_SQ, Qr, Span, dot, invert};
 use crate::lp::{Columns, MAX_ROWS, Outcome, minimize};
 use crate::real::Tol;
 use crate::wrench::{MAX_DIM, Wrenches};
@@ -199,8 +199,9 @@ impl<T: Real, const W: usize> Elastic<T, W> {
             }
             *dst = *src;
         }
-        let basis = span::<T, W>(g.columns(), n);
-        let closed = closure_with(g, &basis)?;
+        let qr = Qr::<T, W>::new(g.columns(), n);
+        let closed = closure_of_qr(g, &qr)?;
+        let basis = qr.span();
         if !closed.is_relatively_closed() {
             return Err(Error::NotClosed);
         }
