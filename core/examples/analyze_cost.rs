@@ -13,8 +13,14 @@
 //! count by [`PER_CASE`]. The 7-contact cases include the epsilon (as `fixel
 //! closure` computes it); the 16-contact and cone cases leave it out, since
 //! their facet enumeration (C(16, 6) and C(32, 6) solves) would swamp the rest.
+//! The `*-closure` and `*-epsilon` cases call `fixel_core::closure` and
+//! `fixel_core::epsilon` alone, the entry points of `fixel closure --only
+//! closure` and `--only epsilon`.
 
-use fixel_core::{Analysis, ContactModel, Frame, Options, Real, Wrenches, analyze};
+use fixel_core::{
+    Analysis, ContactModel, DEFAULT_EPSILON_BUDGET, Frame, Options, Real, Wrenches, analyze,
+    closure, epsilon,
+};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
@@ -97,6 +103,43 @@ fn batch_f64_4x8_open(gs: &[Wrenches<f64, 32>]) -> usize {
     run(gs, false)
 }
 
+/// `fixel_core::closure` alone, as `fixel closure --only closure` calls it.
+fn run_closure<T: Real, const W: usize>(gs: &[Wrenches<T, W>]) -> usize {
+    let mut closed = 0;
+    for g in gs {
+        if closure(black_box(g)).is_ok_and(|c| black_box(c).is_form_closed()) {
+            closed += 1;
+        }
+    }
+    closed
+}
+
+/// `fixel_core::epsilon` alone, as `fixel closure --only epsilon` calls it.
+fn run_epsilon<T: Real, const W: usize>(gs: &[Wrenches<T, W>]) -> usize {
+    let mut positive = 0;
+    for g in gs {
+        if epsilon(black_box(g), black_box(DEFAULT_EPSILON_BUDGET))
+            .is_ok_and(|e| black_box(e).value > T::zero())
+        {
+            positive += 1;
+        }
+    }
+    positive
+}
+
+#[inline(never)]
+fn batch_f64_7_closed_closure(gs: &[Wrenches<f64, 8>]) -> usize {
+    run_closure(gs)
+}
+#[inline(never)]
+fn batch_f64_7_open_closure(gs: &[Wrenches<f64, 8>]) -> usize {
+    run_closure(gs)
+}
+#[inline(never)]
+fn batch_f64_7_closed_epsilon(gs: &[Wrenches<f64, 8>]) -> usize {
+    run_epsilon(gs)
+}
+
 /// With an argument (a case name such as `f64-7-closed`), runs that case
 /// only, so that `--toggle-collect='*batch_*'` profiles it alone.
 fn main() {
@@ -126,6 +169,24 @@ fn main() {
         report("f32-7-closed", gs.len(), batch_f32_7_closed(&gs));
         for _ in 0..repeat() {
             black_box(batch_f32_7_closed(&gs));
+        }
+    }
+    for (name, closed) in [
+        ("f64-7-closed-closure", true),
+        ("f64-7-open-closure", false),
+        ("f64-7-closed-epsilon", true),
+    ] {
+        if want(name) {
+            let gs = grasps::<f64, 8>(7, fr, closed);
+            let batch = match name {
+                "f64-7-closed-closure" => batch_f64_7_closed_closure,
+                "f64-7-open-closure" => batch_f64_7_open_closure,
+                _ => batch_f64_7_closed_epsilon,
+            };
+            report(name, gs.len(), batch(&gs));
+            for _ in 0..repeat() {
+                black_box(batch(&gs));
+            }
         }
     }
     if want("f64-16-closed") {

@@ -302,7 +302,7 @@ fn simplex_closure<T: Real, const W: usize>(
             out.margin = Some(sg.min.max(T::zero()));
             out.forces = Some(forces);
         }
-        let d = s.lift(&facets.escape(sg, r));
+        let d = s.lift(&facets.escape(sg, s));
         out.escape_twist = Some(g.twist_from_dual(verify_escape(g, d, tol_res)?));
     }
     Ok(out)

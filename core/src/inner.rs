@@ -64,17 +64,70 @@ pub fn simplex_grasp<T: Real, const W: usize>(
 /// in coordinates of L[G]. The affine function f_i(x) = a_iᵀx + λ_i is 1 at
 /// wrench i and 0 at the others, so the facet of the simplex opposite wrench i
 /// is {f_i = 0} and lies at distance λ_i / ‖a_i‖ from the origin.
+///
+/// λ needs only u = R₁⁻¹ r₂ and the Schur complement (see
+/// [`simplex_facets`]); the rows a_i need the whole of R₁⁻¹, so they are
+/// formed only when asked for ([`SimplexFacets::rows`]): by the escape twist
+/// of an open grasp and the epsilon of a closed one, not by a closure test
+/// that finds the grasp closed.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SimplexFacets<T> {
-    /// a_i, i = 0..m (r entries each).
-    pub a: [[T; MAX_SQ]; MAX_SQ],
+    /// u = R₁⁻¹ r₂ (rows ≥ r zero).
+    u: [T; MAX_DIM],
+    /// 1 / s, s = 1 − 1ᵀu the Schur complement.
+    inv_s: T,
 }
 
 impl<T: Real> SimplexFacets<T> {
+    /// The rows a_i, i = 0..m (r entries each), of the QR `qr` this analysis
+    /// came from: row k < r of R₁⁻¹ + u vᵀ / s for the wrench in pivot
+    /// position k, −vᵀ / s for the last one (vᵀ = 1ᵀ R₁⁻¹).
+    pub(crate) fn rows<const W: usize>(&self, qr: &Qr<T, W>) -> [[T; MAX_SQ]; MAX_SQ] {
+        let r = qr.rank();
+        let tri = qr.pivoted().get(..r).unwrap_or(&[]);
+        // Column j of R₁⁻¹ solves R₁ x = e_j (zero below row j).
+        let mut rinv = [[T::zero(); MAX_DIM]; MAX_DIM];
+        for (j, x) in rinv.iter_mut().enumerate().take(r) {
+            if let Some(xj) = x.get_mut(j) {
+                *xj = T::one();
+            }
+            back_substitute(tri.get(..=j).unwrap_or(&[]), x);
+        }
+        // vᵀ / s: the column sums of R₁⁻¹, over s.
+        let vs: [T; MAX_DIM] = core::array::from_fn(|j| {
+            rinv.get(j)
+                .map_or(T::zero(), |c| c.iter().fold(T::zero(), |a, x| a + *x))
+                * self.inv_s
+        });
+        let mut a = [[T::zero(); MAX_SQ]; MAX_SQ];
+        for (k, p) in qr.perm().iter().enumerate() {
+            let Some(fa) = a.get_mut(*p) else {
+                continue;
+            };
+            if k < r {
+                let uk = self.u.get(k).copied().unwrap_or(T::zero());
+                for (x, (c, vj)) in fa.iter_mut().zip(rinv.iter().zip(vs.iter())).take(r) {
+                    *x = c.get(k).copied().unwrap_or(T::zero()) + uk * *vj;
+                }
+            } else {
+                for (x, vj) in fa.iter_mut().zip(vs.iter()).take(r) {
+                    *x = -*vj;
+                }
+            }
+        }
+        a
+    }
+
     /// A twist (in coordinates of L[G]) that no wrench resists, for a simplex
     /// grasp that is not closed: with i = argmin λ (λ_i ≤ 0) and j = argmax λ
     /// (λ_j > 0, since Σλ = 1), d = λ_j a_i − λ_i a_j has g_k·d = λ_j δ_ik − λ_i δ_jk ≥ 0.
-    pub(crate) fn escape<const W: usize>(&self, s: &SimplexGrasp<T, W>, r: usize) -> [T; MAX_DIM] {
+    pub(crate) fn escape<const W: usize>(
+        &self,
+        s: &SimplexGrasp<T, W>,
+        qr: &Qr<T, W>,
+    ) -> [T; MAX_DIM] {
+        let r = qr.rank();
+        let rows = self.rows(qr);
         let lam = s.lambda.get(..s.len).unwrap_or(&[]);
         let (mut i, mut j) = (0, 0);
         for (k, l) in lam.iter().enumerate() {
@@ -88,8 +141,8 @@ impl<T: Real> SimplexFacets<T> {
         let li = lam.get(i).copied().unwrap_or(T::zero());
         let lj = lam.get(j).copied().unwrap_or(T::zero());
         let zero = [T::zero(); MAX_SQ];
-        let ai = self.a.get(i).unwrap_or(&zero);
-        let aj = self.a.get(j).unwrap_or(&zero);
+        let ai = rows.get(i).unwrap_or(&zero);
+        let aj = rows.get(j).unwrap_or(&zero);
         core::array::from_fn(|k| {
             if k < r {
                 lj * ai.get(k).copied().unwrap_or(T::zero())
@@ -105,10 +158,12 @@ impl<T: Real> SimplexFacets<T> {
     pub(crate) fn nearest_facet<const W: usize>(
         &self,
         s: &SimplexGrasp<T, W>,
-        r: usize,
+        qr: &Qr<T, W>,
     ) -> Option<(T, [T; MAX_DIM])> {
+        let r = qr.rank();
+        let rows = self.rows(qr);
         let mut best: Option<(T, usize, T)> = None;
-        for (i, (a, l)) in self.a.iter().zip(s.lambda.iter()).enumerate().take(s.len) {
+        for (i, (a, l)) in rows.iter().zip(s.lambda.iter()).enumerate().take(s.len) {
             let norm = a
                 .iter()
                 .take(r)
@@ -123,7 +178,7 @@ impl<T: Real> SimplexFacets<T> {
             }
         }
         let (dist, i, norm) = best?;
-        let a = self.a.get(i)?;
+        let a = rows.get(i)?;
         Some((
             dist,
             core::array::from_fn(|k| {
@@ -146,10 +201,10 @@ impl<T: Real> SimplexFacets<T> {
 ///
 /// > M⁻¹ = [R₁⁻¹ + u vᵀ / s, −u / s; −vᵀ / s, 1 / s],  det M = det R₁ · s,
 ///
-/// so λ (the last column) and the facet rows a_i cost one triangular
-/// inverse, and |det G̃| = |det M|. G̃ counts as singular when
-/// |s| ≤ 1000·eps·(1 + Σ|u_k|) (the rounding of 1 − Σu) or when R₁'s last
-/// pivot is at or below 1000·eps times its first.
+/// so λ (the last column) costs one triangular solve and |det G̃| = |det M|;
+/// the facet rows a_i wait for [`SimplexFacets::rows`]. G̃ counts as singular
+/// when |s| ≤ 1000·eps·(1 + Σ|u_k|) (the rounding of 1 − Σu) or when R₁'s
+/// last pivot is at or below 1000·eps times its first.
 pub(crate) fn simplex_facets<T: Real, const W: usize>(
     qr: &Qr<T, W>,
 ) -> Option<(SimplexGrasp<T, W>, SimplexFacets<T>)> {
@@ -179,14 +234,6 @@ pub(crate) fn simplex_facets<T: Real, const W: usize>(
         }
     });
     back_substitute(tri, &mut u);
-    // Column j of R₁⁻¹ solves R₁ x = e_j (zero below row j).
-    let mut rinv = [[T::zero(); MAX_DIM]; MAX_DIM];
-    for (j, x) in rinv.iter_mut().enumerate().take(r) {
-        if let Some(xj) = x.get_mut(j) {
-            *xj = T::one();
-        }
-        back_substitute(tri.get(..=j).unwrap_or(&[]), x);
-    }
     let (sum, abs) = u
         .iter()
         .fold((T::zero(), T::zero()), |(s, a), x| (s + *x, a + x.abs()));
@@ -195,35 +242,15 @@ pub(crate) fn simplex_facets<T: Real, const W: usize>(
         return None;
     }
     let inv_s = T::one() / schur;
-    // vᵀ / s, vᵀ = 1ᵀ R₁⁻¹: the column sums of R₁⁻¹.
-    let vs: [T; MAX_DIM] = core::array::from_fn(|j| {
-        rinv.get(j)
-            .map_or(T::zero(), |c| c.iter().fold(T::zero(), |a, x| a + *x))
-            * inv_s
-    });
     let mut lambda = [T::zero(); W];
-    let mut facets = SimplexFacets {
-        a: [[T::zero(); MAX_SQ]; MAX_SQ],
-    };
     let mut det = schur;
-    for (k, p) in qr.perm().iter().enumerate() {
-        let (Some(l), Some(fa)) = (lambda.get_mut(*p), facets.a.get_mut(*p)) else {
-            return None;
-        };
+    for (k, (p, col)) in qr.perm().iter().zip(cols.iter()).enumerate() {
+        let l = lambda.get_mut(*p)?;
         if k < r {
-            let uk = u.get(k).copied().unwrap_or(T::zero());
-            *l = -uk * inv_s;
-            det *= diag(k);
-            // Row k of R₁⁻¹ + u vᵀ / s.
-            for (j, (x, c)) in fa.iter_mut().zip(rinv.iter()).enumerate().take(r) {
-                let vj = vs.get(j).copied().unwrap_or(T::zero());
-                *x = c.get(k).copied().unwrap_or(T::zero()) + uk * vj;
-            }
+            *l = -u.get(k).copied().unwrap_or(T::zero()) * inv_s;
+            det *= col.get(k).copied().unwrap_or(T::zero());
         } else {
             *l = inv_s;
-            for (x, vj) in fa.iter_mut().zip(vs.iter()).take(r) {
-                *x = -*vj;
-            }
         }
     }
     let lam = lambda.get(..m).unwrap_or(&[]);
@@ -241,25 +268,22 @@ pub(crate) fn simplex_facets<T: Real, const W: usize>(
             min,
             volume: det.abs() / fact,
         },
-        facets,
+        SimplexFacets { u, inv_s },
     ))
 }
 
 /// Solves R x = b in place for the upper triangle R whose column k is
 /// `tri[k]` (k < tri.len(), exact zeros below the diagonal): b enters as
-/// `x`, entries ≥ tri.len() must be zero. Column-oriented back substitution
-/// on full 6-entry columns.
+/// `x`, entries ≥ tri.len() must be zero. Column-oriented back substitution:
+/// x_k = b_k / r_kk, then rows < k lose x_k·r_ik (the rows below are past).
 fn back_substitute<T: Real>(tri: &[[T; MAX_DIM]], x: &mut [T; MAX_DIM]) {
     for (k, col) in tri.iter().enumerate().rev() {
-        let (Some(xk), Some(rkk)) = (x.get(k).copied(), col.get(k).copied()) else {
+        let Some((xk, head)) = x.get_mut(..=k).and_then(|h| h.split_last_mut()) else {
             return;
         };
-        let xk = xk / rkk;
-        for (xi, ci) in x.iter_mut().zip(col.iter()) {
-            *xi -= xk * *ci;
-        }
-        if let Some(slot) = x.get_mut(k) {
-            *slot = xk;
+        *xk /= col.get(k).copied().unwrap_or(T::zero());
+        for (xi, ci) in head.iter_mut().zip(col.iter()) {
+            *xi -= *xk * *ci;
         }
     }
 }

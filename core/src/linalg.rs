@@ -112,84 +112,47 @@ impl<T: Real, const W: usize> Qr<T, W> {
             v: [[T::zero(); MAX_DIM]; MAX_DIM],
             vtv: [T::zero(); MAX_DIM],
         };
-        for (j, ((dst, src), p)) in
-            qr.r.iter_mut()
-                .zip(cols.iter())
-                .zip(qr.perm.iter_mut())
-                .enumerate()
-        {
-            *dst = *src;
-            *p = j;
-        }
-        let tol_factor = Tol::rank::<T>() * T::c(n.max(m) as f64);
-        let a = qr.r.get_mut(..m).unwrap_or(&mut []);
         // Squared norms (s_j, e_j) of the columns in rows k..n: s_j is
         // downdated after each step (s_j ← s_j − r_kj², as LAPACK's xLAQP2
         // does) instead of recomputed; e_j is the last exactly summed value,
         // and when cancellation has eaten all but √eps of it the sum is redone.
         let mut sq = [(T::zero(), T::zero()); W];
-        for (s, col) in sq.iter_mut().zip(a.iter()) {
-            let e = partial_sq(col, 0);
+        for (j, (((dst, src), p), s)) in
+            qr.r.iter_mut()
+                .zip(cols.iter())
+                .zip(qr.perm.iter_mut())
+                .zip(sq.iter_mut())
+                .enumerate()
+        {
+            *dst = *src;
+            *p = j;
+            let e = partial_sq::<T, 0>(src);
             *s = (e, e);
         }
-        let recompute_below = T::eps().sqrt();
+        let mut f = Factor {
+            a: qr.r.get_mut(..m).unwrap_or(&mut []),
+            perm: qr.perm.get_mut(..m).unwrap_or(&mut []),
+            sq: sq.get_mut(..m).unwrap_or(&mut []),
+            scale: T::zero(),
+            tol_factor: Tol::rank::<T>() * T::c(n.max(m) as f64),
+            recompute_below: T::eps().sqrt(),
+        };
         for (k, (vk, vtvk)) in qr.v.iter_mut().zip(qr.vtv.iter_mut()).enumerate().take(n) {
-            // Pivot: the first column (k..m) of largest downdated norm.
-            let mut best = T::zero();
-            let mut piv = None;
-            for (j, (s, _)) in sq.get(k..m).unwrap_or(&[]).iter().enumerate() {
-                if *s > best {
-                    best = *s;
-                    piv = Some(k + j);
-                }
-            }
-            let Some(piv) = piv else { break };
-            swap(a, k, piv);
-            swap(&mut qr.perm, k, piv);
-            swap(&mut sq, k, piv);
-            // The pivot's own norm is summed exactly (at k = 0 it already
-            // is): it sets alpha and the rank decision.
-            let pivot_sq = match a.get(k) {
-                Some(col) if k > 0 => partial_sq(col, k),
-                _ => best,
+            // One monomorphized step per k: its row loops start at the
+            // constant k, so they unroll over rows k..6 only (the skipped
+            // rows of v are exact zeros, so no sum changes).
+            let step = match k {
+                0 => f.step::<0>(),
+                1 => f.step::<1>(),
+                2 => f.step::<2>(),
+                3 => f.step::<3>(),
+                4 => f.step::<4>(),
+                _ => f.step::<5>(),
             };
-            let norm = pivot_sq.sqrt();
             if k == 0 {
-                qr.scale = norm;
+                qr.scale = f.scale;
             }
-            if norm <= tol_factor * qr.scale {
-                break;
-            }
-            let Some((col, rest)) = a.get_mut(k..).and_then(|t| t.split_first_mut()) else {
-                break;
-            };
-            // Householder vector for column k, rows k..n; H_k col = alpha e_k.
-            let xk = col.get(k).copied().unwrap_or(T::zero());
-            let alpha = if xk >= T::zero() { -norm } else { norm };
-            let mut v = [T::zero(); MAX_DIM];
-            for (i, (vi, ci)) in v.iter_mut().zip(col.iter_mut()).enumerate() {
-                if i > k {
-                    *vi = *ci;
-                    *ci = T::zero();
-                } else if i == k {
-                    *vi = *ci - alpha;
-                    *ci = alpha;
-                }
-            }
-            // vᵀv = ‖x‖² − 2·alpha·x_k + alpha² = 2·norm·(norm + |x_k|).
-            let vtv = T::c(2.0) * norm * (norm + xk.abs());
-            if vtv > T::zero() {
-                let downdate = sq.get_mut(k + 1..).unwrap_or(&mut []);
-                for (colj, (s, e)) in rest.iter_mut().zip(downdate.iter_mut()) {
-                    reflect(&v, vtv, colj);
-                    let rkj = colj.get(k).copied().unwrap_or(T::zero());
-                    *s -= rkj * rkj;
-                    if *s <= recompute_below * *e {
-                        *s = partial_sq(colj, k + 1);
-                        *e = *s;
-                    }
-                }
-            }
+            let Some((v, vtv)) = step else { break };
             *vk = v;
             *vtvk = vtv;
             qr.rank = k + 1;
@@ -283,14 +246,112 @@ impl<T: Real, const W: usize> Qr<T, W> {
     }
 }
 
-/// Σ_{i ≥ from} x_i², the squared norm of rows from..6.
-#[inline]
-fn partial_sq<T: Real>(x: &[T; MAX_DIM], from: usize) -> T {
-    // A select rather than `skip(from)`: the fixed-length loop unrolls.
-    x.iter().enumerate().fold(
-        T::zero(),
-        |acc, (i, v)| if i >= from { acc + *v * *v } else { acc },
-    )
+/// The state of [`Qr::new`] between Householder steps: the columns (pivot
+/// order), the pivot order, the squared partial norms, and the rank test.
+struct Factor<'a, T> {
+    a: &'a mut [[T; MAX_DIM]],
+    perm: &'a mut [usize],
+    sq: &'a mut [(T, T)],
+    /// ‖w_j‖ of the first pivot (set at step 0).
+    scale: T,
+    tol_factor: T,
+    recompute_below: T,
+}
+
+impl<T: Real> Factor<'_, T> {
+    /// Householder step `K`: pivots the first column (K..m) of largest
+    /// downdated norm into place K, and unless its exactly summed norm is at
+    /// or below `tol_factor·scale` reflects it onto α e_K and applies the
+    /// reflection to the later columns (rows K..6), downdating their norms.
+    /// Returns the Householder vector and its vᵀv, or `None` to stop.
+    #[inline(always)]
+    fn step<const K: usize>(&mut self) -> Option<([T; MAX_DIM], T)> {
+        let mut best = T::zero();
+        let mut piv = None;
+        for (j, (s, _)) in self.sq.get(K..).unwrap_or(&[]).iter().enumerate() {
+            if *s > best {
+                best = *s;
+                piv = Some(K + j);
+            }
+        }
+        let piv = piv?;
+        swap(self.a, K, piv);
+        swap(self.perm, K, piv);
+        swap(self.sq, K, piv);
+        let (col, rest) = self.a.get_mut(K..)?.split_first_mut()?;
+        // The pivot's own norm is summed exactly (at K = 0 it already is):
+        // it sets alpha and the rank decision.
+        let pivot_sq = if K == 0 {
+            best
+        } else {
+            partial_sq::<T, K>(col)
+        };
+        let norm = pivot_sq.sqrt();
+        if K == 0 {
+            self.scale = norm;
+        }
+        if norm <= self.tol_factor * self.scale {
+            return None;
+        }
+        // Householder vector for column K, rows K..n; H_K col = alpha e_K.
+        let xk = col.get(K).copied().unwrap_or(T::zero());
+        let alpha = if xk >= T::zero() { -norm } else { norm };
+        let mut v = [T::zero(); MAX_DIM];
+        for (i, (vi, ci)) in v.iter_mut().zip(col.iter_mut()).enumerate() {
+            if i == K {
+                *vi = *ci - alpha;
+                *ci = alpha;
+            } else if i > K {
+                *vi = *ci;
+                *ci = T::zero();
+            }
+        }
+        // vᵀv = ‖x‖² − 2·alpha·x_k + alpha² = 2·norm·(norm + |x_k|).
+        let vtv = T::c(2.0) * norm * (norm + xk.abs());
+        if vtv > T::zero() {
+            let downdate = self.sq.get_mut(K + 1..).unwrap_or(&mut []);
+            for (colj, (s, e)) in rest.iter_mut().zip(downdate.iter_mut()) {
+                reflect_from::<T, K>(&v, vtv, colj);
+                let rkj = colj.get(K).copied().unwrap_or(T::zero());
+                *s -= rkj * rkj;
+                if *s <= self.recompute_below * *e {
+                    *s = colj
+                        .get(K + 1..)
+                        .unwrap_or(&[])
+                        .iter()
+                        .fold(T::zero(), |acc, x| acc + *x * *x);
+                    *e = *s;
+                }
+            }
+        }
+        Some((v, vtv))
+    }
+}
+
+/// Σ_{i ≥ K} x_i², the squared norm of rows K..6.
+#[inline(always)]
+fn partial_sq<T: Real, const K: usize>(x: &[T; MAX_DIM]) -> T {
+    x.get(K..)
+        .unwrap_or(&[])
+        .iter()
+        .fold(T::zero(), |acc, v| acc + *v * *v)
+}
+
+/// x ← (I − 2 v vᵀ / vᵀv) x for a Householder vector zero in rows < K
+/// (those rows of x are left as they are: the sums skip only zero terms).
+#[inline(always)]
+fn reflect_from<T: Real, const K: usize>(v: &[T; MAX_DIM], vtv: T, x: &mut [T; MAX_DIM]) {
+    let (Some(v), Some(x)) = (v.get(K..), x.get_mut(K..)) else {
+        return;
+    };
+    let s = v
+        .iter()
+        .zip(x.iter())
+        .fold(T::zero(), |acc, (a, b)| acc + *a * *b);
+    let f = T::c(2.0) * s / vtv;
+    for (xi, vi) in x.iter_mut().zip(v.iter()) {
+        *xi -= f * *vi;
+    }
 }
 
 /// x ← (I − 2 v vᵀ / vᵀv) x
@@ -786,7 +847,7 @@ mod tests {
             if k < qr.rank() {
                 let rkk = r[k].abs();
                 for later in qr.pivoted().iter().skip(k + 1) {
-                    let rest = partial_sq(later, k).sqrt();
+                    let rest = later[k..].iter().map(|x| x * x).sum::<f64>().sqrt();
                     assert!(
                         rest <= rkk * (1.0 + 1e-7) + 1e-13 * scale,
                         "pivot {k}: {rest} > {rkk}"

@@ -116,7 +116,7 @@ pub(crate) fn epsilon_with<T: Real, const W: usize>(
             direction: [T::zero(); MAX_DIM],
         });
     }
-    match facets.and_then(|(sg, f)| f.nearest_facet(sg, s.rank())) {
+    match facets.and_then(|(sg, f)| f.nearest_facet(sg, s)) {
         Some((value, dir)) => Ok(Epsilon {
             value,
             direction: s.lift(&dir),
