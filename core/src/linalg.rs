@@ -229,17 +229,28 @@ impl<T: Real, const W: usize> Qr<T, W> {
     }
 
     /// R Rᵀ (n × n, zero beyond): Qᵀ G Gᵀ Q, with the eigenvalues of G Gᵀ.
-    /// Pivot column k < rank is zero below row k, so it adds only to the
-    /// first k + 1 rows (the other rows follow by symmetry of the sums:
-    /// entry (i, j) with i ≤ k < j gets c_i·0).
+    /// Each entry is the sum over the columns in pivot order; only the upper
+    /// triangle is summed and then mirrored (entry (j, i) has the same terms).
     pub fn gram(&self) -> [[T; MAX_DIM]; MAX_DIM] {
         let mut g = [[T::zero(); MAX_DIM]; MAX_DIM];
-        for (k, col) in self.pivoted().iter().enumerate() {
-            let len = if k < self.rank { k + 1 } else { MAX_DIM };
-            for (row, ci) in g.iter_mut().zip(col.iter()).take(len) {
-                for (e, cj) in row.iter_mut().zip(col.iter()) {
+        for col in self.pivoted() {
+            for (i, (row, ci)) in g.iter_mut().zip(col.iter()).enumerate() {
+                let (Some(row), Some(cj)) = (row.get_mut(i..), col.get(i..)) else {
+                    continue;
+                };
+                for (e, cj) in row.iter_mut().zip(cj.iter()) {
                     *e += *ci * *cj;
                 }
+            }
+        }
+        let upper = g;
+        for (i, row) in g.iter_mut().enumerate() {
+            for (j, e) in row.iter_mut().enumerate().take(i) {
+                *e = upper
+                    .get(j)
+                    .and_then(|r| r.get(i))
+                    .copied()
+                    .unwrap_or(T::zero());
             }
         }
         g
@@ -517,8 +528,18 @@ pub fn extreme_eigenvalues<T: Real>(
         let x = en.get(k).copied().unwrap_or(T::zero());
         x * x
     });
-    let max = laguerre(dn, &e2, hi + margin, false);
-    let min = laguerre(dn, &e2, lo - margin, true);
+    let mut dd = [T::zero(); MAX_DIM];
+    for (x, y) in dd.iter_mut().zip(dn.iter()) {
+        *x = *y;
+    }
+    let (max, min) = match n {
+        1 => laguerre_pair::<T, 1>(&dd, &e2, hi + margin, lo - margin),
+        2 => laguerre_pair::<T, 2>(&dd, &e2, hi + margin, lo - margin),
+        3 => laguerre_pair::<T, 3>(&dd, &e2, hi + margin, lo - margin),
+        4 => laguerre_pair::<T, 4>(&dd, &e2, hi + margin, lo - margin),
+        5 => laguerre_pair::<T, 5>(&dd, &e2, hi + margin, lo - margin),
+        _ => laguerre_pair::<T, 6>(&dd, &e2, hi + margin, lo - margin),
+    };
     if let (Some(min), Some(max)) = (min, max) {
         return Ok((min, max));
     }
@@ -536,15 +557,38 @@ pub fn extreme_eigenvalues<T: Real>(
 /// (a simple root takes 3–7 from the Gershgorin bound).
 pub const LAGUERRE_STEPS: usize = 12;
 
+/// The roots of f(x) = det(T − x I) next to `above`, which lies above all
+/// roots, and next to `below`, which lies below all of them: (largest,
+/// smallest), each by [`laguerre`] on the leading N × N block (N a constant,
+/// so that the pivot loop unrolls).
+fn laguerre_pair<T: Real, const N: usize>(
+    d: &[T; MAX_DIM],
+    e2: &[T; MAX_DIM],
+    above: T,
+    below: T,
+) -> (Option<T>, Option<T>) {
+    (
+        laguerre::<T, N>(d, e2, above, false),
+        laguerre::<T, N>(d, e2, below, true),
+    )
+}
+
 /// The root of f(x) = det(T − x I) next to `x0`, which lies above all roots
-/// (`upward` false) or below all of them (`upward` true); T is tridiagonal
-/// with diagonal `d` and squared subdiagonal `e2` (e2[k] = e_k², k + 1 < n).
+/// (`upward` false) or below all of them (`upward` true); T is the leading
+/// N × N block of the tridiagonal matrix with diagonal `d` and squared
+/// subdiagonal `e2` (e2[k] = e_k², k + 1 < N).
 /// f is evaluated through the pivots q_k = d_k − x − e2_{k−1}/q_{k−1} of
 /// T − x I (no overflow), with G = f′/f = Σ q_k′/q_k and
 /// H = G² − f″/f = Σ (q_k′/q_k)² − q_k″/q_k. `None` after
 /// [`LAGUERRE_STEPS`] steps or on a non-finite step.
-fn laguerre<T: Real>(d: &[T], e2: &[T; MAX_DIM], x0: T, upward: bool) -> Option<T> {
-    let n = T::c(d.len() as f64);
+#[inline(always)]
+fn laguerre<T: Real, const N: usize>(
+    d: &[T; MAX_DIM],
+    e2: &[T; MAX_DIM],
+    x0: T,
+    upward: bool,
+) -> Option<T> {
+    let n = T::c(N as f64);
     let mut x = x0;
     for _ in 0..LAGUERRE_STEPS {
         // Of the previous pivot: inv = 1/q, r = q′/q, rr = r², s = q″/q (one
@@ -553,7 +597,7 @@ fn laguerre<T: Real>(d: &[T], e2: &[T; MAX_DIM], x0: T, upward: bool) -> Option<
         let (mut inv, mut r, mut rr, mut s) = (T::one(), T::zero(), T::zero(), T::zero());
         let (mut g, mut h) = (T::zero(), T::zero());
         let mut e2_prev = T::zero();
-        for (dk, e2k) in d.iter().zip(e2.iter()) {
+        for (dk, e2k) in d.iter().zip(e2.iter()).take(N) {
             let t = e2_prev * inv;
             let qk = *dk - x - t;
             let qkp = t * r - T::one();
@@ -674,72 +718,88 @@ fn tridiagonal_ql<T: Real>(d: &[Cell<T>], e: &[Cell<T>]) -> Result<(), crate::Er
 // Out of line: inlined into `analyze` it measured ~90 more instructions per call.
 #[inline(never)]
 fn tridiagonalize<T: Real>(n: usize, a: [[T; MAX_DIM]; MAX_DIM]) -> ([T; MAX_DIM], [T; MAX_DIM]) {
-    let mut a: [[T; MAX_DIM]; MAX_DIM] = core::array::from_fn(|i| {
-        let row = a.get(i).copied().unwrap_or([T::zero(); MAX_DIM]);
-        core::array::from_fn(|j| {
-            if i < n && j < n {
-                row.get(j).copied().unwrap_or(T::zero())
-            } else {
-                T::zero()
-            }
-        })
-    });
-    let mut d = [T::zero(); MAX_DIM];
-    let mut e = [T::zero(); MAX_DIM];
-    for (k, (dk, ek)) in d.iter_mut().zip(e.iter_mut()).enumerate().take(n) {
-        let row = a.get(k).copied().unwrap_or([T::zero(); MAX_DIM]);
-        *dk = row.get(k).copied().unwrap_or(T::zero());
-        // x = column k below the diagonal (= row k right of it).
-        let norm2 = row
-            .iter()
-            .enumerate()
-            .fold(T::zero(), |s, (j, x)| if j > k { s + *x * *x } else { s });
-        if k + 2 >= n || norm2 == T::zero() {
-            *ek = row.get(k + 1).copied().unwrap_or(T::zero());
-            continue;
-        }
-        let norm = norm2.sqrt();
-        let x1 = row.get(k + 1).copied().unwrap_or(T::zero());
-        let alpha = if x1 >= T::zero() { -norm } else { norm };
-        *ek = alpha;
-        let v: [T; MAX_DIM] = core::array::from_fn(|j| {
-            let x = row.get(j).copied().unwrap_or(T::zero());
-            if j == k + 1 {
-                x - alpha
-            } else if j > k + 1 {
-                x
-            } else {
-                T::zero()
-            }
-        });
-        // vᵀv = 2·norm·(norm + |x1|), as in [`Qr::new`].
-        let beta = T::one() / (norm * (norm + x1.abs()));
-        let mut p = [T::zero(); MAX_DIM];
-        for (i, (pi, ai)) in p.iter_mut().zip(a.iter()).enumerate() {
-            if i > k {
-                *pi = beta
-                    * ai.iter()
-                        .zip(v.iter())
-                        .fold(T::zero(), |s, (x, y)| s + *x * *y);
-            }
-        }
-        let kk = T::c(0.5)
-            * beta
-            * p.iter()
-                .zip(v.iter())
-                .fold(T::zero(), |s, (x, y)| s + *x * *y);
-        let w: [T; MAX_DIM] = core::array::from_fn(|i| {
-            p.get(i).copied().unwrap_or(T::zero()) - kk * v.get(i).copied().unwrap_or(T::zero())
-        });
-        // v and w vanish in rows 0..=k, so the update leaves those rows
-        // (and, by symmetry, those columns) as they are: skip the rows.
-        for (ai, (vi, wi)) in a.iter_mut().zip(v.iter().zip(w.iter())).skip(k + 1) {
-            for (x, (vj, wj)) in ai.iter_mut().zip(v.iter().zip(w.iter())) {
-                *x -= *vi * *wj + *wi * *vj;
+    let mut a = a;
+    if n < MAX_DIM {
+        for (i, row) in a.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                if i >= n || j >= n {
+                    *x = T::zero();
+                }
             }
         }
     }
+    let mut d = [T::zero(); MAX_DIM];
+    let mut e = [T::zero(); MAX_DIM];
+    for (k, (dk, ek)) in d.iter_mut().zip(e.iter_mut()).enumerate().take(n) {
+        // One monomorphized step per k: the loops run over the trailing
+        // block k+1..6 only (v and w vanish elsewhere, so no sum changes).
+        (*dk, *ek) = match k {
+            0 => tridiagonal_step::<T, 0>(&mut a, n),
+            1 => tridiagonal_step::<T, 1>(&mut a, n),
+            2 => tridiagonal_step::<T, 2>(&mut a, n),
+            3 => tridiagonal_step::<T, 3>(&mut a, n),
+            4 => tridiagonal_step::<T, 4>(&mut a, n),
+            _ => tridiagonal_step::<T, 5>(&mut a, n),
+        };
+    }
     (d, e)
+}
+
+/// Step `K` of [`tridiagonalize`]: (d_K, e_K), reflecting the trailing
+/// block of `a` when rows K+2.. have anything to eliminate.
+#[inline(always)]
+fn tridiagonal_step<T: Real, const K: usize>(a: &mut [[T; MAX_DIM]; MAX_DIM], n: usize) -> (T, T) {
+    let row = a.get(K).copied().unwrap_or([T::zero(); MAX_DIM]);
+    let dk = row.get(K).copied().unwrap_or(T::zero());
+    let x1 = row.get(K + 1).copied().unwrap_or(T::zero());
+    let Some(tail) = row.get(K + 1..) else {
+        return (dk, x1);
+    };
+    // x = column K below the diagonal (= row K right of it).
+    let norm2 = tail.iter().fold(T::zero(), |s, x| s + *x * *x);
+    if K + 2 >= n || norm2 == T::zero() {
+        return (dk, x1);
+    }
+    let norm = norm2.sqrt();
+    let alpha = if x1 >= T::zero() { -norm } else { norm };
+    // v, p and w in rows K+1..6 (entry 0 is row K + 1).
+    let mut v = [T::zero(); MAX_DIM];
+    for (j, (vj, x)) in v.iter_mut().zip(tail.iter()).enumerate() {
+        *vj = if j == 0 { *x - alpha } else { *x };
+    }
+    // vᵀv = 2·norm·(norm + |x1|), as in [`Qr::new`].
+    let beta = T::one() / (norm * (norm + x1.abs()));
+    let Some(block) = a.get_mut(K + 1..) else {
+        return (dk, alpha);
+    };
+    let mut p = [T::zero(); MAX_DIM];
+    for (pi, ai) in p.iter_mut().zip(block.iter()) {
+        *pi = beta
+            * ai.get(K + 1..)
+                .unwrap_or(&[])
+                .iter()
+                .zip(v.iter())
+                .fold(T::zero(), |s, (x, y)| s + *x * *y);
+    }
+    let len = MAX_DIM - (K + 1);
+    let kk = T::c(0.5)
+        * beta
+        * p.iter()
+            .zip(v.iter())
+            .take(len)
+            .fold(T::zero(), |s, (x, y)| s + *x * *y);
+    let w: [T; MAX_DIM] = core::array::from_fn(|i| {
+        p.get(i).copied().unwrap_or(T::zero()) - kk * v.get(i).copied().unwrap_or(T::zero())
+    });
+    for (ai, (vi, wi)) in block.iter_mut().zip(v.iter().zip(w.iter())) {
+        let Some(ai) = ai.get_mut(K + 1..) else {
+            continue;
+        };
+        for (x, (vj, wj)) in ai.iter_mut().zip(v.iter().zip(w.iter())) {
+            *x -= *vi * *wj + *wi * *vj;
+        }
+    }
+    (dk, alpha)
 }
 
 /// Inverts the k × k matrix `a` (row-major) by Gauss–Jordan elimination with
