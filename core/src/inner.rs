@@ -253,13 +253,23 @@ pub(crate) fn simplex_facets<T: Real, const W: usize>(
             *l = inv_s;
         }
     }
-    let lam = lambda.get(..m).unwrap_or(&[]);
-    let max = lam.iter().copied().fold(-T::max_value()?, |a, x| a.max(x));
-    let min = lam.iter().copied().fold(T::max_value()?, |a, x| a.min(x));
-    let mut fact = T::one();
-    for k in 2..=r {
-        fact *= T::c(k as f64);
+    // max / min by comparisons (a NaN is skipped, as by `max` / `min`).
+    let (mut max, mut min) = (-T::max_value()?, T::max_value()?);
+    for l in lambda.iter().take(m) {
+        if *l > max {
+            max = *l;
+        }
+        if *l < min {
+            min = *l;
+        }
     }
+    // r! (r ≤ 6; exact).
+    let fact = T::c(
+        [1.0, 1.0, 2.0, 6.0, 24.0, 120.0, 720.0]
+            .get(r)
+            .copied()
+            .unwrap_or(720.0),
+    );
     Some((
         SimplexGrasp {
             lambda,
@@ -273,10 +283,28 @@ pub(crate) fn simplex_facets<T: Real, const W: usize>(
 }
 
 /// Solves R x = b in place for the upper triangle R whose column k is
-/// `tri[k]` (k < tri.len(), exact zeros below the diagonal): b enters as
+/// `tri[k]` (k < tri.len() ≤ 6, exact zeros below the diagonal): b enters as
 /// `x`, entries ≥ tri.len() must be zero. Column-oriented back substitution:
 /// x_k = b_k / r_kk, then rows < k lose x_k·r_ik (the rows below are past).
 fn back_substitute<T: Real>(tri: &[[T; MAX_DIM]], x: &mut [T; MAX_DIM]) {
+    // One copy per size, so that every loop bound is a constant.
+    match tri.len() {
+        1 => back_substitute_n::<T, 1>(tri, x),
+        2 => back_substitute_n::<T, 2>(tri, x),
+        3 => back_substitute_n::<T, 3>(tri, x),
+        4 => back_substitute_n::<T, 4>(tri, x),
+        5 => back_substitute_n::<T, 5>(tri, x),
+        6 => back_substitute_n::<T, 6>(tri, x),
+        _ => {}
+    }
+}
+
+/// [`back_substitute`] for `tri.len() == R`.
+#[inline(always)]
+fn back_substitute_n<T: Real, const R: usize>(tri: &[[T; MAX_DIM]], x: &mut [T; MAX_DIM]) {
+    let Ok(tri) = <&[[T; MAX_DIM]; R]>::try_from(tri) else {
+        return;
+    };
     for (k, col) in tri.iter().enumerate().rev() {
         let Some((xk, head)) = x.get_mut(..=k).and_then(|h| h.split_last_mut()) else {
             return;
