@@ -83,34 +83,59 @@ impl<T: Real> SimplexFacets<T> {
     /// came from: row k < r of R₁⁻¹ + u vᵀ / s for the wrench in pivot
     /// position k, −vᵀ / s for the last one (vᵀ = 1ᵀ R₁⁻¹).
     pub(crate) fn rows<const W: usize>(&self, qr: &Qr<T, W>) -> [[T; MAX_SQ]; MAX_SQ] {
-        let r = qr.rank();
-        let tri = qr.pivoted().get(..r).unwrap_or(&[]);
-        // Column j of R₁⁻¹ solves R₁ x = e_j (zero below row j).
-        let mut rinv = [[T::zero(); MAX_DIM]; MAX_DIM];
-        for (j, x) in rinv.iter_mut().enumerate().take(r) {
+        // One copy per rank, so that every loop bound is a constant.
+        match qr.rank() {
+            1 => self.rows_n::<W, 1>(qr),
+            2 => self.rows_n::<W, 2>(qr),
+            3 => self.rows_n::<W, 3>(qr),
+            4 => self.rows_n::<W, 4>(qr),
+            5 => self.rows_n::<W, 5>(qr),
+            6 => self.rows_n::<W, 6>(qr),
+            _ => [[T::zero(); MAX_SQ]; MAX_SQ],
+        }
+    }
+
+    /// [`SimplexFacets::rows`] for rank R.
+    #[inline(always)]
+    fn rows_n<const W: usize, const R: usize>(&self, qr: &Qr<T, W>) -> [[T; MAX_SQ]; MAX_SQ] {
+        let mut a = [[T::zero(); MAX_SQ]; MAX_SQ];
+        let Some(Ok(tri)) = qr.pivoted().get(..R).map(<&[[T; MAX_DIM]; R]>::try_from) else {
+            return a;
+        };
+        // Column j of R₁⁻¹ solves R₁ x = e_j (zero below row j): the back
+        // substitution of [`back_substitute`] over the columns 0..=j.
+        let mut rinv = [[T::zero(); MAX_DIM]; R];
+        for (j, x) in rinv.iter_mut().enumerate() {
             if let Some(xj) = x.get_mut(j) {
                 *xj = T::one();
             }
-            back_substitute(tri.get(..=j).unwrap_or(&[]), x);
+            for (k, col) in tri.iter().enumerate().take(j + 1).rev() {
+                let Some((xk, head)) = x.get_mut(..=k).and_then(|h| h.split_last_mut()) else {
+                    break;
+                };
+                *xk /= col.get(k).copied().unwrap_or(T::zero());
+                for (xi, ci) in head.iter_mut().zip(col.iter()) {
+                    *xi -= *xk * *ci;
+                }
+            }
         }
         // vᵀ / s: the column sums of R₁⁻¹, over s.
-        let vs: [T; MAX_DIM] = core::array::from_fn(|j| {
+        let vs: [T; R] = core::array::from_fn(|j| {
             rinv.get(j)
                 .map_or(T::zero(), |c| c.iter().fold(T::zero(), |a, x| a + *x))
                 * self.inv_s
         });
-        let mut a = [[T::zero(); MAX_SQ]; MAX_SQ];
-        for (k, p) in qr.perm().iter().enumerate() {
+        for (k, p) in qr.perm().iter().enumerate().take(R + 1) {
             let Some(fa) = a.get_mut(*p) else {
                 continue;
             };
-            if k < r {
+            if k < R {
                 let uk = self.u.get(k).copied().unwrap_or(T::zero());
-                for (x, (c, vj)) in fa.iter_mut().zip(rinv.iter().zip(vs.iter())).take(r) {
+                for (x, (c, vj)) in fa.iter_mut().zip(rinv.iter().zip(vs.iter())) {
                     *x = c.get(k).copied().unwrap_or(T::zero()) + uk * *vj;
                 }
             } else {
-                for (x, vj) in fa.iter_mut().zip(vs.iter()).take(r) {
+                for (x, vj) in fa.iter_mut().zip(vs.iter()) {
                     *x = -*vj;
                 }
             }
