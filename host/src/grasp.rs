@@ -58,16 +58,27 @@ pub enum ModelIn {
 pub trait WrenchSource {
     /// How many wrenches it generates (for choosing a capacity).
     fn wrench_count(&self) -> usize;
-    /// The wrench matrix at capacity `W`, with field-named errors.
-    fn wrenches_in<const W: usize>(&self, normalize: bool) -> Result<Wrenches<f64, W>, CliError>;
+    /// Builds the wrench matrix at capacity `W` (with field-named errors)
+    /// and runs `f` on it where fixel-core built it: the matrix is large
+    /// (`W` columns of 6), and every `Result` it were returned through
+    /// would copy it once more.
+    fn with_wrenches<const W: usize, R>(
+        &self,
+        normalize: bool,
+        f: impl FnOnce(&Wrenches<f64, W>) -> R,
+    ) -> Result<R, CliError>;
 }
 
 impl WrenchSource for GraspIn {
     fn wrench_count(&self) -> usize {
         GraspIn::wrench_count(self)
     }
-    fn wrenches_in<const W: usize>(&self, normalize: bool) -> Result<Wrenches<f64, W>, CliError> {
-        GraspIn::wrenches_in(self, normalize)
+    fn with_wrenches<const W: usize, R>(
+        &self,
+        normalize: bool,
+        f: impl FnOnce(&Wrenches<f64, W>) -> R,
+    ) -> Result<R, CliError> {
+        GraspIn::with_wrenches(self, normalize, f)
     }
 }
 
@@ -75,8 +86,12 @@ impl WrenchSource for line::LineGrasp {
     fn wrench_count(&self) -> usize {
         line::LineGrasp::wrench_count(self)
     }
-    fn wrenches_in<const W: usize>(&self, normalize: bool) -> Result<Wrenches<f64, W>, CliError> {
-        line::LineGrasp::wrenches_in(self, normalize)
+    fn with_wrenches<const W: usize, R>(
+        &self,
+        normalize: bool,
+        f: impl FnOnce(&Wrenches<f64, W>) -> R,
+    ) -> Result<R, CliError> {
+        line::LineGrasp::with_wrenches(self, normalize, f)
     }
 }
 
@@ -157,6 +172,16 @@ impl GraspIn {
         &self,
         normalize: bool,
     ) -> Result<Wrenches<f64, W>, CliError> {
+        self.with_wrenches(normalize, Wrenches::clone)
+    }
+
+    /// [`WrenchSource::with_wrenches`]: the wrench matrix, with
+    /// field-named errors, lent to `f`.
+    pub fn with_wrenches<const W: usize, R>(
+        &self,
+        normalize: bool,
+        f: impl FnOnce(&Wrenches<f64, W>) -> R,
+    ) -> Result<R, CliError> {
         match (&self.contacts, &self.wrenches) {
             (Some(_), Some(_)) => {
                 Err(input_err("give either `contacts` or `wrenches`, not both".to_string()))
@@ -167,17 +192,18 @@ impl GraspIn {
             )),
             (None, Some(ws)) => {
                 let refs: Vec<&[f64]> = ws.iter().map(|w| w.as_slice()).collect();
-                raw_wrenches(&refs)
+                raw_wrenches(&refs, f)
             }
-            (Some(cs), None) => self.contact_wrenches(cs, normalize),
+            (Some(cs), None) => self.contact_wrenches(cs, normalize, f),
         }
     }
 
-    fn contact_wrenches<const W: usize>(
+    fn contact_wrenches<const W: usize, R>(
         &self,
         cs: &[ContactIn],
         normalize: bool,
-    ) -> Result<Wrenches<f64, W>, CliError> {
+        f: impl FnOnce(&Wrenches<f64, W>) -> R,
+    ) -> Result<R, CliError> {
         let first = cs
             .first()
             .ok_or_else(|| input_err("field `contacts`: is empty"))?;
@@ -210,7 +236,7 @@ impl GraspIn {
                     n: [c.n[0], c.n[1]],
                 })
                 .collect();
-            planar_wrenches(&v, self.model, frame, normalize)
+            planar_wrenches(&v, self.model, frame, normalize, f)
         } else {
             let v: Vec<Contact3<f64>> = cs
                 .iter()
@@ -219,7 +245,7 @@ impl GraspIn {
                     n: [c.n[0], c.n[1], c.n[2]],
                 })
                 .collect();
-            spatial_wrenches(&v, self.model, frame, normalize)
+            spatial_wrenches(&v, self.model, frame, normalize, f)
         }
     }
 }
@@ -270,13 +296,14 @@ fn unit<const D: usize>(n: [f64; D], normalize: bool) -> [f64; D] {
 }
 
 /// The wrenches of planar contacts (normals scaled first with `normalize`),
-/// with field-named errors.
-pub fn planar_wrenches<const W: usize>(
+/// with field-named errors, lent to `f`.
+pub fn planar_wrenches<const W: usize, R>(
     cs: &[Contact2<f64>],
     model: ModelIn,
     frame: Frame<f64>,
     normalize: bool,
-) -> Result<Wrenches<f64, W>, CliError> {
+    f: impl FnOnce(&Wrenches<f64, W>) -> R,
+) -> Result<R, CliError> {
     let res = if normalize {
         let v: Vec<Contact2<f64>> = cs
             .iter()
@@ -289,17 +316,20 @@ pub fn planar_wrenches<const W: usize>(
     } else {
         Wrenches::from_planar(cs, model.into(), frame)
     };
-    res.map_err(|e| contact_error(e, |i| cs.get(i).map(|c| c.n.to_vec())))
+    lend(&res, f, |e| {
+        contact_error(e, |i| cs.get(i).map(|c| c.n.to_vec()))
+    })
 }
 
 /// The wrenches of spatial contacts (normals scaled first with `normalize`),
-/// with field-named errors.
-pub fn spatial_wrenches<const W: usize>(
+/// with field-named errors, lent to `f`.
+pub fn spatial_wrenches<const W: usize, R>(
     cs: &[Contact3<f64>],
     model: ModelIn,
     frame: Frame<f64>,
     normalize: bool,
-) -> Result<Wrenches<f64, W>, CliError> {
+    f: impl FnOnce(&Wrenches<f64, W>) -> R,
+) -> Result<R, CliError> {
     let res = if normalize {
         let v: Vec<Contact3<f64>> = cs
             .iter()
@@ -312,12 +342,34 @@ pub fn spatial_wrenches<const W: usize>(
     } else {
         Wrenches::from_spatial(cs, model.into(), frame)
     };
-    res.map_err(|e| contact_error(e, |i| cs.get(i).map(|c| c.n.to_vec())))
+    lend(&res, f, |e| {
+        contact_error(e, |i| cs.get(i).map(|c| c.n.to_vec()))
+    })
 }
 
-/// Raw wrench vectors into the wrench matrix, with field-named errors.
-pub fn raw_wrenches<const W: usize>(rows: &[&[f64]]) -> Result<Wrenches<f64, W>, CliError> {
-    Wrenches::from_raw(rows).map_err(|e| core_input_error(e, "wrenches"))
+/// Raw wrench vectors into the wrench matrix, with field-named errors,
+/// lent to `f`.
+pub fn raw_wrenches<const W: usize, R>(
+    rows: &[&[f64]],
+    f: impl FnOnce(&Wrenches<f64, W>) -> R,
+) -> Result<R, CliError> {
+    lend(&Wrenches::from_raw(rows), f, |e| {
+        core_input_error(e, "wrenches")
+    })
+}
+
+/// `f` of the matrix fixel-core built, or its error named by `name`. The
+/// matrix is only borrowed: it stays in the caller's frame, where
+/// fixel-core wrote it.
+fn lend<const W: usize, R>(
+    res: &Result<Wrenches<f64, W>, Error>,
+    f: impl FnOnce(&Wrenches<f64, W>) -> R,
+    name: impl FnOnce(Error) -> CliError,
+) -> Result<R, CliError> {
+    match res {
+        Ok(g) => Ok(f(g)),
+        Err(e) => Err(name(*e)),
+    }
 }
 
 /// A contact-conversion error, naming the contact; `normal(i)` gives the

@@ -129,9 +129,10 @@ macro_rules! by_capacity {
 use by_capacity;
 
 fn report_of<const W: usize, S: WrenchSource>(src: &S, args: &Args) -> Result<Report, CliError> {
-    let g = src.wrenches_in::<W>(args.normalize)?;
-    let a = analyze(&g, &options(args)).map_err(analysis_failed)?;
-    Ok(report(&g, &a))
+    src.with_wrenches::<W, _>(args.normalize, |g| {
+        let a = analyze(g, &options(args)).map_err(|e| analysis_failed(&e))?;
+        Ok(report(g, &a))
+    })?
 }
 
 fn options(args: &Args) -> Options {
@@ -141,47 +142,63 @@ fn options(args: &Args) -> Options {
     }
 }
 
-fn analysis_failed(e: Error) -> CliError {
+fn analysis_failed(e: &Error) -> CliError {
     CliError::Internal(format!("analysis failed: {e}"))
 }
 
-/// What was computed for one grasp; `None` marks a part `--only` skipped.
-pub(crate) struct Parts<const W: usize> {
-    closure: Option<Closure<f64, W>>,
+/// What was computed for one grasp, borrowed from fixel-core's results
+/// where they were built (they hold `W`-long arrays: no copies); `None`
+/// marks a part `--only` skipped.
+pub(crate) struct Parts<'a, const W: usize> {
+    closure: Option<&'a Closure<f64, W>>,
     /// `Some(None)`: computed, not a simplex grasp.
-    simplex: Option<Option<SimplexGrasp<f64, W>>>,
-    singular: Option<Singular<f64>>,
+    simplex: Option<Option<&'a SimplexGrasp<f64, W>>>,
+    singular: Option<&'a Singular<f64>>,
     /// `None`: not computed (`--no-epsilon` or `--only closure`).
-    epsilon: Option<Result<Epsilon<f64>, Error>>,
+    epsilon: Option<&'a Result<Epsilon<f64>, Error>>,
 }
 
-impl<const W: usize> From<Analysis<f64, W>> for Parts<W> {
-    fn from(a: Analysis<f64, W>) -> Self {
+impl<'a, const W: usize> From<&'a Analysis<f64, W>> for Parts<'a, W> {
+    fn from(a: &'a Analysis<f64, W>) -> Self {
         Parts {
-            closure: Some(a.closure),
-            simplex: Some(a.simplex),
-            singular: Some(a.singular),
-            epsilon: a.epsilon,
+            closure: Some(&a.closure),
+            simplex: Some(a.simplex.as_ref()),
+            singular: Some(&a.singular),
+            epsilon: a.epsilon.as_ref(),
         }
     }
 }
 
-/// Computes what `args` asks for (all of it unless `--only`).
-fn compute<const W: usize>(g: &Wrenches<f64, W>, args: &Args) -> Result<Parts<W>, CliError> {
+/// Computes what `args` asks for (all of it unless `--only`) and hands it
+/// to `f`.
+fn compute<const W: usize, R>(
+    g: &Wrenches<f64, W>,
+    args: &Args,
+    f: impl FnOnce(&Parts<'_, W>) -> R,
+) -> Result<R, CliError> {
     Ok(match args.only {
-        None => analyze(g, &options(args)).map_err(analysis_failed)?.into(),
-        Some(Only::Closure) => Parts {
-            closure: Some(fixel_core::closure(g).map_err(analysis_failed)?),
-            simplex: None,
-            singular: None,
-            epsilon: None,
-        },
-        Some(Only::Epsilon) => Parts {
-            closure: None,
-            simplex: None,
-            singular: None,
-            epsilon: Some(fixel_core::epsilon(g, args.epsilon_budget)),
-        },
+        None => {
+            let a = analyze(g, &options(args));
+            f(&a.as_ref().map_err(analysis_failed)?.into())
+        }
+        Some(Only::Closure) => {
+            let c = fixel_core::closure(g);
+            f(&Parts {
+                closure: Some(c.as_ref().map_err(analysis_failed)?),
+                simplex: None,
+                singular: None,
+                epsilon: None,
+            })
+        }
+        Some(Only::Epsilon) => {
+            let e = fixel_core::epsilon(g, args.epsilon_budget);
+            f(&Parts {
+                closure: None,
+                simplex: None,
+                singular: None,
+                epsilon: Some(&e),
+            })
+        }
     })
 }
 
@@ -275,21 +292,22 @@ fn emit<const W: usize, S: WrenchSource>(
     label: &dyn std::fmt::Display,
     out: &mut Vec<u8>,
 ) -> Result<(), CliError> {
-    let g = src.wrenches_in::<W>(args.normalize)?;
-    let parts = compute(&g, args)?;
-    if args.json {
-        json::write(out, &g, &parts);
-    } else if let Some(c) = &parts.closure {
-        let _ = write!(
-            out,
-            "{label}: {} (rank {}/{}, margin {})",
-            verdict_name(c.verdict),
-            c.rank,
-            c.dim,
-            c.margin.map_or("none".to_string(), |t| format!("{t:.6}"))
-        );
-    }
-    Ok(())
+    src.with_wrenches::<W, _>(args.normalize, |g| {
+        compute(g, args, |parts| {
+            if args.json {
+                json::write(out, g, parts);
+            } else if let Some(c) = parts.closure {
+                let _ = write!(
+                    out,
+                    "{label}: {} (rank {}/{}, margin {})",
+                    verdict_name(c.verdict),
+                    c.rank,
+                    c.dim,
+                    c.margin.map_or("none".to_string(), |t| format!("{t:.6}"))
+                );
+            }
+        })
+    })?
 }
 
 fn check_args(args: &Args) -> Result<(), CliError> {
@@ -391,6 +409,9 @@ fn run_batch(path: &PathBuf, args: &Args) -> Result<(), CliError> {
     let mut outs: Vec<Worker> = Vec::new();
     loop {
         let want = BLOCK_BYTES.max(buf.len());
+        // `take` hides the file's size from `read_to_end`: room for the
+        // whole block at once, rather than growing (and copying) as it reads.
+        buf.reserve(want);
         let got = reader
             .by_ref()
             .take(want as u64)
@@ -424,6 +445,9 @@ fn run_batch(path: &PathBuf, args: &Args) -> Result<(), CliError> {
         for w in &mut outs {
             w.out.clear();
             w.errors.clear();
+            // A report is about as long as its line: room for the block's
+            // share up front, so the buffer seldom grows (and copies) mid-run.
+            w.out.reserve(end / workers);
         }
         let per = lines.len().div_ceil(workers).max(1);
         if workers == 1 {
@@ -653,7 +677,7 @@ mod tests {
                 let r = report(&w, &a);
                 seen_warning |= !r.warnings.is_empty();
                 let mut mine = Vec::new();
-                json::write(&mut mine, &w, &Parts::from(a));
+                json::write(&mut mine, &w, &Parts::from(&a));
                 let theirs = serde_json::to_vec(&r).expect("serializes");
                 assert_eq!(
                     String::from_utf8_lossy(&mine),

@@ -81,13 +81,14 @@ impl LineGrasp {
         }
     }
 
-    /// The wrench matrix at capacity `W`, exactly as
-    /// [`GraspIn::wrenches_in`](super::GraspIn::wrenches_in) builds it
+    /// The wrench matrix at capacity `W`, lent to `f`, exactly as
+    /// [`GraspIn::with_wrenches`](super::GraspIn::with_wrenches) builds it
     /// (same conversion functions, same errors).
-    pub fn wrenches_in<const W: usize>(
+    pub fn with_wrenches<const W: usize, R>(
         &self,
         normalize: bool,
-    ) -> Result<Wrenches<f64, W>, CliError> {
+        f: impl FnOnce(&Wrenches<f64, W>) -> R,
+    ) -> Result<R, CliError> {
         let n = self.len;
         match self.kind {
             Kind::Raw { dim } => {
@@ -95,15 +96,15 @@ impl LineGrasp {
                 for (r, row) in refs.iter_mut().zip(self.raw.iter().take(n)) {
                     *r = row.get(..dim).unwrap_or(&[]);
                 }
-                raw_wrenches(refs.get(..n).unwrap_or(&[]))
+                raw_wrenches(refs.get(..n).unwrap_or(&[]), f)
             }
             Kind::Planar => {
                 let cs = self.planar.get(..n).unwrap_or(&[]);
-                planar_wrenches(cs, self.model, self.frame()?, normalize)
+                planar_wrenches(cs, self.model, self.frame()?, normalize, f)
             }
             Kind::Spatial => {
                 let cs = self.spatial.get(..n).unwrap_or(&[]);
-                spatial_wrenches(cs, self.model, self.frame()?, normalize)
+                spatial_wrenches(cs, self.model, self.frame()?, normalize, f)
             }
         }
     }

@@ -1,171 +1,144 @@
 //! The JSON report of one grasp, written straight from fixel-core's results
-//! into a reused byte buffer: no intermediate `Vec`s, floats by `zmij` and
-//! integers by `itoa`, exactly as `serde_json` writes them (the test
+//! into the worker's output buffer: no intermediate `Vec`s, floats by `zmij`
+//! and integers by `itoa`, exactly as `serde_json` writes them (the test
 //! `writer_matches_serde` checks this byte for byte against
 //! `serde_json::to_vec` of [`Report`](super::Report)). Field names and order
 //! are those of [`Report`](super::Report), the CLI contract.
 //!
-//! Formatting a float is most of the cost, and a report repeats floats: a
-//! simplex grasp's `inner_forces` are its `forces`, and the `mmi` values
-//! are two of them. So the bytes of the `forces` (or `inner_forces`) are
-//! remembered and copied where the same float (bit for bit) comes again:
-//! formatting is deterministic, so the output is the same.
+//! Formatting a float is most of the cost, and a report repeats floats: the
+//! margin t* is usually the smallest of the `forces`, a simplex grasp's
+//! `inner_forces` are its `forces`, and the `mmi` values are two of them.
+//! So the bytes of the margin and of each of the `forces` (or
+//! `inner_forces`) are remembered and copied where the same float (bit for
+//! bit) comes again: formatting is deterministic, so the output is the same.
+//!
+//! Everything but the warnings is written through [`Out`], a cursor into
+//! room sized once for the longest report of that many wrenches: each key
+//! (with its separator) is one fixed-size copy, and no write updates or
+//! checks the `Vec`'s length and capacity.
 
 use super::{Parts, epsilon_fields, verdict_name, warnings};
 use fixel_core::Wrenches;
+use std::ops::Range;
+
+/// Most bytes one float takes: zmij's longest f64 text
+/// (`-2.2250738585072014e-308`, its buffer's 24 bytes) and a separator.
+const FLOAT_BYTES: usize = 25;
+
+/// Room for everything in a report up to its warnings but the floats: the
+/// keys and punctuation take 231 bytes, the other values (verdict, three
+/// integers of at most 20 digits, booleans, `null`s) fewer than 150.
+const FIXED_BYTES: usize = 384;
+
+/// `,"name":` and the value `o.$put(x)` writes, or `,"name":null` in one
+/// copy when the value `$v` is `None`.
+macro_rules! field {
+    ($o:ident, $name:literal, $v:expr, $put:ident) => {
+        match $v {
+            Some(x) => {
+                $o.lit(concat!(",\"", $name, "\":"));
+                $o.$put(x);
+            }
+            None => $o.lit(concat!(",\"", $name, "\":null")),
+        }
+    };
+}
 
 /// Appends the report of `p` for the wrenches `g` to `out` (no newline).
-pub(super) fn write<const W: usize>(out: &mut Vec<u8>, g: &Wrenches<f64, W>, p: &Parts<W>) {
+pub(super) fn write<const W: usize>(out: &mut Vec<u8>, g: &Wrenches<f64, W>, p: &Parts<'_, W>) {
     let n = g.dim();
     let m = g.len();
-    let c = p.closure.as_ref();
-    let simplex = p.simplex.as_ref();
-    let inner = simplex.and_then(Option::as_ref);
-    let (epsilon, direction) = epsilon_fields(p.epsilon.as_ref(), n);
-    let mut o = Obj::new(out);
-    o.str("closure", c.map(|c| verdict_name(c.verdict)));
-    o.uint("dim", Some(n));
-    o.uint("rank", c.map(|c| c.rank));
-    o.bool("c_determinate", c.map(|c| c.c_determinate));
-    o.num("margin", c.and_then(|c| c.margin));
+    let c = p.closure;
+    let inner = p.simplex.flatten();
+    let (epsilon, direction) = epsilon_fields(p.epsilon, n);
     let forces = c.and_then(|c| c.forces.as_ref()).and_then(|f| f.get(..m));
-    let mut seen = Seen::default();
-    o.key("forces");
-    seen.nums(o.out, forces);
-    o.bool("simplex", simplex.map(Option::is_some));
-    o.key("inner_forces");
     let lambda = inner.and_then(|s| s.lambda.get(..s.len));
-    match (lambda, forces) {
-        (Some(l), Some(f)) if same_bits(l, f) => o.out.extend_from_within(seen.array.clone()),
-        _ => seen.nums(o.out, lambda),
+    let escape = c
+        .and_then(|c| c.escape_twist.as_ref())
+        .and_then(|d| d.get(..n));
+    let sv = p.singular;
+
+    let start = out.len();
+    // Floats: the arrays', and at most 9 others (margin, mmi's 2, volume,
+    // epsilon, the three singular-value measures, the torque scale).
+    let floats = [forces, lambda, direction, escape]
+        .iter()
+        .map(|a| a.map_or(0, <[f64]>::len))
+        .sum::<usize>()
+        + 9;
+    out.resize(start + FIXED_BYTES + FLOAT_BYTES * floats, 0);
+    let mut o = Out {
+        buf: out,
+        at: start,
+    };
+    match c {
+        Some(c) => {
+            o.lit("{\"closure\":\"");
+            o.short(verdict_name(c.verdict).as_bytes());
+            o.byte(b'"');
+        }
+        None => o.lit("{\"closure\":null"),
     }
-    o.key("mmi");
+    o.lit(",\"dim\":");
+    o.uint(n);
+    field!(o, "rank", c.map(|c| c.rank), uint);
+    field!(o, "c_determinate", c.map(|c| c.c_determinate), boolean);
+    let at = o.at + ",\"margin\":".len();
+    let margin = c.and_then(|c| c.margin);
+    field!(o, "margin", margin, float);
+    let margin = margin.map(|t| (t.to_bits(), at..o.at));
+    o.lit(",\"forces\":");
+    let mut seen = o.seen_nums::<W>(forces, margin);
+    field!(o, "simplex", p.simplex.map(|s| s.is_some()), boolean);
+    o.lit(",\"inner_forces\":");
+    let copied = match (lambda, &seen) {
+        (Some(l), Some(f)) if same_bits(l, f.xs) => {
+            o.copy(f.array.clone());
+            true
+        }
+        _ => false,
+    };
+    if !copied {
+        seen = o.seen_nums::<W>(lambda, None);
+    }
     match inner {
         Some(s) => {
-            o.out.extend_from_slice(b"{\"max\":");
-            seen.float(o.out, s.max);
-            o.out.extend_from_slice(b",\"min\":");
-            seen.float(o.out, s.min);
-            o.out.push(b'}');
+            o.lit(",\"mmi\":{\"max\":");
+            o.seen_float(seen.as_ref(), s.max);
+            o.lit(",\"min\":");
+            o.seen_float(seen.as_ref(), s.min);
+            o.byte(b'}');
         }
-        None => o.out.extend_from_slice(b"null"),
+        None => o.lit(",\"mmi\":null"),
     }
-    o.num("volume", inner.map(|s| s.volume));
-    o.num("epsilon", epsilon);
-    o.nums("epsilon_direction", direction);
-    let sv = p.singular.as_ref();
-    o.num("sigma_min", sv.map(|s| s.min));
-    o.num("sigma_max", sv.map(|s| s.max));
-    o.num("isotropy", sv.map(|s| s.isotropy));
-    o.nums(
-        "escape_twist",
-        c.and_then(|c| c.escape_twist.as_ref())
-            .and_then(|d| d.get(..n)),
-    );
-    o.uint("wrenches", Some(m));
-    o.num("torque_scale", Some(g.torque_scale()));
-    o.key("warnings");
-    o.out.push(b'[');
-    for (k, w) in warnings(c, p.epsilon.as_ref()).iter().enumerate() {
+    field!(o, "volume", inner.map(|s| s.volume), float);
+    field!(o, "epsilon", epsilon, float);
+    field!(o, "epsilon_direction", direction, floats);
+    field!(o, "sigma_min", sv.map(|s| s.min), float);
+    field!(o, "sigma_max", sv.map(|s| s.max), float);
+    field!(o, "isotropy", sv.map(|s| s.isotropy), float);
+    field!(o, "escape_twist", escape, floats);
+    o.lit(",\"wrenches\":");
+    o.uint(m);
+    // 1.0, the usual torque scale, needs no formatting.
+    match g.torque_scale() {
+        1.0 => o.lit(",\"torque_scale\":1.0"),
+        l => {
+            o.lit(",\"torque_scale\":");
+            o.float(l);
+        }
+    }
+    o.lit(",\"warnings\":[");
+    let end = o.at;
+    out.truncate(end);
+    for (k, w) in warnings(c, p.epsilon).iter().enumerate() {
         if k > 0 {
-            o.out.push(b',');
+            out.push(b',');
         }
         // serde_json's string escaping (warnings are rare).
-        let _ = serde_json::to_writer(&mut *o.out, w);
+        let _ = serde_json::to_writer(&mut *out, w);
     }
-    o.out.push(b']');
-    o.end();
-}
-
-/// A JSON object being written.
-struct Obj<'a> {
-    out: &'a mut Vec<u8>,
-    first: bool,
-}
-
-impl<'a> Obj<'a> {
-    fn new(out: &'a mut Vec<u8>) -> Self {
-        out.push(b'{');
-        Obj { out, first: true }
-    }
-
-    fn end(self) {
-        self.out.push(b'}');
-    }
-
-    /// `"name":` (names are plain ASCII identifiers: nothing to escape).
-    #[inline(always)]
-    fn key(&mut self, name: &str) {
-        if !self.first {
-            self.out.push(b',');
-        }
-        self.first = false;
-        self.out.push(b'"');
-        self.out.extend_from_slice(name.as_bytes());
-        self.out.extend_from_slice(b"\":");
-    }
-
-    #[inline(always)]
-    fn str(&mut self, name: &str, v: Option<&str>) {
-        self.key(name);
-        match v {
-            // The verdict names need no escaping.
-            Some(s) => {
-                self.out.push(b'"');
-                self.out.extend_from_slice(s.as_bytes());
-                self.out.push(b'"');
-            }
-            None => self.out.extend_from_slice(b"null"),
-        }
-    }
-
-    #[inline(always)]
-    fn uint(&mut self, name: &str, v: Option<usize>) {
-        self.key(name);
-        match v {
-            Some(x) => self
-                .out
-                .extend_from_slice(itoa::Buffer::new().format(x).as_bytes()),
-            None => self.out.extend_from_slice(b"null"),
-        }
-    }
-
-    #[inline(always)]
-    fn bool(&mut self, name: &str, v: Option<bool>) {
-        self.key(name);
-        self.out.extend_from_slice(match v {
-            Some(true) => b"true",
-            Some(false) => b"false",
-            None => b"null",
-        });
-    }
-
-    #[inline(always)]
-    fn num(&mut self, name: &str, v: Option<f64>) {
-        self.key(name);
-        match v {
-            Some(x) => float(self.out, x),
-            None => self.out.extend_from_slice(b"null"),
-        }
-    }
-
-    #[inline(always)]
-    fn nums(&mut self, name: &str, v: Option<&[f64]>) {
-        self.key(name);
-        match v {
-            Some(xs) => {
-                self.out.push(b'[');
-                for (k, &x) in xs.iter().enumerate() {
-                    if k > 0 {
-                        self.out.push(b',');
-                    }
-                    float(self.out, x);
-                }
-                self.out.push(b']');
-            }
-            None => self.out.extend_from_slice(b"null"),
-        }
-    }
+    out.extend_from_slice(b"]}");
 }
 
 /// Whether two float slices are equal bit for bit.
@@ -173,71 +146,174 @@ fn same_bits(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
-/// Most array elements [`Seen`] remembers.
-const SEEN: usize = 16;
-
-/// Where the floats of the last array written by [`Seen::nums`] are in the
-/// output: the whole array (brackets included), and each of its first
-/// [`SEEN`] elements.
-#[derive(Default)]
-struct Seen {
-    array: std::ops::Range<usize>,
-    bits: [u64; SEEN],
-    at: [(usize, usize); SEEN],
-    len: usize,
+/// A float array written by [`Out::seen_nums`]: its values, where the
+/// whole array is (brackets included) and where each element ends.
+struct Seen<'a, const W: usize> {
+    xs: &'a [f64],
+    array: Range<usize>,
+    ends: [usize; W],
 }
 
-impl Seen {
-    /// `[x, ...]` or `null`, remembering where each float went.
-    fn nums(&mut self, out: &mut Vec<u8>, v: Option<&[f64]>) {
-        self.len = 0;
-        let Some(xs) = v else {
-            self.array = 0..0;
-            out.extend_from_slice(b"null");
-            return;
+impl<const W: usize> Seen<'_, W> {
+    /// Where the first element with the bits of `x` is.
+    fn find(&self, x: f64) -> Option<Range<usize>> {
+        let k = self.xs.iter().position(|y| y.to_bits() == x.to_bits())?;
+        let from = match k.checked_sub(1) {
+            Some(j) => *self.ends.get(j)? + 1,
+            None => self.array.start + 1,
         };
-        let start = out.len();
-        out.push(b'[');
+        Some(from..*self.ends.get(k)?)
+    }
+}
+
+/// A cursor into output room sized beforehand for everything written
+/// through it (see [`FIXED_BYTES`]). A write past the room panics: that
+/// would be a wrong bound, never silently cut output.
+struct Out<'a> {
+    buf: &'a mut [u8],
+    at: usize,
+}
+
+impl Out<'_> {
+    /// Constant text (keys with their separators, `null`, `true`, ...):
+    /// its length is known where this is inlined, so the copy is a few
+    /// fixed-size moves.
+    #[inline(always)]
+    fn lit(&mut self, s: &str) {
+        self.buf[self.at..self.at + s.len()].copy_from_slice(s.as_bytes());
+        self.at += s.len();
+    }
+
+    #[inline(always)]
+    fn byte(&mut self, b: u8) {
+        self.buf[self.at] = b;
+        self.at += 1;
+    }
+
+    #[inline(always)]
+    fn null(&mut self) {
+        self.lit("null");
+    }
+
+    /// A few bytes (a number's text, a verdict name).
+    #[inline(always)]
+    fn short(&mut self, s: &[u8]) {
+        copy_short(&mut self.buf[self.at..self.at + s.len()], s);
+        self.at += s.len();
+    }
+
+    /// Bytes already written (`r` ends at or before the cursor) again.
+    #[inline(always)]
+    fn copy(&mut self, r: Range<usize>) {
+        let len = r.len();
+        let (done, rest) = self.buf.split_at_mut(self.at);
+        copy_short(&mut rest[..len], &done[r]);
+        self.at += len;
+    }
+
+    /// An integer as serde_json writes it (one digit without itoa).
+    #[inline(always)]
+    fn uint(&mut self, x: usize) {
+        match u8::try_from(x) {
+            Ok(d @ 0..=9) => self.byte(b'0' + d),
+            _ => self.short(itoa::Buffer::new().format(x).as_bytes()),
+        }
+    }
+
+    #[inline(always)]
+    fn boolean(&mut self, v: bool) {
+        self.lit(if v { "true" } else { "false" });
+    }
+
+    /// A float as serde_json writes it: shortest round-trip digits (zmij's
+    /// `format_finite`, its fastest entry), `null` if not finite.
+    #[inline(always)]
+    fn float(&mut self, x: f64) {
+        if x.is_finite() {
+            self.short(zmij::Buffer::new().format_finite(x).as_bytes());
+        } else {
+            self.null();
+        }
+    }
+
+    /// `[x, ...]`.
+    #[inline(always)]
+    fn floats(&mut self, xs: &[f64]) {
+        self.byte(b'[');
         for (k, &x) in xs.iter().enumerate() {
             if k > 0 {
-                out.push(b',');
+                self.byte(b',');
             }
-            let from = out.len();
-            float(out, x);
-            if let (Some(b), Some(a)) = (self.bits.get_mut(k), self.at.get_mut(k)) {
-                *b = x.to_bits();
-                *a = (from, out.len());
-                self.len = k + 1;
-            }
+            self.float(x);
         }
-        out.push(b']');
-        self.array = start..out.len();
+        self.byte(b']');
     }
 
-    /// `x` as [`float`] writes it, copied from the last array when it is there.
-    fn float(&self, out: &mut Vec<u8>, x: f64) {
-        let bits = x.to_bits();
-        let hit = self
-            .bits
-            .iter()
-            .zip(&self.at)
-            .take(self.len)
-            .find(|(b, _)| **b == bits);
-        match hit {
-            Some((_, &(from, to))) => out.extend_from_within(from..to),
-            None => float(out, x),
+    /// [`Out::floats`] or `null` (at most `W` floats), remembering where
+    /// each went; a float with the bits of `known` is copied from the
+    /// bytes it gives.
+    #[inline(always)]
+    fn seen_nums<'x, const W: usize>(
+        &mut self,
+        v: Option<&'x [f64]>,
+        known: Option<(u64, Range<usize>)>,
+    ) -> Option<Seen<'x, W>> {
+        let Some(xs) = v else {
+            self.null();
+            return None;
+        };
+        let (known, bytes) = known.map_or((None, 0..0), |(b, r)| (Some(b), r));
+        let start = self.at;
+        let mut ends = [0; W];
+        self.byte(b'[');
+        for (k, (&x, end)) in xs.iter().zip(&mut ends).enumerate() {
+            if k > 0 {
+                self.byte(b',');
+            }
+            if known == Some(x.to_bits()) {
+                self.copy(bytes.clone());
+            } else {
+                self.float(x);
+            }
+            *end = self.at;
+        }
+        self.byte(b']');
+        Some(Seen {
+            xs,
+            array: start..self.at,
+            ends,
+        })
+    }
+
+    /// `x` as [`Out::float`] writes it, copied from `seen` when it is there.
+    #[inline(always)]
+    fn seen_float<const W: usize>(&mut self, seen: Option<&Seen<'_, W>>, x: f64) {
+        match seen.and_then(|s| s.find(x)) {
+            Some(r) => self.copy(r),
+            None => self.float(x),
         }
     }
 }
 
-/// A float as serde_json writes it: shortest round-trip digits, `null` if
-/// not finite. 1.0 (the usual torque scale) is written without formatting.
-fn float(out: &mut Vec<u8>, x: f64) {
-    if x == 1.0 {
-        out.extend_from_slice(b"1.0");
-    } else if x.is_finite() {
-        out.extend_from_slice(zmij::Buffer::new().format_finite(x).as_bytes());
+/// `dst.copy_from_slice(src)`; up to 32 bytes (a number's text) as two
+/// overlapping fixed-size copies instead of a `memcpy` call.
+#[inline(always)]
+fn copy_short(dst: &mut [u8], src: &[u8]) {
+    let n = src.len();
+    if n > 32 {
+        dst.copy_from_slice(src);
+    } else if n >= 16 {
+        dst[..16].copy_from_slice(&src[..16]);
+        dst[n - 16..].copy_from_slice(&src[n - 16..]);
+    } else if n >= 8 {
+        dst[..8].copy_from_slice(&src[..8]);
+        dst[n - 8..].copy_from_slice(&src[n - 8..]);
+    } else if n >= 4 {
+        dst[..4].copy_from_slice(&src[..4]);
+        dst[n - 4..].copy_from_slice(&src[n - 4..]);
     } else {
-        out.extend_from_slice(b"null");
+        for (d, s) in dst.iter_mut().zip(src) {
+            *d = *s;
+        }
     }
 }
