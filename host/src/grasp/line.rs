@@ -10,9 +10,11 @@
 //! `None`, and the caller parses the line again with serde into
 //! [`GraspIn`](super::GraspIn), which accepts the same grasps and names
 //! the offending field when there is one. So the fast path changes speed,
-//! never answers or messages. Numbers are read by the JSON grammar and
-//! converted exactly (Clinger's fast path) or by `fast_float2`; both round
-//! correctly, as serde_json's `float_roundtrip` does.
+//! never answers or messages. Numbers are checked against the JSON grammar
+//! in the same single pass that gathers their digits, then converted by
+//! Clinger's fast path or the
+//! Eisel–Lemire step of `lexical-parse-float` (its complete parser for the
+//! rare rest); all round correctly, as serde_json's `float_roundtrip` does.
 
 use super::{
     ModelIn, default_edges, frame_of, planar_wrenches, raw_wrenches, spatial_wrenches, wrench_count,
@@ -124,7 +126,7 @@ impl LineGrasp {
     }
 
     fn parse_opt(&mut self, line: &[u8]) -> Option<()> {
-        let mut c = Cursor { s: line, i: 0 };
+        let mut c = Cursor { s: line };
         let (mut contacts, mut wrenches) = (None, None);
         let mut model: Option<ModelIn> = None;
         let mut torque_scale: Option<Option<f64>> = None;
@@ -160,13 +162,12 @@ impl LineGrasp {
                 }
                 _ => return None,
             }
-            if !c.eat(b',') {
-                c.eat(b'}').then_some(())?;
+            if !c.more(b'}')? {
                 break;
             }
         }
-        c.ws();
-        if c.i != c.s.len() {
+        c.skip_ws();
+        if !c.s.is_empty() {
             return None;
         }
         // Exactly one of `contacts` and `wrenches`, given and not null.
@@ -193,17 +194,18 @@ impl LineGrasp {
             }
             match self.kind {
                 Kind::Planar if d == 2 => {
+                    let [p0, p1, _] = p;
+                    let [n0, n1, _] = n;
                     *self.planar.get_mut(len)? = Contact2 {
-                        p: [p[0], p[1]],
-                        n: [n[0], n[1]],
+                        p: [p0, p1],
+                        n: [n0, n1],
                     };
                 }
                 Kind::Spatial if d == 3 => *self.spatial.get_mut(len)? = Contact3 { p, n },
                 _ => return None,
             }
             len += 1;
-            if !c.eat(b',') {
-                c.eat(b']').then_some(())?;
+            if !c.more(b']')? {
                 break;
             }
         }
@@ -227,8 +229,7 @@ impl LineGrasp {
                 return None;
             }
             len += 1;
-            if !c.eat(b',') {
-                c.eat(b']').then_some(())?;
+            if !c.more(b']')? {
                 break;
             }
         }
@@ -238,93 +239,286 @@ impl LineGrasp {
     }
 }
 
-/// A position in the line. The line is read as bytes, with no UTF-8 pass:
-/// every token the fast path accepts is ASCII (a key is compared with ASCII
-/// names, numbers and whitespace are ASCII), so a line with other bytes is
-/// refused here and judged by the serde path.
+/// The rest of the line, consumed from the front. The line is read as
+/// bytes, with no UTF-8 pass: every token the fast path accepts is ASCII
+/// (a key is compared with ASCII names, numbers and whitespace are ASCII),
+/// so a line with other bytes is refused here and judged by the serde path.
+/// Lines written without whitespace (Python's `json.dumps(..,
+/// separators=(",", ":"))`) never enter the whitespace loop: each token
+/// looks at the next byte first.
 struct Cursor<'a> {
     s: &'a [u8],
-    i: usize,
 }
 
-/// 10^0 ..= 10^22: exactly representable in f64.
+/// 10^0 ..= 10^22: exactly representable in f64 (Clinger's fast path).
 const POW10: [f64; 23] = [
     1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14, 1e15, 1e16,
     1e17, 1e18, 1e19, 1e20, 1e21, 1e22,
 ];
 
-/// The ASCII digits of `s` from `i` on, appended to the decimal `m`
-/// (wrapping: `m` is only used while it has at most 19 digits); returns
-/// the index after the last digit.
-fn digits(s: &[u8], mut i: usize, m: &mut u64) -> usize {
-    while let Some(v) = s.get(i..i + 8).and_then(eight_digits) {
-        *m = m.wrapping_mul(100_000_000).wrapping_add(v);
-        i += 8;
+/// 10^0 ..= 10^7: the scale of a group of fewer than eight digits.
+const POW10_INT: [u64; 8] = [1, 10, 100, 1_000, 10_000, 100_000, 1_000_000, 10_000_000];
+
+/// The significand of a number with at most this many significant digits
+/// is exact in a u64 (10^19 < 2^64).
+const EXACT_DIGITS: usize = 19;
+
+/// The run of ASCII digits at the start of `s`, appended to the decimal `m`
+/// (wrapping: `m` is only used while it has at most [`EXACT_DIGITS`]
+/// significant digits): the number of digits and what follows them.
+///
+/// Eight bytes are classified at once (SWAR, as in Lemire's fast_float):
+/// a group of eight digits is reduced in three multiplications, and the
+/// first non-digit of a group ends the run, its leading digits reduced the
+/// same way after shifting them to the top of the word. Only the last
+/// fewer-than-eight bytes of the line are read one at a time.
+#[inline(always)]
+fn digits<'s>(mut s: &'s [u8], m: &mut u64) -> (usize, &'s [u8]) {
+    let mut n = 0;
+    while let Some((group, rest)) = s.split_first_chunk::<8>() {
+        let v = u64::from_le_bytes(*group);
+        // Byte by byte, digit values where the bytes are digits. A borrow
+        // runs only upward, from the first non-digit on, so every byte
+        // below it is exact and the first non-digit's high bit is set in
+        // one of the two terms.
+        let d = v.wrapping_sub(0x3030_3030_3030_3030);
+        let non_digits = (v.wrapping_add(0x4646_4646_4646_4646) | d) & 0x8080_8080_8080_8080;
+        if non_digits == 0 {
+            *m = m.wrapping_mul(100_000_000).wrapping_add(eight_digits(d));
+            n += 8;
+            s = rest;
+            continue;
+        }
+        // 0..=7 digits before the first non-digit (little-endian: byte 0
+        // is the first character).
+        let k = (non_digits.trailing_zeros() / 8) as usize;
+        if k > 0 {
+            // The k digits to the top, zeros below: their value alone.
+            let top = d << (64 - 8 * k as u32);
+            *m = m
+                .wrapping_mul(POW10_INT[k & 7])
+                .wrapping_add(eight_digits(top));
+        }
+        return (n + k, s.get(k..).unwrap_or_default());
     }
-    while let Some(&b) = s.get(i).filter(|b| b.is_ascii_digit()) {
+    while let Some((&b, rest)) = s.split_first() {
+        if !b.is_ascii_digit() {
+            break;
+        }
         *m = m.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
-        i += 1;
+        n += 1;
+        s = rest;
     }
-    i
+    (n, s)
 }
 
-/// The value of 8 bytes if all are ASCII digits (the SWAR reduction of
-/// Lemire's fast_float: pairs, then quads, then the eight).
-fn eight_digits(b: &[u8]) -> Option<u64> {
-    let v = u64::from_le_bytes(b.try_into().ok()?);
-    let d = v.wrapping_sub(0x3030_3030_3030_3030);
-    if (v.wrapping_add(0x4646_4646_4646_4646) | d) & 0x8080_8080_8080_8080 != 0 {
-        return None;
+/// The decimal value of eight digit values (one per byte, the first
+/// character in the lowest byte): pairs, then quads, then the eight.
+#[inline(always)]
+fn eight_digits(d: u64) -> u64 {
+    let d = (d.wrapping_mul(10).wrapping_add(d >> 8)) & 0x00ff_00ff_00ff_00ff;
+    let d = (d.wrapping_mul(100).wrapping_add(d >> 16)) & 0x0000_ffff_0000_ffff;
+    (d.wrapping_mul(10_000).wrapping_add(d >> 32)) & 0xffff_ffff
+}
+
+/// The value of the decimal `m · 10^e`, correctly rounded (`m` exact: at
+/// most [`EXACT_DIGITS`] digits), or `None` when it takes the complete
+/// parser. When m ≤ 2^53 and |e| ≤ 22 both factors are exact in f64, so
+/// one IEEE operation rounds correctly (Clinger's fast path: most numbers
+/// of 16 or fewer digits). Otherwise (17 significant digits, as 35 % of
+/// what Python writes) the Eisel–Lemire step of `lexical-parse-float` on
+/// (m, e) gives the correctly rounded float, or says it cannot decide (a
+/// negative exponent: near-halfway cases it cannot settle with its 128-bit
+/// product), and then `None`, as for an infinite value.
+#[inline(always)]
+fn decimal_to_f64(m: u64, e: i64) -> Option<f64> {
+    if m <= 1 << 53 {
+        if let Some(&p) = POW10.get(e.unsigned_abs() as usize) {
+            return Some(if e < 0 { m as f64 / p } else { m as f64 * p });
+        }
     }
-    let d = (d.wrapping_mul(10) + (d >> 8)) & 0x00ff_00ff_00ff_00ff;
-    let d = (d.wrapping_mul(100) + (d >> 16)) & 0x0000_ffff_0000_ffff;
-    Some((d.wrapping_mul(10_000) + (d >> 32)) & 0xffff_ffff)
+    let fp = lexical_parse_float::lemire::compute_float::<f64>(e, m, false);
+    let v = lexical_parse_float::float::extended_to_float::<f64>(fp);
+    (fp.exp >= 0 && v.is_finite()).then_some(v)
+}
+
+/// A number, already checked against the JSON grammar, that the one-pass
+/// reader does not convert itself: `lexical-parse-float`'s complete
+/// (correctly rounding) parser reads it from its text.
+#[cold]
+#[inline(never)]
+fn number_slow(text: &[u8]) -> Option<f64> {
+    let v: f64 = lexical_parse_float::FromLexical::from_lexical(text).ok()?;
+    v.is_finite().then_some(v)
+}
+
+/// `s` without its leading JSON whitespace (the test of the first byte is
+/// inlined, the loop is not: compact lines have none).
+#[inline(always)]
+fn skip_ws(s: &[u8]) -> &[u8] {
+    match s {
+        [b' ' | b'\t' | b'\n' | b'\r', ..] => ws(s),
+        _ => s,
+    }
+}
+
+#[cold]
+#[inline(never)]
+fn ws(mut s: &[u8]) -> &[u8] {
+    while let [b' ' | b'\t' | b'\n' | b'\r', rest @ ..] = s {
+        s = rest;
+    }
+    s
+}
+
+/// The JSON number (RFC 8259 grammar) at the start of `text` as a finite
+/// f64, correctly rounded as by `str::parse` and serde_json's
+/// `float_roundtrip`, and what follows it. The grammar is checked in one
+/// pass that also gathers the significand m (eight digits at a time; the
+/// leading zeros of the fraction of `0.…` are skipped, so they do not
+/// count as digits) and the exponent e of m · 10^e; [`decimal_to_f64`]
+/// converts them. A number it does not convert (more than
+/// [`EXACT_DIGITS`] significant digits, an exponent of more than 4
+/// digits, a near-halfway case) goes to [`number_slow`] with its text.
+#[inline(always)]
+fn number(text: &[u8]) -> Option<(f64, &[u8])> {
+    let (neg, s) = match text {
+        [b'-', rest @ ..] => (true, rest),
+        _ => (false, text),
+    };
+    let mut m = 0u64;
+    // Digits after the point, and significant digits gathered in m.
+    let (mut frac, sig);
+    let s = match s {
+        [b'0', b'.', rest @ ..] => {
+            let mut rest = rest;
+            let mut zeros = 0;
+            while let [b'0', r @ ..] = rest {
+                zeros += 1;
+                rest = r;
+            }
+            let (k, rest) = digits(rest, &mut m);
+            (frac, sig) = (zeros + k, k);
+            if frac == 0 {
+                return None;
+            }
+            rest
+        }
+        [b'0', b'0'..=b'9', ..] => return None,
+        [b'0', rest @ ..] => {
+            (frac, sig) = (0, 0);
+            rest
+        }
+        [b'1'..=b'9', ..] => {
+            let (k, rest) = digits(s, &mut m);
+            frac = 0;
+            match rest {
+                [b'.', rest @ ..] => {
+                    let (f, rest) = digits(rest, &mut m);
+                    if f == 0 {
+                        return None;
+                    }
+                    (frac, sig) = (f, k + f);
+                    rest
+                }
+                _ => {
+                    sig = k;
+                    rest
+                }
+            }
+        }
+        _ => return None,
+    };
+    // More than 4 exponent digits go to the complete parser.
+    let (mut exp, mut long_exp, mut s) = (0i64, false, s);
+    if let [b'e' | b'E', rest @ ..] = s {
+        let (neg_exp, rest) = match rest {
+            [b'-', r @ ..] => (true, r),
+            [b'+', r @ ..] => (false, r),
+            _ => (false, rest),
+        };
+        let mut x = 0u64;
+        let (k, rest) = digits(rest, &mut x);
+        if k == 0 {
+            return None;
+        }
+        long_exp = k > 4;
+        exp = if neg_exp { -(x as i64) } else { x as i64 };
+        s = rest;
+    }
+    let converted = if sig <= EXACT_DIGITS && !long_exp {
+        decimal_to_f64(m, exp - frac as i64)
+    } else {
+        None
+    };
+    let v = match converted {
+        Some(v) => {
+            if neg {
+                -v
+            } else {
+                v
+            }
+        }
+        None => number_slow(text.get(..text.len() - s.len())?)?,
+    };
+    Some((v, s))
 }
 
 impl<'a> Cursor<'a> {
-    fn ws(&mut self) {
-        while let Some(b' ' | b'\t' | b'\n' | b'\r') = self.s.get(self.i) {
-            self.i += 1;
-        }
+    #[inline(always)]
+    fn skip_ws(&mut self) {
+        self.s = skip_ws(self.s);
     }
 
     /// Skips whitespace, then consumes `b` if it comes next.
+    #[inline]
     fn eat(&mut self, b: u8) -> bool {
-        self.ws();
-        if self.s.get(self.i) == Some(&b) {
-            self.i += 1;
-            true
+        self.skip_ws();
+        match self.s.split_first() {
+            Some((&c, rest)) if c == b => {
+                self.s = rest;
+                true
+            }
+            _ => false,
+        }
+    }
+
+    /// After a member or an element: `true` for a comma (another one
+    /// follows), `false` for the closing `close`, `None` for anything else.
+    #[inline]
+    fn more(&mut self, close: u8) -> Option<bool> {
+        self.skip_ws();
+        let (&c, rest) = self.s.split_first()?;
+        self.s = rest;
+        if c == b',' {
+            Some(true)
         } else {
-            false
+            (c == close).then_some(false)
         }
     }
 
     fn null(&mut self) -> bool {
-        self.ws();
-        if self.s.get(self.i..).is_some_and(|r| r.starts_with(b"null")) {
-            self.i += 4;
-            true
-        } else {
-            false
+        self.skip_ws();
+        match self.s.strip_prefix(b"null") {
+            Some(rest) => {
+                self.s = rest;
+                true
+            }
+            None => false,
         }
     }
 
-    /// A string without escapes; `None` for anything else.
+    /// The bytes of a string up to its closing quote. Escapes are not
+    /// decoded: every string the fast path takes is compared with a name
+    /// that has none, so a string with one (or any non-ASCII byte) simply
+    /// matches no name and the line is refused.
     fn string(&mut self) -> Option<&'a [u8]> {
-        if !self.eat(b'"') {
-            return None;
-        }
-        let start = self.i;
-        loop {
-            match *self.s.get(self.i)? {
-                b'"' => break,
-                b'\\' | 0..=0x1f => return None,
-                _ => self.i += 1,
-            }
-        }
-        let key = self.s.get(start..self.i)?;
-        self.i += 1;
-        Some(key)
+        self.skip_ws();
+        let rest = self.s.strip_prefix(b"\"")?;
+        let end = rest.iter().position(|&b| b == b'"')?;
+        let (text, after) = rest.split_at_checked(end)?;
+        self.s = after.get(1..)?;
+        Some(text)
     }
 
     /// An object key and its colon.
@@ -333,104 +527,34 @@ impl<'a> Cursor<'a> {
         self.eat(b':').then_some(k)
     }
 
-    fn digits(&mut self) -> usize {
-        let start = self.i;
-        while self.s.get(self.i).is_some_and(u8::is_ascii_digit) {
-            self.i += 1;
-        }
-        self.i - start
-    }
-
-    /// A JSON number (RFC 8259 grammar) as a finite f64, correctly rounded.
-    /// The grammar is checked here, and the significand m and exponent e
-    /// of m · 10^e are gathered on the way (eight digits at a time). When
-    /// m ≤ 2^53 and |e| ≤ 22, both are exact in f64, so one IEEE operation
-    /// rounds m · 10^e correctly (Clinger's fast path: most numbers of 16
-    /// or fewer digits). Any other number (17 significant digits, as 35 %
-    /// of what Python writes) goes to `fast_float2` (Eisel–Lemire with an
-    /// exact fallback: correctly rounded, as `str::parse` and serde_json's
-    /// `float_roundtrip`), which must read exactly the same text.
+    /// A JSON number ([`number`]).
     fn number(&mut self) -> Option<f64> {
-        self.ws();
-        let rest = self.s.get(self.i..)?;
-        let neg = rest.first() == Some(&b'-');
-        let start = usize::from(neg);
-        let mut m = 0u64;
-        let int_end = match rest.get(start..)? {
-            [b'0', b'0'..=b'9', ..] => return None,
-            [b'0', ..] => start + 1,
-            [b'1'..=b'9', ..] => digits(rest, start, &mut m),
-            _ => return None,
-        };
-        let mut end = int_end;
-        let mut frac = 0;
-        if rest.get(end) == Some(&b'.') {
-            let f_end = digits(rest, end + 1, &mut m);
-            frac = f_end - (end + 1);
-            if frac == 0 {
-                return None;
-            }
-            end = f_end;
-        }
-        let (mut exp, mut small_exp) = (0i64, true);
-        if let Some(b'e' | b'E') = rest.get(end) {
-            end += 1;
-            let neg_exp = rest.get(end) == Some(&b'-');
-            if let Some(b'-' | b'+') = rest.get(end) {
-                end += 1;
-            }
-            let mut x = 0u64;
-            let e_end = digits(rest, end, &mut x);
-            if e_end == end {
-                return None;
-            }
-            // At most 4 digits: |exp| < 10^4 (longer ones go to fast_float2).
-            small_exp = e_end - end <= 4;
-            if small_exp {
-                exp = if neg_exp { -(x as i64) } else { x as i64 };
-            }
-            end = e_end;
-        }
-        // Digits in m (leading zeros too: conservative); m is exact up to 19.
-        let n = int_end - start + frac;
-        let e = exp - frac as i64;
-        let v = match POW10.get(e.unsigned_abs() as usize) {
-            Some(&p) if small_exp && n <= 19 && m <= 1 << 53 => {
-                let x = if e < 0 { m as f64 / p } else { m as f64 * p };
-                if neg { -x } else { x }
-            }
-            _ => {
-                let (v, len) = fast_float2::parse_partial::<f64, _>(rest.get(..end)?).ok()?;
-                (len == end).then_some(v)?
-            }
-        };
-        self.i += end;
-        v.is_finite().then_some(v)
+        let (v, rest) = number(skip_ws(self.s))?;
+        self.s = rest;
+        Some(v)
     }
 
     /// A small unsigned integer (the cone `edges`, a u8).
     fn small_uint(&mut self) -> Option<u8> {
-        self.ws();
-        let start = self.i;
-        let k = self.digits();
-        if k == 0 || (k > 1 && self.s.get(start) == Some(&b'0')) {
+        self.skip_ws();
+        if let [b'0', b'0'..=b'9', ..] = self.s {
             return None;
         }
-        if k > 3 {
+        let mut v = 0u64;
+        let (k, rest) = digits(self.s, &mut v);
+        if k == 0 || k > 3 {
             return None;
         }
-        if let Some(b'.' | b'e' | b'E') = self.s.get(self.i) {
+        if let Some(b'.' | b'e' | b'E') = rest.first() {
             return None;
         }
-        let v = self
-            .s
-            .get(start..self.i)?
-            .iter()
-            .fold(0u32, |v, &d| v * 10 + u32::from(d - b'0'));
+        self.s = rest;
         u8::try_from(v).ok()
     }
 
     /// `[x, ...]` into `out`; the count, `None` if more than `out` holds.
+    /// The rest of the line is kept in a local while the numbers are read
+    /// (in registers), and stored back once.
     fn numbers<const N: usize>(&mut self, out: &mut [f64; N]) -> Option<usize> {
         if !self.eat(b'[') {
             return None;
@@ -438,12 +562,19 @@ impl<'a> Cursor<'a> {
         if self.eat(b']') {
             return Some(0);
         }
+        let mut s = self.s;
         let mut k = 0;
         loop {
-            *out.get_mut(k)? = self.number()?;
+            let (v, rest) = number(skip_ws(s))?;
+            *out.get_mut(k)? = v;
             k += 1;
-            if !self.eat(b',') {
-                return self.eat(b']').then_some(k);
+            match skip_ws(rest) {
+                [b',', rest @ ..] => s = rest,
+                [b']', rest @ ..] => {
+                    self.s = rest;
+                    return Some(k);
+                }
+                _ => return None,
             }
         }
     }
@@ -461,8 +592,7 @@ impl<'a> Cursor<'a> {
                 b"n" if kn.is_none() => kn = Some(self.numbers(&mut n)?),
                 _ => return None,
             }
-            if !self.eat(b',') {
-                self.eat(b'}').then_some(())?;
+            if !self.more(b'}')? {
                 break;
             }
         }
@@ -475,8 +605,8 @@ impl<'a> Cursor<'a> {
     /// `"frictionless"`, `{"coulomb": {"mu": .., "edges": ..}}` or
     /// `{"soft_finger": {"mu": .., "edges": .., "torsion": ..}}`.
     fn model(&mut self) -> Option<ModelIn> {
-        self.ws();
-        if self.s.get(self.i) == Some(&b'"') {
+        self.skip_ws();
+        if self.s.first() == Some(&b'"') {
             return (self.string()? == b"frictionless").then_some(ModelIn::Frictionless);
         }
         if !self.eat(b'{') {
@@ -499,8 +629,7 @@ impl<'a> Cursor<'a> {
                     b"torsion" if soft && torsion.is_none() => torsion = Some(self.number()?),
                     _ => return None,
                 }
-                if !self.eat(b',') {
-                    self.eat(b'}').then_some(())?;
+                if !self.more(b'}')? {
                     break;
                 }
             }
@@ -519,7 +648,6 @@ impl<'a> Cursor<'a> {
         })
     }
 }
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -528,12 +656,9 @@ mod tests {
 
     /// The whole string as one JSON number on the fast path.
     fn num(s: &str) -> Option<f64> {
-        let mut c = Cursor {
-            s: s.as_bytes(),
-            i: 0,
-        };
+        let mut c = Cursor { s: s.as_bytes() };
         let v = c.number()?;
-        (c.i == s.len()).then_some(v)
+        c.s.is_empty().then_some(v)
     }
 
     fn same_as_std(s: &str) {
@@ -602,8 +727,54 @@ mod tests {
     #[test]
     fn non_json_numbers_are_refused() {
         for s in [
-            "", "-", "01", "-01", "00", "1.", "1.e5", "-.5", ".5", "+1", "1e", "1e+", "1.5e",
-            "inf", "-inf", "NaN", "0x10", "1e400", "-1e400", "- 1", "1_0",
+            "",
+            "-",
+            "01",
+            "-01",
+            "00",
+            "1.",
+            "1.e5",
+            "-.5",
+            ".5",
+            "+1",
+            "1e",
+            "1e+",
+            "1.5e",
+            "inf",
+            "-inf",
+            "NaN",
+            "0x10",
+            "1e400",
+            "-1e400",
+            "- 1",
+            "1_0",
+            "1e-",
+            "1E",
+            "--1",
+            "-+1",
+            "0.",
+            "-0.",
+            "00.5",
+            "1.5.5",
+            "1e5e5",
+            "1e1.5",
+            "e5",
+            "E5",
+            ".",
+            "-.",
+            "nan",
+            "Infinity",
+            "-Infinity",
+            "true",
+            "null",
+            "\"1\"",
+            "1,5",
+            "1 ",
+            "0x1p3",
+            "\u{663}",
+            "1\u{0}",
+            "1e99999",
+            "123456789012345678901234567890e300",
         ] {
             assert_eq!(num(s), None, "{s:?}");
         }
@@ -653,5 +824,454 @@ mod tests {
             assert!(!g.parse(line.as_bytes()), "{line}");
         }
         assert!(!g.parse(b"{\"contacts\":[{\"p\":[0,0],\"n\":[1,0]}],\"\xff\":1}"));
+    }
+
+    /// `s` must read as `str::parse` reads it, bit for bit (an infinite
+    /// value must be refused: the fast path takes finite numbers only).
+    fn check_std(s: &str) {
+        let want = s.parse::<f64>().expect("valid");
+        let got = num(s).map(f64::to_bits);
+        if want.is_finite() {
+            assert_eq!(got, Some(want.to_bits()), "{s}");
+        } else {
+            assert_eq!(got, None, "{s}");
+        }
+    }
+
+    /// A random digit string of `k` digits.
+    fn digit_string(rng: &mut ChaCha8Rng, k: usize) -> String {
+        (0..k)
+            .map(|_| char::from(b'0' + rng.random_range(0..10u8)))
+            .collect()
+    }
+
+    /// `digits · 10^e` with an exponent in one of the forms JSON allows.
+    fn decimal_form(rng: &mut ChaCha8Rng, digits: &str, e: i64) -> String {
+        let mark = if rng.random_bool(0.5) { 'e' } else { 'E' };
+        let sign = if e < 0 {
+            "-"
+        } else if rng.random_bool(0.3) {
+            "+"
+        } else {
+            ""
+        };
+        let zeros = "0".repeat(rng.random_range(0..3));
+        format!("{digits}{mark}{sign}{zeros}{}", e.unsigned_abs())
+    }
+
+    /// Numbers of every kind the one-pass reader distinguishes, each read
+    /// as `str::parse` reads it: random 1–25-digit significands with a
+    /// point anywhere and exponents of every form (`e`/`E`, signs,
+    /// leading zeros, 5 digits), subnormals, values past the largest
+    /// finite one, -0, the limits of Clinger's fast path (2^53, 10^22),
+    /// 19- and 20-digit significands, exact ties and near-halfway cases
+    /// (where the Eisel–Lemire step must defer to the complete parser).
+    #[test]
+    fn numbers_read_as_std_reads_them() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        for s in [
+            "-0",
+            "-0.0",
+            "0e0",
+            "-0e-999",
+            "0.000e00000",
+            "1e-400",
+            "-1e-400",
+            "1e99999",
+            "1.7976931348623157e308",
+            "1.7976931348623158e308",
+            "1.7976931348623159e308",
+            "179769313486231580793728971405303415079934132710037826936173778980444968292764750946649017977587207096330286416692887910946555547851940402630657488671505820681908902000708383676273854845817711531764475730270069855571366959622842914819860834936475292719074168444365510704342711559699508093042880177904174497792",
+            "2.2250738585072011e-308",
+            "2.2250738585072012e-308",
+            "2.4703282292062327e-324",
+            "2.4703282292062328e-324",
+            "4.9406564584124654e-324",
+            "5e-324",
+            "9007199254740991",
+            "9007199254740992",
+            "9007199254740993",
+            "9007199254740994",
+            "9007199254740995",
+            "9007199254740993e-22",
+            "9007199254740993e22",
+            "9007199254740992e-23",
+            "9007199254740992e23",
+            "1e22",
+            "1e23",
+            "1e-22",
+            "1e-23",
+            "9999999999999999999",
+            "10000000000000000000",
+            "18446744073709551615",
+            "18446744073709551616",
+            "1844674407370955161.5",
+            "0.1844674407370955161",
+            "0.00000000000000000000000000000000000000001234567890123456789",
+            "0.00012345678901234567",
+            "123456789012345678901234567890e-30",
+            "7.038531e-26",
+            "1.00000000000000011102230246251565404236316680908203125",
+            "1.00000000000000011102230246251565404236316680908203124",
+            "1.00000000000000011102230246251565404236316680908203126",
+        ] {
+            check_std(s);
+        }
+        for _ in 0..200_000 {
+            // A random significand with a point anywhere and any exponent.
+            let k = rng.random_range(1..=25);
+            let mut d = digit_string(&mut rng, k);
+            if d.len() > 1 && d.starts_with('0') {
+                d.replace_range(0..1, "0.");
+            } else if rng.random_bool(0.6) {
+                let at = rng.random_range(1..=d.len());
+                if at < d.len() {
+                    d.insert(at, '.');
+                }
+            }
+            let s = match rng.random_range(0..4) {
+                0 => d,
+                1 => {
+                    let e = rng.random_range(-30..=30);
+                    decimal_form(&mut rng, &d, e)
+                }
+                2 => {
+                    let e = rng.random_range(-350..=330);
+                    decimal_form(&mut rng, &d, e)
+                }
+                _ => {
+                    let e = rng.random_range(-99_999..=99_999);
+                    decimal_form(&mut rng, &d, e)
+                }
+            };
+            let s = if rng.random_bool(0.5) {
+                format!("-{s}")
+            } else {
+                s
+            };
+            check_std(&s);
+
+            // Any finite double (subnormals included) in the forms Rust,
+            // serde_json and Python write, and with 17 and 21 digits.
+            let x = if rng.random_bool(0.2) {
+                f64::from_bits(rng.random_range(0..1u64 << 52))
+            } else {
+                f64::from_bits(rng.random::<u64>())
+            };
+            if x.is_finite() {
+                for s in [
+                    serde_json::to_string(&x).expect("finite"),
+                    format!("{x:e}"),
+                    format!("{x:E}"),
+                    format!("{x:.16e}"),
+                    format!("{x:.20e}"),
+                ] {
+                    check_std(&s);
+                    if s.len() < 26 {
+                        assert_eq!(num(&s).map(f64::to_bits), Some(x.to_bits()), "{s}");
+                    }
+                }
+            }
+            let y: f64 = rng.random_range(-1.0..1.0);
+            check_std(&format!("{y}"));
+
+            // Near-halfway: the midpoint of two neighbouring doubles to 30
+            // digits, rounded to 16..=25 significant digits, and one unit
+            // of the last digit either side.
+            let x = f64::from_bits(rng.random_range(1..0x7fe0_0000_0000_0000u64));
+            let y = f64::from_bits(x.to_bits() + 1);
+            let (sx, sy) = (format!("{x:.29e}"), format!("{y:.29e}"));
+            let (mx, ex) = sx.split_once('e').expect("exponent");
+            let (my, ey) = sy.split_once('e').expect("exponent");
+            if ex == ey {
+                let a: u128 = mx.replace('.', "").parse().expect("digits");
+                let b: u128 = my.replace('.', "").parse().expect("digits");
+                let mid = (a + b) / 2;
+                let e: i64 = ex.parse().expect("exponent");
+                let keep = rng.random_range(16..=25);
+                let cut = 10u128.pow(30 - keep);
+                for t in [mid / cut - 1, mid / cut, mid / cut + 1] {
+                    let e = e - (keep as i64 - 1);
+                    check_std(&format!("{t}e{e}"));
+                }
+            }
+            // Exact ties: odd integers between 2^53 and 2^54 (halfway
+            // between two doubles), scaled by small powers of two, and
+            // divided by them (all their digits written out).
+            let m = (1u64 << 53) + 2 * rng.random_range(0..1u64 << 52) + 1;
+            let j = rng.random_range(0..=10u32);
+            check_std(&(u128::from(m) << j).to_string());
+            let exact = u128::from(m) * 5u128.pow(j);
+            let text = format!("{exact:0>width$}", width = j as usize + 1);
+            let (int, frac) = text.split_at(text.len() - j as usize);
+            check_std(&if j == 0 {
+                int.to_string()
+            } else {
+                format!("{int}.{frac}")
+            });
+        }
+    }
+
+    /// Every string the reader takes is a JSON number (serde_json reads
+    /// it, to the same bits), and every finite JSON number is taken: over
+    /// random strings of number characters.
+    #[test]
+    fn the_reader_takes_exactly_the_json_numbers() {
+        let mut rng = ChaCha8Rng::seed_from_u64(12);
+        let alphabet = b"0123456789000.-+eE";
+        for _ in 0..200_000 {
+            let k = rng.random_range(1..=12);
+            let s: String = (0..k)
+                .map(|_| char::from(alphabet[rng.random_range(0..alphabet.len())]))
+                .collect();
+            let json = serde_json::from_str::<f64>(&s)
+                .ok()
+                .filter(|x| x.is_finite());
+            assert_eq!(num(&s).map(f64::to_bits), json.map(f64::to_bits), "{s:?}");
+        }
+    }
+
+    /// The grasp a fast-path read gives, as the serde type (to compare the
+    /// two readers field by field).
+    fn as_grasp_in(g: &LineGrasp) -> crate::grasp::GraspIn {
+        use crate::grasp::{ContactIn, GraspIn};
+        let n = g.len;
+        let (contacts, wrenches) = match g.kind {
+            Kind::Planar => (
+                Some(
+                    g.planar[..n]
+                        .iter()
+                        .map(|c| ContactIn {
+                            p: c.p.to_vec(),
+                            n: c.n.to_vec(),
+                        })
+                        .collect(),
+                ),
+                None,
+            ),
+            Kind::Spatial => (
+                Some(
+                    g.spatial[..n]
+                        .iter()
+                        .map(|c| ContactIn {
+                            p: c.p.to_vec(),
+                            n: c.n.to_vec(),
+                        })
+                        .collect(),
+                ),
+                None,
+            ),
+            Kind::Raw { dim } => (
+                None,
+                Some(g.raw[..n].iter().map(|r| r[..dim].to_vec()).collect()),
+            ),
+        };
+        GraspIn {
+            contacts,
+            wrenches,
+            model: g.model,
+            torque_scale: g.torque_scale,
+            reference_point: g.reference.map(|(c, k)| c[..k].to_vec()),
+        }
+    }
+
+    /// Random batch lines: every shape the fast path takes, numbers in
+    /// every form Rust, serde_json and Python write (and with 21 digits),
+    /// keys in any order, compact or with JSON whitespace anywhere.
+    struct Lines {
+        rng: ChaCha8Rng,
+        spaced: bool,
+    }
+
+    impl Lines {
+        fn ws(&mut self) -> &'static str {
+            if self.spaced && self.rng.random_bool(0.3) {
+                [" ", "\t", "\n", "\r", "  \n "][self.rng.random_range(0..5)]
+            } else {
+                ""
+            }
+        }
+
+        fn number(&mut self) -> String {
+            let r = &mut self.rng;
+            let x: f64 = match r.random_range(0..6) {
+                0 => f64::from_bits(r.random::<u64>()),
+                1 => f64::from_bits(r.random_range(0..1u64 << 52)),
+                2 => f64::from(r.random_range(-3..=3i8)),
+                3 => -0.0,
+                _ => r.random_range(-1.0..1.0),
+            };
+            let x = if x.is_finite() { x } else { 0.5 };
+            match r.random_range(0..6) {
+                0 => serde_json::to_string(&x).expect("finite"),
+                1 => format!("{x:e}"),
+                2 => format!("{x:E}").replace("E", "E+").replace("E+-", "E-"),
+                3 => format!("{x:.20e}"),
+                // Python's repr for numbers of ordinary size.
+                _ if (1e-4..1e16).contains(&x.abs()) => format!("{x}"),
+                _ => format!("{x:.16e}"),
+            }
+        }
+
+        fn array(&mut self, k: usize) -> String {
+            let items: Vec<String> = (0..k)
+                .map(|_| format!("{}{}{}", self.ws(), self.number(), self.ws()))
+                .collect();
+            format!("[{}]", items.join(","))
+        }
+
+        fn member(&mut self, key: &str, value: &str) -> String {
+            let (a, b, c) = (self.ws(), self.ws(), self.ws());
+            format!("{a}\"{key}\"{b}:{c}{value}")
+        }
+
+        fn object(&mut self, mut members: Vec<String>) -> String {
+            for i in (1..members.len()).rev() {
+                members.swap(i, self.rng.random_range(0..=i));
+            }
+            let end = self.ws();
+            format!("{{{}{end}}}", members.join(","))
+        }
+
+        fn line(&mut self) -> String {
+            let mut top = Vec::new();
+            if self.rng.random_bool(0.2) {
+                let dim = self.rng.random_range(1..=6);
+                let k = self.rng.random_range(1..=LINE_CAPACITY);
+                let rows: Vec<String> = (0..k).map(|_| self.array(dim)).collect();
+                top.push(self.member("wrenches", &format!("[{}]", rows.join(","))));
+                if self.rng.random_bool(0.2) {
+                    top.push(self.member("contacts", "null"));
+                }
+            } else {
+                let d = self.rng.random_range(2..=3);
+                let k = if self.rng.random_bool(0.1) {
+                    LINE_CAPACITY
+                } else {
+                    self.rng.random_range(1..=12)
+                };
+                let cs: Vec<String> = (0..k)
+                    .map(|_| {
+                        let (p, n) = (self.array(d), self.array(d));
+                        let members = vec![self.member("p", &p), self.member("n", &n)];
+                        self.object(members)
+                    })
+                    .collect();
+                top.push(self.member("contacts", &format!("[{}]", cs.join(","))));
+                if self.rng.random_bool(0.2) {
+                    top.push(self.member("wrenches", "null"));
+                }
+            }
+            if self.rng.random_bool(0.5) {
+                let model = match self.rng.random_range(0..3) {
+                    0 => "\"frictionless\"".to_string(),
+                    kind => {
+                        let mu = self.number();
+                        let mut ms = vec![self.member("mu", &mu)];
+                        if self.rng.random_bool(0.7) {
+                            let edges = self.rng.random_range(0..=255u8).to_string();
+                            ms.push(self.member("edges", &edges));
+                        }
+                        let name = if kind == 1 { "coulomb" } else { "soft_finger" };
+                        if kind == 2 {
+                            let torsion = self.number();
+                            ms.push(self.member("torsion", &torsion));
+                        }
+                        let inner = self.object(ms);
+                        let outer = vec![self.member(name, &inner)];
+                        self.object(outer)
+                    }
+                };
+                top.push(self.member("model", &model));
+            }
+            if self.rng.random_bool(0.4) {
+                let t = if self.rng.random_bool(0.2) {
+                    "null".to_string()
+                } else {
+                    self.number()
+                };
+                top.push(self.member("torque_scale", &t));
+            }
+            if self.rng.random_bool(0.4) {
+                let r = if self.rng.random_bool(0.2) {
+                    "null".to_string()
+                } else {
+                    let k = self.rng.random_range(2..=3);
+                    self.array(k)
+                };
+                top.push(self.member("reference_point", &r));
+            }
+            let (a, b) = (self.ws(), self.ws());
+            format!("{a}{}{b}", self.object(top))
+        }
+    }
+
+    /// Random lines of every shape the fast path takes: it takes each one
+    /// and reads exactly what serde reads from it (every number to the
+    /// bit: the grasps are compared through their shortest round-trip
+    /// serialization, which tells every two doubles apart, -0 from 0).
+    #[test]
+    fn random_lines_read_as_serde_reads_them() {
+        let mut g = LineGrasp::default();
+        for (seed, spaced) in [(21, false), (22, true)] {
+            let mut lines = Lines {
+                rng: ChaCha8Rng::seed_from_u64(seed),
+                spaced,
+            };
+            for _ in 0..3_000 {
+                let line = lines.line();
+                assert!(g.parse(line.as_bytes()), "fast path refused {line}");
+                let serde: crate::grasp::GraspIn =
+                    serde_json::from_str(&line).expect("serde reads it");
+                assert_eq!(
+                    serde_json::to_string(&as_grasp_in(&g)).expect("serializes"),
+                    serde_json::to_string(&serde).expect("serializes"),
+                    "{line}"
+                );
+            }
+        }
+    }
+
+    /// Random lines with random bytes deleted, doubled or replaced: any
+    /// line the fast path still takes is valid JSON that serde reads to
+    /// the same grasp (the others go to serde, which judges them).
+    #[test]
+    fn damaged_lines_are_taken_only_as_serde_reads_them() {
+        let mut g = LineGrasp::default();
+        let mut lines = Lines {
+            rng: ChaCha8Rng::seed_from_u64(23),
+            spaced: true,
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(24);
+        let noise = b"{}[],:\"0123456789.-+eE \tnul\\xp\x80";
+        let mut taken = 0;
+        for _ in 0..20_000 {
+            let mut line = lines.line().into_bytes();
+            for _ in 0..rng.random_range(1..=2) {
+                let at = rng.random_range(0..line.len());
+                let b = noise[rng.random_range(0..noise.len())];
+                match rng.random_range(0..3) {
+                    0 => {
+                        line.remove(at);
+                    }
+                    1 => line.insert(at, b),
+                    _ => line[at] = b,
+                }
+            }
+            if g.parse(&line) {
+                taken += 1;
+                let serde: crate::grasp::GraspIn = serde_json::from_slice(&line)
+                    .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&line)));
+                assert_eq!(
+                    serde_json::to_string(&as_grasp_in(&g)).expect("serializes"),
+                    serde_json::to_string(&serde).expect("serializes"),
+                    "{}",
+                    String::from_utf8_lossy(&line)
+                );
+            }
+        }
+        // Many damaged lines are still valid (a digit for a digit, a
+        // space for a space): the check above has had work to do.
+        assert!(taken > 1_000, "{taken}");
     }
 }
