@@ -68,6 +68,69 @@ fn batch_lines_match_single_files_in_order_for_any_thread_count() {
 }
 
 #[test]
+fn input_of_several_blocks_keeps_order_line_numbers_and_errors() {
+    // Many times the 1 MiB read block (host/src/cmd/closure.rs BLOCK_BYTES),
+    // so lines straddle block ends and every block is split among the
+    // threads. Bad lines sit in the first block, near the end and on the very
+    // last line (no trailing newline); every 1000th line is long (a padded
+    // description, longer than a tenth of a block) so that block ends fall
+    // anywhere.
+    let long = format!(
+        r#"{{"wrenches":[[1,0],[0,1],[-1,-1]],"description":"{}"}}"#,
+        "x".repeat(150_000)
+    );
+    let cheap = [GOOD[0], GOOD[2], GOOD[3]];
+    let mut lines: Vec<String> = Vec::new();
+    let mut bad = Vec::new();
+    for k in 0..60_000usize {
+        let l = match k {
+            7 | 59_998 => {
+                bad.push(k + 1);
+                "not json".to_string()
+            }
+            _ if k % 1000 == 500 => long.clone(),
+            _ => cheap[k % cheap.len()].to_string(),
+        };
+        lines.push(l);
+    }
+    bad.push(60_001);
+    lines.push(r#"{"wrenches":[[1,0],[0,1]],"wrenchs":[]}"#.to_string());
+    let text = lines.join("\n");
+    assert!(text.len() > 8 << 20, "{} bytes", text.len());
+    let batch = temp("blocks.jsonl", &text);
+    let b = batch.to_str().unwrap();
+    let one = fixel(&["closure", "--batch", b, "--json", "--threads", "1"]);
+    assert_eq!(one.status.code(), Some(2));
+    let out = String::from_utf8(one.stdout.clone()).unwrap();
+    let rows: Vec<&str> = out.lines().collect();
+    assert_eq!(rows.len(), lines.len());
+    for (k, row) in rows.iter().enumerate() {
+        let v: serde_json::Value = serde_json::from_str(row).unwrap();
+        if bad.contains(&(k + 1)) {
+            assert_eq!(v["line"], k + 1, "{row}");
+        } else {
+            assert!(v.get("error").is_none(), "line {}: {row}", k + 1);
+        }
+    }
+    // Each distinct grasp gives the same row wherever it sits.
+    assert_eq!(rows[0], rows[3]);
+    assert_eq!(rows[1], rows[59_998 - 3]);
+    assert_eq!(rows[499], rows[502]);
+    let stderr = String::from_utf8(one.stderr.clone()).unwrap();
+    assert!(stderr.contains("3 line(s)"), "{stderr}");
+    for t in ["2", "3"] {
+        let many = fixel(&["closure", "--batch", b, "--json", "--threads", t]);
+        assert_eq!(many.status.code(), Some(2));
+        assert!(
+            one.stdout == many.stdout,
+            "--threads {t} changed the output"
+        );
+        assert_eq!(one.stderr, many.stderr, "--threads {t}");
+    }
+    let _ = std::fs::remove_file(batch);
+}
+
+#[test]
 fn bad_lines_are_reported_per_line_and_the_rest_analysed() {
     let text = format!(
         "{}\r\n\n   \n{}\n{}\n{}\nnot json\n{}\n{}",
