@@ -193,7 +193,7 @@ impl<T: Real, const W: usize> Qr<T, W> {
     pub fn apply_q(&self, mut x: [T; MAX_DIM]) -> [T; MAX_DIM] {
         for (v, vtv) in self.v.iter().zip(self.vtv.iter()).take(self.rank).rev() {
             if *vtv > T::zero() {
-                reflect(v, *vtv, &mut x);
+                reflect_from::<T, 0>(v, *vtv, &mut x);
             }
         }
         x
@@ -349,25 +349,13 @@ fn partial_sq<T: Real, const K: usize>(x: &[T; MAX_DIM]) -> T {
 }
 
 /// x ← (I − 2 v vᵀ / vᵀv) x for a Householder vector zero in rows < K
-/// (those rows of x are left as they are: the sums skip only zero terms).
+/// (those rows of x are left as they are: the sums skip only zero terms;
+/// K = 0 reflects the whole vector).
 #[inline(always)]
 fn reflect_from<T: Real, const K: usize>(v: &[T; MAX_DIM], vtv: T, x: &mut [T; MAX_DIM]) {
     let (Some(v), Some(x)) = (v.get(K..), x.get_mut(K..)) else {
         return;
     };
-    let s = v
-        .iter()
-        .zip(x.iter())
-        .fold(T::zero(), |acc, (a, b)| acc + *a * *b);
-    let f = T::c(2.0) * s / vtv;
-    for (xi, vi) in x.iter_mut().zip(v.iter()) {
-        *xi -= f * *vi;
-    }
-}
-
-/// x ← (I − 2 v vᵀ / vᵀv) x
-#[inline]
-fn reflect<T: Real>(v: &[T; MAX_DIM], vtv: T, x: &mut [T; MAX_DIM]) {
     let s = v
         .iter()
         .zip(x.iter())

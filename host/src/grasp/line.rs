@@ -1035,32 +1035,17 @@ mod tests {
     /// two readers field by field).
     fn as_grasp_in(g: &LineGrasp) -> crate::grasp::GraspIn {
         use crate::grasp::{ContactIn, GraspIn};
+        fn ins<const D: usize>(cs: impl Iterator<Item = ([f64; D], [f64; D])>) -> Vec<ContactIn> {
+            cs.map(|(p, n)| ContactIn {
+                p: p.to_vec(),
+                n: n.to_vec(),
+            })
+            .collect()
+        }
         let n = g.len;
         let (contacts, wrenches) = match g.kind {
-            Kind::Planar => (
-                Some(
-                    g.planar[..n]
-                        .iter()
-                        .map(|c| ContactIn {
-                            p: c.p.to_vec(),
-                            n: c.n.to_vec(),
-                        })
-                        .collect(),
-                ),
-                None,
-            ),
-            Kind::Spatial => (
-                Some(
-                    g.spatial[..n]
-                        .iter()
-                        .map(|c| ContactIn {
-                            p: c.p.to_vec(),
-                            n: c.n.to_vec(),
-                        })
-                        .collect(),
-                ),
-                None,
-            ),
+            Kind::Planar => (Some(ins(g.planar[..n].iter().map(|c| (c.p, c.n)))), None),
+            Kind::Spatial => (Some(ins(g.spatial[..n].iter().map(|c| (c.p, c.n)))), None),
             Kind::Raw { dim } => (
                 None,
                 Some(g.raw[..n].iter().map(|r| r[..dim].to_vec()).collect()),
