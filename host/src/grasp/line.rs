@@ -702,18 +702,7 @@ mod tests {
                 assert_eq!(num(&s), Some(x), "{s}");
             }
             // Random digit strings: up to 25 digits, a point, an exponent.
-            let k = rng.random_range(1..=25);
-            let mut s: String = (0..k)
-                .map(|_| char::from(b'0' + rng.random_range(0..10u8)))
-                .collect();
-            if s.len() > 1 && s.starts_with('0') {
-                s.replace_range(0..1, "0.");
-            } else if rng.random_bool(0.7) {
-                let at = rng.random_range(1..=s.len());
-                if at < s.len() {
-                    s.insert(at, '.');
-                }
-            }
+            let mut s = random_significand(&mut rng, 0.7);
             if rng.random_bool(0.5) {
                 s = format!("{s}e{}", rng.random_range(-40..=40));
             }
@@ -845,6 +834,23 @@ mod tests {
             .collect()
     }
 
+    /// 1 to 25 random digits as a JSON significand: a leading zero becomes
+    /// `0.` (JSON has no leading zeros), otherwise a point goes anywhere
+    /// inside with probability `point`.
+    fn random_significand(rng: &mut ChaCha8Rng, point: f64) -> String {
+        let k = rng.random_range(1..=25);
+        let mut d = digit_string(rng, k);
+        if d.len() > 1 && d.starts_with('0') {
+            d.replace_range(0..1, "0.");
+        } else if rng.random_bool(point) {
+            let at = rng.random_range(1..=d.len());
+            if at < d.len() {
+                d.insert(at, '.');
+            }
+        }
+        d
+    }
+
     /// `digits · 10^e` with an exponent in one of the forms JSON allows.
     fn decimal_form(rng: &mut ChaCha8Rng, digits: &str, e: i64) -> String {
         let mark = if rng.random_bool(0.5) { 'e' } else { 'E' };
@@ -919,16 +925,7 @@ mod tests {
         }
         for _ in 0..200_000 {
             // A random significand with a point anywhere and any exponent.
-            let k = rng.random_range(1..=25);
-            let mut d = digit_string(&mut rng, k);
-            if d.len() > 1 && d.starts_with('0') {
-                d.replace_range(0..1, "0.");
-            } else if rng.random_bool(0.6) {
-                let at = rng.random_range(1..=d.len());
-                if at < d.len() {
-                    d.insert(at, '.');
-                }
-            }
+            let d = random_significand(&mut rng, 0.6);
             let s = match rng.random_range(0..4) {
                 0 => d,
                 1 => {
