@@ -69,15 +69,15 @@ fn batch_lines_match_single_files_in_order_for_any_thread_count() {
 
 #[test]
 fn input_of_several_blocks_keeps_order_line_numbers_and_errors() {
-    // Many times the 1 MiB read block (host/src/cmd/closure.rs BLOCK_BYTES),
-    // so lines straddle block ends and every block is split among the
-    // threads. Bad lines sit in the first block, near the end and on the very
-    // last line (no trailing newline); every 1000th line is long (a padded
-    // description, longer than a tenth of a block) so that block ends fall
-    // anywhere.
+    // Many times the 256 KiB block the workers take (host/src/cmd/closure/
+    // batch.rs BLOCK_BYTES), so lines straddle block ends and the workers
+    // finish blocks out of order. Bad lines sit in the first block, near the
+    // end and on the very last line (no trailing newline); every 1000th
+    // line is longer than a block (a padded description), so that a block
+    // must grow to hold it and block ends fall anywhere.
     let long = format!(
         r#"{{"wrenches":[[1,0],[0,1],[-1,-1]],"description":"{}"}}"#,
-        "x".repeat(150_000)
+        "x".repeat(300_000)
     );
     let cheap = [GOOD[0], GOOD[2], GOOD[3]];
     let mut lines: Vec<String> = Vec::new();
@@ -126,6 +126,38 @@ fn input_of_several_blocks_keeps_order_line_numbers_and_errors() {
             "--threads {t} changed the output"
         );
         assert_eq!(one.stderr, many.stderr, "--threads {t}");
+    }
+    // The same from stdin (`--batch -`), which is read the same way; the
+    // error messages name `-` for the file.
+    let from_file = String::from_utf8(one.stdout.clone()).unwrap();
+    let expected = from_file.replace(&format!("{b}:"), "-:");
+    assert_ne!(expected, from_file);
+    for t in ["1", "2"] {
+        let piped = Command::new(env!("CARGO_BIN_EXE_fixel"))
+            .args(["closure", "--batch", "-", "--json", "--threads", t])
+            .stdin(std::fs::File::open(&batch).expect("open"))
+            .output()
+            .expect("fixel runs");
+        assert_eq!(piped.status.code(), Some(2));
+        assert!(expected.as_bytes() == piped.stdout, "stdin, --threads {t}");
+        let stderr = String::from_utf8(piped.stderr).unwrap();
+        assert!(stderr.contains("3 line(s) of -"), "{stderr}");
+    }
+    // An output that closes early ends the run with an internal error
+    // (exit code 1) naming the output, for every thread count: no hang,
+    // no silent success.
+    for t in ["1", "2"] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_fixel"))
+            .args(["closure", "--batch", b, "--json", "--threads", t])
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .expect("fixel runs");
+        drop(child.stdout.take());
+        let o = child.wait_with_output().expect("fixel ends");
+        assert_eq!(o.status.code(), Some(1), "--threads {t}");
+        let stderr = String::from_utf8(o.stderr).unwrap();
+        assert!(stderr.contains("cannot write the output"), "{stderr}");
     }
     let _ = std::fs::remove_file(batch);
 }

@@ -1,15 +1,16 @@
 //! `fixel closure`: form / relative form closure and quality of a grasp.
 
 use crate::error::{CliError, input_err};
-use crate::grasp::{CAPACITY, GRASP_KEYS, GraspIn, WrenchSource, line};
-use crate::input::{Format, from_json_str, load_known, reject_unknown_keys};
+use crate::grasp::{CAPACITY, GRASP_KEYS, GraspIn, WrenchSource};
+use crate::input::load_known;
 use fixel_core::{
     Analysis, Closure, Epsilon, Error, Options, SimplexGrasp, Singular, Verdict, Wrenches, analyze,
 };
 use serde::Serialize;
-use std::io::{Read, Write};
+use std::io::Write;
 use std::path::PathBuf;
 
+mod batch;
 mod json;
 
 /// Arguments of `fixel closure`.
@@ -323,7 +324,7 @@ fn check_args(args: &Args) -> Result<(), CliError> {
 pub fn run(args: &Args) -> Result<(), CliError> {
     check_args(args)?;
     if let Some(batch) = &args.batch {
-        return run_batch(batch, args);
+        return batch::run(batch, args);
     }
     let out = std::io::stdout();
     let mut out = out.lock();
@@ -344,180 +345,6 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         out.write_all(&buf).map_err(io)?;
     }
     Ok(())
-}
-
-/// One batch line: the fast stack reader first; a line it does not take is
-/// parsed with serde, which names the offending field when there is one.
-fn batch_line(
-    line: &[u8],
-    lineno: usize,
-    args: &Args,
-    fast: &mut line::LineGrasp,
-    out: &mut Vec<u8>,
-) -> Result<(), CliError> {
-    let label = LineLabel(lineno);
-    if fast.parse(line) {
-        return by_capacity!(fast.wrench_count(), emit, &*fast, args, &label, out);
-    }
-    let text =
-        std::str::from_utf8(line).map_err(|e| input_err(format!("the line is not UTF-8: {e}")))?;
-    let g: GraspIn = from_json_str(text)?;
-    reject_unknown_keys(text, Format::Json, &GRASP_KEYS)?;
-    by_capacity!(g.wrench_count(), emit, &g, args, &label, out)
-}
-
-/// "line k", formatted only when needed.
-struct LineLabel(usize);
-
-impl std::fmt::Display for LineLabel {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "line {}", self.0)
-    }
-}
-
-/// Bytes read per block of `--batch` input (whole lines are analysed as
-/// soon as a block is in). The block and the workers' output buffers are
-/// reused from block to block, so this also bounds the fresh memory a run
-/// touches: with 4 MiB blocks a 20,000-line run took 1,760 page faults,
-/// with 1 MiB 580, and `--threads 1` ran ~15 % faster; smaller blocks
-/// start threads more often than that saves.
-const BLOCK_BYTES: usize = 1 << 20;
-
-/// Lines below which a block is not worth another thread.
-const LINES_PER_THREAD: usize = 256;
-
-/// One grasp per line in, one result per line out (same order). A bad line
-/// yields `{"error": ..., "line": k}` and the run ends with exit code 2.
-/// The input is read in large blocks, each block's lines are split among
-/// `--threads` workers, and each worker appends its lines to its own buffer.
-fn run_batch(path: &PathBuf, args: &Args) -> Result<(), CliError> {
-    let mut reader: Box<dyn Read> = if path.as_os_str() == "-" {
-        Box::new(std::io::stdin().lock())
-    } else {
-        Box::new(
-            std::fs::File::open(path)
-                .map_err(|e| input_err(format!("{}: cannot read: {e}", path.display())))?,
-        )
-    };
-    let place = path.display().to_string();
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
-    let out = std::io::stdout();
-    let mut out = out.lock();
-    let io = |e: std::io::Error| CliError::Internal(e.to_string());
-    let mut bad = 0usize;
-    let mut buf: Vec<u8> = Vec::new();
-    let mut lineno = 0usize;
-    let mut outs: Vec<Worker> = Vec::new();
-    loop {
-        let want = BLOCK_BYTES.max(buf.len());
-        // `take` hides the file's size from `read_to_end`: room for the
-        // whole block at once, rather than growing (and copying) as it reads.
-        buf.reserve(want);
-        let got = reader
-            .by_ref()
-            .take(want as u64)
-            .read_to_end(&mut buf)
-            .map_err(|e| input_err(format!("{place}: cannot read: {e}")))?;
-        let eof = got < want;
-        let end = if eof {
-            buf.len()
-        } else {
-            match buf.iter().rposition(|&b| b == b'\n') {
-                Some(k) => k + 1,
-                None => continue, // one line longer than the block: read on
-            }
-        };
-        let (block, _) = buf.split_at(end);
-        let mut lines: Vec<(usize, &[u8])> = Vec::new();
-        let mut from = 0;
-        let ends = memchr::memchr_iter(b'\n', block)
-            .chain((end > 0 && block.last() != Some(&b'\n')).then_some(end));
-        for to in ends {
-            lineno += 1;
-            let l = block.get(from..to).unwrap_or(&[]);
-            from = to + 1;
-            let l = l.strip_suffix(b"\r").unwrap_or(l);
-            if !l.trim_ascii().is_empty() {
-                lines.push((lineno, l));
-            }
-        }
-        let workers = threads.min(lines.len().div_ceil(LINES_PER_THREAD)).max(1);
-        outs.resize_with(workers, Worker::default);
-        for w in &mut outs {
-            w.out.clear();
-            w.errors.clear();
-            // A report is about as long as its line: room for the block's
-            // share up front, so the buffer seldom grows (and copies) mid-run.
-            w.out.reserve(end / workers);
-        }
-        let per = lines.len().div_ceil(workers).max(1);
-        if workers == 1 {
-            if let Some(w) = outs.first_mut() {
-                w.run(&lines, args, &place);
-            }
-        } else {
-            std::thread::scope(|s| {
-                for (part, w) in lines.chunks(per).zip(outs.iter_mut()) {
-                    let place = &place;
-                    s.spawn(move || w.run(part, args, place));
-                }
-            });
-        }
-        for w in outs.iter_mut().take(workers) {
-            out.write_all(&w.out).map_err(io)?;
-            for msg in &w.errors {
-                eprintln!("{msg}");
-            }
-            bad += w.errors.len();
-        }
-        buf.drain(..end);
-        if eof {
-            break;
-        }
-    }
-    out.flush().map_err(io)?;
-    if bad > 0 {
-        return Err(input_err(format!(
-            "{bad} line(s) of {place} could not be analysed"
-        )));
-    }
-    Ok(())
-}
-
-/// One batch worker's output lines and error messages, in line order.
-/// Aligned to two cache lines: the workers sit side by side in one `Vec`
-/// and each updates its own buffers' lengths for every line, so unaligned
-/// neighbours would share a line and bounce it between the cores.
-#[derive(Default)]
-#[repr(align(128))]
-struct Worker {
-    out: Vec<u8>,
-    errors: Vec<String>,
-    grasp: Box<line::LineGrasp>,
-}
-
-impl Worker {
-    fn run(&mut self, lines: &[(usize, &[u8])], args: &Args, place: &str) {
-        for &(lineno, l) in lines {
-            let start = self.out.len();
-            match batch_line(l, lineno, args, &mut self.grasp, &mut self.out) {
-                Ok(()) => self.out.push(b'\n'),
-                Err(e) => {
-                    self.out.truncate(start);
-                    let msg = format!("{}", e.at(&format!("{place}:{lineno}")));
-                    if args.json {
-                        let obj = serde_json::json!({"error": msg, "line": lineno});
-                        let _ = serde_json::to_writer(&mut self.out, &obj);
-                        self.out.push(b'\n');
-                    }
-                    self.errors.push(msg);
-                }
-            }
-        }
-    }
 }
 
 /// The short human-readable report.
@@ -579,7 +406,8 @@ fn fmt_vec(v: &[f64]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grasp::{ContactIn, ModelIn};
+    use crate::grasp::{ContactIn, ModelIn, line};
+    use crate::input::from_json_str;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -713,7 +541,7 @@ mod tests {
             .expect("serializes");
             assert!(fast.parse(text.as_bytes()), "fast path refused {text}");
             assert_eq!(fast.wrench_count(), g.wrench_count());
-            let label = LineLabel(k);
+            let label = k;
             let mut via_fast = Vec::new();
             let mut via_serde = Vec::new();
             let r1 = by_capacity!(fast.wrench_count(), emit, &fast, &a, &label, &mut via_fast);

@@ -1,0 +1,324 @@
+//! `fixel closure --batch`: one grasp per line in, one result per line out,
+//! in input order.
+//!
+//! The workers (the calling thread and `--threads` − 1 more) share the
+//! input and the output, not a schedule. Whichever worker is free takes the
+//! next block of whole lines from the reader ([`Feed::take`]: the read is
+//! serial, but the other workers compute meanwhile), numbers its lines,
+//! analyses them into a buffer of its own, and hands the buffer to the
+//! output ([`Output::commit`]), which writes the blocks strictly in input
+//! order; a block finished early waits there for its predecessors. So no
+//! worker waits for another except at the very end, nothing is read
+//! before a worker is free to analyse it, and the memory in use stays a few
+//! blocks per worker whatever the input's length.
+
+use super::{Args, emit};
+use crate::error::{CliError, input_err};
+use crate::grasp::{CAPACITY, GRASP_KEYS, GraspIn, line};
+use crate::input::{Format, from_json_str, reject_unknown_keys};
+use std::io::{Read, Write};
+use std::path::Path;
+use std::sync::{Mutex, MutexGuard, PoisonError};
+
+/// Bytes a worker takes from the input at a time (whole lines: a block
+/// grows to hold a line longer than this). Small enough that the workers
+/// finish within a block of each other at the end of the input and the
+/// buffers stay in the cores' caches, large enough that taking a block
+/// (one lock, one read) costs nothing next to analysing it (~270 lines).
+const BLOCK_BYTES: usize = 1 << 18;
+
+/// One grasp per line in, one result per line out (same order). A bad line
+/// yields `{"error": ..., "line": k}` with `--json` and its message on
+/// stderr, and the run ends with exit code 2 after the last line.
+pub(super) fn run(path: &Path, args: &Args) -> Result<(), CliError> {
+    let place = path.display().to_string();
+    let reader: Box<dyn Read + Send> = if path.as_os_str() == "-" {
+        Box::new(std::io::stdin())
+    } else {
+        Box::new(
+            std::fs::File::open(path)
+                .map_err(|e| input_err(format!("{place}: cannot read: {e}")))?,
+        )
+    };
+    let threads = args
+        .threads
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+        .max(1);
+    let feed = Mutex::new(Feed::new(reader, place.clone()));
+    let output = Mutex::new(Output::default());
+    let job = Job {
+        feed: &feed,
+        output: &output,
+        args,
+        place: &place,
+    };
+    let mut me = Worker::default();
+    let first = job.feed().take(&mut me.input);
+    std::thread::scope(|s| {
+        // A second worker only when there is a second block.
+        if first.is_some() && !job.feed().eof {
+            for _ in 1..threads {
+                s.spawn(|| job.work(&mut Worker::default(), None));
+            }
+        }
+        job.work(&mut me, first);
+    });
+    let feed = feed.into_inner().unwrap_or_else(PoisonError::into_inner);
+    let output = output.into_inner().unwrap_or_else(PoisonError::into_inner);
+    // Output failures first (nothing more could be written), then input.
+    if let Some(e) = output.failed.or(feed.failed) {
+        return Err(e);
+    }
+    std::io::stdout()
+        .flush()
+        .map_err(|e| CliError::Internal(format!("cannot write the output: {e}")))?;
+    if output.bad > 0 {
+        return Err(input_err(format!(
+            "{} line(s) of {place} could not be analysed",
+            output.bad
+        )));
+    }
+    Ok(())
+}
+
+/// What every worker shares.
+struct Job<'a> {
+    feed: &'a Mutex<Feed>,
+    output: &'a Mutex<Output>,
+    args: &'a Args,
+    place: &'a str,
+}
+
+/// Locks `m`; a worker that panicked while holding it left consistent
+/// data (every update under these locks is a single assignment or push).
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+impl Job<'_> {
+    fn feed(&self) -> MutexGuard<'_, Feed> {
+        lock(self.feed)
+    }
+
+    /// Takes blocks until the input is used up (or the output fails),
+    /// starting with `first` if the caller already took one.
+    fn work(&self, w: &mut Worker, mut first: Option<Taken>) {
+        loop {
+            let Some(taken) = first.take().or_else(|| self.feed().take(&mut w.input)) else {
+                return;
+            };
+            let mut done = lock(self.output).spare.pop().unwrap_or_default();
+            // A report is about as long as its line: room up front, so
+            // the buffer seldom grows (and copies) mid-block.
+            done.out.reserve(w.input.len());
+            w.analyse(taken.first_line, self.args, self.place, &mut done);
+            if !lock(self.output).commit(taken.seq, done) {
+                // Nothing more can be written: stop every worker.
+                self.feed().eof = true;
+                return;
+            }
+        }
+    }
+}
+
+/// The input, read block by block by whichever worker is free.
+struct Feed {
+    reader: Box<dyn Read + Send>,
+    place: String,
+    /// The bytes after the last newline of the block taken last: the start
+    /// of the next block's first line.
+    carry: Vec<u8>,
+    /// Number of the next block.
+    seq: usize,
+    /// Lines in the blocks taken so far (the line number before the next).
+    lines: usize,
+    /// Nothing more to take: the input ended, failed, or the output failed.
+    eof: bool,
+    failed: Option<CliError>,
+}
+
+/// A block a worker took: its number and the line number before its first line.
+struct Taken {
+    seq: usize,
+    first_line: usize,
+}
+
+impl Feed {
+    fn new(reader: Box<dyn Read + Send>, place: String) -> Self {
+        Feed {
+            reader,
+            place,
+            carry: Vec::new(),
+            seq: 0,
+            lines: 0,
+            eof: false,
+            failed: None,
+        }
+    }
+
+    /// The next block of whole lines into `buf` (at least [`BLOCK_BYTES`]
+    /// unless the input ends first), or `None` when there is no more.
+    fn take(&mut self, buf: &mut Vec<u8>) -> Option<Taken> {
+        if self.eof {
+            return None;
+        }
+        buf.clear();
+        buf.append(&mut self.carry);
+        loop {
+            let want = BLOCK_BYTES.max(buf.len());
+            // `take` hides the file's size from `read_to_end`: room for
+            // the whole block at once, rather than growing as it reads.
+            buf.reserve(want);
+            let got = match self.reader.by_ref().take(want as u64).read_to_end(buf) {
+                Ok(n) => n,
+                Err(e) => {
+                    self.failed = Some(input_err(format!("{}: cannot read: {e}", self.place)));
+                    self.eof = true;
+                    return None;
+                }
+            };
+            if got < want {
+                self.eof = true;
+                break;
+            }
+            if let Some(k) = memchr::memrchr(b'\n', buf) {
+                self.carry
+                    .extend_from_slice(buf.get(k + 1..).unwrap_or_default());
+                buf.truncate(k + 1);
+                break;
+            }
+            // One line longer than the block so far: read on.
+        }
+        if buf.is_empty() {
+            return None;
+        }
+        let taken = Taken {
+            seq: self.seq,
+            first_line: self.lines,
+        };
+        self.seq += 1;
+        self.lines +=
+            memchr::memchr_iter(b'\n', buf).count() + usize::from(buf.last() != Some(&b'\n'));
+        Some(taken)
+    }
+}
+
+/// One analysed block: its output lines and error messages, in line order.
+#[derive(Default)]
+struct Done {
+    out: Vec<u8>,
+    errors: Vec<String>,
+}
+
+/// The output: blocks written in input order.
+#[derive(Default)]
+struct Output {
+    /// Number of the next block to write.
+    next: usize,
+    /// Blocks analysed before their predecessors.
+    pending: Vec<(usize, Done)>,
+    /// Written blocks' buffers, for reuse (no fresh memory per block).
+    spare: Vec<Done>,
+    /// Lines that could not be analysed.
+    bad: usize,
+    failed: Option<CliError>,
+}
+
+impl Output {
+    /// Takes block `seq` and writes every block now due; `false` if the
+    /// output failed (nothing more will be written).
+    fn commit(&mut self, seq: usize, done: Done) -> bool {
+        if self.failed.is_some() {
+            return false;
+        }
+        self.pending.push((seq, done));
+        while let Some(i) = self.pending.iter().position(|&(s, _)| s == self.next) {
+            let (_, mut d) = self.pending.swap_remove(i);
+            if let Err(e) = std::io::stdout().lock().write_all(&d.out) {
+                self.failed = Some(CliError::Internal(format!("cannot write the output: {e}")));
+                return false;
+            }
+            for msg in &d.errors {
+                eprintln!("{msg}");
+            }
+            self.bad += d.errors.len();
+            self.next += 1;
+            d.out.clear();
+            d.errors.clear();
+            self.spare.push(d);
+        }
+        true
+    }
+}
+
+/// One worker's own buffers: the block it took and the grasp it reads
+/// each line into (large, fixed capacity: kept, not rebuilt per line).
+#[derive(Default)]
+struct Worker {
+    input: Vec<u8>,
+    grasp: Box<line::LineGrasp>,
+}
+
+impl Worker {
+    /// Analyses the lines of `self.input` (numbered from `first_line` + 1)
+    /// into `done`.
+    fn analyse(&mut self, first_line: usize, args: &Args, place: &str, done: &mut Done) {
+        let block = self.input.as_slice();
+        let end = block.len();
+        let ends =
+            memchr::memchr_iter(b'\n', block).chain((block.last() != Some(&b'\n')).then_some(end));
+        let (mut from, mut lineno) = (0, first_line);
+        for to in ends {
+            lineno += 1;
+            let l = block.get(from..to).unwrap_or_default();
+            from = to + 1;
+            let l = l.strip_suffix(b"\r").unwrap_or(l);
+            if l.trim_ascii().is_empty() {
+                continue;
+            }
+            let start = done.out.len();
+            match batch_line(l, lineno, args, &mut self.grasp, &mut done.out) {
+                Ok(()) => done.out.push(b'\n'),
+                Err(e) => {
+                    done.out.truncate(start);
+                    let msg = format!("{}", e.at(&format!("{place}:{lineno}")));
+                    if args.json {
+                        let obj = serde_json::json!({"error": msg, "line": lineno});
+                        let _ = serde_json::to_writer(&mut done.out, &obj);
+                        done.out.push(b'\n');
+                    }
+                    done.errors.push(msg);
+                }
+            }
+        }
+    }
+}
+
+/// One batch line: the fast stack reader first; a line it does not take is
+/// parsed with serde, which names the offending field when there is one.
+fn batch_line(
+    line: &[u8],
+    lineno: usize,
+    args: &Args,
+    fast: &mut line::LineGrasp,
+    out: &mut Vec<u8>,
+) -> Result<(), CliError> {
+    let label = LineLabel(lineno);
+    if fast.parse(line) {
+        return super::by_capacity!(fast.wrench_count(), emit, &*fast, args, &label, out);
+    }
+    let text =
+        std::str::from_utf8(line).map_err(|e| input_err(format!("the line is not UTF-8: {e}")))?;
+    let g: GraspIn = from_json_str(text)?;
+    reject_unknown_keys(text, Format::Json, &GRASP_KEYS)?;
+    super::by_capacity!(g.wrench_count(), emit, &g, args, &label, out)
+}
+
+/// "line k", formatted only when needed.
+struct LineLabel(usize);
+
+impl std::fmt::Display for LineLabel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "line {}", self.0)
+    }
+}
