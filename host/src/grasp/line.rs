@@ -11,7 +11,9 @@
 //! [`GraspIn`](super::GraspIn), which accepts the same grasps and names
 //! the offending field when there is one. So the fast path changes speed,
 //! never answers or messages. Numbers are checked against the JSON grammar
-//! in the same single pass that gathers their digits, then converted by
+//! in the same single pass that gathers their digits (the `0.…` fractions
+//! that make up most coordinates sixteen bytes at once, with SIMD; see
+//! [`fraction`]), then converted by
 //! Clinger's fast path or the
 //! Eisel–Lemire step of `lexical-parse-float` (its complete parser for the
 //! rare rest); all round correctly, as serde_json's `float_roundtrip` does.
@@ -21,6 +23,7 @@ use super::{
 };
 use crate::error::CliError;
 use fixel_core::{Contact2, Contact3, MAX_DIM, Wrenches};
+use wide::{i16x8, u8x16};
 
 /// Most contacts or raw wrenches a line may hold on the fast path (the host
 /// wrench capacity; longer lines take the serde path and its error).
@@ -342,6 +345,76 @@ fn decimal_to_f64(m: u64, e: i64) -> Option<f64> {
     (fp.exp >= 0 && v.is_finite()).then_some(v)
 }
 
+/// `KEEP[k]`: all ones in the first k of sixteen bytes, zeros after.
+const KEEP: [[u8; 16]; 17] = {
+    let mut t = [[0; 16]; 17];
+    let mut k = 0;
+    while k <= 16 {
+        let mut i = 0;
+        while i < k {
+            t[k][i] = 0xff;
+            i += 1;
+        }
+        k += 1;
+    }
+    t
+};
+
+/// The value of `0.` followed by `rest` when `rest` starts with at most
+/// 19 digits and no exponent follows them (every |x| in [1e-4, 1) as
+/// Python, Rust and serde write it), and what follows the digits; `None`
+/// sends the number to the general reader.
+///
+/// The first 16 bytes are read as one SIMD vector (`wide`: SSE2 here,
+/// NEON on ARM, plain arrays elsewhere): the digits are found with one
+/// comparison, the bytes after the last of them are cleared, and the
+/// sixteen digit values are reduced to pairs and then to groups of four
+/// with multiply-adds, which leaves four scalar steps. The cleared bytes
+/// read as trailing zeros, so the value is d · 10^(16−k) for the k digits
+/// d, and the number is that significand times 10^−16: the same number.
+#[inline(always)]
+fn fraction(rest: &[u8]) -> Option<(f64, &[u8])> {
+    let chars = u8x16::new(*rest.first_chunk::<16>()?);
+    // A byte is a digit when its distance above b'0' is at most 9 (the
+    // others wrap to 10..=255).
+    let d = chars - u8x16::splat(b'0');
+    let digit = d.min(u8x16::splat(9)).simd_eq(d).to_bitmask();
+    let k = (!digit).trailing_zeros() as usize;
+    let d = d & u8x16::new(*KEEP.get(k)?);
+    let ten = i16x8::new([10, 1, 10, 1, 10, 1, 10, 1]);
+    let hundred = i16x8::new([100, 1, 100, 1, 100, 1, 100, 1]);
+    let pairs = [
+        i16x8::from_u8x16_low(d).dot(ten),
+        i16x8::from_u8x16_high(d).dot(ten),
+    ];
+    let quads = i16x8::from_i32x8_saturate(wide::bytemuck::cast(pairs)).dot(hundred);
+    let [q0, q1, q2, q3] = quads.to_array().map(|q| q as u64);
+    let m = (q0 * 10_000 + q1) * 100_000_000 + q2 * 10_000 + q3;
+    let (m, e, after) = match k {
+        0 => return None,
+        1..=15 => (m, -16, rest.get(k..)?),
+        _ => {
+            // At most three more digits, one at a time (Python writes 17
+            // significant digits at most): more than 19 in all (leading
+            // zeros included) may not be exact.
+            let (mut m, mut e, mut after) = (m, -16, rest.get(16..)?);
+            while let [c @ b'0'..=b'9', r @ ..] = after {
+                if e == -16 - (EXACT_DIGITS - 16) as i64 {
+                    return None;
+                }
+                m = m * 10 + u64::from(c - b'0');
+                e -= 1;
+                after = r;
+            }
+            (m, e, after)
+        }
+    };
+    if let Some(b'e' | b'E') = after.first() {
+        return None;
+    }
+    Some((decimal_to_f64(m, e)?, after))
+}
+
 /// A number, already checked against the JSON grammar, that the one-pass
 /// reader does not convert itself: `lexical-parse-float`'s complete
 /// (correctly rounding) parser reads it from its text.
@@ -352,12 +425,14 @@ fn number_slow(text: &[u8]) -> Option<f64> {
     v.is_finite().then_some(v)
 }
 
-/// `s` without its leading JSON whitespace (the test of the first byte is
-/// inlined, the loop is not: compact lines have none).
+/// `s` without its leading JSON whitespace. Only the first byte is tested
+/// inline, with one comparison: every JSON whitespace byte is at most
+/// b' ', and so are only control bytes, which [`ws`] leaves in place for
+/// the caller to refuse. Compact lines never enter the loop.
 #[inline(always)]
 fn skip_ws(s: &[u8]) -> &[u8] {
-    match s {
-        [b' ' | b'\t' | b'\n' | b'\r', ..] => ws(s),
+    match s.first() {
+        Some(&b) if b <= b' ' => ws(s),
         _ => s,
     }
 }
@@ -377,7 +452,8 @@ fn ws(mut s: &[u8]) -> &[u8] {
 /// pass that also gathers the significand m (eight digits at a time; the
 /// leading zeros of the fraction of `0.…` are skipped, so they do not
 /// count as digits) and the exponent e of m · 10^e; [`decimal_to_f64`]
-/// converts them. A number it does not convert (more than
+/// converts them. `0.…` fractions take [`fraction`] first. A number it
+/// does not convert (more than
 /// [`EXACT_DIGITS`] significant digits, an exponent of more than 4
 /// digits, a near-halfway case) goes to [`number_slow`] with its text.
 #[inline(always)]
@@ -386,6 +462,11 @@ fn number(text: &[u8]) -> Option<(f64, &[u8])> {
         [b'-', rest @ ..] => (true, rest),
         _ => (false, text),
     };
+    if let [b'0', b'.', rest @ ..] = s {
+        if let Some((v, rest)) = fraction(rest) {
+            return Some((if neg { -v } else { v }, rest));
+        }
+    }
     let mut m = 0u64;
     // Digits after the point, and significant digits gathered in m.
     let (mut frac, sig);
@@ -568,9 +649,10 @@ impl<'a> Cursor<'a> {
             let (v, rest) = number(skip_ws(s))?;
             *out.get_mut(k)? = v;
             k += 1;
-            match skip_ws(rest) {
-                [b',', rest @ ..] => s = rest,
-                [b']', rest @ ..] => {
+            let (&c, rest) = skip_ws(rest).split_first()?;
+            match c {
+                b',' => s = rest,
+                b']' => {
                     self.s = rest;
                     return Some(k);
                 }
@@ -657,8 +739,16 @@ mod tests {
     /// The whole string as one JSON number on the fast path.
     fn num(s: &str) -> Option<f64> {
         let mut c = Cursor { s: s.as_bytes() };
-        let v = c.number()?;
-        c.s.is_empty().then_some(v)
+        let alone = c.number().filter(|_| c.s.is_empty());
+        // The same number inside a line, with more than 16 bytes after it,
+        // so that the 16-byte read of `0.…` fractions sees it: the same
+        // value, and it stops at the same byte.
+        let rest = ",0.25,0.5,0.125]}";
+        let line = format!("{s}{rest}");
+        let mut c = Cursor { s: line.as_bytes() };
+        let in_line = c.number().filter(|_| c.s == rest.as_bytes());
+        assert_eq!(alone.map(f64::to_bits), in_line.map(f64::to_bits), "{s}");
+        alone
     }
 
     fn same_as_std(s: &str) {
@@ -920,6 +1010,27 @@ mod tests {
             "1.00000000000000011102230246251565404236316680908203125",
             "1.00000000000000011102230246251565404236316680908203124",
             "1.00000000000000011102230246251565404236316680908203126",
+            // The 16-byte fraction read: short, exactly 16, 17..=19 and 20
+            // digits, a significand above 2^53, all zeros, leading zeros,
+            // an exponent after it.
+            "0.5",
+            "0.123456789012345",
+            "0.1234567890123456",
+            "0.9999999999999999",
+            "-0.9007199254740993",
+            "0.12345678901234567",
+            "0.99999999999999999",
+            "0.999999999999999999",
+            "0.9999999999999999999",
+            "0.99999999999999999999",
+            "0.0000000000000000",
+            "-0.0000000000000000000",
+            "0.0000000000000001234",
+            "0.00000000000000000001",
+            "0.0016319173947686861",
+            "0.1234567890123456e5",
+            "0.123e-5",
+            "0.12345678901234567E+2",
         ] {
             check_std(s);
         }
