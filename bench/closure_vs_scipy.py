@@ -26,6 +26,11 @@ For one seeded batch of random grasps this script
    closure boundary (|t*| <= --band), which is counted separately;
 5. prints per-check times and the ratios scipy/fixel.
 
+Steps 2 and 3 are interleaved: in each of --repeat rounds every fixel mode
+runs once on the whole batch, then linprog and qhull are timed on the next
+1/--repeat of it, so that the minute-to-minute drift of a shared machine
+(tens of percent here) falls on both sides of each ratio alike.
+
 Only the scipy call itself is timed on the Python side (G and the LP
 matrices are built beforehand), while fixel's time includes everything it
 does, so the ratios are conservative. Python is used for benchmarks only.
@@ -383,7 +388,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                     help="target fraction of form-closed grasps when m = dim+1 (default 0.75)")
     ap.add_argument("--mu", type=float, default=0.5, help="friction coefficient for --kind friction")
     ap.add_argument("--edges", type=int, default=4, help="cone edges for --kind friction (default 4)")
-    ap.add_argument("--repeat", type=int, default=5, help="fixel runs per mode; the median is reported (default 5)")
+    ap.add_argument("--repeat", type=int, default=5,
+                    help="rounds: fixel runs per mode (the median is reported), scipy timed on 1/repeat of the batch in each (default 5)")
     ap.add_argument("--band", type=float, default=1e-7,
                     help="|t*| at most this is the closure boundary band (default 1e-7)")
     ap.add_argument("--keep", metavar="DIR", help="keep the batch, fixel outputs and disagreements in DIR")
@@ -427,41 +433,64 @@ def main(argv=None) -> int:
     one = work / "one.jsonl"
     one.write_text(lines[0] + "\n")
 
-    # ---- fixel (whole process, median of --repeat runs per mode)
+    # ---- timing, interleaved. A shared machine drifts by tens of percent
+    # from minute to minute, so fixel and scipy are timed in alternation:
+    # each of --repeat rounds runs every fixel mode once (the whole process,
+    # on the whole batch) and then times linprog and qhull on the next
+    # 1/--repeat of the batch. fixel's figure is the median of its rounds,
+    # scipy's the sum over all grasps; both span the same minutes.
     out_full, out_noeps, out_one = work / "fixel.jsonl", work / "fixel-no-epsilon.jsonl", work / "one.out"
-    run_fixel(fixel, batch, [], out_full)  # warm the page cache
-    t_full, c_full = median_run(fixel, batch, [], out_full, args.repeat)
-    t_noeps, c_noeps = median_run(fixel, batch, ["--no-epsilon"], out_noeps, args.repeat)
     out_thr1 = work / "fixel-one-thread.jsonl"
-    t_thr1, c_thr1 = median_run(fixel, batch, ["--threads", "1"], out_thr1, args.repeat)
     # like for like: fixel computing only what each scipy call computes
     out_cl, out_ep = work / "fixel-only-closure.jsonl", work / "fixel-only-epsilon.jsonl"
-    t_cl, c_cl = median_run(fixel, batch, ["--only", "closure"], out_cl, args.repeat)
-    t_cl1, c_cl1 = median_run(fixel, batch, ["--only", "closure", "--threads", "1"], out_cl, args.repeat)
-    t_ep, c_ep = median_run(fixel, batch, ["--only", "epsilon"], out_ep, args.repeat)
-    t_ep1, c_ep1 = median_run(fixel, batch, ["--only", "epsilon", "--threads", "1"], out_ep, args.repeat)
+    modes = {
+        "full": ([], out_full),
+        "noeps": (["--no-epsilon"], out_noeps),
+        "thr1": (["--threads", "1"], out_thr1),
+        "cl": (["--only", "closure"], out_cl),
+        "cl1": (["--only", "closure", "--threads", "1"], out_cl),
+        "ep": (["--only", "epsilon"], out_ep),
+        "ep1": (["--only", "epsilon", "--threads", "1"], out_ep),
+    }
+    runs: dict[str, list[tuple[float, float]]] = {k: [] for k in modes}
+    lps = [margin_lp(g) for g in mats]
+    lp_res: list = [None] * len(mats)
+    q_eps: list = [None] * len(mats)
+    t_lp = c_lp = t_q = c_q = 0.0
+    run_fixel(fixel, batch, [], out_full)  # warm the page cache
+    for part in np.array_split(np.arange(len(mats)), args.repeat):
+        for k, (extra, out) in modes.items():
+            runs[k].append(run_fixel(fixel, batch, extra, out))
+        for i in part:
+            c, a_eq, b_eq = lps[i]
+            c0, t0 = time.process_time(), time.perf_counter()
+            r = linprog(c, A_eq=a_eq, b_eq=b_eq, bounds=(0, None), method="highs")
+            t_lp += time.perf_counter() - t0
+            c_lp += time.process_time() - c0
+            lp_res[i] = r
+        for i in part:
+            c0, t0 = time.process_time(), time.perf_counter()
+            e = qhull_epsilon(mats[i])
+            t_q += time.perf_counter() - t0
+            c_q += time.process_time() - c0
+            q_eps[i] = e
+
+    def median_of(k: str) -> tuple[float, float]:
+        return statistics.median(r[0] for r in runs[k]), statistics.median(r[1] for r in runs[k])
+
+    t_full, c_full = median_of("full")
+    t_noeps, c_noeps = median_of("noeps")
+    t_thr1, c_thr1 = median_of("thr1")
+    t_cl, c_cl = median_of("cl")
+    t_cl1, c_cl1 = median_of("cl1")
+    t_ep, c_ep = median_of("ep")
+    t_ep1, c_ep1 = median_of("ep1")
     t_start, c_start = median_run(fixel, one, [], out_one, max(args.repeat, 3))
+    # The outputs of the last round (every round writes the same bytes).
     fx = read_fixel(out_full, len(grasps))
     fx_noeps = read_fixel(out_noeps, len(grasps))
     fx_cl = read_fixel(out_cl, len(grasps))
     fx_ep = read_fixel(out_ep, len(grasps))
-
-    # ---- scipy (only the library call is timed)
-    lps = [margin_lp(g) for g in mats]
-    lp_res, t_lp, c_lp = [], 0.0, 0.0
-    for c, a_eq, b_eq in lps:
-        c0, t0 = time.process_time(), time.perf_counter()
-        r = linprog(c, A_eq=a_eq, b_eq=b_eq, bounds=(0, None), method="highs")
-        t_lp += time.perf_counter() - t0
-        c_lp += time.process_time() - c0
-        lp_res.append(r)
-    q_eps, t_q, c_q = [], 0.0, 0.0
-    for g in mats:
-        c0, t0 = time.process_time(), time.perf_counter()
-        e = qhull_epsilon(g)
-        t_q += time.perf_counter() - t0
-        c_q += time.process_time() - c0
-        q_eps.append(e)
 
     # ---- agreement
     n_grasps = len(grasps)
@@ -531,6 +560,8 @@ def main(argv=None) -> int:
     print(f"python {info['python']}, numpy {info['numpy']}, scipy {info['scipy']}; "
           f"env: {info['env'] if info['env'] else 'no OPENBLAS_*/OMP_*/MKL_* variables set'}")
     print(f"fixel: {fixel} (median of {args.repeat} runs; whole process: start-up + JSON in/out + analysis)")
+    print(f"timing interleaved: {args.repeat} rounds, each running every fixel mode once on the whole batch, "
+          f"then linprog and qhull on 1/{args.repeat} of it")
     print(f"fixel start-up + one grasp: {t_start * 1e3:.2f} ms wall, {c_start * 1e3:.2f} ms CPU "
           "(included in the fixel figures)")
     print("scipy: only the library call is timed (G and the LP arrays are built beforehand)")
