@@ -23,6 +23,7 @@ use super::{
 };
 use crate::error::CliError;
 use fixel_core::{Contact2, Contact3, MAX_DIM, Wrenches};
+use lexical_parse_float::table::{POWER_OF_FIVE_128, SMALLEST_POWER_OF_FIVE};
 use wide::{i16x8, u8x16};
 
 /// Most contacts or raw wrenches a line may hold on the fast path (the host
@@ -412,7 +413,63 @@ fn fraction(rest: &[u8]) -> Option<(f64, &[u8])> {
     if let Some(b'e' | b'E') = after.first() {
         return None;
     }
-    Some((decimal_to_f64(m, e)?, after))
+    Some((fraction_value(m, e)?, after))
+}
+
+/// m · 10^q correctly rounded, for what [`fraction`] reads: m < 10^19 and
+/// −19 ≤ q ≤ −16, so a nonzero value lies in [10^−19, 1), far from
+/// subnormals and overflow. This is the Eisel–Lemire step, with
+/// `lexical-parse-float`'s 128-bit table of powers of five, without the
+/// branches this range never takes:
+/// - the 128-bit product always decides the rounding for −27 ≤ q ≤ 55
+///   (Mushtak & Lemire, "Fast number parsing without fallback", 2023), so
+///   there is no undecided case;
+/// - there are no ties: m · 10^q halfway between two doubles needs m to be
+///   a multiple of 5^−q times a 54-bit odd number, more than 2^64 for q ≤ −5.
+///
+/// It takes two multiplications at most and no division, where Clinger's
+/// fast path would divide by 10^16 (the costliest instruction of the
+/// reader) and a 17-digit significand would call the general step.
+#[inline(always)]
+fn fraction_value(m: u64, q: i64) -> Option<f64> {
+    if m == 0 {
+        return Some(0.0);
+    }
+    let index = usize::try_from(q - i64::from(SMALLEST_POWER_OF_FIVE)).ok()?;
+    // 5^q normalized to 128 bits (the top bit set): high and low words.
+    let &(hi5, lo5) = POWER_OF_FIVE_128.get(index)?;
+    let lz = m.leading_zeros();
+    let w = m << lz;
+    let first = u128::from(w) * u128::from(hi5);
+    let (mut lo, mut hi) = (first as u64, (first >> 64) as u64);
+    // Of the high word, 55 bits are kept (53, a round bit and one that
+    // may be zero); when the 9 below them are all ones, the low word of
+    // 5^q may carry into them, so its product is added.
+    const BELOW: u64 = u64::MAX >> 55;
+    if hi & BELOW == BELOW {
+        let second = ((u128::from(w) * u128::from(lo5)) >> 64) as u64;
+        lo = lo.wrapping_add(second);
+        if second > lo {
+            hi += 1;
+        }
+    }
+    let upper = (hi >> 63) as u32;
+    let mut mantissa = hi >> (upper + 9);
+    // The binary exponent of 10^q (⌊q·log2 10⌋ + 63, as the table is
+    // scaled), biased for f64.
+    let power = ((q as i32).wrapping_mul(152_170 + 65_536) >> 16) + 63;
+    let mut exp = power + upper as i32 - lz as i32 + 1023;
+    // Round on the last bit kept (never a tie, see above).
+    mantissa += mantissa & 1;
+    mantissa >>= 1;
+    if mantissa >= 1 << 53 {
+        mantissa = 1 << 52;
+        exp += 1;
+    }
+    let exp = u64::try_from(exp)
+        .ok()
+        .filter(|&e| (1..0x7ff).contains(&e))?;
+    Some(f64::from_bits((mantissa & !(1 << 52)) | exp << 52))
 }
 
 /// A number, already checked against the JSON grammar, that the one-pass
@@ -800,6 +857,37 @@ mod tests {
                 s.insert(0, '-');
             }
             same_as_std(&s);
+        }
+    }
+
+    /// The division-free conversion of the 16-byte fraction read, against
+    /// `str::parse` on a million significands of every size (and the
+    /// powers of two and their neighbours, where rounding turns) at each of
+    /// its four exponents.
+    #[test]
+    fn fraction_values_are_correctly_rounded() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let mut check = |m: u64, q: i64| {
+            let want: f64 = format!("{m}e{q}").parse().expect("valid");
+            assert_eq!(
+                fraction_value(m, q).map(f64::to_bits),
+                Some(want.to_bits()),
+                "{m}e{q}"
+            );
+        };
+        for q in -19..=-16 {
+            for b in 0..64 {
+                let p = 1u64 << b;
+                for m in [p - 1, p, p + 1, p.wrapping_mul(3) / 2] {
+                    if m < 10u64.pow(19) {
+                        check(m, q);
+                    }
+                }
+            }
+            for _ in 0..250_000 {
+                let digits = rng.random_range(1..=19u32);
+                check(rng.random_range(0..10u64.pow(digits)), q);
+            }
         }
     }
 
