@@ -720,10 +720,27 @@ impl<'a> Cursor<'a> {
 
     /// `{"p": [..], "n": [..]}` with 2 or 3 numbers in each, alike.
     fn contact(&mut self) -> Option<([f64; 3], [f64; 3], usize)> {
+        let (mut p, mut n) = ([0.0; 3], [0.0; 3]);
+        // Compact JSON (`{"p":[..],"n":[..]}`, as written with no spaces)
+        // is matched literally; any other spelling is read from the start
+        // of the contact again, key by key.
+        let start = self.s;
+        if self.s.starts_with(b"{\"p\":[") {
+            self.s = self.s.get(5..)?;
+            let kp = self.numbers(&mut p)?;
+            if let Some(rest) = self.s.strip_prefix(b",\"n\":") {
+                self.s = rest;
+                let kn = self.numbers(&mut n)?;
+                if let Some(rest) = self.s.strip_prefix(b"}") {
+                    self.s = rest;
+                    return (kp == kn && (kp == 2 || kp == 3)).then_some((p, n, kp));
+                }
+            }
+            self.s = start;
+        }
         if !self.eat(b'{') {
             return None;
         }
-        let (mut p, mut n) = ([0.0; 3], [0.0; 3]);
         let (mut kp, mut kn) = (None, None);
         loop {
             match self.key()? {
