@@ -369,8 +369,8 @@ const KEEP: [[u8; 16]; 17] = {
 /// The first 16 bytes are read as one SIMD vector (`wide`: SSE2 here,
 /// NEON on ARM, plain arrays elsewhere): the digits are found with one
 /// comparison, the bytes after the last of them are cleared, and the
-/// sixteen digit values are reduced to pairs and then to groups of four
-/// with multiply-adds, which leaves four scalar steps. The cleared bytes
+/// sixteen digit values are reduced to pairs, groups of four and groups of
+/// eight with multiply-adds, which leaves one scalar step. The cleared bytes
 /// read as trailing zeros, so the value is d · 10^(16−k) for the k digits
 /// d, and the number is that significand times 10^−16: the same number.
 #[inline(always)]
@@ -384,13 +384,16 @@ fn fraction(rest: &[u8]) -> Option<(f64, &[u8])> {
     let d = d & u8x16::new(*KEEP.get(k)?);
     let ten = i16x8::new([10, 1, 10, 1, 10, 1, 10, 1]);
     let hundred = i16x8::new([100, 1, 100, 1, 100, 1, 100, 1]);
+    let ten_thousand = i16x8::new([10_000, 1, 10_000, 1, 10_000, 1, 10_000, 1]);
     let pairs = [
         i16x8::from_u8x16_low(d).dot(ten),
         i16x8::from_u8x16_high(d).dot(ten),
     ];
     let quads = i16x8::from_i32x8_saturate(wide::bytemuck::cast(pairs)).dot(hundred);
-    let [q0, q1, q2, q3] = quads.to_array().map(|q| q as u64);
-    let m = (q0 * 10_000 + q1) * 100_000_000 + q2 * 10_000 + q3;
+    // Groups of eight (each at most 99,999,999, so an i32): both halves.
+    let eights = i16x8::from_i32x8_saturate(wide::bytemuck::cast([quads, quads])).dot(ten_thousand);
+    let [hi, lo, _, _] = eights.to_array().map(|x| x as u64);
+    let m = hi * 100_000_000 + lo;
     let (m, e, after) = match k {
         0 => return None,
         1..=15 => (m, -16, rest.get(k..)?),
@@ -884,7 +887,7 @@ mod tests {
     #[test]
     fn fraction_values_are_correctly_rounded() {
         let mut rng = ChaCha8Rng::seed_from_u64(5);
-        let mut check = |m: u64, q: i64| {
+        let check = |m: u64, q: i64| {
             let want: f64 = format!("{m}e{q}").parse().expect("valid");
             assert_eq!(
                 fraction_value(m, q).map(f64::to_bits),
