@@ -316,6 +316,22 @@ fn digits<'s>(mut s: &'s [u8], m: &mut u64) -> (usize, &'s [u8]) {
     (n, s)
 }
 
+/// The first eight bytes of `s` as a little-endian word; at the end of the
+/// line the missing bytes read as 0, which is no digit.
+#[inline(always)]
+fn word(s: &[u8]) -> u64 {
+    match s.first_chunk::<8>() {
+        Some(w) => u64::from_le_bytes(*w),
+        None => {
+            let mut w = [0; 8];
+            for (b, &c) in w.iter_mut().zip(s) {
+                *b = c;
+            }
+            u64::from_le_bytes(w)
+        }
+    }
+}
+
 /// The decimal value of eight digit values (one per byte, the first
 /// character in the lowest byte): pairs, then quads, then the eight.
 #[inline(always)]
@@ -398,19 +414,30 @@ fn fraction(rest: &[u8]) -> Option<(f64, &[u8])> {
         0 => return None,
         1..=15 => (m, -16, rest.get(k..)?),
         _ => {
-            // At most three more digits, one at a time (Python writes 17
-            // significant digits at most): more than 19 in all (leading
-            // zeros included) may not be exact.
-            let (mut m, mut e, mut after) = (m, -16, rest.get(16..)?);
-            while let [c @ b'0'..=b'9', r @ ..] = after {
-                if e == -16 - (EXACT_DIGITS - 16) as i64 {
-                    return None;
-                }
-                m = m * 10 + u64::from(c - b'0');
-                e -= 1;
-                after = r;
+            // At most three more digits (Python writes 17 significant
+            // digits at most; more than 19 in all, leading zeros included,
+            // may not be exact), classified in the next eight bytes at
+            // once as in [`digits`], and taken with no branch on their
+            // number (which varies from number to number, so a branch
+            // would be mispredicted).
+            let next = word(rest.get(16..)?);
+            let d = next.wrapping_sub(0x3030_3030_3030_3030);
+            let non_digits = (next.wrapping_add(0x4646_4646_4646_4646) | d) & 0x8080_8080_8080_8080;
+            let j = (non_digits.trailing_zeros() / 8) as usize;
+            if j > EXACT_DIGITS - 16 {
+                return None;
             }
-            (m, e, after)
+            // The value of the first j of them (the later bytes of d may
+            // be anything, but only the exact ones below the first
+            // non-digit are picked).
+            let [d0, d1, d2, ..] = d.to_le_bytes().map(u64::from);
+            let tail = [0, d0, d0 * 10 + d1, (d0 * 10 + d1) * 10 + d2];
+            let scale = POW10_INT.get(j)?;
+            (
+                m * scale + tail.get(j)?,
+                -16 - j as i64,
+                rest.get(16 + j..)?,
+            )
         }
     };
     if let Some(b'e' | b'E') = after.first() {
@@ -524,7 +551,9 @@ fn number(text: &[u8]) -> Option<(f64, &[u8])> {
     };
     if let [b'0', b'.', rest @ ..] = s {
         if let Some((v, rest)) = fraction(rest) {
-            return Some((if neg { -v } else { v }, rest));
+            // v ≥ +0, so setting the sign bit negates it (−0 too), with no
+            // branch on the sign (half the numbers, at random).
+            return Some((f64::from_bits(v.to_bits() | u64::from(neg) << 63), rest));
         }
     }
     let mut m = 0u64;
