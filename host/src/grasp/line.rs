@@ -410,36 +410,30 @@ fn fraction(rest: &[u8]) -> Option<(f64, &[u8])> {
     let eights = i16x8::from_i32x8_saturate(wide::bytemuck::cast([quads, quads])).dot(ten_thousand);
     let [hi, lo, _, _] = eights.to_array().map(|x| x as u64);
     let m = hi * 100_000_000 + lo;
-    let (m, e, after) = match k {
-        0 => return None,
-        1..=15 => (m, -16, rest.get(k..)?),
-        _ => {
-            // At most three more digits (Python writes 17 significant
-            // digits at most; more than 19 in all, leading zeros included,
-            // may not be exact), classified in the next eight bytes at
-            // once as in [`digits`], and taken with no branch on their
-            // number (which varies from number to number, so a branch
-            // would be mispredicted).
-            let next = word(rest.get(16..)?);
-            let d = next.wrapping_sub(0x3030_3030_3030_3030);
-            let non_digits = (next.wrapping_add(0x4646_4646_4646_4646) | d) & 0x8080_8080_8080_8080;
-            let j = (non_digits.trailing_zeros() / 8) as usize;
-            if j > EXACT_DIGITS - 16 {
-                return None;
-            }
-            // The value of the first j of them (the later bytes of d may
-            // be anything, but only the exact ones below the first
-            // non-digit are picked).
-            let [d0, d1, d2, ..] = d.to_le_bytes().map(u64::from);
-            let tail = [0, d0, d0 * 10 + d1, (d0 * 10 + d1) * 10 + d2];
-            let scale = POW10_INT.get(j)?;
-            (
-                m * scale + tail.get(j)?,
-                -16 - j as i64,
-                rest.get(16 + j..)?,
-            )
-        }
-    };
+    if k == 0 {
+        return None;
+    }
+    // A full window of sixteen digits may be followed by up to three more
+    // (Python writes 17 significant digits at most; more than 19 in all,
+    // leading zeros included, may not be exact). They are classified in
+    // the next eight bytes at once, as in [`digits`], and taken with no
+    // branch on their number nor on k: both vary at random from number to
+    // number, so a branch would be mispredicted.
+    let next = word(rest.get(16..)?);
+    let d = next.wrapping_sub(0x3030_3030_3030_3030);
+    let non_digits = (next.wrapping_add(0x4646_4646_4646_4646) | d) & 0x8080_8080_8080_8080;
+    let more = (non_digits.trailing_zeros() / 8) as usize;
+    let j = if k == 16 { more } else { 0 };
+    if j > EXACT_DIGITS - 16 {
+        return None;
+    }
+    // The value of the first j of them (the later bytes of d may be
+    // anything, but only the exact ones below the first non-digit are
+    // picked).
+    let [d0, d1, d2, ..] = d.to_le_bytes().map(u64::from);
+    let tail = [0, d0, d0 * 10 + d1, (d0 * 10 + d1) * 10 + d2];
+    let m = m * POW10_INT.get(j)? + tail.get(j)?;
+    let (e, after) = (-16 - j as i64, rest.get(k + j..)?);
     if let Some(b'e' | b'E') = after.first() {
         return None;
     }
