@@ -8,9 +8,10 @@
 //! analyses them into a buffer of its own, and hands the buffer to the
 //! output ([`Output::commit`]), which writes the blocks strictly in input
 //! order; a block finished early waits there for its predecessors. So no
-//! worker waits for another except at the very end, nothing is read
-//! before a worker is free to analyse it, and the memory in use stays a few
-//! blocks per worker whatever the input's length.
+//! worker waits for another except at the very end, and the memory in use
+//! stays a few blocks per worker whatever the input's length. A block holds
+//! about [`BLOCK_TIME`] of work at most, by the worker's own measure of
+//! what its lines cost, so that expensive lines are shared out too.
 
 use super::{Args, emit};
 use crate::error::{CliError, input_err};
@@ -20,12 +21,24 @@ use std::io::{Read, Write};
 use std::path::Path;
 use std::sync::{Mutex, MutexGuard, PoisonError};
 
-/// Bytes a worker takes from the input at a time (whole lines: a block
-/// grows to hold a line longer than this). Small enough that the workers
-/// finish within a block of each other at the end of the input and the
+/// Most bytes a worker takes from the input at a time (whole lines: a
+/// block grows to hold a line longer than this). Small enough that the
 /// buffers stay in the cores' caches, large enough that taking a block
-/// (one lock, one read) costs nothing next to analysing it (~270 lines).
+/// (one lock, one read) costs nothing next to analysing it (~270 lines of
+/// seven frictionless contacts, half a millisecond).
 const BLOCK_BYTES: usize = 1 << 18;
+
+/// Lines in a worker's first block, before it knows what a line costs.
+const FIRST_LINES: usize = 16;
+
+/// Work a block should hold: a worker asks for as many lines as take
+/// this long at the mean cost of the lines it has analysed (within
+/// [`BLOCK_BYTES`], and at most twice its last block), so that the workers
+/// finish within about this much of each other whatever a line costs: a
+/// frictionless check takes microseconds, the epsilon of a friction grasp
+/// up to milliseconds. (With blocks of a fixed byte size, a batch of 300
+/// friction grasps was one block, analysed by one worker.)
+const BLOCK_TIME: std::time::Duration = std::time::Duration::from_millis(2);
 
 /// One grasp per line in, one result per line out (same order). A bad line
 /// yields `{"error": ..., "line": k}` with `--json` and its message on
@@ -53,10 +66,10 @@ pub(super) fn run(path: &Path, args: &Args) -> Result<(), CliError> {
         place: &place,
     };
     let mut me = Worker::default();
-    let first = job.feed().take(&mut me.input);
+    let first = job.feed().take(&mut me.input, FIRST_LINES);
     std::thread::scope(|s| {
         // A second worker only when there is a second block.
-        if first.is_some() && !job.feed().eof {
+        if first.is_some() && job.feed().more() {
             for _ in 1..threads {
                 s.spawn(|| job.work(&mut Worker::default(), None));
             }
@@ -103,18 +116,38 @@ impl Job<'_> {
     /// Takes blocks until the input is used up (or the output fails),
     /// starting with `first` if the caller already took one.
     fn work(&self, w: &mut Worker, mut first: Option<Taken>) {
+        // What this worker has analysed so far, for the size of its next
+        // block: the mean cost of a line (lines differ a hundredfold in a
+        // friction batch, so one block says little), and the block grows at
+        // most twofold, so that a run of cheap lines does not make the next
+        // block too long if dear ones follow.
+        let (mut busy, mut lines_done, mut last) = (0.0f64, 0usize, FIRST_LINES / 2);
         loop {
-            let Some(taken) = first.take().or_else(|| self.feed().take(&mut w.input)) else {
+            let lines = if lines_done == 0 {
+                FIRST_LINES
+            } else {
+                let per_line = busy / lines_done as f64;
+                let fits = (BLOCK_TIME.as_secs_f64() / per_line.max(1e-9)).min(1e9) as usize;
+                fits.clamp(1, 2 * last)
+            };
+            let Some(taken) = first
+                .take()
+                .or_else(|| self.feed().take(&mut w.input, lines))
+            else {
                 return;
             };
             let mut done = lock(self.output).spare.pop().unwrap_or_default();
             // A report is about as long as its line: room up front, so
             // the buffer seldom grows (and copies) mid-block.
             done.out.reserve(w.input.len());
-            w.analyse(taken.first_line, self.args, self.place, &mut done);
+            let start = std::time::Instant::now();
+            let n = w.analyse(taken.first_line, self.args, self.place, &mut done);
+            busy += start.elapsed().as_secs_f64();
+            lines_done += n;
+            last = n.max(1);
             if !lock(self.output).commit(taken.seq, done) {
                 // Nothing more can be written: stop every worker.
-                self.feed().eof = true;
+                self.feed().stop();
                 return;
             }
         }
@@ -132,7 +165,8 @@ struct Feed {
     seq: usize,
     /// Lines in the blocks taken so far (the line number before the next).
     lines: usize,
-    /// Nothing more to take: the input ended, failed, or the output failed.
+    /// Nothing more to read: the input ended or failed, or the output
+    /// failed (then `carry` is cleared too).
     eof: bool,
     failed: Option<CliError>,
 }
@@ -156,50 +190,91 @@ impl Feed {
         }
     }
 
-    /// The next block of whole lines into `buf` (at least [`BLOCK_BYTES`]
-    /// unless the input ends first), or `None` when there is no more.
-    fn take(&mut self, buf: &mut Vec<u8>) -> Option<Taken> {
-        if self.eof {
-            return None;
-        }
+    /// Whether a block may follow: the reader is not used up, or lines
+    /// read are still waiting.
+    fn more(&self) -> bool {
+        !self.eof || !self.carry.is_empty()
+    }
+
+    /// Takes nothing more (the output failed).
+    fn stop(&mut self) {
+        self.eof = true;
+        self.carry.clear();
+    }
+
+    /// The next block into `buf`: the first `max_lines` whole lines of the
+    /// input left, or fewer when [`BLOCK_BYTES`] (or the end of the input)
+    /// comes first; `None` when there is no more. The lines read but not
+    /// taken wait in `carry` for the next block.
+    fn take(&mut self, buf: &mut Vec<u8>, max_lines: usize) -> Option<Taken> {
         buf.clear();
         buf.append(&mut self.carry);
-        loop {
-            let want = BLOCK_BYTES.max(buf.len());
-            // `take` hides the file's size from `read_to_end`: room for
-            // the whole block at once, rather than growing as it reads.
-            buf.reserve(want);
-            let got = match self.reader.by_ref().take(want as u64).read_to_end(buf) {
-                Ok(n) => n,
-                Err(e) => {
-                    self.failed = Some(input_err(format!("{}: cannot read: {e}", self.place)));
-                    self.eof = true;
-                    return None;
-                }
-            };
-            if got < want {
-                self.eof = true;
-                break;
-            }
-            if let Some(k) = memchr::memrchr(b'\n', buf) {
-                self.carry
-                    .extend_from_slice(buf.get(k + 1..).unwrap_or_default());
-                buf.truncate(k + 1);
-                break;
-            }
-            // One line longer than the block so far: read on.
+        let max_lines = max_lines.max(1);
+        // Read unless the lines carried over fill the block already.
+        if !self.eof && memchr::memchr_iter(b'\n', buf).nth(max_lines - 1).is_none() {
+            self.read_lines(buf);
         }
         if buf.is_empty() {
             return None;
         }
+        let (cut, newlines) = cut_lines(buf, max_lines, self.eof);
+        self.carry
+            .extend_from_slice(buf.get(cut..).unwrap_or_default());
+        buf.truncate(cut);
         let taken = Taken {
             seq: self.seq,
             first_line: self.lines,
         };
         self.seq += 1;
-        self.lines +=
-            memchr::memchr_iter(b'\n', buf).count() + usize::from(buf.last() != Some(&b'\n'));
+        self.lines += newlines + usize::from(buf.last() != Some(&b'\n'));
         Some(taken)
+    }
+
+    /// Reads onto `buf` up to a block's bytes, and on until the bytes hold
+    /// a newline or the input ends (a line longer than a block: the reads
+    /// then double).
+    fn read_lines(&mut self, buf: &mut Vec<u8>) {
+        loop {
+            let want = match BLOCK_BYTES.checked_sub(buf.len()) {
+                Some(room) if room > 0 => room,
+                _ => buf.len(),
+            };
+            // `take` hides the file's size from `read_to_end`: room for
+            // the whole block at once, rather than growing as it reads.
+            buf.reserve(want);
+            match self.reader.by_ref().take(want as u64).read_to_end(buf) {
+                Ok(got) if got < want => {
+                    self.eof = true;
+                    return;
+                }
+                Ok(_) if memchr::memrchr(b'\n', buf).is_some() => return,
+                Ok(_) => {} // one line longer than the block so far: read on
+                Err(e) => {
+                    self.failed = Some(input_err(format!("{}: cannot read: {e}", self.place)));
+                    self.stop();
+                    buf.clear();
+                    return;
+                }
+            }
+        }
+    }
+}
+
+/// Where a block of at most `max_lines` whole lines of `buf` ends, and the
+/// newlines before that: after the max_lines-th newline, else after the
+/// last one, else (at the end of the input) at the end. One pass.
+fn cut_lines(buf: &[u8], max_lines: usize, eof: bool) -> (usize, usize) {
+    let (mut newlines, mut last) = (0, None);
+    for k in memchr::memchr_iter(b'\n', buf) {
+        newlines += 1;
+        last = Some(k);
+        if newlines == max_lines {
+            break;
+        }
+    }
+    match last {
+        Some(k) if newlines == max_lines || !eof => (k + 1, newlines),
+        _ => (buf.len(), newlines),
     }
 }
 
@@ -261,8 +336,8 @@ struct Worker {
 
 impl Worker {
     /// Analyses the lines of `self.input` (numbered from `first_line` + 1)
-    /// into `done`.
-    fn analyse(&mut self, first_line: usize, args: &Args, place: &str, done: &mut Done) {
+    /// into `done`; the number of lines.
+    fn analyse(&mut self, first_line: usize, args: &Args, place: &str, done: &mut Done) -> usize {
         let block = self.input.as_slice();
         let end = block.len();
         let ends =
@@ -291,6 +366,7 @@ impl Worker {
                 }
             }
         }
+        lineno - first_line
     }
 }
 
