@@ -158,13 +158,16 @@ impl Job<'_> {
 struct Feed {
     reader: Box<dyn Read + Send>,
     place: String,
-    /// The bytes after the last newline of the block taken last: the start
-    /// of the next block's first line.
+    /// Bytes read but not yet taken, from `carry_at` on: a partial line
+    /// after the last block, or whole lines a block had no room for.
     carry: Vec<u8>,
+    carry_at: usize,
     /// Number of the next block.
     seq: usize,
     /// Lines in the blocks taken so far (the line number before the next).
     lines: usize,
+    /// Bytes of those lines (with `lines`, the mean length of a line).
+    taken_bytes: usize,
     /// Nothing more to read: the input ended or failed, or the output
     /// failed (then `carry` is cleared too).
     eof: bool,
@@ -183,8 +186,10 @@ impl Feed {
             reader,
             place,
             carry: Vec::new(),
+            carry_at: 0,
             seq: 0,
             lines: 0,
+            taken_bytes: 0,
             eof: false,
             failed: None,
         }
@@ -193,49 +198,77 @@ impl Feed {
     /// Whether a block may follow: the reader is not used up, or lines
     /// read are still waiting.
     fn more(&self) -> bool {
-        !self.eof || !self.carry.is_empty()
+        !self.eof || self.carry_at < self.carry.len()
     }
 
     /// Takes nothing more (the output failed).
     fn stop(&mut self) {
         self.eof = true;
         self.carry.clear();
+        self.carry_at = 0;
     }
 
     /// The next block into `buf`: the first `max_lines` whole lines of the
     /// input left, or fewer when [`BLOCK_BYTES`] (or the end of the input)
     /// comes first; `None` when there is no more. The lines read but not
-    /// taken wait in `carry` for the next block.
+    /// taken wait in `carry` (from `carry_at` on) for the next blocks, which
+    /// copy only their own lines out of it.
     fn take(&mut self, buf: &mut Vec<u8>, max_lines: usize) -> Option<Taken> {
-        buf.clear();
-        buf.append(&mut self.carry);
         let max_lines = max_lines.max(1);
-        // Read unless the lines carried over fill the block already.
-        if !self.eof && memchr::memchr_iter(b'\n', buf).nth(max_lines - 1).is_none() {
-            self.read_lines(buf);
+        buf.clear();
+        let waiting = self.carry.get(self.carry_at..).unwrap_or_default();
+        let enough = memchr::memchr_iter(b'\n', waiting)
+            .nth(max_lines - 1)
+            .is_some();
+        let newlines = if enough || self.eof {
+            // The block is all in `carry`.
+            let (cut, newlines) = cut_lines(waiting, max_lines, self.eof);
+            buf.extend_from_slice(waiting.get(..cut).unwrap_or_default());
+            self.carry_at += cut;
+            newlines
+        } else {
+            // Read on, about what max_lines lines take (with a margin), so
+            // that what is read but not taken stays small.
+            buf.extend_from_slice(waiting);
+            self.carry.clear();
+            self.carry_at = 0;
+            let per_line = self
+                .taken_bytes
+                .checked_div(self.lines)
+                .unwrap_or(BLOCK_BYTES);
+            let room = max_lines
+                .saturating_mul(per_line)
+                .saturating_add(max_lines.saturating_mul(per_line) / 4 + 4096);
+            self.read_lines(buf, room.min(BLOCK_BYTES));
+            let (cut, newlines) = cut_lines(buf, max_lines, self.eof);
+            self.carry
+                .extend_from_slice(buf.get(cut..).unwrap_or_default());
+            buf.truncate(cut);
+            newlines
+        };
+        if self.carry_at >= self.carry.len() {
+            self.carry.clear();
+            self.carry_at = 0;
         }
         if buf.is_empty() {
             return None;
         }
-        let (cut, newlines) = cut_lines(buf, max_lines, self.eof);
-        self.carry
-            .extend_from_slice(buf.get(cut..).unwrap_or_default());
-        buf.truncate(cut);
         let taken = Taken {
             seq: self.seq,
             first_line: self.lines,
         };
         self.seq += 1;
         self.lines += newlines + usize::from(buf.last() != Some(&b'\n'));
+        self.taken_bytes += buf.len();
         Some(taken)
     }
 
-    /// Reads onto `buf` up to a block's bytes, and on until the bytes hold
-    /// a newline or the input ends (a line longer than a block: the reads
+    /// Reads onto `buf` until it holds `limit` bytes, and on until they
+    /// hold a newline or the input ends (a line longer than that: the reads
     /// then double).
-    fn read_lines(&mut self, buf: &mut Vec<u8>) {
+    fn read_lines(&mut self, buf: &mut Vec<u8>, limit: usize) {
         loop {
-            let want = match BLOCK_BYTES.checked_sub(buf.len()) {
+            let want = match limit.checked_sub(buf.len()) {
                 Some(room) if room > 0 => room,
                 _ => buf.len(),
             };
