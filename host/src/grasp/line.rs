@@ -11,12 +11,13 @@
 //! [`GraspIn`](super::GraspIn), which accepts the same grasps and names
 //! the offending field when there is one. So the fast path changes speed,
 //! never answers or messages. Numbers are checked against the JSON grammar
-//! in the same single pass that gathers their digits (the `0.…` fractions
-//! that make up most coordinates sixteen bytes at once, with SIMD; see
-//! [`fraction`]), then converted by
-//! Clinger's fast path or the
-//! Eisel–Lemire step of `lexical-parse-float` (its complete parser for the
-//! rare rest); all round correctly, as serde_json's `float_roundtrip` does.
+//! in the same single pass that gathers their digits. The `0.…` fractions
+//! that make up most coordinates are read sixteen bytes at once with SIMD
+//! and converted by an Eisel–Lemire step specialized to their exponents
+//! ([`fraction`], [`fraction_value`]); other numbers by Clinger's fast path
+//! or the Eisel–Lemire step of `lexical-parse-float` ([`decimal_to_f64`]),
+//! and its complete parser for the rare rest. All round correctly, as
+//! serde_json's `float_roundtrip` does.
 
 use super::{
     ModelIn, default_edges, frame_of, planar_wrenches, raw_wrenches, spatial_wrenches, wrench_count,
