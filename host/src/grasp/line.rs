@@ -6,7 +6,7 @@
 //! It accepts only well-formed lines whose shape is already valid (known
 //! keys, each once; 2 or 3 numbers in every `p` and `n`, all alike; raw
 //! wrenches of one dimension in 1..=6; at most [`LINE_CAPACITY`] entries).
-//! Anything else, including every malformed line, makes [`parse`] return
+//! Anything else, including every malformed line, makes [`LineGrasp::parse`] return
 //! `None`, and the caller parses the line again with serde into
 //! [`GraspIn`](super::GraspIn), which accepts the same grasps and names
 //! the offending field when there is one. So the fast path changes speed,
@@ -14,8 +14,8 @@
 //! in the same single pass that gathers their digits. The `0.…` fractions
 //! that make up most coordinates are read sixteen bytes at once with SIMD
 //! and converted by an Eisel–Lemire step specialized to their exponents
-//! ([`fraction`], [`fraction_value`]); other numbers by Clinger's fast path
-//! or the Eisel–Lemire step of `lexical-parse-float` ([`decimal_to_f64`]),
+//! (`fraction`, `fraction_value`); other numbers by Clinger's fast path
+//! or the Eisel–Lemire step of `lexical-parse-float` (`decimal_to_f64`),
 //! and its complete parser for the rare rest. All round correctly, as
 //! serde_json's `float_roundtrip` does.
 
