@@ -209,10 +209,11 @@ impl Feed {
     }
 
     /// The next block into `buf`: the first `max_lines` whole lines of the
-    /// input left, or fewer when [`BLOCK_BYTES`] (or the end of the input)
-    /// comes first; `None` when there is no more. The lines read but not
-    /// taken wait in `carry` (from `carry_at` on) for the next blocks, which
-    /// copy only their own lines out of it.
+    /// input left, or fewer when what one read brings in (about what
+    /// `max_lines` lines of the mean length take, at most [`BLOCK_BYTES`])
+    /// or the input ends first; `None` when there is no more. The lines
+    /// read but not taken wait in `carry` (from `carry_at` on) for the next
+    /// blocks, which copy only their own lines out of it.
     fn take(&mut self, buf: &mut Vec<u8>, max_lines: usize) -> Option<Taken> {
         let max_lines = max_lines.max(1);
         buf.clear();
