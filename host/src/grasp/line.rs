@@ -272,31 +272,22 @@ const EXACT_DIGITS: usize = 19;
 /// (wrapping: `m` is only used while it has at most [`EXACT_DIGITS`]
 /// significant digits): the number of digits and what follows them.
 ///
-/// Eight bytes are classified at once (SWAR, as in Lemire's fast_float):
-/// a group of eight digits is reduced in three multiplications, and the
-/// first non-digit of a group ends the run, its leading digits reduced the
-/// same way after shifting them to the top of the word. Only the last
-/// fewer-than-eight bytes of the line are read one at a time.
+/// Eight bytes are classified at once ([`leading_digits`], SWAR as in
+/// Lemire's fast_float): a group of eight digits is reduced in three
+/// multiplications, and the first non-digit of a group ends the run, its
+/// leading digits reduced the same way after shifting them to the top of
+/// the word.
 #[inline(always)]
 fn digits<'s>(mut s: &'s [u8], m: &mut u64) -> (usize, &'s [u8]) {
     let mut n = 0;
-    while let Some((group, rest)) = s.split_first_chunk::<8>() {
-        let v = u64::from_le_bytes(*group);
-        // Byte by byte, digit values where the bytes are digits. A borrow
-        // runs only upward, from the first non-digit on, so every byte
-        // below it is exact and the first non-digit's high bit is set in
-        // one of the two terms.
-        let d = v.wrapping_sub(0x3030_3030_3030_3030);
-        let non_digits = (v.wrapping_add(0x4646_4646_4646_4646) | d) & 0x8080_8080_8080_8080;
-        if non_digits == 0 {
+    loop {
+        let (d, k) = leading_digits(word(s));
+        if k == 8 {
             *m = m.wrapping_mul(100_000_000).wrapping_add(eight_digits(d));
             n += 8;
-            s = rest;
+            s = s.get(8..).unwrap_or_default();
             continue;
         }
-        // 0..=7 digits before the first non-digit (little-endian: byte 0
-        // is the first character).
-        let k = (non_digits.trailing_zeros() / 8) as usize;
         if k > 0 {
             // The k digits to the top, zeros below: their value alone.
             let top = d << (64 - 8 * k as u32);
@@ -306,15 +297,18 @@ fn digits<'s>(mut s: &'s [u8], m: &mut u64) -> (usize, &'s [u8]) {
         }
         return (n + k, s.get(k..).unwrap_or_default());
     }
-    while let Some((&b, rest)) = s.split_first() {
-        if !b.is_ascii_digit() {
-            break;
-        }
-        *m = m.wrapping_mul(10).wrapping_add(u64::from(b - b'0'));
-        n += 1;
-        s = rest;
-    }
-    (n, s)
+}
+
+/// The leading ASCII digits of the eight bytes `v` (the first character in
+/// the lowest byte): the bytes' digit values and how many digits lead
+/// (0..=8). A borrow of the subtraction runs only upward, from the first
+/// non-digit on, so every value below it is exact, and the first
+/// non-digit's high bit is set in one of the two terms.
+#[inline(always)]
+fn leading_digits(v: u64) -> (u64, usize) {
+    let d = v.wrapping_sub(0x3030_3030_3030_3030);
+    let non_digits = (v.wrapping_add(0x4646_4646_4646_4646) | d) & 0x8080_8080_8080_8080;
+    (d, (non_digits.trailing_zeros() / 8) as usize)
 }
 
 /// The first eight bytes of `s` as a little-endian word; at the end of the
@@ -417,13 +411,10 @@ fn fraction(rest: &[u8]) -> Option<(f64, &[u8])> {
     // A full window of sixteen digits may be followed by up to three more
     // (Python writes 17 significant digits at most; more than 19 in all,
     // leading zeros included, may not be exact). They are classified in
-    // the next eight bytes at once, as in [`digits`], and taken with no
+    // the next eight bytes at once ([`leading_digits`]), and taken with no
     // branch on their number nor on k: both vary at random from number to
     // number, so a branch would be mispredicted.
-    let next = word(rest.get(16..)?);
-    let d = next.wrapping_sub(0x3030_3030_3030_3030);
-    let non_digits = (next.wrapping_add(0x4646_4646_4646_4646) | d) & 0x8080_8080_8080_8080;
-    let more = (non_digits.trailing_zeros() / 8) as usize;
+    let (d, more) = leading_digits(word(rest.get(16..)?));
     let j = if k == 16 { more } else { 0 };
     if j > EXACT_DIGITS - 16 {
         return None;
