@@ -432,3 +432,90 @@ impl std::fmt::Display for LineLabel {
         write!(f, "line {}", self.0)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    /// A reader that hands out at most `chunk` bytes per call, as a pipe may.
+    struct Trickle {
+        data: Vec<u8>,
+        at: usize,
+        chunk: usize,
+    }
+
+    impl Read for Trickle {
+        fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+            let rest = self.data.get(self.at..).unwrap_or_default();
+            let n = rest.len().min(buf.len()).min(self.chunk);
+            buf[..n].copy_from_slice(&rest[..n]);
+            self.at += n;
+            Ok(n)
+        }
+    }
+
+    /// Whatever the block sizes asked for, the blocks are whole lines, no
+    /// more than asked, in order, and together the input exactly; each
+    /// knows the number of the line before it. Lines are of every length
+    /// (empty, short, longer than a block), the input may end without a
+    /// newline, and the reader may return a few bytes at a time.
+    #[test]
+    fn blocks_are_whole_lines_of_the_asked_number_in_order() {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        for round in 0..40 {
+            let mut text = Vec::new();
+            for _ in 0..rng.random_range(0..400) {
+                let len = match rng.random_range(0..20) {
+                    0 => 0,
+                    1 => rng.random_range(BLOCK_BYTES / 2..2 * BLOCK_BYTES),
+                    _ => rng.random_range(1..2000),
+                };
+                text.extend((0..len).map(|_| b'a' + rng.random_range(0..26u8)));
+                text.push(b'\n');
+            }
+            if rng.random_bool(0.5) {
+                text.extend_from_slice(b"last line, no newline");
+            }
+            let chunk = if round % 3 == 0 { 7 } else { usize::MAX };
+            let reader = Trickle {
+                data: text.clone(),
+                at: 0,
+                chunk,
+            };
+            let mut feed = Feed::new(Box::new(reader), "test".to_string());
+            let (mut joined, mut buf, mut seq) = (Vec::new(), Vec::new(), 0);
+            loop {
+                let asked = match rng.random_range(0..4) {
+                    0 => 1,
+                    1 => rng.random_range(1..8),
+                    2 => rng.random_range(8..300),
+                    _ => 1 << 30,
+                };
+                let Some(taken) = feed.take(&mut buf, asked) else {
+                    break;
+                };
+                assert_eq!(taken.seq, seq, "round {round}");
+                seq += 1;
+                let whole = buf.last() == Some(&b'\n');
+                let lines = memchr::memchr_iter(b'\n', &buf).count() + usize::from(!whole);
+                assert!(
+                    lines >= 1 && lines <= asked,
+                    "round {round}: {lines} of {asked}"
+                );
+                // Only the input's last line may end a block without a newline.
+                assert!(whole || joined.len() + buf.len() == text.len());
+                let before = memchr::memchr_iter(b'\n', &joined).count();
+                assert_eq!(taken.first_line, before, "round {round}");
+                joined.extend_from_slice(&buf);
+            }
+            assert!(!feed.more());
+            assert!(feed.failed.is_none());
+            assert!(
+                joined == text,
+                "round {round}: the blocks are not the input"
+            );
+        }
+    }
+}
