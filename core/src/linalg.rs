@@ -193,7 +193,7 @@ impl<T: Real, const W: usize> Qr<T, W> {
     pub fn apply_q(&self, mut x: [T; MAX_DIM]) -> [T; MAX_DIM] {
         for (v, vtv) in self.v.iter().zip(self.vtv.iter()).take(self.rank).rev() {
             if *vtv > T::zero() {
-                reflect_from::<T, 0>(v, *vtv, &mut x);
+                reflect_from::<T, 0>(v, T::c(2.0) / *vtv, &mut x);
             }
         }
         x
@@ -320,9 +320,10 @@ impl<T: Real> Factor<'_, T> {
         // vᵀv = ‖x‖² − 2·alpha·x_k + alpha² = 2·norm·(norm + |x_k|).
         let vtv = T::c(2.0) * norm * (norm + xk.abs());
         if vtv > T::zero() {
+            let beta = T::c(2.0) / vtv;
             let downdate = self.sq.get_mut(K + 1..).unwrap_or(&mut []);
             for (colj, (s, e)) in rest.iter_mut().zip(downdate.iter_mut()) {
-                reflect_from::<T, K>(&v, vtv, colj);
+                reflect_from::<T, K>(&v, beta, colj);
                 let rkj = colj.get(K).copied().unwrap_or(T::zero());
                 *s -= rkj * rkj;
                 if *s <= self.recompute_below * *e {
@@ -348,11 +349,12 @@ fn partial_sq<T: Real, const K: usize>(x: &[T; MAX_DIM]) -> T {
         .fold(T::zero(), |acc, v| acc + *v * *v)
 }
 
-/// x ← (I − 2 v vᵀ / vᵀv) x for a Householder vector zero in rows < K
-/// (those rows of x are left as they are: the sums skip only zero terms;
-/// K = 0 reflects the whole vector).
+/// x ← (I − β v vᵀ) x, β = 2 / vᵀv, for a Householder vector zero in rows
+/// < K (those rows of x are left as they are: the sums skip only zero
+/// terms; K = 0 reflects the whole vector). β is taken once per vector, so
+/// reflecting a column costs no division.
 #[inline(always)]
-fn reflect_from<T: Real, const K: usize>(v: &[T; MAX_DIM], vtv: T, x: &mut [T; MAX_DIM]) {
+fn reflect_from<T: Real, const K: usize>(v: &[T; MAX_DIM], beta: T, x: &mut [T; MAX_DIM]) {
     let (Some(v), Some(x)) = (v.get(K..), x.get_mut(K..)) else {
         return;
     };
@@ -360,7 +362,7 @@ fn reflect_from<T: Real, const K: usize>(v: &[T; MAX_DIM], vtv: T, x: &mut [T; M
         .iter()
         .zip(x.iter())
         .fold(T::zero(), |acc, (a, b)| acc + *a * *b);
-    let f = T::c(2.0) * s / vtv;
+    let f = s * beta;
     for (xi, vi) in x.iter_mut().zip(v.iter()) {
         *xi -= f * *vi;
     }
@@ -547,78 +549,122 @@ pub const LAGUERRE_STEPS: usize = 12;
 
 /// The roots of f(x) = det(T − x I) next to `above`, which lies above all
 /// roots, and next to `below`, which lies below all of them: (largest,
-/// smallest), each by [`laguerre`] on the leading N × N block (N a constant,
-/// so that the pivot loop unrolls).
+/// smallest), each by Laguerre's method on the leading N × N block of the
+/// tridiagonal matrix with diagonal `d` and squared subdiagonal `e2`
+/// (e2[k] = e_k², k + 1 < N; N a constant, so that the pivot loop unrolls).
+///
+/// The two iterations are independent, and each is one long chain of
+/// divisions, so they run in lockstep: every step evaluates both in one
+/// pivot loop, and the processor overlaps the two chains. A root stops
+/// moving when it is found (each iterate is exactly what it would be
+/// alone); a root not found after [`LAGUERRE_STEPS`] steps, or after a
+/// non-finite step, is `None`.
+///
+/// f is evaluated through the pivots q_k = d_k − x − e2_{k−1}/q_{k−1} of
+/// T − x I (no overflow), with G = f′/f = Σ q_k′/q_k and
+/// H = G² − f″/f = Σ (q_k′/q_k)² − q_k″/q_k.
 fn laguerre_pair<T: Real, const N: usize>(
     d: &[T; MAX_DIM],
     e2: &[T; MAX_DIM],
     above: T,
     below: T,
 ) -> (Option<T>, Option<T>) {
-    (
-        laguerre::<T, N>(d, e2, above, false),
-        laguerre::<T, N>(d, e2, below, true),
-    )
-}
-
-/// The root of f(x) = det(T − x I) next to `x0`, which lies above all roots
-/// (`upward` false) or below all of them (`upward` true); T is the leading
-/// N × N block of the tridiagonal matrix with diagonal `d` and squared
-/// subdiagonal `e2` (e2[k] = e_k², k + 1 < N).
-/// f is evaluated through the pivots q_k = d_k − x − e2_{k−1}/q_{k−1} of
-/// T − x I (no overflow), with G = f′/f = Σ q_k′/q_k and
-/// H = G² − f″/f = Σ (q_k′/q_k)² − q_k″/q_k. `None` after
-/// [`LAGUERRE_STEPS`] steps or on a non-finite step.
-#[inline(always)]
-fn laguerre<T: Real, const N: usize>(
-    d: &[T; MAX_DIM],
-    e2: &[T; MAX_DIM],
-    x0: T,
-    upward: bool,
-) -> Option<T> {
     let n = T::c(N as f64);
-    let mut x = x0;
+    // Root 0 from above (moving down), root 1 from below (moving up).
+    let mut x = [above, below];
+    let mut found: [Option<T>; 2] = [None, None];
+    let mut live = [true, true];
     for _ in 0..LAGUERRE_STEPS {
         // Of the previous pivot: inv = 1/q, r = q′/q, rr = r², s = q″/q (one
         // division per pivot). With t = e2/q_{k−1}:
         // q_k′ = t·r − 1 and q_k″ = t·(s − 2·rr).
-        let (mut inv, mut r, mut rr, mut s) = (T::one(), T::zero(), T::zero(), T::zero());
-        let (mut g, mut h) = (T::zero(), T::zero());
+        let (mut inv, mut r, mut rr, mut s) = ([T::one(); 2], [T::zero(); 2], [T::zero(); 2], [T::zero(); 2]);
+        let (mut g, mut h) = ([T::zero(); 2], [T::zero(); 2]);
+        // A zero pivot: x is a root of a leading block, which outside the
+        // spectrum of T means of T itself (interlacing).
+        let mut zero = [false; 2];
         let mut e2_prev = T::zero();
         for (dk, e2k) in d.iter().zip(e2.iter()).take(N) {
-            let t = e2_prev * inv;
-            let qk = *dk - x - t;
-            let qkp = t * r - T::one();
-            let qkpp = t * (s - T::c(2.0) * rr);
-            if qk == T::zero() {
-                // x is a root of a leading block, which outside the spectrum
-                // of T means of T itself (interlacing).
-                return Some(x);
+            for i in 0..2 {
+                let (Some(inv), Some(r), Some(rr), Some(s), Some(g), Some(h), Some(zero), Some(&x)) = (
+                    inv.get_mut(i),
+                    r.get_mut(i),
+                    rr.get_mut(i),
+                    s.get_mut(i),
+                    g.get_mut(i),
+                    h.get_mut(i),
+                    zero.get_mut(i),
+                    x.get(i),
+                ) else {
+                    continue;
+                };
+                let t = e2_prev * *inv;
+                let qk = *dk - x - t;
+                let qkp = t * *r - T::one();
+                let qkpp = t * (*s - T::c(2.0) * *rr);
+                *zero |= qk == T::zero();
+                *inv = T::one() / qk;
+                *r = qkp * *inv;
+                *rr = *r * *r;
+                *s = qkpp * *inv;
+                *g += *r;
+                *h += *rr - *s;
             }
-            inv = T::one() / qk;
-            r = qkp * inv;
-            rr = r * r;
-            s = qkpp * inv;
-            g += r;
-            h += rr - s;
             e2_prev = *e2k;
         }
-        let disc = ((n - T::one()) * (n * h - g * g)).max(T::zero()).sqrt();
-        let den = if g >= T::zero() { g + disc } else { g - disc };
-        let xn = x - n / den;
-        if !xn.finite() {
-            return None;
+        for (i, upward) in [(0, false), (1, true)] {
+            let (Some(live), Some(found), Some(xi), Some(&zero), Some(&g), Some(&h)) = (
+                live.get_mut(i),
+                found.get_mut(i),
+                x.get_mut(i),
+                zero.get(i),
+                g.get(i),
+                h.get(i),
+            ) else {
+                continue;
+            };
+            if !*live {
+                continue;
+            }
+            let (done, root) = laguerre_update(n, *xi, zero, g, h, upward);
+            match root {
+                Some(root) if done => *found = Some(root),
+                Some(next) => *xi = next,
+                None => {}
+            }
+            *live = !done;
         }
-        let moved = if upward { xn > x } else { xn < x };
-        if !moved {
-            return Some(x);
+        if live == [false, false] {
+            break;
         }
-        if (x - xn).abs() <= T::eps() * xn.abs() {
-            return Some(xn);
-        }
-        x = xn;
     }
-    None
+    let [max, min] = found;
+    (max, min)
+}
+
+/// One Laguerre step from `x` with G = `g` and H = `h` (of the degree-`n`
+/// polynomial), moving `upward` or down: `(true, Some(root))` when x or the
+/// step's end is the root, `(false, Some(next))` to go on from `next`,
+/// `(true, None)` on a non-finite step.
+#[inline(always)]
+fn laguerre_update<T: Real>(n: T, x: T, zero: bool, g: T, h: T, upward: bool) -> (bool, Option<T>) {
+    if zero {
+        return (true, Some(x));
+    }
+    let disc = ((n - T::one()) * (n * h - g * g)).max(T::zero()).sqrt();
+    let den = if g >= T::zero() { g + disc } else { g - disc };
+    let xn = x - n / den;
+    if !xn.finite() {
+        return (true, None);
+    }
+    let moved = if upward { xn > x } else { xn < x };
+    if !moved {
+        return (true, Some(x));
+    }
+    if (x - xn).abs() <= T::eps() * xn.abs() {
+        return (true, Some(xn));
+    }
+    (false, Some(xn))
 }
 
 /// The implicit QL method on the symmetric tridiagonal matrix with
