@@ -6,8 +6,9 @@
 //! next block of whole lines from the reader ([`Feed::take`]: the read is
 //! serial, but the other workers compute meanwhile), numbers its lines,
 //! analyses them into a buffer of its own, and hands the buffer to the
-//! output ([`Output::commit`]), which writes the blocks strictly in input
-//! order; a block finished early waits there for its predecessors. So no
+//! output ([`Job::commit`]), where the blocks are written strictly in input
+//! order, outside the lock, by one worker at a time; a block finished early
+//! waits there for its predecessors. So no
 //! worker waits for another except at the very end, and the memory in use
 //! stays a few blocks per worker whatever the input's length. A block holds
 //! about [`BLOCK_TIME`] of work at most, by the worker's own measure of
@@ -30,6 +31,12 @@ const BLOCK_BYTES: usize = 1 << 18;
 
 /// Lines in a worker's first block, before it knows what a line costs.
 const FIRST_LINES: usize = 16;
+
+/// What a line is guessed to take before any was read (the first read of
+/// [`Feed::take`]): a grasp of a few contacts. Too small a guess only makes
+/// the first block shorter; too large a one made the first read, which
+/// nothing else runs beside, bring in and copy 256 KiB to use 16 lines.
+const FIRST_LINE_BYTES: usize = 1 << 10;
 
 /// Work a block should hold: a worker asks for as many lines as take
 /// this long at the mean cost of the lines it has analysed (within
@@ -113,6 +120,45 @@ impl Job<'_> {
         lock(self.feed)
     }
 
+    /// Hands block `seq` to the output. If no other worker is writing, this
+    /// one becomes the writer: it writes every block now due, outside the
+    /// lock, and then those due by then, until none is. `false` if the
+    /// output failed (nothing more will be written).
+    fn commit(&self, seq: usize, done: Done) -> bool {
+        let mut out = lock(self.output);
+        if out.failed.is_some() {
+            return false;
+        }
+        out.pending.push((seq, done));
+        if out.writing {
+            return true;
+        }
+        out.writing = true;
+        loop {
+            let mut due = out.take_due();
+            if due.is_empty() {
+                out.due = due;
+                out.writing = false;
+                return true;
+            }
+            drop(out);
+            let written = write_blocks(&mut due);
+            out = lock(self.output);
+            match written {
+                Ok(bad) => {
+                    out.bad += bad;
+                    out.spare.extend(due.drain(..));
+                    out.due = due;
+                }
+                Err(e) => {
+                    out.failed = Some(e);
+                    out.writing = false;
+                    return false;
+                }
+            }
+        }
+    }
+
     /// Takes blocks until the input is used up (or the output fails),
     /// starting with `first` if the caller already took one.
     fn work(&self, w: &mut Worker, mut first: Option<Taken>) {
@@ -145,7 +191,7 @@ impl Job<'_> {
             busy += start.elapsed().as_secs_f64();
             lines_done += n;
             last = n.max(1);
-            if !lock(self.output).commit(taken.seq, done) {
+            if !self.commit(taken.seq, done) {
                 // Nothing more can be written: stop every worker.
                 self.feed().stop();
                 return;
@@ -236,7 +282,7 @@ impl Feed {
             let per_line = self
                 .taken_bytes
                 .checked_div(self.lines)
-                .unwrap_or(BLOCK_BYTES);
+                .unwrap_or(FIRST_LINE_BYTES);
             let room = max_lines
                 .saturating_mul(per_line)
                 .saturating_add(max_lines.saturating_mul(per_line) / 4 + 4096);
@@ -319,13 +365,19 @@ struct Done {
     errors: Vec<String>,
 }
 
-/// The output: blocks written in input order.
+/// The output: blocks written in input order, by one worker at a time
+/// (the writer) and outside the lock, so that a worker that hands in a
+/// block while another writes does not wait for the write.
 #[derive(Default)]
 struct Output {
     /// Number of the next block to write.
     next: usize,
-    /// Blocks analysed before their predecessors.
+    /// Blocks analysed before their predecessors (or while a write ran).
     pending: Vec<(usize, Done)>,
+    /// A worker is writing blocks now: it writes those handed in meanwhile too.
+    writing: bool,
+    /// The writer's list of due blocks (kept for its capacity).
+    due: Vec<Done>,
     /// Written blocks' buffers, for reuse (no fresh memory per block).
     spare: Vec<Done>,
     /// Lines that could not be analysed.
@@ -334,30 +386,36 @@ struct Output {
 }
 
 impl Output {
-    /// Takes block `seq` and writes every block now due; `false` if the
-    /// output failed (nothing more will be written).
-    fn commit(&mut self, seq: usize, done: Done) -> bool {
-        if self.failed.is_some() {
-            return false;
-        }
-        self.pending.push((seq, done));
+    /// Moves the blocks now due, in order, from `pending` to `due`.
+    fn take_due(&mut self) -> Vec<Done> {
+        let mut due = std::mem::take(&mut self.due);
         while let Some(i) = self.pending.iter().position(|&(s, _)| s == self.next) {
-            let (_, mut d) = self.pending.swap_remove(i);
-            if let Err(e) = std::io::stdout().lock().write_all(&d.out) {
-                self.failed = Some(CliError::Internal(format!("cannot write the output: {e}")));
-                return false;
-            }
-            for msg in &d.errors {
-                eprintln!("{msg}");
-            }
-            self.bad += d.errors.len();
+            let (_, d) = self.pending.swap_remove(i);
+            due.push(d);
             self.next += 1;
-            d.out.clear();
-            d.errors.clear();
-            self.spare.push(d);
         }
-        true
+        due
     }
+}
+
+/// Writes `blocks` to stdout and their messages to stderr, in order, and
+/// empties them for reuse; the number of messages (lines that could not
+/// be analysed).
+fn write_blocks(blocks: &mut [Done]) -> Result<usize, CliError> {
+    let mut bad = 0;
+    let mut stdout = std::io::stdout().lock();
+    for d in blocks.iter_mut() {
+        stdout
+            .write_all(&d.out)
+            .map_err(|e| CliError::Internal(format!("cannot write the output: {e}")))?;
+        for msg in &d.errors {
+            eprintln!("{msg}");
+        }
+        bad += d.errors.len();
+        d.out.clear();
+        d.errors.clear();
+    }
+    Ok(bad)
 }
 
 /// One worker's own buffers: the block it took and the grasp it reads
