@@ -578,7 +578,12 @@ fn laguerre_pair<T: Real, const N: usize>(
         // Of the previous pivot: inv = 1/q, r = q′/q, rr = r², s = q″/q (one
         // division per pivot). With t = e2/q_{k−1}:
         // q_k′ = t·r − 1 and q_k″ = t·(s − 2·rr).
-        let (mut inv, mut r, mut rr, mut s) = ([T::one(); 2], [T::zero(); 2], [T::zero(); 2], [T::zero(); 2]);
+        let (mut inv, mut r, mut rr, mut s) = (
+            [T::one(); 2],
+            [T::zero(); 2],
+            [T::zero(); 2],
+            [T::zero(); 2],
+        );
         let (mut g, mut h) = ([T::zero(); 2], [T::zero(); 2]);
         // A zero pivot: x is a root of a leading block, which outside the
         // spectrum of T means of T itself (interlacing).
