@@ -193,7 +193,7 @@ impl<T: Real, const W: usize> Qr<T, W> {
     pub fn apply_q(&self, mut x: [T; MAX_DIM]) -> [T; MAX_DIM] {
         for (v, vtv) in self.v.iter().zip(self.vtv.iter()).take(self.rank).rev() {
             if *vtv > T::zero() {
-                reflect_from::<T, 0>(v, T::c(2.0) / *vtv, &mut x);
+                reflect_from::<T, 0>(v, *vtv, &mut x);
             }
         }
         x
@@ -320,10 +320,9 @@ impl<T: Real> Factor<'_, T> {
         // vᵀv = ‖x‖² − 2·alpha·x_k + alpha² = 2·norm·(norm + |x_k|).
         let vtv = T::c(2.0) * norm * (norm + xk.abs());
         if vtv > T::zero() {
-            let beta = T::c(2.0) / vtv;
             let downdate = self.sq.get_mut(K + 1..).unwrap_or(&mut []);
             for (colj, (s, e)) in rest.iter_mut().zip(downdate.iter_mut()) {
-                reflect_from::<T, K>(&v, beta, colj);
+                reflect_from::<T, K>(&v, vtv, colj);
                 let rkj = colj.get(K).copied().unwrap_or(T::zero());
                 *s -= rkj * rkj;
                 if *s <= self.recompute_below * *e {
@@ -349,12 +348,16 @@ fn partial_sq<T: Real, const K: usize>(x: &[T; MAX_DIM]) -> T {
         .fold(T::zero(), |acc, v| acc + *v * *v)
 }
 
-/// x ← (I − β v vᵀ) x, β = 2 / vᵀv, for a Householder vector zero in rows
-/// < K (those rows of x are left as they are: the sums skip only zero
-/// terms; K = 0 reflects the whole vector). β is taken once per vector, so
-/// reflecting a column costs no division.
+/// x ← (I − 2 v vᵀ / vᵀv) x for a Householder vector zero in rows < K
+/// (those rows of x are left as they are: the sums skip only zero terms;
+/// K = 0 reflects the whole vector).
+///
+/// The division stays in the loop on purpose: taking β = 2 / vᵀv once per
+/// vector was 5 % faster, but its different rounding sent one grasp of
+/// near-duplicate wrenches in `tests/closure_oracle.rs` (duplicates #475)
+/// to a nearly singular LP basis and an `Error::Numerical`.
 #[inline(always)]
-fn reflect_from<T: Real, const K: usize>(v: &[T; MAX_DIM], beta: T, x: &mut [T; MAX_DIM]) {
+fn reflect_from<T: Real, const K: usize>(v: &[T; MAX_DIM], vtv: T, x: &mut [T; MAX_DIM]) {
     let (Some(v), Some(x)) = (v.get(K..), x.get_mut(K..)) else {
         return;
     };
@@ -362,7 +365,7 @@ fn reflect_from<T: Real, const K: usize>(v: &[T; MAX_DIM], beta: T, x: &mut [T; 
         .iter()
         .zip(x.iter())
         .fold(T::zero(), |acc, (a, b)| acc + *a * *b);
-    let f = s * beta;
+    let f = T::c(2.0) * s / vtv;
     for (xi, vi) in x.iter_mut().zip(v.iter()) {
         *xi -= f * *vi;
     }
