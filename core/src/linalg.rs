@@ -578,63 +578,25 @@ fn laguerre_pair<T: Real, const N: usize>(
     let mut found: [Option<T>; 2] = [None, None];
     let mut live = [true, true];
     for _ in 0..LAGUERRE_STEPS {
-        // Of the previous pivot: inv = 1/q, r = q′/q, rr = r², s = q″/q (one
-        // division per pivot). With t = e2/q_{k−1}:
-        // q_k′ = t·r − 1 and q_k″ = t·(s − 2·rr).
-        let (mut inv, mut r, mut rr, mut s) = (
-            [T::one(); 2],
-            [T::zero(); 2],
-            [T::zero(); 2],
-            [T::zero(); 2],
-        );
-        let (mut g, mut h) = ([T::zero(); 2], [T::zero(); 2]);
-        // A zero pivot: x is a root of a leading block, which outside the
-        // spectrum of T means of T itself (interlacing).
-        let mut zero = [false; 2];
+        let mut sums = [PivotSums::<T>::new(); 2];
         let mut e2_prev = T::zero();
         for (dk, e2k) in d.iter().zip(e2.iter()).take(N) {
-            for i in 0..2 {
-                let (Some(inv), Some(r), Some(rr), Some(s), Some(g), Some(h), Some(zero), Some(&x)) = (
-                    inv.get_mut(i),
-                    r.get_mut(i),
-                    rr.get_mut(i),
-                    s.get_mut(i),
-                    g.get_mut(i),
-                    h.get_mut(i),
-                    zero.get_mut(i),
-                    x.get(i),
-                ) else {
-                    continue;
-                };
-                let t = e2_prev * *inv;
-                let qk = *dk - x - t;
-                let qkp = t * *r - T::one();
-                let qkpp = t * (*s - T::c(2.0) * *rr);
-                *zero |= qk == T::zero();
-                *inv = T::one() / qk;
-                *r = qkp * *inv;
-                *rr = *r * *r;
-                *s = qkpp * *inv;
-                *g += *r;
-                *h += *rr - *s;
+            for (sum, &xi) in sums.iter_mut().zip(x.iter()) {
+                sum.add_pivot(*dk - xi, e2_prev);
             }
             e2_prev = *e2k;
         }
-        for (i, upward) in [(0, false), (1, true)] {
-            let (Some(live), Some(found), Some(xi), Some(&zero), Some(&g), Some(&h)) = (
-                live.get_mut(i),
-                found.get_mut(i),
-                x.get_mut(i),
-                zero.get(i),
-                g.get(i),
-                h.get(i),
-            ) else {
-                continue;
-            };
+        for ((((live, found), xi), sum), upward) in live
+            .iter_mut()
+            .zip(found.iter_mut())
+            .zip(x.iter_mut())
+            .zip(sums.iter())
+            .zip([false, true])
+        {
             if !*live {
                 continue;
             }
-            let (done, root) = laguerre_update(n, *xi, zero, g, h, upward);
+            let (done, root) = laguerre_update(n, *xi, sum.zero, sum.g, sum.h, upward);
             match root {
                 Some(root) if done => *found = Some(root),
                 Some(next) => *xi = next,
@@ -648,6 +610,53 @@ fn laguerre_pair<T: Real, const N: usize>(
     }
     let [max, min] = found;
     (max, min)
+}
+
+/// The pivot recurrence of [`laguerre_pair`] at one x, pivot by pivot: of
+/// the previous pivot q, inv = 1/q, r = q′/q, rr = r², s = q″/q (one
+/// division per pivot), and the running sums G = Σ r and H = Σ (rr − s).
+#[derive(Clone, Copy)]
+struct PivotSums<T> {
+    inv: T,
+    r: T,
+    rr: T,
+    s: T,
+    g: T,
+    h: T,
+    /// A pivot was zero: x is a root of a leading block, which outside the
+    /// spectrum of T means of T itself (interlacing).
+    zero: bool,
+}
+
+impl<T: Real> PivotSums<T> {
+    fn new() -> Self {
+        PivotSums {
+            inv: T::one(),
+            r: T::zero(),
+            rr: T::zero(),
+            s: T::zero(),
+            g: T::zero(),
+            h: T::zero(),
+            zero: false,
+        }
+    }
+
+    /// The next pivot q_k = (d_k − x) − e2_{k−1}/q_{k−1}, with
+    /// t = e2_{k−1}/q_{k−1}: q_k′ = t·r − 1 and q_k″ = t·(s − 2·rr).
+    #[inline(always)]
+    fn add_pivot(&mut self, d_minus_x: T, e2_prev: T) {
+        let t = e2_prev * self.inv;
+        let qk = d_minus_x - t;
+        let qkp = t * self.r - T::one();
+        let qkpp = t * (self.s - T::c(2.0) * self.rr);
+        self.zero |= qk == T::zero();
+        self.inv = T::one() / qk;
+        self.r = qkp * self.inv;
+        self.rr = self.r * self.r;
+        self.s = qkpp * self.inv;
+        self.g += self.r;
+        self.h += self.rr - self.s;
+    }
 }
 
 /// One Laguerre step from `x` with G = `g` and H = `h` (of the degree-`n`
