@@ -110,7 +110,8 @@ struct Job<'a> {
 }
 
 /// Locks `m`; a worker that panicked while holding it left consistent
-/// data (every update under these locks is a single assignment or push).
+/// data (under these locks there are only assignments, pushes and pops;
+/// reading, analysing and writing happen outside them).
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
     m.lock().unwrap_or_else(PoisonError::into_inner)
 }
