@@ -4,7 +4,7 @@
 //!
 //! ```text
 //! frame  = header body
-//! header = version: u16 (varint)  kind: Kind (varint variant index)  request_id: u32 (varint)
+//! header = version: u16 (varint)  kind: u8 (the Kind code, one byte)  request_id: u32 (varint)
 //! body   = the postcard encoding of the struct that `kind` names
 //! ```
 //!
@@ -26,8 +26,9 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Protocol version carried in every header. Bumped on any incompatible change.
-pub const PROTOCOL_VERSION: u16 = 1;
+/// Protocol version carried in every header. Bumped on any incompatible change
+/// (2: the header's kind is the documented [`Kind`] code, no longer the variant index).
+pub const PROTOCOL_VERSION: u16 = 2;
 
 /// Largest frame, header included, in bytes. Both ends size their buffers with it.
 pub const MAX_FRAME: usize = 512;
@@ -70,8 +71,9 @@ pub const MAX_FORCE: f32 = 1.0e6;
 /// Tolerance on ‖n‖ = 1 for normals (the same as fixel-core's contact validation).
 pub const NORMAL_TOL: f32 = 1.0e-3;
 
-/// What a frame holds. On the wire it is the variant index (PlanPart = 0 … Error = 7).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+/// What a frame holds. On the wire it is the one-byte code declared here
+/// (requests 1–4, answers 16–17, telemetry 32, errors 48), not the variant index.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Kind {
     /// [`Request::PlanPart`].
@@ -90,6 +92,48 @@ pub enum Kind {
     Telemetry = 32,
     /// [`ErrorReply`].
     Error = 48,
+}
+
+impl Kind {
+    /// The code this kind has on the wire.
+    pub const fn code(self) -> u8 {
+        self as u8
+    }
+
+    /// The kind with this wire code, if any.
+    pub const fn from_code(code: u8) -> Option<Kind> {
+        Some(match code {
+            1 => Kind::PlanPart,
+            2 => Kind::PlanContacts,
+            3 => Kind::Replan,
+            4 => Kind::Heartbeat,
+            16 => Kind::Plan,
+            17 => Kind::Ack,
+            32 => Kind::Telemetry,
+            48 => Kind::Error,
+            _ => return None,
+        })
+    }
+}
+
+// By hand, not derived: the derive would put the variant index on the wire,
+// and the documented codes are the contract.
+impl Serialize for Kind {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_u8(self.code())
+    }
+}
+
+impl<'de> Deserialize<'de> for Kind {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Kind, D::Error> {
+        let code = u8::deserialize(d)?;
+        Kind::from_code(code).ok_or_else(|| {
+            serde::de::Error::invalid_value(
+                serde::de::Unexpected::Unsigned(u64::from(code)),
+                &"a Kind code (1-4, 16, 17, 32, 48)",
+            )
+        })
+    }
 }
 
 /// The frame header.
@@ -807,18 +851,8 @@ pub fn decode_header(bytes: &[u8]) -> Result<(Header, &[u8]), WireError> {
         return Err(WireError::Version { found: version });
     }
     let (_, rest) = postcard::take_from_bytes::<u16>(bytes).map_err(pc_err)?;
-    let (tag, rest) = postcard::take_from_bytes::<u32>(rest).map_err(pc_err)?;
-    let kind = match tag {
-        0 => Kind::PlanPart,
-        1 => Kind::PlanContacts,
-        2 => Kind::Replan,
-        3 => Kind::Heartbeat,
-        4 => Kind::Plan,
-        5 => Kind::Ack,
-        6 => Kind::Telemetry,
-        7 => Kind::Error,
-        _ => return Err(WireError::UnknownKind),
-    };
+    let (code, rest) = postcard::take_from_bytes::<u8>(rest).map_err(pc_err)?;
+    let kind = Kind::from_code(code).ok_or(WireError::UnknownKind)?;
     let (request_id, rest) = postcard::take_from_bytes::<u32>(rest).map_err(pc_err)?;
     let header = Header {
         version,
@@ -916,8 +950,8 @@ mod tests {
         };
         let mut buf = [0u8; MAX_FRAME];
         let bytes = encode(&f, &mut buf).unwrap();
-        // version 1 (varint 0x01), kind Plan = variant index 4 (0x04), request id 300 = 0xAC 0x02.
-        assert_eq!(&bytes[..4], &[1, 4, 0xAC, 0x02]);
+        // version 2 (varint 0x02), kind Plan = code 16 (0x10), request id 300 = 0xAC 0x02.
+        assert_eq!(&bytes[..4], &[2, 16, 0xAC, 0x02]);
         assert_eq!(decode(bytes).unwrap(), f);
         // Every strict prefix is rejected as truncated.
         for k in 0..bytes.len() {
@@ -953,9 +987,37 @@ mod tests {
 
     #[test]
     fn other_version_is_rejected_before_the_body() {
-        assert_eq!(decode(&[2, 0xff]), Err(WireError::Version { found: 2 }));
-        assert_eq!(decode(&[1, 9, 0]), Err(WireError::UnknownKind));
+        assert_eq!(decode(&[1, 0xff]), Err(WireError::Version { found: 1 }));
+        assert_eq!(decode(&[3, 0xff]), Err(WireError::Version { found: 3 }));
+        assert_eq!(decode(&[2, 9, 0]), Err(WireError::UnknownKind));
+        // 0 was PlanPart's variant index in version 1; it is no code now.
+        assert_eq!(decode(&[2, 0, 0]), Err(WireError::UnknownKind));
         assert_eq!(decode(&[]), Err(WireError::Truncated));
         assert_eq!(decode(&[0u8; MAX_FRAME + 1]), Err(WireError::TooLong));
+    }
+
+    #[test]
+    fn the_header_carries_the_documented_kind_codes() {
+        let mut buf = [0u8; MAX_FRAME];
+        let cases = [
+            (Message::Request(Request::PlanPart { part_id: 7 }), 1),
+            (Message::Request(Request::Heartbeat { t_us: 5 }), 4),
+            (Message::Plan(plan()), 16),
+        ];
+        for (msg, code) in cases {
+            let frame = Frame { request_id: 3, msg };
+            let bytes = encode(&frame, &mut buf).map(<[u8]>::to_vec);
+            let bytes = bytes.unwrap_or_default();
+            // version 2 is one varint byte; the kind code follows it.
+            assert_eq!(bytes.get(..2), Some(&[2u8, code][..]));
+            assert_eq!(decode(&bytes).map(|f| f.msg.kind().code()), Ok(code));
+        }
+        for code in 0..=u8::MAX {
+            if let Some(k) = Kind::from_code(code) {
+                assert_eq!(k.code(), code);
+            }
+        }
+        let known = (0..=u8::MAX).filter(|c| Kind::from_code(*c).is_some());
+        assert_eq!(known.count(), 8);
     }
 }
