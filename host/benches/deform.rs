@@ -15,7 +15,7 @@
 
 use fixel_host::deform::{Model, Options, cpu_seconds};
 use fixel_host::fem::Material;
-use fixel_host::mesh::mesh_polygon;
+use fixel_host::fem::mesh::mesh_polygon;
 use std::time::Instant;
 
 /// Wall and CPU seconds of `f`.

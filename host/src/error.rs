@@ -39,6 +39,101 @@ impl fmt::Display for CliError {
 
 impl std::error::Error for CliError {}
 
+impl From<crate::geom::PolygonError> for CliError {
+    fn from(e: crate::geom::PolygonError) -> Self {
+        CliError::Input(e.to_string())
+    }
+}
+
+impl From<crate::rigid::grasp::GraspError> for CliError {
+    fn from(e: crate::rigid::grasp::GraspError) -> Self {
+        use crate::rigid::grasp::GraspError as E;
+        match &e {
+            E::Invalid(m) => CliError::Input(m.clone()),
+            E::Numerical(_) => CliError::Internal(e.to_string()),
+        }
+    }
+}
+
+impl From<crate::service::ServiceError> for CliError {
+    fn from(e: crate::service::ServiceError) -> Self {
+        match e {
+            crate::service::ServiceError::Domain(_) => CliError::Input(e.to_string()),
+            crate::service::ServiceError::Ipc(_) => CliError::Internal(e.to_string()),
+        }
+    }
+}
+
+impl From<crate::fem::FemError> for CliError {
+    fn from(e: crate::fem::FemError) -> Self {
+        match e {
+            crate::fem::FemError::InvalidMaterial { .. } => CliError::Input(e.to_string()),
+            e => CliError::Internal(e.to_string()),
+        }
+    }
+}
+
+impl From<crate::fem::mesh::MeshError> for CliError {
+    fn from(e: crate::fem::mesh::MeshError) -> Self {
+        match e {
+            crate::fem::mesh::MeshError::RefinementIncomplete => CliError::Internal(e.to_string()),
+            e => CliError::Input(e.to_string()),
+        }
+    }
+}
+
+impl From<crate::sheet::SheetError> for CliError {
+    fn from(e: crate::sheet::SheetError) -> Self {
+        use crate::sheet::SheetError as E;
+        match e {
+            E::Invalid { .. } | E::Polygon(_) => CliError::Input(e.to_string()),
+            E::Mesh(m) => m.into(),
+            E::Fem(f) => f.into(),
+            E::NoPrimaryModelled => CliError::Internal(e.to_string()),
+        }
+    }
+}
+
+impl From<crate::deform::DeformError> for CliError {
+    fn from(e: crate::deform::DeformError) -> Self {
+        use crate::deform::DeformError as E;
+        match e {
+            E::Mesh(m) => m.into(),
+            E::Fem(f) => f.into(),
+            E::PadWidth(_)
+            | E::PadLongerThanBoundary { .. }
+            | E::NotAdmissible(..)
+            | E::NoPositivePair => CliError::Input(e.to_string()),
+        }
+    }
+}
+
+impl From<crate::part::PartError> for CliError {
+    fn from(e: crate::part::PartError) -> Self {
+        CliError::Input(e.to_string())
+    }
+}
+
+impl From<crate::elastic::analysis::ElasticError> for CliError {
+    fn from(e: crate::elastic::analysis::ElasticError) -> Self {
+        use crate::elastic::analysis::ElasticError as E;
+        match e {
+            E::Invalid(m) => CliError::Input(m),
+            e => CliError::Internal(e.to_string()),
+        }
+    }
+}
+
+impl From<crate::regions::report::RegionsError> for CliError {
+    fn from(e: crate::regions::report::RegionsError) -> Self {
+        use crate::regions::report::RegionsError as E;
+        match e {
+            E::NothingCertified => CliError::Internal(e.to_string()),
+            e => CliError::Input(e.to_string()),
+        }
+    }
+}
+
 /// Shorthand for an input error.
 pub fn input_err(msg: impl Into<String>) -> CliError {
     CliError::Input(msg.into())

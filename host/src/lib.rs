@@ -1,27 +1,39 @@
 //! # fixel-host
 //!
-//! The workstation side of fixel: the `fixel` command line, input files and
-//! reports, and (as they land) the heavy planners: meshing, FEM, deform
-//! closure, independent regions, fixture search, and the planner service.
+//! The workstation side of fixel: the heavy planners as a library, and the
+//! `fixel` command line as one front end of it. The folders, from the bottom
+//! layer up (data flows `io → part → planners → service`, never back into `cmd`):
 //!
-//! Every subcommand lives in [`cmd`], one module each, with a clap `Args`
-//! struct and a `run` function. Input files are JSON or TOML ([`input`]);
-//! errors carry the file, the field and what is wrong ([`error::CliError`]).
+//! - [`geom`]: plane geometry (points, polygons, intersection) and interval enclosures.
+//! - [`part`]: the part model of curved outlines (polygons and smooth curves).
+//! - [`io`]: reading files: JSON/TOML input, DXF outlines, Gmsh meshes, batch lines.
+//! - [`rigid`]: rigid grasps: contacts → wrenches, closure and quality.
+//! - [`elastic`]: elastic grasps (G, K), their polytopes, and fixture design.
+//! - [`fem`]: triangle meshes, CST plane stress and Morley plate elements, factorizations.
+//! - [`deform`]: deform closure: D-space, contact graph, escape energy, jaw optimum.
+//! - [`regions`]: independent regions of four frictionless fingers on a curved part.
+//! - [`vgrip`]: concave vertices, v-grips and vg-grips.
+//! - [`sheet`]: unilateral fixtures for sheet metal (jaws, then the fixture-tree search).
+//! - [`service`]: the planner service: plans for the controller over iceoryx2.
+//! - [`cmd`]: the `fixel` subcommands: clap arguments → library call → report.
+//! - [`error`]: the command line's error (exit codes 1 and 2), made at the edge.
 
 pub mod cmd;
-pub mod concave;
 pub mod deform;
-pub mod design;
-pub mod dspace;
-pub mod dxf;
 pub mod elastic;
 pub mod error;
 pub mod fem;
-pub mod grasp;
-pub mod input;
-pub mod mesh;
+pub mod geom;
+pub mod io;
 pub mod part;
-pub mod planner;
-pub mod plate;
 pub mod regions;
-pub mod unilateral;
+pub mod rigid;
+pub mod service;
+pub mod sheet;
+pub mod vgrip;
+
+/// The README's Rust snippets (`fixel-host` and `fixel-core`), compiled and
+/// run as doctests so that they cannot drift from the API.
+#[cfg(doctest)]
+#[doc = include_str!("../../README.md")]
+pub struct ReadmeDoctests;

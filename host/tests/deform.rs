@@ -2,10 +2,10 @@
 //! solves, bottleneck Dijkstra vs union-find, exact vs sampled optimum, the
 //! local-minimum precheck, frame invariance, form ⇒ deform closure.
 
+use fixel_host::deform::dspace;
 use fixel_host::deform::{Kind, Model, Options};
-use fixel_host::dspace;
+use fixel_host::fem::mesh::{Mesh, mesh_polygon, structured_rectangle};
 use fixel_host::fem::{Fem, Material, max_abs_principal};
-use fixel_host::mesh::{Mesh, mesh_polygon, structured_rectangle};
 
 fn mat() -> Material {
     Material {
@@ -543,7 +543,7 @@ fn gmsh_import() {
     let v2 = "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 1 1 0\n4 0 1 0\n$EndNodes\n$Elements\n3\n1 1 2 0 1 1 2\n2 2 2 0 1 1 2 3\n3 2 2 0 1 1 3 4\n$EndElements\n";
     let v4 = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 4 1 4\n2 1 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n$EndNodes\n$Elements\n2 3 1 3\n1 1 1 1\n1 1 2\n2 1 2 2\n2 1 2 3\n3 1 3 4\n$EndElements\n";
     for text in [v2, v4] {
-        let mut m = fixel_host::mesh::parse_msh(text).unwrap();
+        let mut m = fixel_host::io::gmsh::parse_msh(text).unwrap();
         m.validate().unwrap();
         assert_eq!(m.nodes.len(), 4);
         assert_eq!(m.tris.len(), 2);
@@ -590,7 +590,7 @@ fn all_pairs_optimum_matches_brute_force() {
     let rect = rect_model(16, 8, Options::default());
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/parts/c_shape.json");
-    let (part, mesh) = fixel_host::cmd::deform::load_mesh(&path, Some(2.0), &[]).unwrap();
+    let (part, mesh) = fixel_host::io::part_file::load_mesh(&path, Some(2.0), &[]).unwrap();
     let c_shape = Model::new(mesh, part.material, Options::default())
         .unwrap()
         .0;

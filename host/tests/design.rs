@@ -4,7 +4,7 @@
 
 use fixel_core::elastic::Elastic;
 use fixel_core::{Verdict, Wrenches, closure};
-use fixel_host::cmd::design::{DesignIn, analyse};
+use fixel_host::elastic::design::{DesignIn, analyse};
 use std::process::Command;
 
 fn example(name: &str) -> DesignIn {
@@ -177,7 +177,7 @@ fn normalize_scales_candidate_normals_and_errors_name_the_candidate() {
         "{e}"
     );
     let mut short = unit.clone();
-    short.stiffness = Some(fixel_host::cmd::elastic::PerWrench::Each(vec![1.0]));
+    short.stiffness = Some(fixel_host::elastic::analysis::PerWrench::Each(vec![1.0]));
     let e = analyse(&short, false).unwrap_err().to_string();
     assert!(
         e.contains("field `stiffness`") && e.contains("one per candidate"),

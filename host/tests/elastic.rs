@@ -2,7 +2,7 @@
 //! slices) checked by hand, by Monte Carlo, by a second formula (clipping,
 //! vol F = det Ks · vol D), the §4.5 cylinder, and the `fixel elastic` CLI.
 
-use fixel_host::cmd::elastic::{ElasticIn, analyse};
+use fixel_host::elastic::analysis::{ElasticIn, analyse};
 use fixel_host::elastic::polytope::{Polytope, clip, shoelace};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -144,7 +144,7 @@ fn volumes_agree_with_monte_carlo() {
     // D0 ∩ D1 of the planar grasp with force limit 2.5 (a non-simplex polytope)
     // and the cylinder's 4-D D0, against a sampled estimate.
     let mut inp = input(P4);
-    inp.force_limit = Some(fixel_host::cmd::elastic::PerWrench::All(2.5));
+    inp.force_limit = Some(fixel_host::elastic::analysis::PerWrench::All(2.5));
     let r = analyse(&inp, false).unwrap();
     let d = r.d.unwrap();
     assert!(d.vertices.len() > 4);
@@ -264,7 +264,7 @@ fn polytope_volume_hand_cases_and_rotation_invariance() {
 }
 
 /// The slice polygon by clipping a large square with every constraint.
-fn clipped_area(r: &fixel_host::cmd::elastic::Report, axes: [usize; 2]) -> f64 {
+fn clipped_area(r: &fixel_host::elastic::analysis::Report, axes: [usize; 2]) -> f64 {
     let big = 1e3;
     let mut poly = vec![[-big, -big], [big, -big], [big, big], [-big, big]];
     let m = r.wrenches;
@@ -367,7 +367,7 @@ fn invariances_of_the_report() {
     // not change, D0 shrinks by 1/s per axis (ε0 = λ0/k).
     let base = analyse(&example("planar4.json"), false).unwrap();
     let mut inp = example("planar4.json");
-    inp.stiffness = fixel_host::cmd::elastic::PerWrench::All(3.0);
+    inp.stiffness = fixel_host::elastic::analysis::PerWrench::All(3.0);
     let r = analyse(&inp, false).unwrap();
     for (a, b) in base
         .effective_forces
@@ -594,7 +594,7 @@ fn the_list_of_known_keys_is_the_list_of_fields() {
     // input are exactly its fields: KEYS must name each once.
     let v = serde_json::to_value(input(r#"{"wrenches": [[1]], "stiffness": 1}"#)).unwrap();
     let mut fields: Vec<&str> = v.as_object().unwrap().keys().map(|k| k.as_str()).collect();
-    let mut keys = fixel_host::cmd::elastic::KEYS.to_vec();
+    let mut keys = fixel_host::elastic::analysis::KEYS.to_vec();
     fields.sort_unstable();
     keys.sort_unstable();
     assert_eq!(fields, keys);

@@ -4,10 +4,10 @@
 
 use fixel_core::vgrip::{Groove, Notch, contacts_3d};
 use fixel_core::{ContactModel, Frame, Verdict, Wrenches, closure};
-use fixel_host::input::load;
-use fixel_host::mesh::structured_rectangle;
-use fixel_host::plate::{Plate, navier_point, navier_uniform_centre};
-use fixel_host::unilateral::{
+use fixel_host::fem::mesh::structured_rectangle;
+use fixel_host::fem::plate::{Plate, navier_point, navier_uniform_centre};
+use fixel_host::io::load;
+use fixel_host::sheet::{
     Phase2, Search, SearchOpts, SheetFile, TolRegion, exhaustive, plan, primaries, sheet_mesh,
 };
 use std::path::Path;

@@ -3,7 +3,7 @@
 
 use fixel_core::vgrip::{contacts, test};
 use fixel_core::{ContactModel, Frame, Verdict, Wrenches, closure};
-use fixel_host::concave::{Method, Polygon, all_grips, concave_vertices};
+use fixel_host::vgrip::{Method, Polygon, all_grips, concave_vertices};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashSet;
@@ -48,7 +48,7 @@ fn part_without_concavities_has_no_vgrip_and_says_so() {
         outer: vec![[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]],
         holes: vec![],
     };
-    let (report, cv, grips) = fixel_host::cmd::vgrip::analyse(&poly, 0.0, Method::Auto);
+    let (report, cv, grips) = fixel_host::vgrip::report::analyse(&poly, 0.0, Method::Auto);
     assert!(cv.is_empty() && grips.is_empty());
     assert!(report.message.unwrap().contains("no concave vertices"));
     // A convex regular polygon, either orientation.
@@ -262,17 +262,17 @@ const DXF_PLATE: &str = "0\nSECTION\n2\nENTITIES\n\
 
 #[test]
 fn dxf_outline_with_lines_and_circle_is_read_as_polygon_with_holes() {
-    let p = fixel_host::dxf::polygon_from_str(DXF_PLATE).unwrap();
+    let p = fixel_host::io::dxf::polygon_from_str(DXF_PLATE).unwrap();
     assert_eq!(p.outer.len(), 4);
     assert_eq!(p.holes.len(), 2);
-    let area = |r: &[[f64; 2]]| fixel_host::mesh::polygon_area(r).abs();
+    let area = |r: &[[f64; 2]]| fixel_host::geom::polygon_area(r).abs();
     assert!((area(&p.outer) - 60.0).abs() < 1e-9);
     let mut ha: Vec<f64> = p.holes.iter().map(|h| area(h)).collect();
     ha.sort_by(f64::total_cmp);
     // The circle (r = 1) is inscribed with chord sagitta ≤ s = ARC_SAGITTA ×
     // drawing diagonal: each chord loses at most chord·s, so the area lies in
     // [π − 2π s, π).
-    let s = fixel_host::dxf::ARC_SAGITTA * 10.0f64.hypot(6.0);
+    let s = fixel_host::io::dxf::ARC_SAGITTA * 10.0f64.hypot(6.0);
     assert!(ha[0] < PI && ha[0] > PI - 2.0 * PI * s, "{}", ha[0]);
     assert!((ha[1] - 7.5).abs() < 1e-9);
     // Same grips as the JSON version of the rectangle hole part.
@@ -302,5 +302,5 @@ fn dxf_outline_with_lines_and_circle_is_read_as_polygon_with_holes() {
         "0\nLINE\n8\n0\n10\n1.0\n20\n3.5\n30\n0.0\n11\n1.0\n21\n1.0\n31\n0.0\n",
         "",
     );
-    assert!(fixel_host::dxf::polygon_from_str(&open).is_err());
+    assert!(fixel_host::io::dxf::polygon_from_str(&open).is_err());
 }

@@ -1,13 +1,15 @@
 //! `fixel deform`: optimal jaw separation for a two-jaw deform-closure grasp
 //! of a planar elastic part (Gopalakrishnan & Goldberg; ALGORITHMS.md §6, §8.1).
 
-use crate::deform::{AllPairs, AtSigma, Kind, Model, Optimum, Options, PairData, SetupTimes};
+use crate::deform::grasp::{Jaws, Solved, grasp};
+use crate::deform::{AtSigma, Kind, Model, Options, PairData, SetupTimes};
 use crate::error::{CliError, input_err};
-use crate::input::load;
-use crate::mesh::{Mesh, P2, PartFile};
+use crate::fem::mesh::Mesh;
+use crate::geom::P2;
+use crate::io::part_file::{PartFile, load_mesh};
 use serde::Serialize;
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// Arguments of `fixel deform`.
@@ -244,61 +246,9 @@ fn parse_list(s: &str, what: &str) -> Result<Vec<f64>, CliError> {
         .collect()
 }
 
-/// Loads and meshes the part; jaw points on the outline become mesh vertices.
-pub fn load_mesh(
-    path: &Path,
-    size: Option<f64>,
-    pins: &[P2],
-) -> Result<(PartFile, Mesh), CliError> {
-    let mut part: PartFile = load(path)?;
-    if let Some(outer) = part.outer.as_mut() {
-        for &q in pins {
-            insert_on_edge(outer, q);
-        }
-    }
-    let dir = path.parent().unwrap_or(Path::new("."));
-    let mesh = part
-        .mesh(dir, size)
-        .map_err(|e| e.at(&path.display().to_string()))?;
-    Ok((part, mesh))
-}
-
-fn insert_on_edge(ring: &mut Vec<P2>, q: P2) {
-    let n = ring.len();
-    let scale = ring
-        .iter()
-        .fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()))
-        .max(1.0);
-    for i in 0..n {
-        let (a, b) = (ring[i], ring[(i + 1) % n]);
-        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-        let l2 = dx * dx + dy * dy;
-        let s = ((q[0] - a[0]) * dx + (q[1] - a[1]) * dy) / l2;
-        let d = ((q[0] - a[0]) * dy - (q[1] - a[1]) * dx).abs() / l2.sqrt();
-        if d < 1e-9 * scale && s > 1e-6 && s < 1.0 - 1e-6 {
-            ring.insert(i + 1, q);
-            return;
-        }
-    }
-}
-
-struct Solved {
-    model: Model,
-    times: SetupTimes,
-    data: PairData,
-    exact: Optimum,
-    all: Option<AllPairs>,
-    optimum_secs: f64,
-}
-
-fn solve(
-    mesh: Mesh,
-    part: &PartFile,
-    args: &Args,
-    pins: Option<[P2; 2]>,
-    quiet: bool,
-) -> Result<Solved, CliError> {
-    let opts = Options {
+/// The library's options for these arguments.
+fn options(args: &Args) -> Options {
+    Options {
         kind: if args.expanding {
             Kind::Expanding
         } else {
@@ -308,42 +258,39 @@ fn solve(
         eight: args.eight,
         check_line: true,
         strain_radius: args.strain_radius.or(args.pad.map(|w| 0.5 * w)),
+    }
+}
+
+fn solve(
+    mesh: Mesh,
+    part: &PartFile,
+    args: &Args,
+    pins: Option<[P2; 2]>,
+    quiet: bool,
+) -> Result<Solved, CliError> {
+    let jaws = match pins {
+        Some(p) => Jaws::Pair(p),
+        None => Jaws::AllPairs {
+            samples: args.samples,
+            max_exact: args.max_exact,
+        },
     };
-    let (model, times) = Model::new(mesh, part.material, opts)?;
-    let t = Instant::now();
-    let (data, exact, all) = if let Some([a, b]) = pins {
-        let (i, j) = (model.nearest_perimeter(a), model.nearest_perimeter(b));
-        let v = i * model.p() + j;
-        let d = model.pair_data(v)?;
-        let o = model.optimum_exact(&d);
-        (d, o, None)
+    let bar = if pins.is_none() {
+        progress_bar(quiet)
     } else {
-        let bar = progress_bar(quiet);
-        let all = model.optimum_all_pairs(args.samples, args.max_exact, |stage, k, n| {
-            if let Some(b) = &bar {
-                b.set_length(n as u64);
-                b.set_position(k as u64);
-                b.set_message(stage.to_string());
-            }
-        });
-        if let Some(b) = bar {
-            b.finish_and_clear();
-        }
-        let Some((d, o)) = all.best.clone() else {
-            return Err(input_err(
-                "no admissible jaw pair with positive quality was found",
-            ));
-        };
-        (d, o, Some(all))
+        None
     };
-    Ok(Solved {
-        model,
-        times,
-        data,
-        exact,
-        all,
-        optimum_secs: t.elapsed().as_secs_f64(),
-    })
+    let s = grasp(mesh, part.material, options(args), jaws, |stage, k, n| {
+        if let Some(b) = &bar {
+            b.set_length(n as u64);
+            b.set_position(k as u64);
+            b.set_message(stage.to_string());
+        }
+    });
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    Ok(s?)
 }
 
 fn progress_bar(quiet: bool) -> Option<indicatif::ProgressBar> {
@@ -381,8 +328,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let (part, mesh) = load_mesh(&args.part, args.size, &pin_pts)?;
     let mesh_secs = t_mesh.elapsed().as_secs_f64();
     let base_size = args.size.or(match &part.mesh {
-        Some(crate::mesh::MeshSpec::Size { size, .. }) => Some(*size),
-        Some(crate::mesh::MeshSpec::MaxArea { max_area, .. }) => {
+        Some(crate::io::part_file::MeshSpec::Size { size, .. }) => Some(*size),
+        Some(crate::io::part_file::MeshSpec::MaxArea { max_area, .. }) => {
             Some((max_area * 4.0 / 3f64.sqrt()).sqrt())
         }
         _ => None,

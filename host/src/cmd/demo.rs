@@ -1,14 +1,12 @@
 //! `fixel demo`: the planner and the simulated controller together on a bundled scenario.
 
 use crate::error::CliError;
+use crate::service::BUNDLED_SCENARIO;
 use serde_json::{Value, json};
 use std::io::{BufRead, BufReader, Write};
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
-
-/// The bundled scenario (examples/scenarios/square-block.json).
-pub const BUNDLED_SCENARIO: &str = include_str!("../../../examples/scenarios/square-block.json");
 
 /// Arguments of `fixel demo`.
 #[derive(clap::Args, Debug)]
@@ -157,7 +155,7 @@ fn run_with(args: &Args, scenario: &PathBuf) -> Result<(), CliError> {
         }
         let _ = c.wait();
         if fresh_domain {
-            crate::planner::remove_domain_counter(&domain);
+            crate::service::remove_domain_counter(&domain);
         }
         return report(args, summary, events, planner_stats, fw.status.code());
     }

@@ -1,13 +1,10 @@
 //! `fixel design`: choose locators, a clamp and supports from candidate
-//! fixel sites (Xiong, Ding & Wang §5; see [`crate::design`]).
+//! fixel sites (Xiong, Ding & Wang §5; see [`crate::elastic::design`]).
 
-use crate::cmd::elastic::PerWrench;
 use crate::cmd::{GraspOpts, emit, write_output};
-use crate::design::{Design, Problem, Role, design};
-use crate::error::{CliError, input_err};
-use crate::grasp::GraspIn;
-use crate::input::load;
-use serde::{Deserialize, Serialize};
+use crate::elastic::design::{Design, DesignIn, Report, analyse};
+use crate::error::CliError;
+use crate::io::load;
 use std::path::PathBuf;
 
 /// Arguments of `fixel design`.
@@ -23,136 +20,6 @@ pub struct Args {
     /// Write an SVG of the chosen fixture (planar parts; spatial ones are drawn in x–y).
     #[arg(long, value_name = "FILE")]
     pub svg: Option<PathBuf>,
-}
-
-/// A candidate site.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct CandidateIn {
-    /// Point.
-    pub p: Vec<f64>,
-    /// Inward unit normal.
-    pub n: Vec<f64>,
-    /// "any" (default) | "locator" | "clamp" | "support".
-    #[serde(default)]
-    pub role: Role,
-}
-
-/// The input of `fixel design`.
-#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct DesignIn {
-    /// Candidate sites, all planar or all spatial.
-    pub candidates: Vec<CandidateIn>,
-    /// Optional part outline (planar) for the SVG.
-    #[serde(default)]
-    pub outer: Option<Vec<[f64; 2]>>,
-    /// Stiffness per candidate (default 1).
-    #[serde(default)]
-    pub stiffness: Option<PerWrench>,
-    /// Clamp force of the preload (default 1).
-    #[serde(default)]
-    pub clamp_force: Option<f64>,
-    /// Task loads (external wrenches on the part).
-    #[serde(default)]
-    pub loads: Vec<Vec<f64>>,
-    /// Most supports to add (default 2).
-    #[serde(default)]
-    pub supports: Option<usize>,
-    /// Torque length scale L.
-    #[serde(default)]
-    pub torque_scale: Option<f64>,
-    /// Torque reference point.
-    #[serde(default)]
-    pub reference_point: Option<Vec<f64>>,
-    /// Free-form description.
-    #[serde(default)]
-    pub description: Option<String>,
-}
-
-/// The JSON report.
-#[derive(Serialize, Debug)]
-pub struct Report {
-    /// Whether a fixture was found.
-    pub found: bool,
-    /// Why not, when none was found.
-    pub reason: Option<String>,
-    /// The design.
-    #[serde(flatten)]
-    pub design: Option<Design>,
-}
-
-/// Builds the problem from the input.
-pub fn problem(input: &DesignIn, normalize: bool) -> Result<Problem, CliError> {
-    let grasp = GraspIn {
-        contacts: Some(
-            input
-                .candidates
-                .iter()
-                .map(|c| crate::grasp::ContactIn {
-                    p: c.p.clone(),
-                    n: c.n.clone(),
-                })
-                .collect(),
-        ),
-        torque_scale: input.torque_scale,
-        reference_point: input.reference_point.clone(),
-        ..GraspIn::default()
-    };
-    // Frictionless contacts: the candidates' wrench matrix is the grasp's.
-    // Points and normals are validated with field names (reported as `contacts`).
-    let g = grasp.wrenches(normalize).map_err(|e| match e {
-        CliError::Input(m) => CliError::Input(m.replace("contacts", "candidates")),
-        o => o,
-    })?;
-    let stiffness = match &input.stiffness {
-        None => vec![1.0; g.len()],
-        Some(k) => k.expand(g.len(), "stiffness", "candidate")?,
-    };
-    if let Some(i) = stiffness.iter().position(|k| !(k.is_finite() && *k > 0.0)) {
-        return Err(input_err(format!(
-            "field `stiffness[{i}]`: must be a finite number > 0"
-        )));
-    }
-    let clamp_force = input.clamp_force.unwrap_or(1.0);
-    if !(clamp_force.is_finite() && clamp_force > 0.0) {
-        return Err(input_err(
-            "field `clamp_force`: must be a finite number > 0",
-        ));
-    }
-    for (i, w) in input.loads.iter().enumerate() {
-        if w.len() != g.dim() || !w.iter().all(|x| x.is_finite()) {
-            return Err(input_err(format!(
-                "field `loads[{i}]`: must be {} finite numbers",
-                g.dim()
-            )));
-        }
-    }
-    Ok(Problem {
-        g,
-        roles: input.candidates.iter().map(|c| c.role).collect(),
-        stiffness,
-        clamp_force,
-        loads: input.loads.clone(),
-        max_supports: input.supports.unwrap_or(2),
-    })
-}
-
-/// Analyses a design input.
-pub fn analyse(input: &DesignIn, normalize: bool) -> Result<Report, CliError> {
-    let p = problem(input, normalize)?;
-    Ok(match design(&p) {
-        Ok(d) => Report {
-            found: true,
-            reason: None,
-            design: Some(d),
-        },
-        Err(r) => Report {
-            found: false,
-            reason: Some(r),
-            design: None,
-        },
-    })
 }
 
 /// An SVG of the fixture: outline, candidates (grey), locators (blue),
@@ -225,7 +92,7 @@ pub fn svg(input: &DesignIn, d: &Design) -> String {
 pub fn run(args: &Args) -> Result<(), CliError> {
     let place = args.file.display().to_string();
     let input: DesignIn = load(&args.file)?;
-    let r = analyse(&input, args.opts.normalize).map_err(|e| e.at(&place))?;
+    let r = analyse(&input, args.opts.normalize).map_err(|e| CliError::from(e).at(&place))?;
     if let (Some(path), Some(d)) = (&args.svg, &r.design) {
         write_output(path, &svg(&input, d))?;
     }

@@ -3,11 +3,10 @@
 
 use crate::cmd::{emit, write_output};
 use crate::error::{CliError, input_err};
-use crate::input::load;
-use crate::part::curve::Boundary;
+use crate::io::load;
 use crate::part::{PartFile, Polygon, Shape};
-use crate::regions::{self, Boxes, polygon, svg};
-use serde::Serialize;
+use crate::regions::report::{Options, Report, curve_report, polygon_report};
+use crate::regions::svg;
 use std::path::PathBuf;
 
 /// Arguments of `fixel regions`.
@@ -46,106 +45,6 @@ pub struct Args {
     pub hk_svg: Option<PathBuf>,
 }
 
-/// Start grasp parameters.
-#[derive(Serialize, Debug, Clone, PartialEq)]
-pub struct Start {
-    /// u_h0.
-    pub h: f64,
-    /// u_k0.
-    pub k: f64,
-    /// u_i0.
-    pub i: f64,
-    /// u_j0.
-    pub j: f64,
-}
-
-/// Limit points.
-#[derive(Serialize, Debug, Clone, PartialEq)]
-pub struct LimitsOut {
-    /// u_l (opposite point of h).
-    pub lower: f64,
-    /// u_u (opposite point of k).
-    pub upper: f64,
-}
-
-/// Four values keyed h, k, i, j.
-#[derive(Serialize, Debug, Clone, PartialEq)]
-pub struct Four<T> {
-    /// Contact h.
-    pub h: T,
-    /// Contact k.
-    pub k: T,
-    /// Contact i.
-    pub i: T,
-    /// Contact j.
-    pub j: T,
-}
-
-impl<T: Clone> Four<T> {
-    fn of(a: [T; 4]) -> Self {
-        let [h, k, i, j] = a;
-        Four { h, k, i, j }
-    }
-}
-
-/// The certificate in the report.
-#[derive(Serialize, Debug, Clone, PartialEq)]
-pub struct CertOut {
-    /// Boxes examined.
-    pub boxes: usize,
-    /// What could not be proved ("" when certified).
-    pub reason: String,
-    /// A point (h, k, i, j) where a sufficient condition fails.
-    pub counterexample: Option<[f64; 4]>,
-}
-
-/// The JSON report (field names are the CLI contract).
-#[derive(Serialize, Debug, Clone, PartialEq)]
-pub struct Report {
-    /// "curve" or "polygon".
-    pub kind: &'static str,
-    /// Curve form or "polygon".
-    pub shape: String,
-    /// The boundary is convex.
-    pub convex: bool,
-    /// Antipodal parameters.
-    pub antipodal: Vec<f64>,
-    /// FC cells [[h_lo, h_hi], [k_lo, k_hi]] of the hk-space.
-    pub fc_cells: Vec<[[f64; 2]; 2]>,
-    /// Start grasp (u_h0, u_k0, u_i0, u_j0).
-    pub start: Option<Start>,
-    /// The start grasp is form closed (core test and LP).
-    pub start_form_closed: bool,
-    /// Core-test margin min(|Γ_i|, |Γ_j|) of the start grasp.
-    pub start_margin: f64,
-    /// Limit points u_l, u_u.
-    pub limits: Option<LimitsOut>,
-    /// Critical points on (u_l, u_u).
-    pub critical: Vec<f64>,
-    /// Intersection of the lines of action of f_h and f_k at the start.
-    pub p_hk: Option<[f64; 2]>,
-    /// "half_width", "maximize" or "lp" (polygons).
-    pub method: &'static str,
-    /// The half-width used (the common half-width δ* when maximizing).
-    pub half_width: Option<f64>,
-    /// The four regions [lo, hi] (curve parameters; arc length along the edge for polygons).
-    pub regions: Four<[f64; 2]>,
-    /// Arc lengths of the regions.
-    pub arc_lengths: Four<f64>,
-    /// Form closure proved over the whole product of the regions.
-    pub certified: bool,
-    /// Details of the proof.
-    pub certificate: CertOut,
-    /// The paper's grid check of the step-5 surfaces (not a proof); null when not run.
-    pub paper_check: Option<bool>,
-    /// h and k were swapped to get 0 < θ_k − θ_h < π.
-    pub swapped: bool,
-    /// Polygons: the four edges (h, k, i, j).
-    pub edges: Option<[usize; 4]>,
-    /// Polygons: end points of the regions.
-    pub points: Option<Four<[[f64; 2]; 2]>>,
-}
-
 fn parse_list(s: &str, n: usize, what: &str) -> Result<Vec<f64>, CliError> {
     let v: Result<Vec<f64>, _> = s.split(',').map(|x| x.trim().parse::<f64>()).collect();
     match v {
@@ -156,130 +55,18 @@ fn parse_list(s: &str, n: usize, what: &str) -> Result<Vec<f64>, CliError> {
     }
 }
 
-/// Computes the report for a curve.
-pub fn curve_report(
-    bd: &Boundary,
-    shape: &str,
-    args: &Args,
-) -> Result<(Report, regions::HkSpace, Option<Boxes>), CliError> {
-    let hk = regions::hk_cells(bd);
-    let fc_cells: Vec<[[f64; 2]; 2]> = hk.fc_cells().map(|c| [c.h, c.k]).collect();
-    let start = match &args.start {
-        Some(s) => {
+/// The library's options for these arguments; `edges` is the polygon's edge
+/// count (for the range check of `--edges`), `None` for curves.
+fn options(args: &Args, edges: Option<usize>) -> Result<Options, CliError> {
+    let start = match (&args.start, edges) {
+        (Some(s), None) => {
             let v = parse_list(s, 2, "start")?;
-            (v[0], v[1])
+            Some((v[0], v[1]))
         }
-        None => {
-            // Among the FC cells with 0 < θ_k − θ_h < π, the centre whose
-            // construction gives the widest mid-point intervals (and cell).
-            let mut cands: Vec<&regions::Cell> = hk
-                .fc_cells()
-                .filter(|c| {
-                    let (a, b) = (
-                        bd.normal(0.5 * (c.h[0] + c.h[1])),
-                        bd.normal(0.5 * (c.k[0] + c.k[1])),
-                    );
-                    a[0] * b[1] - a[1] * b[0] > 0.0
-                })
-                .collect();
-            let side = |c: &regions::Cell| (c.h[1] - c.h[0]).min(c.k[1] - c.k[0]);
-            cands.sort_by(|a, b| side(b).total_cmp(&side(a)));
-            cands.truncate(24);
-            let mut best: Option<((f64, f64), f64)> = None;
-            for c in cands {
-                let (h, k) = (0.5 * (c.h[0] + c.h[1]), 0.5 * (c.k[0] + c.k[1]));
-                let Ok(con) = regions::construct(bd, h, k) else {
-                    continue;
-                };
-                if !con.fc {
-                    continue;
-                }
-                let mut seq = vec![con.lower];
-                seq.extend(con.critical.iter().copied());
-                seq.push(con.upper);
-                let gap = seq
-                    .windows(2)
-                    .map(|w| (w[1] - w[0]).abs())
-                    .filter(|g| *g > 0.0)
-                    .fold(f64::INFINITY, f64::min)
-                    .min(2.0 * (con.start[2] - con.lower).abs());
-                let score = side(c).min(gap);
-                if best.is_none_or(|b| score > b.1) {
-                    best = Some(((h, k), score));
-                }
-            }
-            best.map(|b| b.0).ok_or_else(|| {
-                input_err("the curve has no FC cell with a form-closed construction (a circle has none: every point is antipodal)")
-            })?
-        }
+        _ => None,
     };
-    let c = regions::construct(bd, start.0, start.1).map_err(input_err)?;
-    let w = args.half_width.unwrap_or(0.2);
-    if !(w.is_finite() && w > 0.0) {
-        return Err(input_err(format!("--half-width: must be > 0, got {w}")));
-    }
-    let (method, half, boxes, cert, paper) = if args.maximize {
-        let m = regions::maximize(bd, &c, Some(w), args.budget).ok_or_else(|| {
-            CliError::Internal("no box around the start grasp could be certified".into())
-        })?;
-        let paper = regions::paper_check(bd, &c, &m.boxes, 9);
-        (
-            "maximize",
-            m.common_half_width,
-            m.boxes,
-            m.certificate,
-            Some(paper),
-        )
-    } else {
-        let b = regions::fixed_boxes(&c, w);
-        let cert = regions::certify(bd, &b, args.budget);
-        let paper = regions::paper_check(bd, &c, &b, 9);
-        ("half_width", w, b, cert, Some(paper))
-    };
-    let arcs = regions::arc_lengths(bd, &boxes);
-    let r = Report {
-        kind: "curve",
-        shape: shape.to_string(),
-        convex: hk.convex,
-        antipodal: hk.antipodal.clone(),
-        fc_cells,
-        start: Some(Start {
-            h: c.start[0],
-            k: c.start[1],
-            i: c.start[2],
-            j: c.start[3],
-        }),
-        start_form_closed: c.fc,
-        start_margin: c.margin,
-        limits: Some(LimitsOut {
-            lower: c.lower,
-            upper: c.upper,
-        }),
-        critical: c.critical.clone(),
-        p_hk: Some(c.p_hk),
-        method,
-        half_width: Some(half),
-        regions: Four::of(boxes),
-        arc_lengths: Four::of(arcs),
-        certified: cert.certified,
-        certificate: CertOut {
-            boxes: cert.boxes,
-            reason: cert.reason,
-            counterexample: cert.counterexample,
-        },
-        paper_check: paper,
-        swapped: c.swapped,
-        edges: None,
-        points: None,
-    };
-    Ok((r, hk, Some(boxes)))
-}
-
-/// Computes the report for a polygon (the torque-box LP).
-pub fn polygon_report(poly: &Polygon, args: &Args) -> Result<Report, CliError> {
-    let n = poly.edges().len();
-    let r = match &args.edges {
-        Some(s) => {
+    let edges = match (&args.edges, edges) {
+        (Some(s), Some(n)) => {
             let v = parse_list(s, 4, "edges")?;
             let mut e = [0usize; 4];
             for (o, x) in e.iter_mut().zip(v.iter()) {
@@ -290,66 +77,16 @@ pub fn polygon_report(poly: &Polygon, args: &Args) -> Result<Report, CliError> {
                 }
                 *o = *x as usize;
             }
-            polygon::edge_regions(poly, e).ok_or_else(|| {
-                input_err(format!(
-                    "--edges {s}: no form-closed grasp on these four edges"
-                ))
-            })?
+            Some(e)
         }
-        None => polygon::best_edges(poly, 40)
-            .ok_or_else(|| input_err("no four edges of the polygon admit a form-closed grasp"))?,
+        _ => None,
     };
-    let widths = r.s.map(|x| x[1] - x[0]);
-    let mid = r.s.map(|x| 0.5 * (x[0] + x[1]));
-    let all = poly.edges();
-    let cs: [fixel_core::Contact2<f64>; 4] = std::array::from_fn(|k| {
-        let e = &all[r.edges[k]];
-        let t = [(e.b[0] - e.a[0]) / e.len, (e.b[1] - e.a[1]) / e.len];
-        fixel_core::Contact2 {
-            p: [e.a[0] + mid[k] * t[0], e.a[1] + mid[k] * t[1]],
-            n: e.n,
-        }
-    });
-    let margin = fixel_core::planar4::planar4(&cs).map_or(0.0, |x| x.margin);
-    let convex = poly.holes.is_empty() && {
-        let p = poly.normalized().outer;
-        let n = p.len();
-        (0..n).all(|i| {
-            let (a, b, c) = (p[i], p[(i + 1) % n], p[(i + 2) % n]);
-            (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]) >= 0.0
-        })
-    };
-    Ok(Report {
-        kind: "polygon",
-        shape: "polygon".into(),
-        convex,
-        antipodal: Vec::new(),
-        fc_cells: Vec::new(),
-        start: Some(Start {
-            h: mid[0],
-            k: mid[1],
-            i: mid[2],
-            j: mid[3],
-        }),
-        start_form_closed: margin > 0.0,
-        start_margin: margin,
-        limits: None,
-        critical: Vec::new(),
-        p_hk: None,
-        method: "lp",
-        half_width: Some(0.5 * r.min_width),
-        regions: Four::of(r.s),
-        arc_lengths: Four::of(widths),
-        certified: true,
-        certificate: CertOut {
-            boxes: 16,
-            reason: String::new(),
-            counterexample: None,
-        },
-        paper_check: None,
-        swapped: false,
-        edges: Some(r.edges),
-        points: Some(Four::of(r.points)),
+    Ok(Options {
+        start,
+        half_width: args.half_width,
+        maximize: args.maximize,
+        budget: args.budget,
+        edges,
     })
 }
 
@@ -357,11 +94,13 @@ pub fn polygon_report(poly: &Polygon, args: &Args) -> Result<Report, CliError> {
 pub fn run(args: &Args) -> Result<(), CliError> {
     let name = args.part.display().to_string();
     let pf: PartFile = load(&args.part)?;
-    let shape = pf.shape().map_err(|e| e.at(&name))?;
+    let shape = pf.shape().map_err(|e| CliError::from(e).at(&name))?;
     let report = match &shape {
         Shape::Curve(bd) => {
             let kind = pf.curve.as_ref().map_or("curve", |c| c.kind());
-            let (r, hk, boxes) = curve_report(bd, kind, args).map_err(|e| e.at(&name))?;
+            let opts = options(args, None).map_err(|e| e.at(&name))?;
+            let (r, hk, boxes) =
+                curve_report(bd, kind, &opts).map_err(|e| CliError::from(e).at(&name))?;
             let st = r.start.as_ref().map(|s| [s.h, s.k, s.i, s.j]);
             if let Some(p) = &args.svg {
                 write_output(p, &svg::part_svg(bd, boxes.as_ref(), st, r.p_hk))?;
@@ -380,7 +119,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                     "{name}: --hk-svg: the hk-space is defined for curved parts only (this part is a polygon)"
                 )));
             }
-            let r = polygon_report(poly, args).map_err(|e| e.at(&name))?;
+            let n = poly.edges().len();
+            let opts = options(args, Some(n)).map_err(|e| e.at(&name))?;
+            let r = polygon_report(poly, &opts).map_err(|e| CliError::from(e).at(&name))?;
             if let Some(p) = &args.svg {
                 write_output(p, &polygon_svg(poly, &r))?;
             }

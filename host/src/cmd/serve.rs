@@ -1,7 +1,8 @@
-//! `fixel serve`: the planner service over iceoryx2 (see [`crate::planner`]).
+//! `fixel serve`: the planner service over iceoryx2 (see [`crate::service`]).
 
 use crate::error::CliError;
-use crate::planner::{Planner, Poll, ServeOptions, load_catalog, serve};
+use crate::io::load_catalog;
+use crate::service::{Planner, Poll, ServeOptions, serve};
 use std::io::{Read, Write};
 use std::path::PathBuf;
 use std::sync::Arc;

@@ -3,8 +3,8 @@
 
 use crate::cmd::{emit, write_output};
 use crate::error::CliError;
-use crate::input::load;
-use crate::unilateral::{Fixture, SheetFile, plan, svg};
+use crate::io::load;
+use crate::sheet::{Fixture, SheetFile, plan, svg};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 
@@ -58,8 +58,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     };
     let progress = |m: &str| pb.set_message(m.to_string());
     let tick = |n: usize| pb.set_position(n as u64);
-    let fx: Fixture =
-        plan(&sheet, &progress, &tick).map_err(|e| e.at(&args.sheet.display().to_string()))?;
+    let fx: Fixture = plan(&sheet, &progress, &tick)
+        .map_err(|e| CliError::from(e).at(&args.sheet.display().to_string()))?;
     pb.finish_and_clear();
     if let Some(path) = &args.svg {
         write_output(path, &svg(&sheet, &fx))?;

@@ -1,12 +1,12 @@
 //! `fixel vgrip`: every v-grip of a polygonal part, ranked by orientation sensitivity.
 
 use crate::cmd::{emit, write_output};
-use crate::concave::{Concave, Grip, Method, Polygon, all_grips, concave_vertices};
 use crate::error::{CliError, input_err};
-use crate::input::load;
-use crate::mesh::{P2, validate_polygon};
-use fixel_core::vgrip::Kind;
-use serde::{Deserialize, Serialize};
+use crate::geom::{P2, validate_polygon};
+use crate::io::load;
+use crate::vgrip::report::{Report, analyse, kind_name};
+use crate::vgrip::{Concave, Grip, Method, Polygon};
+use serde::Deserialize;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -53,7 +53,7 @@ pub fn load_polygon(path: &Path) -> Result<(Polygon, Option<f64>), CliError> {
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("dxf"));
     let (poly, r) = if is_dxf {
-        (crate::dxf::load_polygon(path)?, None)
+        (crate::io::dxf::load_polygon(path)?, None)
     } else {
         let p: PartIn = load(path)?;
         let outer = p.outer.ok_or_else(|| {
@@ -71,7 +71,7 @@ pub fn load_polygon(path: &Path) -> Result<(Polygon, Option<f64>), CliError> {
         )
     };
     let place = path.display().to_string();
-    validate_polygon(&poly.outer, &poly.holes).map_err(|e| e.at(&place))?;
+    validate_polygon(&poly.outer, &poly.holes).map_err(|e| CliError::from(e).at(&place))?;
     if let Some(x) = r.filter(|x| !valid_radius(*x)) {
         return Err(input_err(format!(
             "{place}: field `jaw_radius`: must be a finite number >= 0, got {x}"
@@ -82,114 +82,6 @@ pub fn load_polygon(path: &Path) -> Result<(Polygon, Option<f64>), CliError> {
 
 fn valid_radius(r: f64) -> bool {
     r.is_finite() && r >= 0.0
-}
-
-/// One grip in the JSON report.
-#[derive(Serialize, Debug, Clone, PartialEq)]
-pub struct GripOut {
-    /// Vertex of jaw a.
-    pub a: P2,
-    /// Vertex of jaw b.
-    pub b: P2,
-    /// Jaw centres [c_a, c_b].
-    pub jaw_centres: [P2; 2],
-    /// "contracting" | "expanding".
-    pub kind: &'static str,
-    /// Orientation sensitivity R_z by LP (rad per unit relaxation; lower is better).
-    pub quality: f64,
-    /// Closed form 1/(d tan φ_min).
-    pub quality_closed_form: f64,
-    /// d · R_z (scale-invariant).
-    pub quality_scaled: f64,
-    /// Jaw-centre distance.
-    pub distance: f64,
-    /// Indices into `concave_vertices`.
-    pub vertices: [usize; 2],
-    /// Free-space regions of the jaws ("outside" or "hole k").
-    pub regions: [String; 2],
-}
-
-/// The JSON report.
-#[derive(Serialize, Debug, Clone, PartialEq)]
-pub struct Report {
-    /// The concave vertices.
-    pub concave_vertices: Vec<P2>,
-    /// Jaw centres (same order).
-    pub jaw_centres: Vec<P2>,
-    /// Whether each jaw fits.
-    pub jaw_clear: Vec<bool>,
-    /// Grips, best first.
-    pub grips: Vec<GripOut>,
-    /// Jaw radius used.
-    pub jaw_radius: f64,
-    /// Enumeration used.
-    pub method: &'static str,
-    /// Why there are no grips, when there are none.
-    pub message: Option<String>,
-}
-
-fn region_name(r: Option<usize>) -> String {
-    match r {
-        Some(0) => "outside".into(),
-        Some(k) => format!("hole {}", k - 1),
-        None => "material".into(),
-    }
-}
-
-fn kind_name(k: Kind) -> &'static str {
-    match k {
-        Kind::Contracting => "contracting",
-        Kind::Expanding => "expanding",
-    }
-}
-
-/// Computes the report for a polygon.
-pub fn analyse(poly: &Polygon, r: f64, method: Method) -> (Report, Vec<Concave>, Vec<Grip>) {
-    let cv = concave_vertices(poly, r);
-    let grips = all_grips(&cv, method);
-    let clear = cv.iter().filter(|c| c.clear).count();
-    let message = if cv.is_empty() {
-        Some("the part has no concave vertices, so it has no v-grip".to_string())
-    } else if clear < 2 {
-        Some(format!(
-            "only {clear} of {} concave vertices can seat a jaw of radius {r}: no v-grip",
-            cv.len()
-        ))
-    } else if grips.is_empty() {
-        Some(format!(
-            "no pair of the {clear} seatable concave vertices gives form closure: no v-grip"
-        ))
-    } else {
-        None
-    };
-    let report = Report {
-        concave_vertices: cv.iter().map(|c| c.notch.vertex).collect(),
-        jaw_centres: cv.iter().map(|c| c.notch.centre).collect(),
-        jaw_clear: cv.iter().map(|c| c.clear).collect(),
-        grips: grips
-            .iter()
-            .map(|g| GripOut {
-                a: cv[g.a].notch.vertex,
-                b: cv[g.b].notch.vertex,
-                jaw_centres: [cv[g.a].notch.centre, cv[g.b].notch.centre],
-                kind: kind_name(g.kind),
-                quality: g.quality,
-                quality_closed_form: g.quality_closed_form,
-                quality_scaled: g.quality_scaled,
-                distance: g.distance,
-                vertices: [g.a, g.b],
-                regions: [region_name(cv[g.a].region), region_name(cv[g.b].region)],
-            })
-            .collect(),
-        jaw_radius: r,
-        method: match method {
-            Method::Brute => "brute",
-            Method::Wedge => "wedge",
-            Method::Auto => "auto",
-        },
-        message,
-    };
-    (report, cv, grips)
 }
 
 /// Runs `fixel vgrip`.
@@ -256,7 +148,7 @@ pub fn human(report: &Report, name: &str) -> String {
 pub fn svg(poly: &Polygon, cv: &[Concave], grips: &[Grip], n: usize) -> String {
     let mut pts: Vec<P2> = poly.outer.clone();
     pts.extend(cv.iter().map(|c| c.notch.centre));
-    let mut b = crate::unilateral::svg_box(&pts);
+    let mut b = crate::sheet::svg_box(&pts);
     let mut s = b.header();
     s.push_str(&b.polygon_with_holes(poly, "#dde6f0", "#234"));
     for c in cv {

@@ -19,7 +19,8 @@
 //!   paper in one direction (form closure ⇒ deform closure).
 
 use crate::fem::Fem;
-use crate::mesh::{Mesh, P2, cross3, point_in_polygon, polygon_area, segments_intersect};
+use crate::fem::mesh::Mesh;
+use crate::geom::{P2, cross3, point_in_polygon, polygon_area, segments_intersect};
 use fixel_core::{Contact2, ContactModel, Frame, Wrenches, closure};
 
 /// Why a configuration is not in D_free.
@@ -322,7 +323,7 @@ pub fn deform_closure(
             reference: [cen[0], cen[1], 0.0],
             torque_scale: scale,
         };
-        match Wrenches::<f64, { crate::grasp::CAPACITY }>::from_planar(
+        match Wrenches::<f64, { crate::rigid::grasp::CAPACITY }>::from_planar(
             &cs,
             ContactModel::Frictionless,
             frame,

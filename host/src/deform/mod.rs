@@ -18,9 +18,12 @@
 //! variable t = −σ with σ0' = −σ0: U = ½k(σ − σ0)² = ½k(σ0' − t)². All sweeps run
 //! in t; [`Model::to_sigma`] converts back.
 
-use crate::error::{CliError, input_err};
-use crate::fem::{Factor, Fem, Material, max_abs_principal};
-use crate::mesh::{Mesh, P2, point_in_polygon, segments_intersect};
+pub mod dspace;
+pub mod grasp;
+
+use crate::fem::mesh::{Mesh, MeshError};
+use crate::fem::{Factor, Fem, FemError, Material, max_abs_principal};
+use crate::geom::{P2, point_in_polygon, segments_intersect};
 use faer::linalg::triangular_inverse::invert_lower_triangular;
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
 use faer::{Mat, Par};
@@ -185,13 +188,70 @@ fn fkey(x: f64) -> u64 {
     x.max(0.0).to_bits()
 }
 
+/// Why a deform-closure model cannot be built or asked.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DeformError {
+    /// The mesh is unusable (its boundary, say).
+    Mesh(MeshError),
+    /// The stiffness could not be assembled or factored.
+    Fem(FemError),
+    /// The jaw pad width is not a positive number (bad input).
+    PadWidth(f64),
+    /// The jaw pad is longer than the boundary loop it lies on (bad input).
+    PadLongerThanBoundary {
+        /// The pad width.
+        width: f64,
+        /// The loop's length.
+        boundary: f64,
+    },
+    /// The pair of perimeter indices is not an admissible jaw pair (bad input).
+    NotAdmissible(usize, usize),
+    /// The all-pairs search found no admissible pair with positive quality.
+    NoPositivePair,
+}
+
+impl std::fmt::Display for DeformError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DeformError::Mesh(e) => write!(f, "{e}"),
+            DeformError::Fem(e) => write!(f, "{e}"),
+            DeformError::PadWidth(_) => f.write_str("--pad: width must be a positive number"),
+            DeformError::PadLongerThanBoundary { width, boundary } => write!(
+                f,
+                "--pad: width {width} exceeds the boundary length {boundary}"
+            ),
+            DeformError::NotAdmissible(i, j) => write!(
+                f,
+                "pair ({i}, {j}) is not an admissible grasp (jaw directions or line)"
+            ),
+            DeformError::NoPositivePair => {
+                f.write_str("no admissible jaw pair with positive quality was found")
+            }
+        }
+    }
+}
+
+impl std::error::Error for DeformError {}
+
+impl From<MeshError> for DeformError {
+    fn from(e: MeshError) -> Self {
+        DeformError::Mesh(e)
+    }
+}
+
+impl From<FemError> for DeformError {
+    fn from(e: FemError) -> Self {
+        DeformError::Fem(e)
+    }
+}
+
 impl Model {
     /// Builds the model: factorization, perimeter compliance, pair table.
     pub fn new(
         mesh: Mesh,
         material: Material,
         opts: Options,
-    ) -> Result<(Model, SetupTimes), CliError> {
+    ) -> Result<(Model, SetupTimes), DeformError> {
         let mut times = SetupTimes::default();
         let t0 = std::time::Instant::now();
         let c0 = cpu_seconds();
@@ -265,13 +325,13 @@ impl Model {
         self.mesh.nodes[self.perim[a]]
     }
 
-    fn make_pads(&self, pad: Option<f64>) -> Result<Vec<Vec<(usize, f64)>>, CliError> {
+    fn make_pads(&self, pad: Option<f64>) -> Result<Vec<Vec<(usize, f64)>>, DeformError> {
         let p = self.p();
         let Some(w) = pad else {
             return Ok((0..p).map(|a| vec![(a, 1.0)]).collect());
         };
         if !(w.is_finite() && w > 0.0) {
-            return Err(input_err("--pad: width must be a positive number"));
+            return Err(DeformError::PadWidth(w));
         }
         let len = |a: usize, b: usize| {
             let (x, y) = (self.pos(a), self.pos(b));
@@ -284,9 +344,10 @@ impl Model {
                 .map(|&a| len(a, self.next[a]))
                 .sum();
             if w >= lp {
-                return Err(input_err(format!(
-                    "--pad: width {w} exceeds the boundary length {lp}"
-                )));
+                return Err(DeformError::PadLongerThanBoundary {
+                    width: w,
+                    boundary: lp,
+                });
             }
             let h = 0.5 * w;
             let mut acc: Vec<(usize, f64)> = Vec::new();
@@ -723,7 +784,7 @@ impl Model {
         let l = &self.loops[0];
         l.iter().all(|&a| {
             let (x, n, pr) = (self.pos(a), self.pos(self.next[a]), self.pos(self.prev[a]));
-            crate::mesh::cross3(pr, x, n) >= -1e-12 * (1.0 + x[0].abs() + x[1].abs())
+            crate::geom::cross3(pr, x, n) >= -1e-12 * (1.0 + x[0].abs() + x[1].abs())
         })
     }
 
@@ -1046,14 +1107,10 @@ impl Model {
 
     /// Per-pair data of start vertex v: stiffness and strain per unit compression
     /// (one FEM solve).
-    pub fn pair_data(&self, v: usize) -> Result<PairData, CliError> {
+    pub fn pair_data(&self, v: usize) -> Result<PairData, DeformError> {
         let p = self.p();
         if v >= p * p || !self.valid[v] {
-            return Err(input_err(format!(
-                "pair ({}, {}) is not an admissible grasp (jaw directions or line)",
-                v / p,
-                v % p
-            )));
+            return Err(DeformError::NotAdmissible(v / p.max(1), v % p.max(1)));
         }
         let (i, j) = (v / p, v % p);
         let f = self.pair_load_full(i, j);

@@ -25,12 +25,13 @@
 //!    (rank cannot drop).
 
 use crate::elastic::HostElastic;
+use crate::elastic::analysis::{ElasticError, PerWrench};
 use crate::elastic::polytope::next_combination;
-use crate::grasp::{CAPACITY, HostWrenches};
+use crate::rigid::grasp::{CAPACITY, GraspError, GraspIn, HostWrenches};
 use fixel_core::elastic::Elastic;
 use fixel_core::linalg::{MAX_SQ, solve};
 use fixel_core::{Verdict, Wrenches, closure};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Largest number of locator subsets scored exhaustively.
 pub const EXHAUSTIVE: u64 = 200_000;
@@ -524,4 +525,136 @@ fn finish(
         stiffness_matrix: (0..n).map(|a| ks[a][..n].to_vec()).collect(),
         loads,
     })
+}
+
+/// A candidate site.
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CandidateIn {
+    /// Point.
+    pub p: Vec<f64>,
+    /// Inward unit normal.
+    pub n: Vec<f64>,
+    /// "any" (default) | "locator" | "clamp" | "support".
+    #[serde(default)]
+    pub role: Role,
+}
+
+/// A design problem as written in a file (the input of `fixel design`).
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DesignIn {
+    /// Candidate sites, all planar or all spatial.
+    pub candidates: Vec<CandidateIn>,
+    /// Optional part outline (planar) for the SVG.
+    #[serde(default)]
+    pub outer: Option<Vec<[f64; 2]>>,
+    /// Stiffness per candidate (default 1).
+    #[serde(default)]
+    pub stiffness: Option<PerWrench>,
+    /// Clamp force of the preload (default 1).
+    #[serde(default)]
+    pub clamp_force: Option<f64>,
+    /// Task loads (external wrenches on the part).
+    #[serde(default)]
+    pub loads: Vec<Vec<f64>>,
+    /// Most supports to add (default 2).
+    #[serde(default)]
+    pub supports: Option<usize>,
+    /// Torque length scale L.
+    #[serde(default)]
+    pub torque_scale: Option<f64>,
+    /// Torque reference point.
+    #[serde(default)]
+    pub reference_point: Option<Vec<f64>>,
+    /// Free-form description.
+    #[serde(default)]
+    pub description: Option<String>,
+}
+
+/// The outcome of [`analyse`] (the JSON report of `fixel design`).
+#[derive(Serialize, Debug)]
+pub struct Report {
+    /// Whether a fixture was found.
+    pub found: bool,
+    /// Why not, when none was found.
+    pub reason: Option<String>,
+    /// The design.
+    #[serde(flatten)]
+    pub design: Option<Design>,
+}
+
+/// Builds the [`Problem`] from the input, validating every field.
+pub fn problem(input: &DesignIn, normalize: bool) -> Result<Problem, ElasticError> {
+    let grasp = GraspIn {
+        contacts: Some(
+            input
+                .candidates
+                .iter()
+                .map(|c| crate::rigid::grasp::ContactIn {
+                    p: c.p.clone(),
+                    n: c.n.clone(),
+                })
+                .collect(),
+        ),
+        torque_scale: input.torque_scale,
+        reference_point: input.reference_point.clone(),
+        ..GraspIn::default()
+    };
+    // Frictionless contacts: the candidates' wrench matrix is the grasp's.
+    // Points and normals are validated with field names (reported as `contacts`).
+    let g = grasp.wrenches(normalize).map_err(|e| match e {
+        GraspError::Invalid(m) => ElasticError::Invalid(m.replace("contacts", "candidates")),
+        o => o.into(),
+    })?;
+    let stiffness = match &input.stiffness {
+        None => vec![1.0; g.len()],
+        Some(k) => k.expand(g.len(), "stiffness", "candidate")?,
+    };
+    if let Some(i) = stiffness.iter().position(|k| !(k.is_finite() && *k > 0.0)) {
+        return Err(invalid(format!(
+            "field `stiffness[{i}]`: must be a finite number > 0"
+        )));
+    }
+    let clamp_force = input.clamp_force.unwrap_or(1.0);
+    if !(clamp_force.is_finite() && clamp_force > 0.0) {
+        return Err(invalid("field `clamp_force`: must be a finite number > 0"));
+    }
+    for (i, w) in input.loads.iter().enumerate() {
+        if w.len() != g.dim() || !w.iter().all(|x| x.is_finite()) {
+            return Err(invalid(format!(
+                "field `loads[{i}]`: must be {} finite numbers",
+                g.dim()
+            )));
+        }
+    }
+    Ok(Problem {
+        g,
+        roles: input.candidates.iter().map(|c| c.role).collect(),
+        stiffness,
+        clamp_force,
+        loads: input.loads.clone(),
+        max_supports: input.supports.unwrap_or(2),
+    })
+}
+
+/// Designs the fixture of a design input: found, or why not.
+pub fn analyse(input: &DesignIn, normalize: bool) -> Result<Report, ElasticError> {
+    let p = problem(input, normalize)?;
+    Ok(match design(&p) {
+        Ok(d) => Report {
+            found: true,
+            reason: None,
+            design: Some(d),
+        },
+        Err(r) => Report {
+            found: false,
+            reason: Some(r),
+            design: None,
+        },
+    })
+}
+
+fn invalid(msg: impl Into<String>) -> ElasticError {
+    ElasticError::Invalid(msg.into())
 }

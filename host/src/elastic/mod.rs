@@ -14,9 +14,11 @@
 //! F = Ks D (Prop. 8), so vol F = det(Ks) vol D: the tests check this
 //! identity and the volumes against Monte Carlo estimates.
 
+pub mod analysis;
+pub mod design;
 pub mod polytope;
 
-use crate::grasp::{CAPACITY, HostWrenches};
+use crate::rigid::grasp::{CAPACITY, HostWrenches};
 use fixel_core::elastic::Elastic;
 use fixel_core::linalg::{Span, span};
 use polytope::{PolyError, Polytope};

@@ -12,8 +12,11 @@
 //! displacement differs from K⁺f only by a rigid motion, so strains, stresses,
 //! energies and compliances bᵀK⁺b are independent of the grounding.
 
-use crate::error::CliError;
-use crate::mesh::{Mesh, P2, cross3};
+pub mod mesh;
+pub mod plate;
+
+use crate::fem::mesh::Mesh;
+use crate::geom::{P2, cross3};
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::perm::PermRef;
 use faer::sparse::linalg::SupernodalThreshold;
@@ -25,8 +28,48 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, Mat, MatMut, Par, Side};
+use serde::Deserialize;
 
-pub use crate::mesh::Material;
+/// Linear elastic material, plane stress.
+#[derive(Deserialize, Debug, Clone, Copy, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Material {
+    /// Young's modulus E (> 0).
+    pub youngs_modulus: f64,
+    /// Poisson ratio ν (−1 < ν < 0.5).
+    pub poisson_ratio: f64,
+    /// Thickness t (> 0).
+    #[serde(default = "one")]
+    pub thickness: f64,
+    /// Elastic-limit strain e_L (> 0): largest absolute principal strain.
+    pub elastic_limit_strain: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl Material {
+    /// Checks the ranges, naming the bad field.
+    pub fn validate(&self) -> Result<(), FemError> {
+        let bad = |field: &'static str, problem: &'static str| {
+            Err(FemError::InvalidMaterial { field, problem })
+        };
+        if !(self.youngs_modulus.is_finite() && self.youngs_modulus > 0.0) {
+            return bad("youngs_modulus", "must be a positive number");
+        }
+        if !(self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
+            return bad("poisson_ratio", "must lie in (-1, 0.5)");
+        }
+        if !(self.thickness.is_finite() && self.thickness > 0.0) {
+            return bad("thickness", "must be a positive number");
+        }
+        if !(self.elastic_limit_strain.is_finite() && self.elastic_limit_strain > 0.0) {
+            return bad("elastic_limit_strain", "must be a positive number");
+        }
+        Ok(())
+    }
+}
 
 /// Element data of one CST: strain-displacement matrix B (3 × 6) and area.
 #[derive(Debug, Clone, Copy)]
@@ -201,7 +244,7 @@ impl Fem {
 
     /// Assembles the grounded K_ff (lower triangle) and factors it once
     /// (fill-reducing AMD ordering).
-    pub fn factor(&self, grounded: [usize; 3]) -> Result<Factor, CliError> {
+    pub fn factor(&self, grounded: [usize; 3]) -> Result<Factor, FemError> {
         self.factor_with_tail(grounded, &[])
     }
 
@@ -213,38 +256,82 @@ impl Fem {
         &self,
         grounded: [usize; 3],
         tail: &[usize],
-    ) -> Result<Factor, CliError> {
+    ) -> Result<Factor, FemError> {
         let elements = self
             .elements
             .iter()
             .map(|e| Ok((Self::element_dofs(e), self.element_stiffness(e))));
         Factor::assemble(self.ndof(), &grounded, elements, tail).map_err(|e| match e {
-            FactorError::NotPositive(m) => CliError::Internal(format!(
-                "Cholesky failed ({m}): the stiffness is singular — is the mesh connected and the material valid?"
-            )),
-            FactorError::Other(m) => CliError::Internal(m),
-            FactorError::Element(e) => e,
+            FemError::NotPositive { detail, .. } => FemError::NotPositive {
+                model: Model::PlaneStress,
+                detail,
+            },
+            e => e,
         })
     }
 }
 
-/// Why [`Factor::assemble`] failed.
-#[derive(Debug)]
-pub enum FactorError {
-    /// The reduced matrix is not numerically positive definite (a rigid mode or
-    /// mechanism is left, or a material constant is invalid).
-    NotPositive(String),
-    /// Assembly, ordering or memory failure.
-    Other(String),
-    /// An element matrix could not be formed (passed through unchanged).
-    Element(CliError),
+/// Which finite-element model a [`FemError`] comes from (its message says
+/// what a singular stiffness means for that model).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Model {
+    /// The CST plane-stress model of a part ([`Fem`]).
+    PlaneStress,
+    /// The Morley plate model of a sheet ([`plate::Plate`]).
+    Plate,
 }
 
-impl From<CliError> for FactorError {
-    fn from(e: CliError) -> Self {
-        FactorError::Element(e)
+/// Why a stiffness could not be assembled or factored.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum FemError {
+    /// The reduced matrix is not numerically positive definite (a rigid mode or
+    /// mechanism is left, or a material constant is invalid).
+    NotPositive {
+        /// The model whose stiffness it is.
+        model: Model,
+        /// faer's report.
+        detail: String,
+    },
+    /// Assembly, ordering or memory failure (what failed, and faer's report).
+    Assembly(String),
+    /// Triangle `t` of the mesh is degenerate: its element matrix cannot be formed.
+    DegenerateTriangle(usize),
+    /// A material constant is out of range (bad input).
+    InvalidMaterial {
+        /// The field of `material`.
+        field: &'static str,
+        /// What is wrong with it.
+        problem: &'static str,
+    },
+}
+
+impl std::fmt::Display for FemError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            FemError::NotPositive {
+                model: Model::PlaneStress,
+                detail,
+            } => write!(
+                f,
+                "Cholesky failed ({detail}): the stiffness is singular — is the mesh connected and the material valid?"
+            ),
+            FemError::NotPositive {
+                model: Model::Plate,
+                detail,
+            } => write!(
+                f,
+                "plate Cholesky failed ({detail}): the supports do not hold the sheet (rigid-body motion left)"
+            ),
+            FemError::Assembly(m) => f.write_str(m),
+            FemError::DegenerateTriangle(t) => write!(f, "plate: degenerate triangle {t}"),
+            FemError::InvalidMaterial { field, problem } => {
+                write!(f, "field `material.{field}`: {problem}")
+            }
+        }
     }
 }
+
+impl std::error::Error for FemError {}
 
 /// A symmetric positive definite stiffness assembled from element matrices
 /// with some DOFs removed (grounded or clamped), factored once by sparse
@@ -273,11 +360,11 @@ impl Factor {
     pub fn assemble<const N: usize>(
         ndof: usize,
         removed: &[usize],
-        elements: impl Iterator<Item = Result<([usize; N], [[f64; N]; N]), CliError>>,
+        elements: impl Iterator<Item = Result<([usize; N], [[f64; N]; N]), FemError>>,
         tail: &[usize],
-    ) -> Result<Factor, FactorError> {
+    ) -> Result<Factor, FemError> {
         let other = |what: &str, e: &dyn std::fmt::Debug| {
-            FactorError::Other(format!("{what} failed: {e:?}"))
+            FemError::Assembly(format!("{what} failed: {e:?}"))
         };
         let mut map = vec![0usize; ndof];
         for &d in removed {
@@ -384,7 +471,10 @@ impl Factor {
                 MemStack::new(&mut buf),
                 Default::default(),
             )
-            .map_err(|e| FactorError::NotPositive(format!("{e:?}")))?;
+            .map_err(|e| FemError::NotPositive {
+                model: Model::PlaneStress,
+                detail: format!("{e:?}"),
+            })?;
         Ok(Factor {
             map,
             nfree,

@@ -15,15 +15,15 @@
 //! be clamped (w = 0 and ∂w/∂n = 0) or simply supported (w = 0). One sparse
 //! Cholesky factorization (faer) serves any number of load cases
 //! ([`PlateFactor::solve_many`]), which is what the support what-ifs of
-//! [`crate::unilateral`] build on.
+//! [`crate::sheet`] build on.
 //!
 //! DOF numbering: vertex i has DOF i (its deflection); mesh edge k has DOF
 //! `n_nodes + k` (the slope along the edge's global normal, which is the
 //! left normal of the edge directed from its lower to its higher node index).
 
-use crate::error::CliError;
-use crate::fem::{Factor, FactorError};
-use crate::mesh::{Mesh, P2};
+use crate::fem::mesh::Mesh;
+use crate::fem::{Factor, FemError, Model};
+use crate::geom::P2;
 use std::collections::HashMap;
 
 /// A plate model: mesh, edges and element data.
@@ -182,10 +182,8 @@ impl Plate {
     }
 
     /// Element stiffness of triangle t.
-    pub fn element_stiffness(&self, t: usize) -> Result<[[f64; 6]; 6], CliError> {
-        let l = self
-            .local(t)
-            .ok_or_else(|| CliError::Internal(format!("plate: degenerate triangle {t}")))?;
+    pub fn element_stiffness(&self, t: usize) -> Result<[[f64; 6]; 6], FemError> {
+        let l = self.local(t).ok_or(FemError::DegenerateTriangle(t))?;
         // κ = (w_xx, w_yy, 2 w_xy) of basis j: coefficients c3, c4, c5 of
         // column j in q = (x − o)/h, so w_xx = 2 c3 / h² etc.
         let h2 = l.h * l.h;
@@ -219,12 +217,10 @@ impl Plate {
     }
 
     /// Consistent nodal load of a uniform pressure q (exact: 3-point midpoint rule).
-    pub fn uniform_load(&self, q: f64) -> Result<Vec<f64>, CliError> {
+    pub fn uniform_load(&self, q: f64) -> Result<Vec<f64>, FemError> {
         let mut f = vec![0.0; self.ndof()];
         for t in 0..self.mesh.tris.len() {
-            let l = self
-                .local(t)
-                .ok_or_else(|| CliError::Internal(format!("plate: degenerate triangle {t}")))?;
+            let l = self.local(t).ok_or(FemError::DegenerateTriangle(t))?;
             let tri = self.mesh.tris[t];
             let p = tri.map(|i| self.mesh.nodes[i]);
             let dofs = self.tri_dofs(t);
@@ -265,15 +261,16 @@ impl Plate {
 
     /// Assembles K with the DOFs in `fixed` removed and factors it (the shared
     /// sparse assembly and Cholesky of [`crate::fem::Factor`]).
-    pub fn factor(&self, fixed: &[usize]) -> Result<PlateFactor, CliError> {
+    pub fn factor(&self, fixed: &[usize]) -> Result<PlateFactor, FemError> {
         let elements =
             (0..self.mesh.tris.len()).map(|t| Ok((self.tri_dofs(t), self.element_stiffness(t)?)));
         Factor::assemble(self.ndof(), fixed, elements, &[]).map_err(|e| match e {
-            FactorError::NotPositive(m) => CliError::Internal(format!(
-                "plate Cholesky failed ({m}): the supports do not hold the sheet (rigid-body motion left)"
-            )),
-            FactorError::Other(m) => CliError::Internal(format!("plate {m}")),
-            FactorError::Element(e) => e,
+            FemError::NotPositive { detail, .. } => FemError::NotPositive {
+                model: Model::Plate,
+                detail,
+            },
+            FemError::Assembly(m) => FemError::Assembly(format!("plate {m}")),
+            e => e,
         })
     }
 }

@@ -8,7 +8,7 @@
 //! wrenches of one dimension in 1..=6; at most [`LINE_CAPACITY`] entries).
 //! Anything else, including every malformed line, makes [`LineGrasp::parse`] return
 //! `None`, and the caller parses the line again with serde into
-//! [`GraspIn`](super::GraspIn), which accepts the same grasps and names
+//! [`GraspIn`](crate::rigid::grasp::GraspIn), which accepts the same grasps and names
 //! the offending field when there is one. So the fast path changes speed,
 //! never answers or messages. Numbers are checked against the JSON grammar
 //! in the same single pass that gathers their digits. The `0.…` fractions
@@ -19,17 +19,17 @@
 //! and its complete parser for the rare rest. All round correctly, as
 //! serde_json's `float_roundtrip` does.
 
-use super::{
-    ModelIn, default_edges, frame_of, planar_wrenches, raw_wrenches, spatial_wrenches, wrench_count,
+use crate::rigid::grasp::{
+    GraspError, ModelIn, default_edges, frame_of, planar_wrenches, raw_wrenches, spatial_wrenches,
+    wrench_count,
 };
-use crate::error::CliError;
 use fixel_core::{Contact2, Contact3, MAX_DIM, Wrenches};
 use lexical_parse_float::table::{POWER_OF_FIVE_128, SMALLEST_POWER_OF_FIVE};
 use wide::{i16x8, u8x16};
 
 /// Most contacts or raw wrenches a line may hold on the fast path (the host
 /// wrench capacity; longer lines take the serde path and its error).
-pub const LINE_CAPACITY: usize = crate::grasp::CAPACITY;
+pub const LINE_CAPACITY: usize = crate::rigid::grasp::CAPACITY;
 
 const ZERO2: Contact2<f64> = Contact2 {
     p: [0.0; 2],
@@ -89,13 +89,13 @@ impl LineGrasp {
     }
 
     /// The wrench matrix at capacity `W`, lent to `f`, exactly as
-    /// [`GraspIn::with_wrenches`](super::GraspIn::with_wrenches) builds it
+    /// [`GraspIn::with_wrenches`](crate::rigid::grasp::GraspIn::with_wrenches) builds it
     /// (same conversion functions, same errors).
     pub fn with_wrenches<const W: usize, R>(
         &self,
         normalize: bool,
         f: impl FnOnce(&Wrenches<f64, W>) -> R,
-    ) -> Result<R, CliError> {
+    ) -> Result<R, GraspError> {
         let n = self.len;
         match self.kind {
             Kind::Raw { dim } => {
@@ -116,7 +116,7 @@ impl LineGrasp {
         }
     }
 
-    fn frame(&self) -> Result<fixel_core::Frame<f64>, CliError> {
+    fn frame(&self) -> Result<fixel_core::Frame<f64>, GraspError> {
         let reference = self
             .reference
             .as_ref()
@@ -1264,8 +1264,8 @@ mod tests {
 
     /// The grasp a fast-path read gives, as the serde type (to compare the
     /// two readers field by field).
-    fn as_grasp_in(g: &LineGrasp) -> crate::grasp::GraspIn {
-        use crate::grasp::{ContactIn, GraspIn};
+    fn as_grasp_in(g: &LineGrasp) -> crate::rigid::grasp::GraspIn {
+        use crate::rigid::grasp::{ContactIn, GraspIn};
         fn ins<const D: usize>(cs: impl Iterator<Item = ([f64; D], [f64; D])>) -> Vec<ContactIn> {
             cs.map(|(p, n)| ContactIn {
                 p: p.to_vec(),
@@ -1437,7 +1437,7 @@ mod tests {
             for _ in 0..3_000 {
                 let line = lines.line();
                 assert!(g.parse(line.as_bytes()), "fast path refused {line}");
-                let serde: crate::grasp::GraspIn =
+                let serde: crate::rigid::grasp::GraspIn =
                     serde_json::from_str(&line).expect("serde reads it");
                 assert_eq!(
                     serde_json::to_string(&as_grasp_in(&g)).expect("serializes"),
@@ -1476,7 +1476,7 @@ mod tests {
             }
             if g.parse(&line) {
                 taken += 1;
-                let serde: crate::grasp::GraspIn = serde_json::from_slice(&line)
+                let serde: crate::rigid::grasp::GraspIn = serde_json::from_slice(&line)
                     .unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(&line)));
                 assert_eq!(
                     serde_json::to_string(&as_grasp_in(&g)).expect("serializes"),

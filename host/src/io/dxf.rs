@@ -13,9 +13,9 @@
 //! [`ARC_SAGITTA`] × (drawing size), at least 4 segments per full circle.
 //! The loop of largest area is the outer boundary; every other loop is a hole.
 
-use crate::concave::Polygon;
 use crate::error::{CliError, input_err};
-use crate::mesh::{P2, polygon_area};
+use crate::geom::{P2, polygon_area};
+use crate::vgrip::Polygon;
 use std::f64::consts::PI;
 use std::path::Path;
 

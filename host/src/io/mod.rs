@@ -1,6 +1,11 @@
 //! Reading input files: JSON or TOML, chosen by the file extension, into typed
 //! structs, with errors that name the file and the field path (`contacts[2].n`).
 
+pub mod batch_line;
+pub mod dxf;
+pub mod gmsh;
+pub mod part_file;
+
 use crate::error::{CliError, input_err};
 use serde::de::{DeserializeOwned, IgnoredAny};
 use std::collections::BTreeMap;
@@ -92,4 +97,26 @@ pub fn load_known<T: DeserializeOwned>(path: &Path, allowed: &[&str]) -> Result<
     reject_unknown_keys(&text, Format::of(path), allowed)
         .map_err(|e| e.at(&path.display().to_string()))?;
     Ok(value)
+}
+
+#[derive(serde::Deserialize)]
+struct CatalogFile {
+    #[serde(default)]
+    part: Option<crate::service::PartEntry>,
+    #[serde(default)]
+    parts: Vec<crate::service::PartEntry>,
+}
+
+/// Reads parts from a scenario file (`"part": {...}`) or a catalog (`"parts": [...]`).
+pub fn load_catalog(path: &Path) -> Result<Vec<crate::service::PartEntry>, CliError> {
+    let f: CatalogFile = load(path)?;
+    let mut v = f.parts;
+    v.extend(f.part);
+    if v.is_empty() {
+        return Err(input_err(format!(
+            "{}: no `part` or `parts` field",
+            path.display()
+        )));
+    }
+    Ok(v)
 }

@@ -8,7 +8,7 @@
 //! (ALGORITHMS.md §8.3). [`Boundary`] adds the orientation (signed area) so
 //! that [`Boundary::normal`] always points into the part.
 
-use super::interval::{I, IVec, cos_i, sin_i};
+use crate::geom::interval::{I, IVec, cos_i, sin_i};
 use std::f64::consts::TAU;
 
 /// A closed parametric curve with period 2π.

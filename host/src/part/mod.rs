@@ -26,11 +26,40 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
 
 pub mod curve;
-pub mod interval;
 
-use crate::error::{CliError, input_err};
+use crate::geom::PolygonError;
 use curve::{Boundary, Fourier, PolarFourier, Spline, Superellipse};
 use serde::{Deserialize, Serialize};
+
+/// Why a part file does not describe a part.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum PartError {
+    /// A field is missing, contradicts another or is out of range (the message names it).
+    Invalid(String),
+    /// The polygon outline or its holes are not a valid polygon.
+    Polygon(PolygonError),
+}
+
+impl std::fmt::Display for PartError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            PartError::Invalid(m) => f.write_str(m),
+            PartError::Polygon(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for PartError {}
+
+impl From<PolygonError> for PartError {
+    fn from(e: PolygonError) -> Self {
+        PartError::Polygon(e)
+    }
+}
+
+fn invalid(msg: impl Into<String>) -> PartError {
+    PartError::Invalid(msg.into())
+}
 
 /// A polygon with holes. Either orientation in the input; [`Polygon::normalized`]
 /// makes the outline counter-clockwise and the holes clockwise.
@@ -70,10 +99,10 @@ pub fn signed_area(pts: &[[f64; 2]]) -> f64 {
 
 impl Polygon {
     /// Checks the outline and holes as every polygon input is checked
-    /// ([`crate::mesh::validate_polygon`]: vertex counts, finite points, no
+    /// ([`crate::geom::validate_polygon`]: vertex counts, finite points, no
     /// zero-length edge, no self-intersection, non-zero area, holes inside).
-    pub fn validate(&self) -> Result<(), CliError> {
-        crate::mesh::validate_polygon(&self.outer, &self.holes)
+    pub fn validate(&self) -> Result<(), PolygonError> {
+        crate::geom::validate_polygon(&self.outer, &self.holes)
     }
     /// The outline counter-clockwise, holes clockwise.
     pub fn normalized(&self) -> Polygon {
@@ -366,33 +395,33 @@ pub enum Shape {
 
 /// A validation message `"name: what is wrong"` as an input error naming
 /// the field `prefix` + `name`.
-fn field_error(prefix: &str, e: &str) -> CliError {
+fn field_error(prefix: &str, e: &str) -> PartError {
     match e.split_once(": ") {
-        Some((name, what)) => input_err(format!("field `{prefix}{name}`: {what}")),
-        None => input_err(format!("field `{}`: {e}", prefix.trim_end_matches('.'))),
+        Some((name, what)) => invalid(format!("field `{prefix}{name}`: {what}")),
+        None => invalid(format!("field `{}`: {e}", prefix.trim_end_matches('.'))),
     }
 }
 
 impl PartFile {
     /// The `mesh` section as one of the common forms (`None` when absent).
-    pub fn mesh_spec(&self) -> Result<Option<MeshSpec>, CliError> {
+    pub fn mesh_spec(&self) -> Result<Option<MeshSpec>, PartError> {
         self.mesh
             .as_ref()
             .map(|v| {
                 serde_json::from_value(v.clone()).map_err(|_| {
-                    input_err("field `mesh`: expected {\"max_area\"}, {\"size\"}, {\"file\"} or {\"nodes\", \"triangles\"}")
+                    invalid("field `mesh`: expected {\"max_area\"}, {\"size\"}, {\"file\"} or {\"nodes\", \"triangles\"}")
                 })
             })
             .transpose()
     }
     /// The part's shape: `curve` or `outer` (+ `holes`), exactly one of them.
-    pub fn shape(&self) -> Result<Shape, CliError> {
+    pub fn shape(&self) -> Result<Shape, PartError> {
         match (&self.curve, &self.outer) {
-            (Some(_), Some(_)) => Err(input_err("give either `curve` or `outer`, not both")),
-            (None, None) => Err(input_err("the part needs a `curve` or an `outer` outline")),
+            (Some(_), Some(_)) => Err(invalid("give either `curve` or `outer`, not both")),
+            (None, None) => Err(invalid("the part needs a `curve` or an `outer` outline")),
             (Some(c), None) => {
                 if !self.holes.is_empty() {
-                    return Err(input_err(
+                    return Err(invalid(
                         "field `holes`: holes are supported for polygon parts only",
                     ));
                 }

@@ -12,7 +12,7 @@
 //! only conservatism is interval overestimation, which subdivision removes
 //! (unlike the paper's sufficient "i between u_l and u_c" surfaces).
 //!
-//! Each sign is proved by interval arithmetic ([`crate::part::interval`]:
+//! Each sign is proved by interval arithmetic ([`crate::geom::interval`]:
 //! enclosures of B and N over parameter intervals, mean-value tightened) and
 //! branch and bound: a box whose enclosure has the right sign is done;
 //! otherwise its centre is tested (a wrong sign there is a grasp of the box
@@ -22,8 +22,8 @@
 //! of the interval module.
 
 use super::{Boxes, Construction, fixed_boxes};
+use crate::geom::interval::{I, IVec};
 use crate::part::curve::Boundary;
-use crate::part::interval::{I, IVec};
 use std::cell::RefCell;
 use std::collections::HashMap;
 

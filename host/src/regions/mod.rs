@@ -25,6 +25,7 @@
 
 pub mod certify;
 pub mod polygon;
+pub mod report;
 pub mod svg;
 
 use crate::part::curve::Boundary;

@@ -2,17 +2,38 @@
 //! contacts (with a contact model and frame) or raw wrenches, and its
 //! conversion into fixel-core's wrench matrix with field-named errors.
 
-use crate::error::{CliError, input_err};
 use fixel_core::{Contact2, Contact3, ContactModel, Error, Frame, Wrenches};
 use serde::{Deserialize, Serialize};
-
-pub mod line;
 
 /// Wrench capacity of the host tools (see [`fixel_core::DEFAULT_CAPACITY`]).
 pub const CAPACITY: usize = fixel_core::DEFAULT_CAPACITY;
 
 /// The wrench matrix type the host uses: f64, [`CAPACITY`] wrenches.
 pub type HostWrenches = Wrenches<f64, CAPACITY>;
+
+/// Why a grasp cannot be turned into wrenches.
+#[derive(Debug, Clone, PartialEq)]
+pub enum GraspError {
+    /// The grasp as given is wrong: the message names the field and what is wrong.
+    Invalid(String),
+    /// fixel-core failed on a valid grasp (a numerical failure, not the input's fault).
+    Numerical(Error),
+}
+
+impl std::fmt::Display for GraspError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GraspError::Invalid(m) => f.write_str(m),
+            GraspError::Numerical(e) => write!(f, "analysis failed: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for GraspError {}
+
+fn invalid(msg: impl Into<String>) -> GraspError {
+    GraspError::Invalid(msg.into())
+}
 
 /// One contact: point and inward unit normal, 2 or 3 numbers each.
 #[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
@@ -66,7 +87,7 @@ pub trait WrenchSource {
         &self,
         normalize: bool,
         f: impl FnOnce(&Wrenches<f64, W>) -> R,
-    ) -> Result<R, CliError>;
+    ) -> Result<R, GraspError>;
 }
 
 impl WrenchSource for GraspIn {
@@ -77,25 +98,25 @@ impl WrenchSource for GraspIn {
         &self,
         normalize: bool,
         f: impl FnOnce(&Wrenches<f64, W>) -> R,
-    ) -> Result<R, CliError> {
+    ) -> Result<R, GraspError> {
         GraspIn::with_wrenches(self, normalize, f)
     }
 }
 
-impl WrenchSource for line::LineGrasp {
+impl WrenchSource for crate::io::batch_line::LineGrasp {
     fn wrench_count(&self) -> usize {
-        line::LineGrasp::wrench_count(self)
+        crate::io::batch_line::LineGrasp::wrench_count(self)
     }
     fn with_wrenches<const W: usize, R>(
         &self,
         normalize: bool,
         f: impl FnOnce(&Wrenches<f64, W>) -> R,
-    ) -> Result<R, CliError> {
-        line::LineGrasp::with_wrenches(self, normalize, f)
+    ) -> Result<R, GraspError> {
+        crate::io::batch_line::LineGrasp::with_wrenches(self, normalize, f)
     }
 }
 
-fn default_edges() -> u8 {
+pub(crate) fn default_edges() -> u8 {
     8
 }
 
@@ -145,7 +166,7 @@ pub struct GraspIn {
 
 impl GraspIn {
     /// The frame of the contacts, validated.
-    pub fn frame(&self) -> Result<Frame<f64>, CliError> {
+    pub fn frame(&self) -> Result<Frame<f64>, GraspError> {
         frame_of(self.torque_scale, self.reference_point.as_deref())
     }
 
@@ -162,7 +183,7 @@ impl GraspIn {
     /// Builds the wrench matrix at the host capacity. With `normalize`,
     /// contact normals are scaled to unit length first (a zero normal is
     /// still an error).
-    pub fn wrenches(&self, normalize: bool) -> Result<HostWrenches, CliError> {
+    pub fn wrenches(&self, normalize: bool) -> Result<HostWrenches, GraspError> {
         self.wrenches_in::<CAPACITY>(normalize)
     }
 
@@ -171,7 +192,7 @@ impl GraspIn {
     pub fn wrenches_in<const W: usize>(
         &self,
         normalize: bool,
-    ) -> Result<Wrenches<f64, W>, CliError> {
+    ) -> Result<Wrenches<f64, W>, GraspError> {
         self.with_wrenches(normalize, Wrenches::clone)
     }
 
@@ -181,12 +202,12 @@ impl GraspIn {
         &self,
         normalize: bool,
         f: impl FnOnce(&Wrenches<f64, W>) -> R,
-    ) -> Result<R, CliError> {
+    ) -> Result<R, GraspError> {
         match (&self.contacts, &self.wrenches) {
             (Some(_), Some(_)) => {
-                Err(input_err("give either `contacts` or `wrenches`, not both".to_string()))
+                Err(invalid("give either `contacts` or `wrenches`, not both".to_string()))
             }
-            (None, None) => Err(input_err(
+            (None, None) => Err(invalid(
                 "missing field: give `contacts` ([{\"p\": [...], \"n\": [...]}, ...]) or `wrenches` ([[...], ...])"
                     .to_string(),
             )),
@@ -203,25 +224,25 @@ impl GraspIn {
         cs: &[ContactIn],
         normalize: bool,
         f: impl FnOnce(&Wrenches<f64, W>) -> R,
-    ) -> Result<R, CliError> {
+    ) -> Result<R, GraspError> {
         let first = cs
             .first()
-            .ok_or_else(|| input_err("field `contacts`: is empty"))?;
+            .ok_or_else(|| invalid("field `contacts`: is empty"))?;
         let dim = first.p.len();
         if dim != 2 && dim != 3 {
-            return Err(input_err(format!(
+            return Err(invalid(format!(
                 "field `contacts[0].p`: must have 2 (planar) or 3 (spatial) numbers, has {dim}"
             )));
         }
         for (i, c) in cs.iter().enumerate() {
             if c.p.len() != dim {
-                return Err(input_err(format!(
+                return Err(invalid(format!(
                     "field `contacts[{i}].p`: has {} numbers but contacts[0].p has {dim}: all contacts must be planar or all spatial",
                     c.p.len()
                 )));
             }
             if c.n.len() != dim {
-                return Err(input_err(format!(
+                return Err(invalid(format!(
                     "field `contacts[{i}].n`: has {} numbers, expected {dim}",
                     c.n.len()
                 )));
@@ -261,11 +282,11 @@ pub fn wrench_count(model: ModelIn, spatial: bool, contacts: usize) -> usize {
 pub fn frame_of(
     torque_scale: Option<f64>,
     reference_point: Option<&[f64]>,
-) -> Result<Frame<f64>, CliError> {
+) -> Result<Frame<f64>, GraspError> {
     let mut frame = Frame::default();
     if let Some(l) = torque_scale {
         if !(l.is_finite() && l > 0.0) {
-            return Err(input_err(format!(
+            return Err(invalid(format!(
                 "field `torque_scale`: must be a finite number > 0, got {l}"
             )));
         }
@@ -273,7 +294,7 @@ pub fn frame_of(
     }
     if let Some(c) = reference_point {
         if !(c.len() == 2 || c.len() == 3) || !c.iter().all(|x| x.is_finite()) {
-            return Err(input_err(
+            return Err(invalid(
                 "field `reference_point`: must be 2 or 3 finite numbers".to_string(),
             ));
         }
@@ -303,7 +324,7 @@ pub fn planar_wrenches<const W: usize, R>(
     frame: Frame<f64>,
     normalize: bool,
     f: impl FnOnce(&Wrenches<f64, W>) -> R,
-) -> Result<R, CliError> {
+) -> Result<R, GraspError> {
     let res = if normalize {
         let v: Vec<Contact2<f64>> = cs
             .iter()
@@ -329,7 +350,7 @@ pub fn spatial_wrenches<const W: usize, R>(
     frame: Frame<f64>,
     normalize: bool,
     f: impl FnOnce(&Wrenches<f64, W>) -> R,
-) -> Result<R, CliError> {
+) -> Result<R, GraspError> {
     let res = if normalize {
         let v: Vec<Contact3<f64>> = cs
             .iter()
@@ -352,7 +373,7 @@ pub fn spatial_wrenches<const W: usize, R>(
 pub fn raw_wrenches<const W: usize, R>(
     rows: &[&[f64]],
     f: impl FnOnce(&Wrenches<f64, W>) -> R,
-) -> Result<R, CliError> {
+) -> Result<R, GraspError> {
     lend(&Wrenches::from_raw(rows), f, |e| {
         core_input_error(e, "wrenches")
     })
@@ -364,8 +385,8 @@ pub fn raw_wrenches<const W: usize, R>(
 fn lend<const W: usize, R>(
     res: &Result<Wrenches<f64, W>, Error>,
     f: impl FnOnce(&Wrenches<f64, W>) -> R,
-    name: impl FnOnce(Error) -> CliError,
-) -> Result<R, CliError> {
+    name: impl FnOnce(Error) -> GraspError,
+) -> Result<R, GraspError> {
     match res {
         Ok(g) => Ok(f(g)),
         Err(e) => Err(name(*e)),
@@ -374,13 +395,13 @@ fn lend<const W: usize, R>(
 
 /// A contact-conversion error, naming the contact; `normal(i)` gives the
 /// normal of contact i as given (for the length in the message).
-fn contact_error(e: Error, normal: impl Fn(usize) -> Option<Vec<f64>>) -> CliError {
+fn contact_error(e: Error, normal: impl Fn(usize) -> Option<Vec<f64>>) -> GraspError {
     match e {
         Error::NonUnitNormal { index } => {
             let l = normal(index)
                 .map(|n| n.iter().map(|x| x * x).sum::<f64>().sqrt())
                 .unwrap_or(f64::NAN);
-            input_err(format!(
+            invalid(format!(
                 "field `contacts[{index}].n`: not a unit vector (length {l}); give a unit normal or pass --normalize"
             ))
         }
@@ -389,29 +410,29 @@ fn contact_error(e: Error, normal: impl Fn(usize) -> Option<Vec<f64>>) -> CliErr
 }
 
 /// Turns a fixel-core validation error into a field-named input error.
-pub fn core_input_error(e: Error, field: &str) -> CliError {
+pub fn core_input_error(e: Error, field: &str) -> GraspError {
     match e {
-        Error::NonFinite { index } => input_err(format!(
+        Error::NonFinite { index } => invalid(format!(
             "field `{field}[{index}]`: a number is NaN or infinite"
         )),
-        Error::ZeroNormal { index } => input_err(format!(
+        Error::ZeroNormal { index } => invalid(format!(
             "field `{field}[{index}].n`: the normal has zero length"
         )),
         Error::Dimension {
             index,
             expected,
             found,
-        } => input_err(format!(
+        } => invalid(format!(
             "field `{field}[{index}]`: has {found} numbers, expected {expected} (all wrenches must have one dimension in 1..=6)"
         )),
-        Error::TooMany { given, capacity } => input_err(format!(
+        Error::TooMany { given, capacity } => invalid(format!(
             "field `{field}`: {given} wrenches would be generated, the capacity is {capacity}"
         )),
-        Error::Empty => input_err(format!("field `{field}`: is empty")),
-        Error::Parameter(what) => input_err(format!("field `model`: {what}")),
+        Error::Empty => invalid(format!("field `{field}`: is empty")),
+        Error::Parameter(what) => invalid(format!("field `model`: {what}")),
         Error::SoftFingerInPlane => {
-            input_err("field `model`: soft_finger needs 3-D contacts".to_string())
+            invalid("field `model`: soft_finger needs 3-D contacts".to_string())
         }
-        other => CliError::Internal(other.to_string()),
+        other => GraspError::Numerical(other),
     }
 }

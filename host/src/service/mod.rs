@@ -3,7 +3,7 @@
 //! [`Planner`] answers request frames with plan, ack or error frames (pure,
 //! no IPC: testable and benchmarkable on its own). Plans come from the
 //! planning capabilities available so far: closure and quality of given
-//! contacts ([`crate::cmd::closure::analyse`]), for a part of the catalog or
+//! contacts ([`crate::rigid::analysis::analyse`]), for a part of the catalog or
 //! for contacts sent by the controller. Plans are cached per part id.
 //!
 //! [`serve`] runs it as an iceoryx2 request/response server on
@@ -11,9 +11,8 @@
 //! and gaps in the tick sequence), cleans up after dead peers
 //! (`try_cleanup_dead_nodes`), and keeps going after any malformed frame.
 
-use crate::cmd::closure;
-use crate::error::{CliError, input_err};
-use crate::grasp::{ContactIn, GraspIn, ModelIn};
+use crate::rigid::analysis;
+use crate::rigid::grasp::{ContactIn, GraspError, GraspIn, ModelIn};
 use fixel_core::wire::{
     self, Ack, Band, Contact, ContactSet, ErrorCode, ErrorReply, Frame, MAX_CONTACTS, MAX_FRAME,
     Message, Model, PLANNER_NODE, Plan, PlannedContact, Request,
@@ -21,10 +20,12 @@ use fixel_core::wire::{
 use iceoryx2::prelude::*;
 use serde::Deserialize;
 use std::collections::HashMap;
-use std::path::Path;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
+
+/// The bundled scenario (examples/scenarios/square-block.json).
+pub const BUNDLED_SCENARIO: &str = include_str!("../../../examples/scenarios/square-block.json");
 
 /// How a plan's thresholds and bands are derived for a part.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -78,28 +79,6 @@ pub struct PartEntry {
     pub plan: PlanParams,
 }
 
-#[derive(Deserialize)]
-struct CatalogFile {
-    #[serde(default)]
-    part: Option<PartEntry>,
-    #[serde(default)]
-    parts: Vec<PartEntry>,
-}
-
-/// Reads parts from a scenario file (`"part": {...}`) or a catalog (`"parts": [...]`).
-pub fn load_catalog(path: &Path) -> Result<Vec<PartEntry>, CliError> {
-    let f: CatalogFile = crate::input::load(path)?;
-    let mut v = f.parts;
-    v.extend(f.part);
-    if v.is_empty() {
-        return Err(input_err(format!(
-            "{}: no `part` or `parts` field",
-            path.display()
-        )));
-    }
-    Ok(v)
-}
-
 /// Counters of a planner run.
 #[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
 pub struct Stats {
@@ -151,21 +130,15 @@ fn plan_from_grasp(
     if cs.is_empty() || cs.len() > MAX_CONTACTS {
         return Err(ErrorCode::Unsupported);
     }
-    let args = closure::Args {
-        files: Vec::new(),
-        batch: None,
-        threads: None,
-        json: true,
-        normalize: false,
-        no_epsilon: true,
-        epsilon_budget: fixel_core::DEFAULT_EPSILON_BUDGET,
-        only: None,
+    let opts = analysis::Options {
+        epsilon: false,
+        ..analysis::Options::default()
     };
-    let r = closure::analyse(grasp, &args).map_err(|e| match e {
-        CliError::Input(_) => ErrorCode::Unsupported,
-        CliError::Internal(_) => ErrorCode::Internal,
+    let r = analysis::analyse(grasp, &opts).map_err(|e| match e {
+        GraspError::Invalid(_) => ErrorCode::Unsupported,
+        GraspError::Numerical(_) => ErrorCode::Internal,
     })?;
-    if r.closure != "form" {
+    if r.closure != analysis::Verdict::Form {
         return Err(ErrorCode::NotClosed);
     }
     let margin = r.margin.unwrap_or(0.0);
@@ -373,10 +346,29 @@ impl Planner {
     }
 }
 
-/// The iceoryx2 configuration of `--domain` ([`fixel_link::domain_config`]);
-/// a bad domain is bad input.
-pub fn domain_config(domain: Option<&str>) -> Result<Config, CliError> {
-    fixel_link::domain_config(domain).map_err(|e| input_err(format!("--domain: {}", e.0)))
+/// Why the planner service could not run.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum ServiceError {
+    /// The iceoryx2 domain name is not usable (bad input).
+    Domain(String),
+    /// iceoryx2 failed to create a node, service or port.
+    Ipc(String),
+}
+
+impl std::fmt::Display for ServiceError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ServiceError::Domain(m) => write!(f, "--domain: {m}"),
+            ServiceError::Ipc(m) => write!(f, "iceoryx2: {m}"),
+        }
+    }
+}
+
+impl std::error::Error for ServiceError {}
+
+/// The iceoryx2 configuration of a domain ([`fixel_link::domain_config`]).
+pub fn domain_config(domain: Option<&str>) -> Result<Config, ServiceError> {
+    fixel_link::domain_config(domain).map_err(|e| ServiceError::Domain(e.0))
 }
 
 /// Removes a finished domain's one persistent file, iceoryx2's per-domain node
@@ -393,8 +385,8 @@ pub fn remove_domain_counter(domain: &str) {
     }
 }
 
-fn ipc_err(e: impl std::fmt::Debug) -> CliError {
-    CliError::Internal(format!("iceoryx2: {e:?}"))
+fn ipc_err(e: impl std::fmt::Debug) -> ServiceError {
+    ServiceError::Ipc(format!("{e:?}"))
 }
 
 /// How a polling loop waits after a poll that found nothing.
@@ -517,7 +509,7 @@ pub struct ServeOptions {
 }
 
 /// Runs the planner server until SIGINT / SIGTERM or `stop`. Returns its counters.
-pub fn serve(planner: &mut Planner, opts: ServeOptions) -> Result<Stats, CliError> {
+pub fn serve(planner: &mut Planner, opts: ServeOptions) -> Result<Stats, ServiceError> {
     let config = domain_config(opts.domain.as_deref())?;
     let node = NodeBuilder::new()
         .name(&NodeName::new(PLANNER_NODE).map_err(ipc_err)?)

@@ -6,7 +6,7 @@
 //! ([`fixel_core::vgrip::sensitivity_3d`]) and ranked by Q = max(R_x, R_y, R_z).
 //!
 //! **Phase II** places secondary supports under the sheet. The sheet is a
-//! Kirchhoff plate ([`crate::plate`], Morley triangles) held by the primary
+//! Kirchhoff plate ([`crate::fem::plate`], Morley triangles) held by the primary
 //! jaws (w = 0 at the nodes nearest the four groove contacts) and loaded by
 //! the weld and clamp forces. A support at node s adds the constraint
 //! w_s = 0 and may only push (its reaction must be ≥ 0, toward +z, the side
@@ -26,14 +26,16 @@
 //! so "none found" is then a proof that no fixture of that size exists on
 //! those sites.
 
-use crate::concave::{Concave, Polygon, concave_vertices, seg_dist};
 use crate::elastic::polytope::next_combination;
-use crate::error::{CliError, input_err};
-use crate::mesh::{Mesh, P2, mesh_polygon, point_in_polygon, polygon_area, validate_polygon};
-use crate::plate::{Plate, PlateFactor};
+use crate::fem::FemError;
+use crate::fem::mesh::{Mesh, MeshError, mesh_polygon};
+use crate::fem::plate::{Plate, PlateFactor};
+use crate::geom::{P2, PolygonError, point_in_polygon, polygon_area, validate_polygon};
+use crate::vgrip::{Concave, Polygon, concave_vertices, seg_dist};
 use fixel_core::vgrip::{Groove, Kind, sensitivity_3d, test};
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
+use std::fmt;
 use std::fmt::Write as _;
 use std::time::Instant;
 
@@ -228,12 +230,67 @@ pub struct Fixture {
     pub load_points: Vec<P2>,
 }
 
-fn bad(f: &str, m: &str) -> CliError {
-    input_err(format!("field `{f}`: {m}"))
+/// Why a sheet cannot be fixtured as asked.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum SheetError {
+    /// A field of the sheet file is out of range (bad input).
+    Invalid {
+        /// The field, as written in the sheet file.
+        field: String,
+        /// What is wrong with it.
+        problem: &'static str,
+    },
+    /// The outline or holes are not a valid polygon (bad input).
+    Polygon(PolygonError),
+    /// The sheet could not be meshed.
+    Mesh(MeshError),
+    /// The plate stiffness could not be assembled or factored.
+    Fem(FemError),
+    /// Phase I found primary pairs, but none could be modelled on the plate.
+    NoPrimaryModelled,
+}
+
+impl fmt::Display for SheetError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SheetError::Invalid { field, problem } => write!(f, "field `{field}`: {problem}"),
+            SheetError::Polygon(e) => write!(f, "{e}"),
+            SheetError::Mesh(e) => write!(f, "{e}"),
+            SheetError::Fem(e) => write!(f, "{e}"),
+            SheetError::NoPrimaryModelled => f.write_str("no primary pair could be modelled"),
+        }
+    }
+}
+
+impl std::error::Error for SheetError {}
+
+impl From<PolygonError> for SheetError {
+    fn from(e: PolygonError) -> Self {
+        SheetError::Polygon(e)
+    }
+}
+
+impl From<MeshError> for SheetError {
+    fn from(e: MeshError) -> Self {
+        SheetError::Mesh(e)
+    }
+}
+
+impl From<FemError> for SheetError {
+    fn from(e: FemError) -> Self {
+        SheetError::Fem(e)
+    }
+}
+
+fn bad(field: &str, problem: &'static str) -> SheetError {
+    SheetError::Invalid {
+        field: field.to_string(),
+        problem,
+    }
 }
 
 /// A region polygon (stay-in, stay-out, tolerance zone): at least 3 finite points.
-fn region(r: &[P2], field: &str) -> Result<(), CliError> {
+fn region(r: &[P2], field: &str) -> Result<(), SheetError> {
     if r.len() < 3 {
         return Err(bad(field, "a region needs at least 3 vertices"));
     }
@@ -248,7 +305,7 @@ fn region(r: &[P2], field: &str) -> Result<(), CliError> {
 
 impl SheetFile {
     /// Checks the fields.
-    pub fn validate(&self) -> Result<(), CliError> {
+    pub fn validate(&self) -> Result<(), SheetError> {
         validate_polygon(&self.outer, &self.holes)?;
         let m = &self.material;
         if !(m.youngs_modulus.is_finite() && m.youngs_modulus > 0.0) {
@@ -415,7 +472,7 @@ fn nearest_node(nodes: &[P2], p: P2) -> usize {
 /// jaw are inserted into the hole outlines first, so that the primary jaws
 /// constrain mesh nodes exactly at their contacts (two distinct nodes per
 /// jaw, which is what grounds the plate's rotation about the jaw line).
-pub fn sheet_mesh(sheet: &SheetFile) -> Result<Mesh, CliError> {
+pub fn sheet_mesh(sheet: &SheetFile) -> Result<Mesh, MeshError> {
     let area = polygon_area(&sheet.outer).abs();
     let max_area = sheet.max_area.unwrap_or(area / 1500.0);
     let cv = concave_vertices(&sheet.polygon(), sheet.jaw_radius);
@@ -476,7 +533,7 @@ impl Phase2 {
         plate: &Plate,
         jaw_points: &[P2],
         progress: &dyn Fn(&str),
-    ) -> Result<(Phase2, PlateFactor), CliError> {
+    ) -> Result<(Phase2, PlateFactor), SheetError> {
         let nodes = &plate.mesh.nodes;
         let n = nodes.len();
         let mut jaw_nodes: Vec<usize> =
@@ -907,7 +964,7 @@ pub fn plan(
     sheet: &SheetFile,
     progress: &dyn Fn(&str),
     tick: &dyn Fn(usize),
-) -> Result<Fixture, CliError> {
+) -> Result<Fixture, SheetError> {
     let t0 = Instant::now();
     sheet.validate()?;
     progress("Phase I: primary jaw pairs");
@@ -1016,9 +1073,7 @@ pub fn plan(
         )
     };
     let Some((pr, e, set, _, p2)) = fallback else {
-        return Err(CliError::Internal(
-            "no primary pair could be modelled".into(),
-        ));
+        return Err(SheetError::NoPrimaryModelled);
     };
     Ok(finish(
         sheet,

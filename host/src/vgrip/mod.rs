@@ -16,7 +16,9 @@
 //! segments), lie in free space, keep distance ≥ r from every other edge, and
 //! two jaws of a grip must not overlap.
 
-use crate::mesh::{P2, point_in_polygon, polygon_area};
+pub mod report;
+
+use crate::geom::{P2, point_in_polygon, polygon_area};
 use fixel_core::vgrip::{Kind, Notch, sensitivity, sensitivity_closed_form, test};
 
 /// A polygon with holes: the part's material is inside `outer` and outside every hole.

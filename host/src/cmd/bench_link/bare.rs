@@ -12,7 +12,7 @@
 use super::wait::{GIVE_UP, Wait, poll_until};
 use super::{internal, ns_per_call, ready};
 use crate::error::CliError;
-use crate::planner::{Poll, ServerWait, domain_config};
+use crate::service::{Poll, ServerWait, domain_config};
 use fixel_link::PlanService;
 use iceoryx2::port::client::Client as IxClient;
 use iceoryx2::port::listener::Listener;

@@ -38,9 +38,10 @@ mod wait;
 
 pub use wait::Wait;
 
-use crate::cmd::demo::BUNDLED_SCENARIO;
 use crate::error::CliError;
-use crate::planner::{Planner, Poll, domain_config, load_catalog};
+use crate::io::load_catalog;
+use crate::service::BUNDLED_SCENARIO;
+use crate::service::{Planner, Poll, domain_config};
 use fixel_core::wire::{
     self, Checks, Frame, MAX_FRAME, Message, Request, SafeReason, State, Telemetry,
 };
@@ -228,7 +229,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let domain = format!("fixel_bench_{}_", std::process::id());
     let scenario = ScenarioFile::new("serve")?;
     let r = bench(args, &domain, &scenario.0);
-    crate::planner::remove_domain_counter(&domain);
+    crate::service::remove_domain_counter(&domain);
     r
 }
 

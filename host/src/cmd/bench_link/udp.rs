@@ -9,7 +9,7 @@
 use super::wait::{GIVE_UP, Wait, poll_until};
 use super::{internal, ready};
 use crate::error::CliError;
-use crate::planner::{Planner, ServerWait};
+use crate::service::{Planner, ServerWait};
 use fixel_core::wire::MAX_FRAME;
 use std::io::ErrorKind;
 use std::net::UdpSocket;

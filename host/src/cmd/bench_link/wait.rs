@@ -1,6 +1,6 @@
 //! How each end of a benchmarked link waits for the other's message.
 
-use crate::planner::{Backoff, Poll};
+use crate::service::{Backoff, Poll};
 use std::time::{Duration, Instant};
 
 /// A waiting strategy of the benchmark: one of the link's [`Poll`]

@@ -16,8 +16,9 @@
 
 use super::{Args, emit};
 use crate::error::{CliError, input_err};
-use crate::grasp::{CAPACITY, GRASP_KEYS, GraspIn, line};
-use crate::input::{Format, from_json_str, reject_unknown_keys};
+use crate::io::batch_line as line;
+use crate::io::{Format, from_json_str, reject_unknown_keys};
+use crate::rigid::grasp::{GRASP_KEYS, GraspIn};
 use std::io::{Read, Write};
 use std::path::Path;
 use std::sync::{Mutex, MutexGuard, PoisonError};
@@ -474,13 +475,20 @@ fn batch_line(
 ) -> Result<(), CliError> {
     let label = LineLabel(lineno);
     if fast.parse(line) {
-        return super::by_capacity!(fast.wrench_count(), emit, &*fast, args, &label, out);
+        return crate::rigid::analysis::by_capacity!(
+            fast.wrench_count(),
+            emit,
+            &*fast,
+            args,
+            &label,
+            out
+        );
     }
     let text =
         std::str::from_utf8(line).map_err(|e| input_err(format!("the line is not UTF-8: {e}")))?;
     let g: GraspIn = from_json_str(text)?;
     reject_unknown_keys(text, Format::Json, &GRASP_KEYS)?;
-    super::by_capacity!(g.wrench_count(), emit, &g, args, &label, out)
+    crate::rigid::analysis::by_capacity!(g.wrench_count(), emit, &g, args, &label, out)
 }
 
 /// "line k", formatted only when needed.

@@ -17,7 +17,8 @@
 //! (with its separator) is one fixed-size copy, and no write updates or
 //! checks the `Vec`'s length and capacity.
 
-use super::{Parts, epsilon_fields, verdict_name, warnings};
+use super::Parts;
+use crate::rigid::analysis::{Verdict, epsilon_fields, warnings};
 use fixel_core::Wrenches;
 use std::ops::Range;
 
@@ -74,7 +75,7 @@ pub(super) fn write<const W: usize>(out: &mut Vec<u8>, g: &Wrenches<f64, W>, p: 
     match c {
         Some(c) => {
             o.lit("{\"closure\":\"");
-            o.short(verdict_name(c.verdict).as_bytes());
+            o.short(Verdict::from(c.verdict).name().as_bytes());
             o.byte(b'"');
         }
         None => o.lit("{\"closure\":null"),

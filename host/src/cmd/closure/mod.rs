@@ -1,12 +1,10 @@
 //! `fixel closure`: form / relative form closure and quality of a grasp.
 
 use crate::error::{CliError, input_err};
-use crate::grasp::{CAPACITY, GRASP_KEYS, GraspIn, WrenchSource};
-use crate::input::load_known;
-use fixel_core::{
-    Analysis, Closure, Epsilon, Error, Options, SimplexGrasp, Singular, Verdict, Wrenches, analyze,
-};
-use serde::Serialize;
+use crate::io::load_known;
+use crate::rigid::analysis::{self, Options, Report, Verdict, by_capacity};
+use crate::rigid::grasp::{GRASP_KEYS, GraspIn, WrenchSource};
+use fixel_core::{Analysis, Closure, Epsilon, Error, SimplexGrasp, Singular, Wrenches, analyze};
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -56,88 +54,10 @@ pub enum Only {
     Epsilon,
 }
 
-/// The JSON report of one grasp (field names are the CLI contract).
-#[derive(Serialize, Debug, Clone, PartialEq)]
-pub struct Report {
-    /// "form" | "relative" | "none".
-    pub closure: &'static str,
-    /// Wrench-space dimension n.
-    pub dim: usize,
-    /// Rank r of G.
-    pub rank: usize,
-    /// rank == dim.
-    pub c_determinate: bool,
-    /// t* = max t s.t. Gλ = 0, Σλ = 1, λ ≥ t; null when 0 ∉ conv G.
-    pub margin: Option<f64>,
-    /// The LP's maximizing λ (one per wrench), null when 0 ∉ conv G.
-    pub forces: Option<Vec<f64>>,
-    /// Whether the grasp is a simplex grasp (m = r + 1, affinely independent).
-    pub simplex: bool,
-    /// The simplex grasp's unique inner-force distribution (Σλ = 1).
-    pub inner_forces: Option<Vec<f64>>,
-    /// Minimax index {max, min} of the inner forces.
-    pub mmi: Option<Mmi>,
-    /// Volume measure |det G̃| / r!.
-    pub volume: Option<f64>,
-    /// Ferrari–Canny epsilon (0 unless form closed; null when skipped or over budget).
-    pub epsilon: Option<f64>,
-    /// Unit normal of the GWS facet nearest the origin (the weakest direction).
-    pub epsilon_direction: Option<Vec<f64>>,
-    /// Smallest singular value of G.
-    pub sigma_min: f64,
-    /// Largest singular value of G.
-    pub sigma_max: f64,
-    /// sigma_min / sigma_max.
-    pub isotropy: f64,
-    /// A unit twist no contact resists ((v, ω) for contacts, d for raw wrenches); null when form closed.
-    pub escape_twist: Option<Vec<f64>>,
-    /// Number of wrenches m.
-    pub wrenches: usize,
-    /// Torque length scale L used.
-    pub torque_scale: f64,
-    /// Anything the user should know (e.g. epsilon skipped).
-    pub warnings: Vec<String>,
-}
-
-/// Minimax index.
-#[derive(Serialize, Debug, Clone, Copy, PartialEq)]
-pub struct Mmi {
-    /// max λ_i.
-    pub max: f64,
-    /// min λ_i.
-    pub min: f64,
-}
-
-/// Analyses one grasp input: the full report (`only` is not consulted; it
-/// applies to the JSON output of `fixel closure`).
-pub fn analyse(grasp: &GraspIn, args: &Args) -> Result<Report, CliError> {
-    by_capacity!(grasp.wrench_count(), report_of, grasp, args)
-}
-
-/// Calls `$f::<W>(args...)` with the smallest capacity W that holds
-/// `$count` wrenches: the analysis is the same, but small grasps then clear
-/// and copy less stack.
-macro_rules! by_capacity {
-    ($count:expr, $f:ident, $($arg:expr),*) => {
-        match $count {
-            0..=8 => $f::<8, _>($($arg),*),
-            9..=16 => $f::<16, _>($($arg),*),
-            17..=32 => $f::<32, _>($($arg),*),
-            _ => $f::<CAPACITY, _>($($arg),*),
-        }
-    };
-}
-use by_capacity;
-
-fn report_of<const W: usize, S: WrenchSource>(src: &S, args: &Args) -> Result<Report, CliError> {
-    src.with_wrenches::<W, _>(args.normalize, |g| {
-        let a = analyze(g, &options(args)).map_err(|e| analysis_failed(&e))?;
-        Ok(report(g, &a))
-    })?
-}
-
-fn options(args: &Args) -> Options {
+/// The library's options for these arguments.
+pub fn options(args: &Args) -> Options {
     Options {
+        normalize: args.normalize,
         epsilon: !args.no_epsilon,
         epsilon_budget: args.epsilon_budget,
     }
@@ -179,7 +99,7 @@ fn compute<const W: usize, R>(
 ) -> Result<R, CliError> {
     Ok(match args.only {
         None => {
-            let a = analyze(g, &options(args));
+            let a = analyze(g, &options(args).core());
             f(&a.as_ref().map_err(analysis_failed)?.into())
         }
         Some(Only::Closure) => {
@@ -203,88 +123,6 @@ fn compute<const W: usize, R>(
     })
 }
 
-/// "form" | "relative" | "none".
-fn verdict_name(v: Verdict) -> &'static str {
-    match v {
-        Verdict::Form => "form",
-        Verdict::Relative { .. } => "relative",
-        Verdict::NotClosed => "none",
-    }
-}
-
-/// The reported epsilon and its direction: the value when computed, the
-/// direction (first `n` components) only when the value is positive.
-fn epsilon_fields(
-    e: Option<&Result<Epsilon<f64>, Error>>,
-    n: usize,
-) -> (Option<f64>, Option<&[f64]>) {
-    match e {
-        Some(Ok(e)) => (
-            Some(e.value),
-            if e.value > 0.0 {
-                e.direction.get(..n)
-            } else {
-                None
-            },
-        ),
-        _ => (None, None),
-    }
-}
-
-/// The warnings of a report (no allocation when there are none).
-fn warnings<const W: usize>(
-    c: Option<&Closure<f64, W>>,
-    e: Option<&Result<Epsilon<f64>, Error>>,
-) -> Vec<String> {
-    let mut out = Vec::new();
-    if let Some(Err(e)) = e {
-        out.push(format!(
-            "epsilon not computed: {e} (raise --epsilon-budget)"
-        ));
-    }
-    if let Some(c) = c {
-        if c.verdict == Verdict::NotClosed && c.margin.is_some_and(|t| t > 0.0) {
-            out.push(format!(
-                "margin {:.3e} is within the tolerance of zero: treated as not closed",
-                c.margin.unwrap_or(0.0)
-            ));
-        }
-    }
-    out
-}
-
-fn report<const W: usize>(g: &Wrenches<f64, W>, a: &Analysis<f64, W>) -> Report {
-    let n = g.dim();
-    let m = g.len();
-    let c = &a.closure;
-    let (epsilon, epsilon_direction) = epsilon_fields(a.epsilon.as_ref(), n);
-    let simplex = a.simplex;
-    Report {
-        closure: verdict_name(c.verdict),
-        dim: n,
-        rank: c.rank,
-        c_determinate: c.c_determinate,
-        margin: c.margin,
-        forces: c.forces.map(|f| f[..m].to_vec()),
-        simplex: simplex.is_some(),
-        inner_forces: simplex.map(|s| s.lambda[..s.len].to_vec()),
-        mmi: simplex.map(|s| Mmi {
-            max: s.max,
-            min: s.min,
-        }),
-        volume: simplex.map(|s| s.volume),
-        epsilon,
-        epsilon_direction: epsilon_direction.map(<[f64]>::to_vec),
-        sigma_min: a.singular.min,
-        sigma_max: a.singular.max,
-        isotropy: a.singular.isotropy,
-        escape_twist: c.escape_twist.map(|d| d[..n].to_vec()),
-        wrenches: m,
-        torque_scale: g.torque_scale(),
-        warnings: warnings(Some(c), a.epsilon.as_ref()),
-    }
-}
-
 /// Analyses one grasp and appends its output line (without newline) to `out`:
 /// the JSON report with `--json`, else a one-line summary.
 fn emit<const W: usize, S: WrenchSource>(
@@ -301,7 +139,7 @@ fn emit<const W: usize, S: WrenchSource>(
                 let _ = write!(
                     out,
                     "{label}: {} (rank {}/{}, margin {})",
-                    verdict_name(c.verdict),
+                    Verdict::from(c.verdict).name(),
                     c.rank,
                     c.dim,
                     c.margin.map_or("none".to_string(), |t| format!("{t:.6}"))
@@ -339,7 +177,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                 .map_err(|e| e.at(&name))?;
             buf.push(b'\n');
         } else {
-            let r = analyse(&grasp, args).map_err(|e| e.at(&name))?;
+            let r = analysis::analyse(&grasp, &options(args))
+                .map_err(|e| CliError::from(e).at(&name))?;
             buf.extend_from_slice(human(&r, &name).as_bytes());
         }
         out.write_all(&buf).map_err(io)?;
@@ -351,12 +190,12 @@ pub fn run(args: &Args) -> Result<(), CliError> {
 pub fn human(r: &Report, name: &str) -> String {
     let mut s = String::new();
     let verdict = match r.closure {
-        "form" => "FORM CLOSED".to_string(),
-        "relative" => format!(
+        Verdict::Form => "FORM CLOSED".to_string(),
+        Verdict::Relative => format!(
             "RELATIVELY FORM CLOSED in a {}-dimensional subspace",
             r.rank
         ),
-        _ => "NOT CLOSED".to_string(),
+        Verdict::NotClosed => "NOT CLOSED".to_string(),
     };
     s += &format!("{name}: {verdict}\n");
     s += &format!(
@@ -406,8 +245,9 @@ fn fmt_vec(v: &[f64]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grasp::{ContactIn, ModelIn, line};
-    use crate::input::from_json_str;
+    use crate::io::batch_line as line;
+    use crate::io::from_json_str;
+    use crate::rigid::grasp::{ContactIn, ModelIn};
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -504,13 +344,15 @@ mod tests {
         let mut seen_warning = false;
         for (k, g) in grasps.iter().enumerate() {
             for budget in [fixel_core::DEFAULT_EPSILON_BUDGET, 2] {
-                let w = g.wrenches_in::<CAPACITY>(false).expect("valid grasp");
-                let opts = Options {
+                let w = g
+                    .wrenches_in::<{ crate::rigid::grasp::CAPACITY }>(false)
+                    .expect("valid grasp");
+                let opts = fixel_core::Options {
                     epsilon: k % 7 != 3,
                     epsilon_budget: budget,
                 };
                 let a = analyze(&w, &opts).expect("analysis");
-                let r = report(&w, &a);
+                let r = crate::rigid::analysis::report(&w, &a);
                 seen_warning |= !r.warnings.is_empty();
                 let mut mine = Vec::new();
                 json::write(&mut mine, &w, &Parts::from(&a));

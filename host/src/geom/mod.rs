@@ -1,0 +1,283 @@
+//! Plane geometry shared by every planner: points, orientation, segment
+//! intersection, point-in-polygon, polygon areas and the validation of a
+//! polygon with holes ([`validate_polygon`], typed [`PolygonError`]).
+
+pub mod interval;
+
+use std::fmt;
+
+/// A 2-D point.
+pub type P2 = [f64; 2];
+
+/// Twice the signed area of (a, b, c).
+pub fn cross3(a: P2, b: P2, c: P2) -> f64 {
+    (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+}
+
+/// Signed area of a closed polygon (positive = counter-clockwise).
+pub fn polygon_area(p: &[P2]) -> f64 {
+    let n = p.len();
+    let mut s = 0.0;
+    for i in 0..n {
+        let a = p[i];
+        let b = p[(i + 1) % n];
+        s += a[0] * b[1] - a[1] * b[0];
+    }
+    0.5 * s
+}
+
+/// Whether segments ab and cd intersect (touching counts).
+pub fn segments_intersect(a: P2, b: P2, c: P2, d: P2) -> bool {
+    let d1 = cross3(c, d, a);
+    let d2 = cross3(c, d, b);
+    let d3 = cross3(a, b, c);
+    let d4 = cross3(a, b, d);
+    if ((d1 > 0.0 && d2 < 0.0) || (d1 < 0.0 && d2 > 0.0))
+        && ((d3 > 0.0 && d4 < 0.0) || (d3 < 0.0 && d4 > 0.0))
+    {
+        return true;
+    }
+    let on = |p: P2, q: P2, r: P2| {
+        r[0] >= p[0].min(q[0])
+            && r[0] <= p[0].max(q[0])
+            && r[1] >= p[1].min(q[1])
+            && r[1] <= p[1].max(q[1])
+    };
+    (d1 == 0.0 && on(c, d, a))
+        || (d2 == 0.0 && on(c, d, b))
+        || (d3 == 0.0 && on(a, b, c))
+        || (d4 == 0.0 && on(a, b, d))
+}
+
+/// Whether p is strictly inside the polygon (even-odd rule; boundary is not inside).
+pub fn point_in_polygon(p: P2, poly: &[P2]) -> bool {
+    let n = poly.len();
+    let mut inside = false;
+    for i in 0..n {
+        let a = poly[i];
+        let b = poly[(i + 1) % n];
+        if (a[1] > p[1]) != (b[1] > p[1]) {
+            let x = a[0] + (p[1] - a[1]) / (b[1] - a[1]) * (b[0] - a[0]);
+            if x > p[0] {
+                inside = !inside;
+            }
+        }
+    }
+    inside
+}
+
+fn ring_name(k: usize) -> String {
+    if k == 0 {
+        "outer".to_string()
+    } else {
+        format!("holes[{}]", k - 1)
+    }
+}
+
+/// Validates a polygon with holes: enough vertices, finite, non-zero area, no
+/// self-intersection, holes strictly inside the outer boundary and disjoint.
+pub fn validate_polygon(outer: &[P2], holes: &[Vec<P2>]) -> Result<(), PolygonError> {
+    let mut rings: Vec<&[P2]> = vec![outer];
+    rings.extend(holes.iter().map(|h| h.as_slice()));
+    let diag = bbox_diag(outer).max(1e-300);
+    for (k, r) in rings.iter().enumerate() {
+        let name = ring_name(k);
+        if r.len() < 3 {
+            return Err(PolygonError::TooFewVertices {
+                ring: name,
+                got: r.len(),
+            });
+        }
+        if let Some(i) = r
+            .iter()
+            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(PolygonError::NotFinite {
+                ring: name,
+                vertex: i,
+            });
+        }
+        let n = r.len();
+        for i in 0..n {
+            let (a, b) = (r[i], r[(i + 1) % n]);
+            if (a[0] - b[0]).hypot(a[1] - b[1]) <= 1e-14 * diag {
+                return Err(PolygonError::ZeroLengthEdge {
+                    ring: name,
+                    vertex: i,
+                    next: (i + 1) % n,
+                });
+            }
+            for j in i + 1..n {
+                // skip adjacent edges (they share a vertex)
+                if j == i + 1 || (i == 0 && j == n - 1) {
+                    continue;
+                }
+                let (c, d) = (r[j], r[(j + 1) % n]);
+                if segments_intersect(a, b, c, d) {
+                    return Err(PolygonError::SelfIntersecting {
+                        ring: name,
+                        edges: [(i, (i + 1) % n), (j, (j + 1) % n)],
+                    });
+                }
+            }
+        }
+    }
+    for (k, r) in rings.iter().enumerate() {
+        if polygon_area(r).abs() <= 1e-14 * diag * diag {
+            return Err(PolygonError::ZeroArea { ring: ring_name(k) });
+        }
+    }
+    // holes inside outer, not crossing it or each other, not nested
+    for (h, hole) in holes.iter().enumerate() {
+        let name = format!("holes[{h}]");
+        if let Some(i) = hole.iter().position(|p| !point_in_polygon(*p, outer)) {
+            return Err(PolygonError::HoleOutside {
+                hole: name,
+                vertex: i,
+            });
+        }
+        for (k, other) in rings.iter().enumerate() {
+            if k == h + 1 {
+                continue;
+            }
+            if rings_cross(hole, other) {
+                return Err(PolygonError::HoleCrosses {
+                    hole: name,
+                    other: ring_name(k),
+                });
+            }
+            if k > 0 && point_in_polygon(hole[0], other) {
+                return Err(PolygonError::NestedHole {
+                    hole: name,
+                    other: ring_name(k),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+fn rings_cross(a: &[P2], b: &[P2]) -> bool {
+    let (na, nb) = (a.len(), b.len());
+    for i in 0..na {
+        for j in 0..nb {
+            if segments_intersect(a[i], a[(i + 1) % na], b[j], b[(j + 1) % nb]) {
+                return true;
+            }
+        }
+    }
+    false
+}
+
+pub(crate) fn bbox_diag(p: &[P2]) -> f64 {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for q in p {
+        for d in 0..2 {
+            lo[d] = lo[d].min(q[d]);
+            hi[d] = hi[d].max(q[d]);
+        }
+    }
+    (hi[0] - lo[0]).hypot(hi[1] - lo[1])
+}
+
+/// Why a polygon with holes is not a valid part outline. Rings are named as
+/// in the part file: `outer`, `holes[k]`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum PolygonError {
+    /// Fewer than three vertices.
+    TooFewVertices {
+        /// The ring.
+        ring: String,
+        /// How many it has.
+        got: usize,
+    },
+    /// A vertex with a NaN or infinite coordinate.
+    NotFinite {
+        /// The ring.
+        ring: String,
+        /// The vertex index.
+        vertex: usize,
+    },
+    /// Two consecutive vertices coincide.
+    ZeroLengthEdge {
+        /// The ring.
+        ring: String,
+        /// The first vertex.
+        vertex: usize,
+        /// The next one.
+        next: usize,
+    },
+    /// Two non-adjacent edges of one ring cross or touch.
+    SelfIntersecting {
+        /// The ring.
+        ring: String,
+        /// The two edges, as vertex pairs.
+        edges: [(usize, usize); 2],
+    },
+    /// The ring encloses no area.
+    ZeroArea {
+        /// The ring.
+        ring: String,
+    },
+    /// A hole vertex lies outside the outer boundary (or on it).
+    HoleOutside {
+        /// The hole.
+        hole: String,
+        /// The vertex index.
+        vertex: usize,
+    },
+    /// A hole's boundary crosses another ring.
+    HoleCrosses {
+        /// The hole.
+        hole: String,
+        /// The ring it crosses.
+        other: String,
+    },
+    /// A hole lies inside another hole.
+    NestedHole {
+        /// The inner hole.
+        hole: String,
+        /// The hole around it.
+        other: String,
+    },
+}
+
+impl fmt::Display for PolygonError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        use PolygonError as E;
+        match self {
+            E::TooFewVertices { ring, got } => write!(
+                f,
+                "field `{ring}`: a polygon needs at least 3 vertices, got {got}"
+            ),
+            E::NotFinite { ring, vertex } => {
+                write!(f, "field `{ring}[{vertex}]`: not a finite point")
+            }
+            E::ZeroLengthEdge { ring, vertex, next } => write!(
+                f,
+                "field `{ring}`: vertices {vertex} and {next} coincide (zero-length edge)"
+            ),
+            E::SelfIntersecting {
+                ring,
+                edges: [(a, b), (c, d)],
+            } => write!(
+                f,
+                "field `{ring}`: boundary is self-intersecting (edge {a}–{b} crosses edge {c}–{d})"
+            ),
+            E::ZeroArea { ring } => write!(f, "field `{ring}`: polygon has zero area"),
+            E::HoleOutside { hole, vertex } => write!(
+                f,
+                "field `{hole}[{vertex}]`: hole vertex lies outside the part (or on its boundary)"
+            ),
+            E::HoleCrosses { hole, other } => {
+                write!(f, "field `{hole}`: hole boundary intersects `{other}`")
+            }
+            E::NestedHole { hole, other } => write!(
+                f,
+                "field `{hole}`: hole lies inside `{other}` (nested holes are not supported)"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for PolygonError {}

@@ -1,0 +1,231 @@
+//! The closure and quality analysis of one rigid grasp, as a library call:
+//! [`analyse`] takes a [`GraspIn`] and [`Options`] and gives a typed
+//! [`Report`] (the same fields `fixel closure --json` prints).
+
+use crate::rigid::grasp::{GraspError, GraspIn, WrenchSource};
+use fixel_core::{Analysis, Closure, Epsilon, Error, Verdict as CoreVerdict, Wrenches, analyze};
+use serde::Serialize;
+
+/// Whether the contacts hold the part.
+#[derive(Serialize, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Form closure: the wrenches positively span the whole wrench space.
+    #[serde(rename = "form")]
+    Form,
+    /// Relative form closure: form closure within the span of the wrenches
+    /// (a subspace of dimension [`Report::rank`]).
+    #[serde(rename = "relative")]
+    Relative,
+    /// Not closed: some twist is resisted by no contact.
+    #[serde(rename = "none")]
+    NotClosed,
+}
+
+impl Verdict {
+    /// The verdict's name in the CLI's JSON: `"form"`, `"relative"` or `"none"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Form => "form",
+            Verdict::Relative => "relative",
+            Verdict::NotClosed => "none",
+        }
+    }
+}
+
+impl From<CoreVerdict> for Verdict {
+    fn from(v: CoreVerdict) -> Self {
+        match v {
+            CoreVerdict::Form => Verdict::Form,
+            CoreVerdict::Relative { .. } => Verdict::Relative,
+            CoreVerdict::NotClosed => Verdict::NotClosed,
+        }
+    }
+}
+
+/// What [`analyse`] computes and how it reads the grasp.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Options {
+    /// Scale contact normals to unit length instead of rejecting non-unit ones.
+    pub normalize: bool,
+    /// Compute the Ferrari–Canny epsilon (the costliest metric for many wrenches).
+    pub epsilon: bool,
+    /// Largest number of facet candidates the epsilon may examine.
+    pub epsilon_budget: u64,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            normalize: false,
+            epsilon: true,
+            epsilon_budget: fixel_core::DEFAULT_EPSILON_BUDGET,
+        }
+    }
+}
+
+impl Options {
+    /// fixel-core's options for these.
+    pub fn core(&self) -> fixel_core::Options {
+        fixel_core::Options {
+            epsilon: self.epsilon,
+            epsilon_budget: self.epsilon_budget,
+        }
+    }
+}
+
+/// The JSON report of one grasp (field names are the CLI contract).
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct Report {
+    /// The closure verdict (`"form"`, `"relative"` or `"none"` in JSON).
+    pub closure: Verdict,
+    /// Wrench-space dimension n.
+    pub dim: usize,
+    /// Rank r of G.
+    pub rank: usize,
+    /// rank == dim.
+    pub c_determinate: bool,
+    /// t* = max t s.t. Gλ = 0, Σλ = 1, λ ≥ t; null when 0 ∉ conv G.
+    pub margin: Option<f64>,
+    /// The LP's maximizing λ (one per wrench), null when 0 ∉ conv G.
+    pub forces: Option<Vec<f64>>,
+    /// Whether the grasp is a simplex grasp (m = r + 1, affinely independent).
+    pub simplex: bool,
+    /// The simplex grasp's unique inner-force distribution (Σλ = 1).
+    pub inner_forces: Option<Vec<f64>>,
+    /// Minimax index {max, min} of the inner forces.
+    pub mmi: Option<Mmi>,
+    /// Volume measure |det G̃| / r!.
+    pub volume: Option<f64>,
+    /// Ferrari–Canny epsilon (0 unless form closed; null when skipped or over budget).
+    pub epsilon: Option<f64>,
+    /// Unit normal of the GWS facet nearest the origin (the weakest direction).
+    pub epsilon_direction: Option<Vec<f64>>,
+    /// Smallest singular value of G.
+    pub sigma_min: f64,
+    /// Largest singular value of G.
+    pub sigma_max: f64,
+    /// sigma_min / sigma_max.
+    pub isotropy: f64,
+    /// A unit twist no contact resists ((v, ω) for contacts, d for raw wrenches); null when form closed.
+    pub escape_twist: Option<Vec<f64>>,
+    /// Number of wrenches m.
+    pub wrenches: usize,
+    /// Torque length scale L used.
+    pub torque_scale: f64,
+    /// Anything the user should know (e.g. epsilon skipped).
+    pub warnings: Vec<String>,
+}
+
+/// Minimax index.
+#[derive(Serialize, Debug, Clone, Copy, PartialEq)]
+pub struct Mmi {
+    /// max λ_i.
+    pub max: f64,
+    /// min λ_i.
+    pub min: f64,
+}
+
+/// Analyses one grasp: closure verdict, margin, forces, simplex measures,
+/// singular values, epsilon (unless [`Options::epsilon`] is off) and the
+/// escape twist. Bad input is [`GraspError::Invalid`], naming the field.
+pub fn analyse(grasp: &GraspIn, opts: &Options) -> Result<Report, GraspError> {
+    by_capacity!(grasp.wrench_count(), report_of, grasp, opts)
+}
+
+/// Calls `$f::<W>(args...)` with the smallest capacity W that holds
+/// `$count` wrenches: the analysis is the same, but small grasps then clear
+/// and copy less stack.
+macro_rules! by_capacity {
+    ($count:expr, $f:ident, $($arg:expr),*) => {
+        match $count {
+            0..=8 => $f::<8, _>($($arg),*),
+            9..=16 => $f::<16, _>($($arg),*),
+            17..=32 => $f::<32, _>($($arg),*),
+            _ => $f::<{ $crate::rigid::grasp::CAPACITY }, _>($($arg),*),
+        }
+    };
+}
+pub(crate) use by_capacity;
+
+fn report_of<const W: usize, S: WrenchSource>(
+    src: &S,
+    opts: &Options,
+) -> Result<Report, GraspError> {
+    src.with_wrenches::<W, _>(opts.normalize, |g| {
+        let a = analyze(g, &opts.core()).map_err(GraspError::Numerical)?;
+        Ok(report(g, &a))
+    })?
+}
+
+/// The reported epsilon and its direction: the value when computed, the
+/// direction (first `n` components) only when the value is positive.
+pub(crate) fn epsilon_fields(
+    e: Option<&Result<Epsilon<f64>, Error>>,
+    n: usize,
+) -> (Option<f64>, Option<&[f64]>) {
+    match e {
+        Some(Ok(e)) => (
+            Some(e.value),
+            if e.value > 0.0 {
+                e.direction.get(..n)
+            } else {
+                None
+            },
+        ),
+        _ => (None, None),
+    }
+}
+
+/// The warnings of a report (no allocation when there are none).
+pub(crate) fn warnings<const W: usize>(
+    c: Option<&Closure<f64, W>>,
+    e: Option<&Result<Epsilon<f64>, Error>>,
+) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(Err(e)) = e {
+        out.push(format!(
+            "epsilon not computed: {e} (raise --epsilon-budget)"
+        ));
+    }
+    if let Some(c) = c {
+        if c.verdict == CoreVerdict::NotClosed && c.margin.is_some_and(|t| t > 0.0) {
+            out.push(format!(
+                "margin {:.3e} is within the tolerance of zero: treated as not closed",
+                c.margin.unwrap_or(0.0)
+            ));
+        }
+    }
+    out
+}
+
+pub(crate) fn report<const W: usize>(g: &Wrenches<f64, W>, a: &Analysis<f64, W>) -> Report {
+    let n = g.dim();
+    let m = g.len();
+    let c = &a.closure;
+    let (epsilon, epsilon_direction) = epsilon_fields(a.epsilon.as_ref(), n);
+    let simplex = a.simplex;
+    Report {
+        closure: c.verdict.into(),
+        dim: n,
+        rank: c.rank,
+        c_determinate: c.c_determinate,
+        margin: c.margin,
+        forces: c.forces.map(|f| f[..m].to_vec()),
+        simplex: simplex.is_some(),
+        inner_forces: simplex.map(|s| s.lambda[..s.len].to_vec()),
+        mmi: simplex.map(|s| Mmi {
+            max: s.max,
+            min: s.min,
+        }),
+        volume: simplex.map(|s| s.volume),
+        epsilon,
+        epsilon_direction: epsilon_direction.map(<[f64]>::to_vec),
+        sigma_min: a.singular.min,
+        sigma_max: a.singular.max,
+        isotropy: a.singular.isotropy,
+        escape_twist: c.escape_twist.map(|d| d[..n].to_vec()),
+        wrenches: m,
+        torque_scale: g.torque_scale(),
+        warnings: warnings(Some(c), a.epsilon.as_ref()),
+    }
+}
