@@ -1,10 +1,10 @@
 //! Form closure and relative form closure (Xiong, Ding & Wang, Defs 3–4, Thms 1, 3, 4).
 //!
-//! With G the wrench matrix (n × m, rank r) and L[G] = span G:
+//! With G the wrench matrix (n × m, rank r) and L\[G\] = span G:
 //!
 //! * **form closure**: the wrenches positively span Rⁿ (r = n and 0 ∈ int conv G);
-//! * **relative form closure** in the r-dimensional subspace L[G]: they
-//!   positively span L[G] (0 ∈ rint conv G), equivalently Gλ = 0 has a
+//! * **relative form closure** in the r-dimensional subspace L\[G\]: they
+//!   positively span L\[G\] (0 ∈ rint conv G), equivalently Gλ = 0 has a
 //!   solution λ > 0 (Stiemke);
 //! * **C-determinacy**: r = n, the locating equations Gᵀd = ε fix d.
 //!
@@ -12,7 +12,7 @@
 //!
 //! > t* = max t  s.t.  Gλ = 0,  Σλ = 1,  λ ≥ t·1,
 //!
-//! posed in coordinates of L[G] (an orthonormal basis from a column-pivoted
+//! posed in coordinates of L\[G\] (an orthonormal basis from a column-pivoted
 //! QR). t* is invariant under any invertible linear map of wrench space (so
 //! under rotating and translating the contacts and changing the torque scale)
 //! and under relabelling. It is `None` when no λ ≥ 0 balances (0 ∉ conv G).

@@ -6,7 +6,7 @@
 //! Each wrench `g_i` (column i of G, n × m) is a frictionless contact backed
 //! by a linear spring of stiffness `k_i > 0` (one stiffness per wrench; with a
 //! linearized friction cone each edge is its own spring). K = diag(k_i).
-//! The grasp must be relatively form closed ([`crate::closure`]), so that a
+//! The grasp must be relatively form closed ([`crate::closure()`]), so that a
 //! non-negative preload in equilibrium exists.
 //!
 //! ## Sign convention (fixel's inward normals)
@@ -56,7 +56,7 @@
 //! ## Rank-deficient grasps (relative form closure)
 //! When rank G = r < n the contacts restrain the part only in L = span G.
 //! Everything is computed in the r orthonormal coordinates of L that
-//! [`crate::linalg::span`] gives (the same projection as [`crate::closure`]),
+//! [`crate::linalg::span`] gives (the same projection as [`crate::closure()`]),
 //! so `Ks` is r × r and invertible, and results are reported in the original
 //! n coordinates: the stiffness is `G K Gᵀ` (rank r), the compliance its
 //! Moore–Penrose pseudo-inverse, motions lie in span G (the free motions in
@@ -288,7 +288,7 @@ impl<T: Real, const W: usize> Elastic<T, W> {
     /// (O(m r + r²), no refactorization: what a controller can run per
     /// what-if support). The result equals [`Elastic::new`] on the extended
     /// wrench matrix up to rounding. Adding a wrench in span G keeps the grasp
-    /// relatively form closed (−p ∈ L = R[G]) and keeps its rank.
+    /// relatively form closed (−p ∈ L = R\[G\]) and keeps its rank.
     ///
     /// Errors: [`Error::TooMany`] when the capacity W is full,
     /// [`Error::Length`] / [`Error::NonFinite`] for a bad `p`,

@@ -1,13 +1,13 @@
 //! Simplex grasps: force determinacy and the inner-force distribution
 //! (Xiong, Ding & Wang, Thm 4, Prop. 1–2, eqs 11–15).
 //!
-//! A grasp of m = r + 1 wrenches spanning an r-dimensional L[G] is a
+//! A grasp of m = r + 1 wrenches spanning an r-dimensional L\[G\] is a
 //! **simplex grasp** when they are affinely independent, i.e. the augmented
-//! matrix G̃ = [G; 1ᵀ] (12), with G in orthonormal coordinates of L[G], is
+//! matrix G̃ = [G; 1ᵀ] (12), with G in orthonormal coordinates of L\[G\], is
 //! nonsingular. Then the inner-force distribution λ = G̃⁻¹ e_{r+1} is unique
 //! (the barycentric coordinates of 0 in the simplex), the grasp is relatively
 //! form closed iff all λ_i > 0, the **minimax index** is (max λ, min λ) (13)
-//! and the **volume measure** is m[G] = |det G̃| / r! (15).
+//! and the **volume measure** is m\[G\] = |det G̃| / r! (15).
 
 use crate::linalg::{MAX_SQ, Qr};
 use crate::wrench::MAX_DIM;
@@ -25,7 +25,7 @@ pub struct SimplexGrasp<T, const W: usize> {
     pub max: T,
     /// min λ_i (eq. 13).
     pub min: T,
-    /// m[G] = |det G̃| / r! (eq. 15), in orthonormal coordinates of L[G].
+    /// m\[G\] = |det G̃| / r! (eq. 15), in orthonormal coordinates of L\[G\].
     pub volume: T,
 }
 
@@ -61,7 +61,7 @@ pub fn simplex_grasp<T: Real, const W: usize>(
 }
 
 /// What one inverse of G̃ gives beyond λ: the rows a_i of G̃⁻¹ = [a_iᵀ, λ_i]
-/// in coordinates of L[G]. The affine function f_i(x) = a_iᵀx + λ_i is 1 at
+/// in coordinates of L\[G\]. The affine function f_i(x) = a_iᵀx + λ_i is 1 at
 /// wrench i and 0 at the others, so the facet of the simplex opposite wrench i
 /// is {f_i = 0} and lies at distance λ_i / ‖a_i‖ from the origin.
 ///
@@ -143,7 +143,7 @@ impl<T: Real> SimplexFacets<T> {
         a
     }
 
-    /// A twist (in coordinates of L[G]) that no wrench resists, for a simplex
+    /// A twist (in coordinates of L\[G\]) that no wrench resists, for a simplex
     /// grasp that is not closed: with i = argmin λ (λ_i ≤ 0) and j = argmax λ
     /// (λ_j > 0, since Σλ = 1), d = λ_j a_i − λ_i a_j has g_k·d = λ_j δ_ik − λ_i δ_jk ≥ 0.
     pub(crate) fn escape<const W: usize>(
@@ -179,7 +179,7 @@ impl<T: Real> SimplexFacets<T> {
     }
 
     /// The facet nearest the origin of a closed simplex grasp: (distance,
-    /// outward unit normal in coordinates of L[G]).
+    /// outward unit normal in coordinates of L\[G\]).
     pub(crate) fn nearest_facet<const W: usize>(
         &self,
         s: &SimplexGrasp<T, W>,

@@ -9,7 +9,7 @@
 //! * [`wrench`]: the wrench matrix G as a fixed-capacity set ([`Wrenches`]),
 //!   built from contacts in a [`Frame`] (torque reference point and length
 //!   scale) or from raw wrench vectors of dimension 1..=6.
-//! * [`closure`]: form / relative form closure, rank, C-determinacy, the
+//! * [`mod@closure`]: form / relative form closure, rank, C-determinacy, the
 //!   margin t*, and an escape twist when closure fails (one small LP, [`lp`]).
 //! * [`inner`]: simplex grasps: inner-force distribution, minimax index, volume measure.
 //! * [`quality`]: Ferrari–Canny epsilon, singular values of G.

@@ -66,7 +66,7 @@ pub fn span<T: Real, const W: usize>(cols: &[[T; MAX_DIM]], n: usize) -> Span<T>
 
 /// The column-pivoted Householder QR of G (n × m), G P = Q R, kept whole so
 /// that the closure test, the simplex analysis and the singular values share
-/// one factorization: R's columns are G's columns in coordinates of L[G]
+/// one factorization: R's columns are G's columns in coordinates of L\[G\]
 /// (what [`Span::project`] computes), its triangle gives G̃⁻¹ for a simplex
 /// grasp, and R Rᵀ has the eigenvalues of G Gᵀ.
 ///

@@ -16,7 +16,7 @@
 //! * expanding ⟺ `−u ∈ int N_a` and `u ∈ int N_b`.
 //!
 //! It is O(1) and needs no LP, so a controller can run it per tick; the
-//! integration tests check it against [`crate::closure`] on the four contacts.
+//! integration tests check it against [`crate::closure()`] on the four contacts.
 //!
 //! **Quality** (orientation sensitivity, §3.3): relax the jaws by δ along the
 //! jaw line; to first order the part's orientation can then change by at most
@@ -174,7 +174,7 @@ impl Kind {
     }
 }
 
-/// The result of [`test`].
+/// The result of [`test()`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Test<T> {
     /// The kind of v-grip, or `None` when the jaws do not give form closure.

@@ -567,10 +567,12 @@ impl Controller {
         };
         let latched = self.state == State::Safe && self.reason.is_check_failure();
         // Link problems send every active state to safe (idle has nothing to protect).
-        if link_reason != SafeReason::None && self.state != State::Idle && !latched {
-            if self.state != State::Safe || self.reason != link_reason {
-                transition = self.go(State::Safe, link_reason, now_ms);
-            }
+        if link_reason != SafeReason::None
+            && self.state != State::Idle
+            && !latched
+            && (self.state != State::Safe || self.reason != link_reason)
+        {
+            transition = self.go(State::Safe, link_reason, now_ms);
         }
         let Some(plan) = self.plan.clone() else {
             return TickOut {

@@ -103,13 +103,12 @@ fn planner_alive(node: &Node<ipc::Service>, config: &Config) -> bool {
     let mut dead = false;
     let _ = Node::<ipc::Service>::list(config, |state| {
         match &state {
-            NodeState::Alive(v) => {
+            NodeState::Alive(v)
                 if v.details()
                     .as_ref()
-                    .is_some_and(|d| d.name().as_str() == PLANNER_NODE)
-                {
-                    alive = true;
-                }
+                    .is_some_and(|d| d.name().as_str() == PLANNER_NODE) =>
+            {
+                alive = true;
             }
             NodeState::Dead(_) => dead = true,
             _ => {}

@@ -170,11 +170,11 @@ fn hyperplane(n: usize, pts: &[V]) -> Option<(V, f64)> {
     }
     for (j, aj) in a.iter_mut().enumerate().take(n) {
         let mut minor = [[0.0; 6]; 6];
-        for r in 0..n - 1 {
+        for (row, drow) in minor.iter_mut().zip(dm.iter()).take(n - 1) {
             let mut cc = 0;
-            for c in 0..n {
+            for (c, &x) in drow.iter().enumerate().take(n) {
                 if c != j {
-                    minor[r][cc] = dm[r][c];
+                    row[cc] = x;
                     cc += 1;
                 }
             }
@@ -324,15 +324,17 @@ fn jacobi_svd(n: usize, ws: &[V]) -> (Vec<f64>, Vec<V>) {
                 let t = zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt());
                 let c = 1.0 / (1.0 + t * t).sqrt();
                 let s = c * t;
+                // Rows p and q turn together: one index reads like the formula.
+                #[allow(clippy::needless_range_loop)]
                 for k in 0..m {
                     let (x, y) = (a[p][k], a[q][k]);
                     a[p][k] = c * x - s * y;
                     a[q][k] = s * x + c * y;
                 }
-                for k in 0..n {
-                    let (x, y) = (v[k][p], v[k][q]);
-                    v[k][p] = c * x - s * y;
-                    v[k][q] = s * x + c * y;
+                for row in v.iter_mut().take(n) {
+                    let (x, y) = (row[p], row[q]);
+                    row[p] = c * x - s * y;
+                    row[q] = s * x + c * y;
                 }
             }
         }
@@ -1407,12 +1409,12 @@ fn oracle_agrees_with_core_on_random_and_degenerate_grasps() {
                 &format!("planar_in_3d/2d #{i}"),
                 &build(&c2, Frame::default()),
             );
-            let same = match (a.verdict, b.verdict) {
-                (Some(Verdict::Relative { rank: 3 }), Some(Verdict::Form)) => true,
-                (Some(Verdict::NotClosed), Some(Verdict::NotClosed)) => true,
-                (Some(Verdict::NotClosed), Some(Verdict::Relative { .. })) => true,
-                _ => false,
-            };
+            let same = matches!(
+                (a.verdict, b.verdict),
+                (Some(Verdict::Relative { rank: 3 }), Some(Verdict::Form))
+                    | (Some(Verdict::NotClosed), Some(Verdict::NotClosed))
+                    | (Some(Verdict::NotClosed), Some(Verdict::Relative { .. }))
+            );
             let close = match (a.margin, b.margin) {
                 (Some(x), Some(y)) => (x - y).abs() <= 1e-9 * x.max(y) + 1e-14,
                 (None, None) => true,
@@ -1869,7 +1871,11 @@ fn f32_agrees_with_f64_on_well_conditioned_grasps() {
         let ws: Vec<V> = g64.columns().to_vec();
         let ri = rank_info(n, &ws);
         // well-conditioned: every singular value either clearly zero or clearly not
-        let well = ri.ratios.iter().all(|&x| x < 1e-9 || x > 1e-2) && ri.ratios.len() >= ri.r_lo;
+        let well = ri
+            .ratios
+            .iter()
+            .all(|&x| x.is_finite() && !(1e-9..=1e-2).contains(&x))
+            && ri.ratios.len() >= ri.r_lo;
         if !well {
             continue;
         }

@@ -359,9 +359,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         let secs = t.elapsed().as_secs_f64();
         let mut worst = 0.0f64;
         let mut solves = 0;
-        for v in 0..k.len() {
+        for (v, (&kv, &mk)) in k.iter().zip(&m.k).enumerate() {
             if m.valid[v] {
-                worst = worst.max((k[v] - m.k[v]).abs() / m.k[v]);
+                worst = worst.max((kv - mk).abs() / mk);
                 if v / p < v % p {
                     solves += 1;
                 }

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 #[derive(clap::Args, Debug)]
 pub struct Args {
     /// Elastic grasp file (JSON or TOML): a `fixel closure` grasp plus
-    /// `stiffness`, `preload` ([λ0_i] or "auto" with `limit`), optional
+    /// `stiffness`, `preload` (\[λ0_i\] or "auto" with `limit`), optional
     /// `force_limit`, `wrench`, `twist`, `directions`, `slice`, `accuracy`.
     pub file: PathBuf,
     /// `--json`, `--normalize`.

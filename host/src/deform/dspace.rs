@@ -15,7 +15,7 @@
 //!   feasible direction raises U (first-order term Σλ_i n_i·d_i ≥ 0, second
 //!   order dᵀKd > 0); so the minimum is strict iff no nonzero rigid motion keeps
 //!   every touching node off its jaw: first-order form closure of the touching
-//!   contacts, which [`fixel_core::closure`] decides. This is Theorem 1 of the
+//!   contacts, which [`fixel_core::closure()`] decides. This is Theorem 1 of the
 //!   paper in one direction (form closure ⇒ deform closure).
 
 use crate::fem::Fem;

@@ -926,9 +926,9 @@ impl Model {
         let mut best = vec![f64::INFINITY; n];
         let mut done = vec![false; n];
         let mut heap = BinaryHeap::new();
-        for v in 0..n {
+        for (v, b) in best.iter_mut().enumerate() {
             if self.valid[v] && self.s0(v) <= t {
-                best[v] = 0.0;
+                *b = 0.0;
                 heap.push(Reverse((0u64, v as u32)));
             }
         }

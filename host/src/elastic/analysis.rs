@@ -127,7 +127,7 @@ pub struct ElasticIn {
     #[serde(default)]
     pub description: Option<String>,
     /// Every other key (serde's `deny_unknown_fields` does not work with
-    /// `flatten`): [`load_input`] rejects them.
+    /// `flatten`): the CLI's file reader (`cmd::elastic::load_input`) rejects them.
     #[serde(flatten, skip_serializing)]
     pub unknown: BTreeMap<String, serde_json::Value>,
 }
@@ -331,7 +331,7 @@ pub fn analyse(input: &ElasticIn, normalize: bool) -> Result<Report, ElasticErro
         None => vec![f64::INFINITY; m],
         Some(l) => {
             let v = l.expand(m, "force_limit", "wrench")?;
-            if let Some(i) = v.iter().position(|x| !(*x > 0.0) || x.is_nan()) {
+            if let Some(i) = v.iter().position(|x| !(*x > 0.0)) {
                 return Err(invalid(format!("field `force_limit[{i}]`: must be > 0")));
             }
             v
@@ -354,9 +354,7 @@ pub fn analyse(input: &ElasticIn, normalize: bool) -> Result<Report, ElasticErro
                     "no `preload` given: using \"auto\" with limit {lim}"
                 ));
             }
-            let l = e
-                .auto_preload(lim)
-                .map_err(|e| ElasticError::AutoPreload(e))?;
+            let l = e.auto_preload(lim).map_err(ElasticError::AutoPreload)?;
             l[..m].to_vec()
         }
     };

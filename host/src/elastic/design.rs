@@ -21,7 +21,7 @@
 //!    (its force A_a·w ≥ 0 under every task load: supports touch with zero
 //!    preload and can only push), no contact of the fixture lifts off under
 //!    a task load, and locators plus support are not form closed
-//!    (int R*[G_a] ≠ ∅: the part can still be put in). C-determinacy is kept
+//!    (int R*\[G_a\] ≠ ∅: the part can still be put in). C-determinacy is kept
 //!    (rank cannot drop).
 
 use crate::elastic::HostElastic;
@@ -155,8 +155,8 @@ fn det_cols(g: &HostWrenches, idx: &[usize]) -> f64 {
     let n = g.dim();
     let mut a = [[0.0; MAX_SQ]; MAX_SQ];
     for (c, &i) in idx.iter().enumerate() {
-        for r in 0..n {
-            a[r][c] = g.columns()[i][r];
+        for (row, x) in a.iter_mut().zip(&g.columns()[i][..n]) {
+            row[c] = *x;
         }
     }
     solve(n, a, [0.0; MAX_SQ], 1e-10).map_or(0.0, |(_, d)| d.abs())
@@ -168,12 +168,12 @@ fn clamp_coeffs(g: &HostWrenches, loc: &[usize], c: usize) -> Option<Vec<f64>> {
     let mut a = [[0.0; MAX_SQ]; MAX_SQ];
     let mut b = [0.0; MAX_SQ];
     for (col, &i) in loc.iter().enumerate() {
-        for r in 0..n {
-            a[r][col] = g.columns()[i][r];
+        for (row, x) in a.iter_mut().zip(&g.columns()[i][..n]) {
+            row[col] = *x;
         }
     }
-    for r in 0..n {
-        b[r] = -g.columns()[c][r];
+    for (br, x) in b.iter_mut().zip(&g.columns()[c][..n]) {
+        *br = -x;
     }
     solve(n, a, b, 1e-10).map(|(x, _)| x[..n].to_vec())
 }

@@ -10,7 +10,7 @@
 //!   vertex records every constraint tight at it.
 //! * **Boundedness**: the polytope is bounded iff the normals a_i positively
 //!   span R^k, i.e. the raw "wrenches" a_i are form closed — tested with
-//!   [`fixel_core::closure`].
+//!   [`fixel_core::closure()`].
 //! * **Volume** by the pyramid (cone) decomposition from an interior point,
 //!   recursively over faces: vol_k(F) = Σ_facets f of F dist(c_F, aff f) ·
 //!   vol_{k−1}(f) / k, with c_F the vertex centroid of F, down to edges

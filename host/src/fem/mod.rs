@@ -146,20 +146,13 @@ impl Fem {
 
     /// The 6 × 6 element stiffness t·A·BᵀDB.
     pub fn element_stiffness(&self, e: &Element) -> [[f64; 6]; 6] {
-        let mut db = [[0.0; 6]; 3];
-        for r in 0..3 {
-            for c in 0..6 {
-                db[r][c] = (0..3).map(|k| self.d[r][k] * e.b[k][c]).sum();
-            }
-        }
+        let db: [[f64; 6]; 3] = std::array::from_fn(|r| {
+            std::array::from_fn(|c| (0..3).map(|k| self.d[r][k] * e.b[k][c]).sum())
+        });
         let s = self.thickness * e.area;
-        let mut k = [[0.0; 6]; 6];
-        for r in 0..6 {
-            for c in 0..6 {
-                k[r][c] = s * (0..3).map(|q| e.b[q][r] * db[q][c]).sum::<f64>();
-            }
-        }
-        k
+        std::array::from_fn(|r| {
+            std::array::from_fn(|c| s * (0..3).map(|q| e.b[q][r] * db[q][c]).sum::<f64>())
+        })
     }
 
     /// The element DOF indices.

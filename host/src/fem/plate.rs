@@ -187,12 +187,7 @@ impl Plate {
         // κ = (w_xx, w_yy, 2 w_xy) of basis j: coefficients c3, c4, c5 of
         // column j in q = (x − o)/h, so w_xx = 2 c3 / h² etc.
         let h2 = l.h * l.h;
-        let mut b = [[0.0; 6]; 3];
-        for j in 0..6 {
-            b[0][j] = 2.0 * l.coef[3][j] / h2;
-            b[1][j] = 2.0 * l.coef[5][j] / h2;
-            b[2][j] = 2.0 * l.coef[4][j] / h2;
-        }
+        let b: [[f64; 6]; 3] = [3, 5, 4].map(|q| std::array::from_fn(|j| 2.0 * l.coef[q][j] / h2));
         let d0 = self.rigidity;
         let nu = self.nu;
         let d = [

@@ -22,8 +22,7 @@
 //! Either orientation is accepted: normals are made to point into the part
 //! from the signed area ([`curve::Boundary`]).
 
-// `!(x > 0)` is deliberate: it is true for NaN, which must fail a check.
-#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+#![allow(clippy::needless_range_loop)]
 
 pub mod curve;
 

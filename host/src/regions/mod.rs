@@ -12,7 +12,7 @@
 //! * [`construct`]: the paper's six steps from a start (u_h0, u_k0): limit
 //!   points u_l, u_u, critical points u_c, mid-points u_i0, u_j0, the FC
 //!   check, and boxes of a given half-width with the paper's surface check.
-//! * [`certify`]: a proof (interval arithmetic + branch and bound) that
+//! * [`mod@certify`]: a proof (interval arithmetic + branch and bound) that
 //!   every grasp in a 4-D box is form closed, and [`maximize`]: the largest
 //!   such boxes.
 //!
@@ -20,8 +20,7 @@
 //! be unwrapped past 2π (as the paper's u_u = 7.025) so that every region
 //! is an ordinary interval `[lo, hi]`.
 
-// `!(x > 0)` is deliberate: it is true for NaN, which must fail a check.
-#![allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+#![allow(clippy::needless_range_loop)]
 
 pub mod certify;
 pub mod polygon;
@@ -578,7 +577,7 @@ pub fn fixed_boxes(c: &Construction, half_width: f64) -> Boxes {
 /// box: at every grid point the i-range lies strictly between u_l(·) and the
 /// critical point u_c(·) that separates i from j, and the j-range strictly
 /// between u_c(·) and u_u(·) (no critical or limit point inside either range).
-/// A grid check, as in the paper: not a proof (see [`certify`]).
+/// A grid check, as in the paper: not a proof (see [`mod@certify`]).
 pub fn paper_check(bd: &Boundary, c: &Construction, boxes: &Boxes, g: usize) -> bool {
     let g = g.max(2);
     for a in 0..g {

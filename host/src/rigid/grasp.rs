@@ -75,7 +75,7 @@ pub enum ModelIn {
 }
 
 /// Anything the analysis can take its wrenches from: a parsed file
-/// ([`GraspIn`]) or a batch line read on the fast path ([`line::LineGrasp`]).
+/// ([`GraspIn`]) or a batch line read on the fast path ([`crate::io::batch_line::LineGrasp`]).
 pub trait WrenchSource {
     /// How many wrenches it generates (for choosing a capacity).
     fn wrench_count(&self) -> usize;

@@ -341,10 +341,10 @@ impl SheetFile {
             if !(l.force.is_finite() && l.p[0].is_finite() && l.p[1].is_finite()) {
                 return Err(bad(&format!("loads[{i}]"), "not finite"));
             }
-            if let Some(t) = l.tolerance {
-                if !(t > 0.0) {
-                    return Err(bad(&format!("loads[{i}].tolerance"), "must be > 0"));
-                }
+            if let Some(t) = l.tolerance
+                && !(t > 0.0)
+            {
+                return Err(bad(&format!("loads[{i}].tolerance"), "must be > 0"));
             }
             if let Some(r) = l.radius {
                 if !(r.is_finite() && r > 0.0) {
@@ -446,7 +446,7 @@ pub struct Phase2 {
     pub sites: Vec<usize>,
     /// Base deflection at every node (primary jaws only).
     pub u0: Vec<f64>,
-    /// Compliance C[node][site] = w_node under a unit +z force at the site
+    /// Compliance C\[node\]\[site\] = w_node under a unit +z force at the site
     /// (row-major, nodes × sites).
     pub c: Vec<f64>,
     /// Tolerance per node.

@@ -2,9 +2,9 @@
 //! run so that their ratios hold under whatever load the machine has.
 //!
 //! * **bare round trips**: the link's own cost, with no fixel work — an
-//!   iceoryx2 request/response echo ([`bare`]; also over a pair of
+//!   iceoryx2 request/response echo (`bare`; also over a pair of
 //!   publish/subscribe services, for comparison) and a UDP loopback echo
-//!   ([`udp`]) of the same request frame, plus the floor of iceoryx2's own
+//!   (`udp`) of the same request frame, plus the floor of iceoryx2's own
 //!   work per round trip (client and server in one thread, no waiting);
 //! * **cached-plan round trips**: a plan request answered from the cache by
 //!   the planner, over iceoryx2 to a `fixel serve` process, and over UDP

@@ -149,7 +149,7 @@ impl Job<'_> {
             match written {
                 Ok(bad) => {
                     out.bad += bad;
-                    out.spare.extend(due.drain(..));
+                    out.spare.append(&mut due);
                     out.due = due;
                 }
                 Err(e) => {
