@@ -47,6 +47,7 @@
 extern crate std;
 
 pub mod closure;
+pub mod combination;
 pub mod contact;
 pub mod elastic;
 pub mod error;

@@ -17,6 +17,7 @@
 //!   QR ([`crate::linalg::Qr::gram`]), only the two extremes
 //!   ([`crate::linalg::extreme_eigenvalues`], bounded).
 
+use crate::combination::next_combination;
 use crate::linalg::{MAX_SQ, Qr, dot, extreme_eigenvalues, solve};
 use crate::wrench::{MAX_DIM, Wrenches};
 use crate::{Error, Real};
@@ -174,7 +175,7 @@ pub(crate) fn epsilon_of_closed<T: Real, const W: usize>(
                 best = Some((norm2, av));
             }
         }
-        if !next_combination(&mut idx, n, m) {
+        if !idx.get_mut(..n).is_some_and(|c| next_combination(c, m)) {
             break;
         }
     }
@@ -189,26 +190,4 @@ pub(crate) fn epsilon_of_closed<T: Real, const W: usize>(
         }
         _ => Ok(zero),
     }
-}
-
-/// Advances `idx[0..k]` to the next k-combination of 0..m; `false` at the end.
-fn next_combination(idx: &mut [usize; MAX_DIM], k: usize, m: usize) -> bool {
-    let mut i = k;
-    while i > 0 {
-        i -= 1;
-        let Some(&v) = idx.get(i) else { return false };
-        if v < m - k + i {
-            if let Some(x) = idx.get_mut(i) {
-                *x = v + 1;
-            }
-            for j in (i + 1)..k {
-                let prev = idx.get(j - 1).copied().unwrap_or(0);
-                if let Some(x) = idx.get_mut(j) {
-                    *x = prev + 1;
-                }
-            }
-            return true;
-        }
-    }
-    false
 }
