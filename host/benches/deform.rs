@@ -14,8 +14,8 @@
 //! skips the all-pairs optimum. Each stage prints wall and CPU seconds.
 
 use fixel_host::deform::{Model, Options, cpu_seconds};
-use fixel_host::fem::Material;
 use fixel_host::fem::mesh::mesh_polygon;
+use fixel_host::part::Material;
 use std::time::Instant;
 
 /// Wall and CPU seconds of `f`.
@@ -35,8 +35,8 @@ fn main() {
     let mat = Material {
         youngs_modulus: 1.0,
         poisson_ratio: 0.3,
-        thickness: 1.0,
-        elastic_limit_strain: 0.3,
+        thickness: Some(1.0),
+        elastic_limit_strain: Some(0.3),
     };
     let (w, h) = (20.0, 10.0);
     let outer = vec![

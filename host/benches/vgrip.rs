@@ -7,9 +7,10 @@
 //! the full unilateral search (Phase I + mesh + plate + DFS) on the bundled
 //! door panel. `FIXEL_BENCH_SIZES=100,1000` picks the sizes.
 
+use fixel_host::geom::Polygon;
 use fixel_host::io::load;
 use fixel_host::sheet::{SheetFile, plan};
-use fixel_host::vgrip::{Method, Polygon, all_grips, concave_vertices};
+use fixel_host::vgrip::{Method, all_grips, concave_vertices};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::f64::consts::PI;

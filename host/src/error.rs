@@ -66,10 +66,7 @@ impl From<crate::service::ServiceError> for CliError {
 
 impl From<crate::fem::FemError> for CliError {
     fn from(e: crate::fem::FemError) -> Self {
-        match e {
-            crate::fem::FemError::InvalidMaterial { .. } => CliError::Input(e.to_string()),
-            e => CliError::Internal(e.to_string()),
-        }
+        CliError::Internal(e.to_string())
     }
 }
 
@@ -86,7 +83,7 @@ impl From<crate::sheet::SheetError> for CliError {
     fn from(e: crate::sheet::SheetError) -> Self {
         use crate::sheet::SheetError as E;
         match e {
-            E::Invalid { .. } | E::Polygon(_) => CliError::Input(e.to_string()),
+            E::Invalid { .. } | E::Polygon(_) | E::Material(_) => CliError::Input(e.to_string()),
             E::Mesh(m) => m.into(),
             E::Fem(f) => f.into(),
             E::NoPrimaryModelled => CliError::Internal(e.to_string()),
@@ -98,6 +95,7 @@ impl From<crate::deform::DeformError> for CliError {
     fn from(e: crate::deform::DeformError) -> Self {
         use crate::deform::DeformError as E;
         match e {
+            E::Material(p) => p.into(),
             E::Mesh(m) => m.into(),
             E::Fem(f) => f.into(),
             E::PadWidth(_)

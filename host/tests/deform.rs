@@ -5,14 +5,15 @@
 use fixel_host::deform::dspace;
 use fixel_host::deform::{Kind, Model, Options};
 use fixel_host::fem::mesh::{Mesh, mesh_polygon, structured_rectangle};
-use fixel_host::fem::{Fem, Material, max_abs_principal};
+use fixel_host::fem::{Fem, max_abs_principal};
+use fixel_host::part::Material;
 
 fn mat() -> Material {
     Material {
         youngs_modulus: 1.0,
         poisson_ratio: 0.3,
-        thickness: 1.0,
-        elastic_limit_strain: 0.1,
+        thickness: Some(1.0),
+        elastic_limit_strain: Some(0.1),
     }
 }
 
@@ -150,9 +151,9 @@ fn trailing_block_compliance_matches_unit_load_solves() {
         }
         for (re, &e) in ring.iter().enumerate() {
             let s = m.fem.strain(&m.fem.elements[e], &u);
-            for q in 0..3 {
-                s_scale = s_scale.max(s[q].abs());
-                worst_s = worst_s.max((m.ring_strain[re * np + gc][q] - s[q]).abs());
+            for (sq, rq) in s.iter().zip(&m.ring_strain[re * np + gc]) {
+                s_scale = s_scale.max(sq.abs());
+                worst_s = worst_s.max((rq - sq).abs());
             }
         }
     }
@@ -184,9 +185,9 @@ fn compliance_matches_per_pair_solves() {
         let k = m.per_pair_stiffness(|_, _| {});
         let mut worst = 0.0f64;
         let mut count = 0;
-        for v in 0..m.valid.len() {
-            if m.valid[v] {
-                worst = worst.max((k[v] - m.k[v]).abs() / m.k[v]);
+        for ((&valid, &kv), &mk) in m.valid.iter().zip(&k).zip(&m.k) {
+            if valid {
+                worst = worst.max((kv - mk).abs() / mk);
                 count += 1;
             }
         }
@@ -472,7 +473,7 @@ fn expanding_grasp_in_a_hole() {
     let m = Model::new(
         mesh,
         Material {
-            elastic_limit_strain: 0.05,
+            elastic_limit_strain: Some(0.05),
             ..mat()
         },
         Options {
@@ -590,8 +591,8 @@ fn all_pairs_optimum_matches_brute_force() {
     let rect = rect_model(16, 8, Options::default());
     let path =
         std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../examples/parts/c_shape.json");
-    let (part, mesh) = fixel_host::io::part_file::load_mesh(&path, Some(2.0), &[]).unwrap();
-    let c_shape = Model::new(mesh, part.material, Options::default())
+    let part = fixel_host::io::part_file::load_mesh(&path, Some(2.0), &[]).unwrap();
+    let c_shape = Model::new(part.mesh, part.material, Options::default())
         .unwrap()
         .0;
     for m in [rect, c_shape] {

@@ -37,10 +37,12 @@ fn det(mut a: Vec<Vec<f64>>) -> f64 {
             d = -d;
         }
         d *= a[c][c];
-        for r in c + 1..n {
-            let f = a[r][c] / a[c][c];
-            for k in c..n {
-                a[r][k] -= f * a[c][k];
+        let (upper, lower) = a.split_at_mut(c + 1);
+        let pivot = &upper[c];
+        for row in lower.iter_mut().take(n - c - 1) {
+            let f = row[c] / pivot[c];
+            for (x, p) in row[c..n].iter_mut().zip(&pivot[c..n]) {
+                *x -= f * p;
             }
         }
     }

@@ -7,8 +7,8 @@ use fixel_host::deform::grasp::{Jaws, grasp};
 use fixel_host::deform::{Kind, Options as DeformOptions};
 use fixel_host::elastic::analysis::{ElasticIn, analyse as elastic};
 use fixel_host::elastic::design::{DesignIn, analyse as design};
-use fixel_host::fem::Material;
 use fixel_host::fem::mesh::structured_rectangle;
+use fixel_host::part::Material;
 use fixel_host::part::{PartFile, Shape};
 use fixel_host::regions::report::{Options as RegionsOptions, curve_report, polygon_report};
 use fixel_host::rigid::analysis::{Options, Verdict, analyse};
@@ -125,8 +125,8 @@ fn deform_jaw_pair_on_a_meshed_block() {
     let material = Material {
         youngs_modulus: 1.0,
         poisson_ratio: 0.3,
-        thickness: 1.0,
-        elastic_limit_strain: 0.2,
+        thickness: Some(1.0),
+        elastic_limit_strain: Some(0.2),
     };
     let opts = DeformOptions {
         kind: Kind::Contracting,
@@ -199,7 +199,7 @@ fn vgrip_grips_of_a_plate_with_two_holes_are_form_closed() {
     // vertices are the eight hole corners.
     let holes = [[[1.0, 1.0], [4.0, 3.5]], [[6.0, 2.0], [9.0, 5.0]]];
     let corners = |[lo, hi]: [[f64; 2]; 2]| vec![lo, [hi[0], lo[1]], hi, [lo[0], hi[1]]];
-    let poly = fixel_host::vgrip::Polygon {
+    let poly = fixel_host::geom::Polygon {
         outer: vec![[0.0, 0.0], [10.0, 0.0], [10.0, 6.0], [0.0, 6.0]],
         holes: holes.iter().map(|h| corners(*h)).collect(),
     };
@@ -302,4 +302,90 @@ fn planner_answers_through_the_library() {
         Message::Error(e) => assert_eq!(e.code, ErrorCode::UnknownPart),
         other => panic!("expected an error, got {other:?}"),
     }
+}
+
+/// One part file, read by what `fixel regions`, `fixel vgrip` and `fixel
+/// deform` read it with, in JSON and in TOML: the same polygon for all, and
+/// a mesh that covers exactly that polygon.
+#[test]
+fn one_part_file_gives_every_subcommand_the_same_geometry() {
+    let dir = std::env::temp_dir().join(format!("fixel-one-part-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let json_path = dir.join("bracket.json");
+    let toml_path = dir.join("bracket.toml");
+    std::fs::write(
+        &json_path,
+        r#"{"outer": [[0, 0], [8, 0], [8, 2], [3, 2], [3, 5], [0, 5]],
+            "holes": [[[1, 1], [2, 1], [2, 3], [1, 3]]],
+            "material": {"youngs_modulus": 70000, "poisson_ratio": 0.33, "thickness": 2,
+                         "elastic_limit_strain": 0.002},
+            "mesh": {"max_area": 0.1},
+            "jaw_radius": 0.05,
+            "note": "unknown top-level keys are ignored"}"#,
+    )
+    .expect("write json");
+    std::fs::write(
+        &toml_path,
+        "outer = [[0, 0], [8, 0], [8, 2], [3, 2], [3, 5], [0, 5]]\n\
+         holes = [[[1, 1], [2, 1], [2, 3], [1, 3]]]\n\
+         jaw_radius = 0.05\n\
+         [material]\nyoungs_modulus = 70000\npoisson_ratio = 0.33\nthickness = 2\n\
+         elastic_limit_strain = 0.002\n[mesh]\nmax_area = 0.1\n",
+    )
+    .expect("write toml");
+    let want = fixel_host::geom::Polygon {
+        outer: vec![
+            [0.0, 0.0],
+            [8.0, 0.0],
+            [8.0, 2.0],
+            [3.0, 2.0],
+            [3.0, 5.0],
+            [0.0, 5.0],
+        ],
+        holes: vec![vec![[1.0, 1.0], [2.0, 1.0], [2.0, 3.0], [1.0, 3.0]]],
+    };
+    for path in [&json_path, &toml_path] {
+        // regions
+        let pf: PartFile = fixel_host::io::load(path).expect("part file");
+        let Shape::Polygon(regions_poly) = pf.shape().expect("shape") else {
+            panic!("a polygonal part");
+        };
+        assert_eq!(regions_poly, want);
+        // vgrip
+        let (vgrip_poly, r) = fixel_host::io::part_file::load_polygon(path).expect("vgrip part");
+        assert_eq!(vgrip_poly, want);
+        assert_eq!(r, Some(0.05));
+        // deform
+        let m = fixel_host::io::part_file::load_mesh(path, None, &[]).expect("deform part");
+        assert_eq!(m.material, pf.material().expect("material"));
+        assert_eq!(m.material.elastic_limit_strain, Some(0.002));
+        let area = 8.0 * 2.0 + 3.0 * 3.0 - 1.0 * 2.0;
+        assert!((want.area() - area).abs() < 1e-12);
+        assert!(
+            (m.mesh.area() - area).abs() < 1e-9 * area,
+            "{}",
+            m.mesh.area()
+        );
+        let on_boundary: std::collections::HashSet<usize> = m
+            .mesh
+            .boundary_loops()
+            .expect("loops")
+            .into_iter()
+            .flatten()
+            .collect();
+        for v in want.outer.iter().chain(want.holes.iter().flatten()) {
+            let hit = on_boundary.iter().any(|&i| m.mesh.nodes[i] == *v);
+            assert!(hit, "vertex {v:?} is not a boundary node of the mesh");
+        }
+        // and each planner runs on it
+        let (report, _, _) = vgrip(&vgrip_poly, 0.05, Method::Auto);
+        // The L's inner corner and the four hole corners are its concave vertices.
+        let mut cv = report.concave_vertices.clone();
+        cv.sort_by(|a, b| a.partial_cmp(b).expect("finite"));
+        assert_eq!(
+            cv,
+            vec![[1.0, 1.0], [1.0, 3.0], [2.0, 1.0], [2.0, 3.0], [3.0, 2.0]]
+        );
+    }
+    std::fs::remove_dir_all(&dir).ok();
 }

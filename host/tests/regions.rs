@@ -2,8 +2,9 @@
 //! construction and certified regions (ALGORITHMS.md §7.3–7.5, §8.3),
 //! cross-checked against fixel-core's LP.
 
+use fixel_host::geom::Polygon;
+use fixel_host::part::CurveSpec;
 use fixel_host::part::curve::{Boundary, Curve, Fourier, PolarFourier, Spline, Superellipse};
-use fixel_host::part::{CurveSpec, Polygon};
 use fixel_host::regions::{self, polygon};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;

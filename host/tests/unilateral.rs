@@ -109,7 +109,7 @@ fn phase_one_lists_only_lp_confirmed_3d_grips_ranked_by_q() {
     assert!(!prim.is_empty());
     let g = Groove {
         cone_angle: sheet.cone_angle_deg.unwrap().to_radians(),
-        half_thickness: sheet.material.thickness / 2.0,
+        half_thickness: sheet.material.thickness() / 2.0,
     };
     let find =
         |v: [f64; 2]| -> Notch<f64> { cv.iter().find(|c| c.notch.vertex == v).unwrap().notch };
@@ -125,7 +125,7 @@ fn phase_one_lists_only_lp_confirmed_3d_grips_ranked_by_q() {
 fn small_phase2(sheet: &SheetFile) -> Phase2 {
     let mesh = sheet_mesh(sheet).unwrap();
     let m = sheet.material;
-    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, m.thickness);
+    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, m.thickness());
     let (_, prim) = primaries(sheet);
     Phase2::new(sheet, &plate, &prim[0].contacts, &|_| {})
         .unwrap()
@@ -137,7 +137,7 @@ fn low_rank_support_updates_match_fresh_factorizations() {
     let sheet = small_sheet();
     let mesh = sheet_mesh(&sheet).unwrap();
     let m = sheet.material;
-    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, m.thickness);
+    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, m.thickness());
     let (_, prim) = primaries(&sheet);
     let (p2, _) = Phase2::new(&sheet, &plate, &prim[0].contacts, &|_| {}).unwrap();
     let mut f = vec![0.0; plate.ndof()];
@@ -156,13 +156,8 @@ fn low_rank_support_updates_match_fresh_factorizations() {
         fixed.extend(set.iter().map(|&s| p2.sites[s]));
         let u = plate.factor(&fixed).unwrap().solve(&f);
         let scale = u.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-        for i in 0..mesh.nodes.len() {
-            assert!(
-                (u[i] - e.u[i]).abs() <= 1e-8 * scale,
-                "node {i}: {} vs {}",
-                u[i],
-                e.u[i]
-            );
+        for (i, (ui, ei)) in u.iter().zip(&e.u).enumerate().take(mesh.nodes.len()) {
+            assert!((ui - ei).abs() <= 1e-8 * scale, "node {i}: {ui} vs {ei}");
         }
         // Reactions balance: K u = f + Σ r e_s, so the reaction at a support
         // equals (K u − f) there; check via equilibrium of total force is not
@@ -303,7 +298,8 @@ fn sheet_validation_names_the_field() {
         f(&mut s);
         s.validate().unwrap_err().to_string()
     };
-    let cases: [(&dyn Fn(&mut SheetFile), &str); 7] = [
+    type Case<'a> = (&'a dyn Fn(&mut SheetFile), &'a str);
+    let cases: [Case; 7] = [
         (&|s| s.pressure = f64::NAN, "field `pressure`"),
         (
             &|s| s.loads[0].radius = Some(-1.0),

@@ -3,7 +3,8 @@
 
 use fixel_core::vgrip::{contacts, test};
 use fixel_core::{ContactModel, Frame, Verdict, Wrenches, closure};
-use fixel_host::vgrip::{Method, Polygon, all_grips, concave_vertices};
+use fixel_host::geom::Polygon;
+use fixel_host::vgrip::{Method, all_grips, concave_vertices};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use std::collections::HashSet;

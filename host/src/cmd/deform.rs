@@ -6,7 +6,8 @@ use crate::deform::{AtSigma, Kind, Model, Options, PairData, SetupTimes};
 use crate::error::{CliError, input_err};
 use crate::fem::mesh::Mesh;
 use crate::geom::P2;
-use crate::io::part_file::{PartFile, load_mesh};
+use crate::io::part_file::{Meshed, load_mesh};
+use crate::part::{Material, MeshSpec};
 use serde::Serialize;
 use std::io::Write;
 use std::path::PathBuf;
@@ -263,7 +264,7 @@ fn options(args: &Args) -> Options {
 
 fn solve(
     mesh: Mesh,
-    part: &PartFile,
+    material: Material,
     args: &Args,
     pins: Option<[P2; 2]>,
     quiet: bool,
@@ -280,7 +281,7 @@ fn solve(
     } else {
         None
     };
-    let s = grasp(mesh, part.material, options(args), jaws, |stage, k, n| {
+    let s = grasp(mesh, material, options(args), jaws, |stage, k, n| {
         if let Some(b) = &bar {
             b.set_length(n as u64);
             b.set_position(k as u64);
@@ -325,17 +326,19 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     };
     let pin_pts: Vec<P2> = pins.map(|p| p.to_vec()).unwrap_or_default();
     let t_mesh = Instant::now();
-    let (part, mesh) = load_mesh(&args.part, args.size, &pin_pts)?;
+    let Meshed {
+        part,
+        material,
+        mesh,
+    } = load_mesh(&args.part, args.size, &pin_pts)?;
     let mesh_secs = t_mesh.elapsed().as_secs_f64();
     let base_size = args.size.or(match &part.mesh {
-        Some(crate::io::part_file::MeshSpec::Size { size, .. }) => Some(*size),
-        Some(crate::io::part_file::MeshSpec::MaxArea { max_area, .. }) => {
-            Some((max_area * 4.0 / 3f64.sqrt()).sqrt())
-        }
+        Some(MeshSpec::Size { size, .. }) => Some(*size),
+        Some(MeshSpec::MaxArea { max_area, .. }) => Some((max_area * 4.0 / 3f64.sqrt()).sqrt()),
         _ => None,
     });
     let quiet = args.json || !std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let s = solve(mesh, &part, args, pins, quiet).map_err(|e| e.at(&name))?;
+    let s = solve(mesh, material, args, pins, quiet).map_err(|e| e.at(&name))?;
     let m = &s.model;
     let d = &s.data;
     let p = m.p();
@@ -386,11 +389,11 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             let mut out: Vec<LevelOut> = Vec::new();
             for l in 0..levels {
                 let h = h0 / 2f64.powi(l as i32);
-                let (_, mesh) = load_mesh(&args.part, Some(h), &pin_pts)?;
+                let mesh = load_mesh(&args.part, Some(h), &pin_pts)?.mesh;
                 let nodes = mesh.nodes.len();
                 let sl = solve(
                     mesh,
-                    &part,
+                    material,
                     args,
                     Some(pins.unwrap_or([m.pos(i), m.pos(j)])),
                     true,

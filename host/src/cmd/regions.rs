@@ -3,8 +3,9 @@
 
 use crate::cmd::{emit, write_output};
 use crate::error::{CliError, input_err};
+use crate::geom::Polygon;
 use crate::io::load;
-use crate::part::{PartFile, Polygon, Shape};
+use crate::part::{PartFile, Shape};
 use crate::regions::report::{Options, Report, curve_report, polygon_report};
 use crate::regions::svg;
 use std::path::PathBuf;

@@ -2,13 +2,13 @@
 
 use crate::cmd::{emit, write_output};
 use crate::error::{CliError, input_err};
-use crate::geom::{P2, validate_polygon};
-use crate::io::load;
+use crate::geom::P2;
+use crate::geom::Polygon;
+use crate::io::part_file::{load_polygon, valid_radius};
 use crate::vgrip::report::{Report, analyse, kind_name};
-use crate::vgrip::{Concave, Grip, Method, Polygon};
-use serde::Deserialize;
+use crate::vgrip::{Concave, Grip, Method};
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// Arguments of `fixel vgrip`.
 #[derive(clap::Args, Debug)]
@@ -31,57 +31,6 @@ pub struct Args {
     /// Number of grips drawn in the SVG.
     #[arg(long, default_value_t = 5)]
     pub svg_grips: usize,
-}
-
-/// The polygon fields of a part file (other fields are ignored here).
-#[derive(Deserialize, Debug, Clone)]
-pub struct PartIn {
-    /// Outer boundary.
-    pub outer: Option<Vec<P2>>,
-    /// Holes.
-    #[serde(default)]
-    pub holes: Vec<Vec<P2>>,
-    /// Default jaw radius.
-    #[serde(default)]
-    pub jaw_radius: Option<f64>,
-}
-
-/// Loads a part polygon from JSON/TOML or DXF.
-pub fn load_polygon(path: &Path) -> Result<(Polygon, Option<f64>), CliError> {
-    let is_dxf = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .is_some_and(|e| e.eq_ignore_ascii_case("dxf"));
-    let (poly, r) = if is_dxf {
-        (crate::io::dxf::load_polygon(path)?, None)
-    } else {
-        let p: PartIn = load(path)?;
-        let outer = p.outer.ok_or_else(|| {
-            input_err(format!(
-                "{}: field `outer`: missing (v-grips need a polygonal part)",
-                path.display()
-            ))
-        })?;
-        (
-            Polygon {
-                outer,
-                holes: p.holes,
-            },
-            p.jaw_radius,
-        )
-    };
-    let place = path.display().to_string();
-    validate_polygon(&poly.outer, &poly.holes).map_err(|e| CliError::from(e).at(&place))?;
-    if let Some(x) = r.filter(|x| !valid_radius(*x)) {
-        return Err(input_err(format!(
-            "{place}: field `jaw_radius`: must be a finite number >= 0, got {x}"
-        )));
-    }
-    Ok((poly, r))
-}
-
-fn valid_radius(r: f64) -> bool {
-    r.is_finite() && r >= 0.0
 }
 
 /// Runs `fixel vgrip`.

@@ -3,9 +3,9 @@
 //! pair of jaws or the best pair ([`Jaws`]).
 
 use crate::deform::{AllPairs, DeformError, Model, Optimum, Options, PairData, SetupTimes};
-use crate::fem::Material;
 use crate::fem::mesh::Mesh;
 use crate::geom::P2;
+use crate::part::Material;
 use std::time::Instant;
 
 /// Where the jaws go: a given pair of boundary points, or the best pair.

@@ -22,8 +22,9 @@ pub mod dspace;
 pub mod grasp;
 
 use crate::fem::mesh::{Mesh, MeshError};
-use crate::fem::{Factor, Fem, FemError, Material, max_abs_principal};
+use crate::fem::{Factor, Fem, FemError, max_abs_principal};
 use crate::geom::{P2, point_in_polygon, segments_intersect};
+use crate::part::{Material, PartError};
 use faer::linalg::triangular_inverse::invert_lower_triangular;
 use faer::linalg::triangular_solve::solve_upper_triangular_in_place;
 use faer::{Mat, Par};
@@ -78,6 +79,8 @@ pub struct Model {
     pub fem: Fem,
     /// The material.
     pub material: Material,
+    /// Its elastic-limit strain e_L (which the material must give).
+    pub elastic_limit: f64,
     /// The one factorization.
     pub factor: Factor,
     /// Options.
@@ -191,6 +194,8 @@ fn fkey(x: f64) -> u64 {
 /// Why a deform-closure model cannot be built or asked.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DeformError {
+    /// The material is missing a constant deform closure needs, or one is out of range.
+    Material(PartError),
     /// The mesh is unusable (its boundary, say).
     Mesh(MeshError),
     /// The stiffness could not be assembled or factored.
@@ -213,6 +218,7 @@ pub enum DeformError {
 impl std::fmt::Display for DeformError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
+            DeformError::Material(e) => write!(f, "{e}"),
             DeformError::Mesh(e) => write!(f, "{e}"),
             DeformError::Fem(e) => write!(f, "{e}"),
             DeformError::PadWidth(_) => f.write_str("--pad: width must be a positive number"),
@@ -233,6 +239,12 @@ impl std::fmt::Display for DeformError {
 
 impl std::error::Error for DeformError {}
 
+impl From<PartError> for DeformError {
+    fn from(e: PartError) -> Self {
+        DeformError::Material(e)
+    }
+}
+
 impl From<MeshError> for DeformError {
     fn from(e: MeshError) -> Self {
         DeformError::Mesh(e)
@@ -252,6 +264,8 @@ impl Model {
         material: Material,
         opts: Options,
     ) -> Result<(Model, SetupTimes), DeformError> {
+        material.validate()?;
+        let elastic_limit = material.elastic_limit()?;
         let mut times = SetupTimes::default();
         let t0 = std::time::Instant::now();
         let c0 = cpu_seconds();
@@ -284,6 +298,7 @@ impl Model {
             mesh,
             fem,
             material,
+            elastic_limit,
             factor,
             opts,
             perim,
@@ -530,7 +545,7 @@ impl Model {
         mut progress: impl FnMut(&str, usize, usize),
     ) -> AllPairs {
         let p = self.p();
-        let e_l = self.material.elastic_limit_strain;
+        let e_l = self.elastic_limit;
         let cands: Vec<usize> = (0..p * p)
             .filter(|&v| self.valid[v] && v / p < v % p)
             .collect();
@@ -1142,7 +1157,7 @@ impl Model {
             sigma0: self.sigma0[v],
             k,
             s_max,
-            c_l: self.material.elastic_limit_strain / s_max,
+            c_l: self.elastic_limit / s_max,
             u_unit: u,
             s_max_element: arg,
         })

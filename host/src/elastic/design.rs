@@ -26,8 +26,8 @@
 
 use crate::elastic::HostElastic;
 use crate::elastic::analysis::{ElasticError, PerWrench};
-use crate::elastic::polytope::next_combination;
 use crate::rigid::grasp::{CAPACITY, GraspError, GraspIn, HostWrenches};
+use fixel_core::combination::next_combination;
 use fixel_core::elastic::Elastic;
 use fixel_core::linalg::{MAX_SQ, solve};
 use fixel_core::{Verdict, Wrenches, closure};

@@ -18,6 +18,7 @@
 //! * **Polygons** (k = 2): vertices sorted counter-clockwise, area by the
 //!   shoelace formula, each edge labelled by the constraint that bounds it.
 
+use fixel_core::combination::next_combination;
 use fixel_core::linalg::{MAX_SQ, solve};
 use fixel_core::{Wrenches, closure};
 
@@ -79,23 +80,6 @@ fn binom(n: usize, k: usize) -> u64 {
         r = r.saturating_mul(n as u64 - i) / (i + 1);
     }
     r
-}
-
-/// Advances `comb` (increasing indices < n) to the next k-subset in
-/// lexicographic order; false at the end. The one k-subset enumerator of the
-/// host (polytope vertices, locator sets, support sets).
-pub fn next_combination(comb: &mut [usize], n: usize) -> bool {
-    let k = comb.len();
-    for i in (0..k).rev() {
-        if comb[i] < n - k + i {
-            comb[i] += 1;
-            for j in i + 1..k {
-                comb[j] = comb[j - 1] + 1;
-            }
-            return true;
-        }
-    }
-    false
 }
 
 fn dotv(a: &[f64], b: &[f64]) -> f64 {

@@ -17,6 +17,7 @@ pub mod plate;
 
 use crate::fem::mesh::Mesh;
 use crate::geom::{P2, cross3};
+use crate::part::Material;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::perm::PermRef;
 use faer::sparse::linalg::SupernodalThreshold;
@@ -28,48 +29,6 @@ use faer::sparse::linalg::cholesky::{
 };
 use faer::sparse::{SparseColMat, Triplet};
 use faer::{Conj, Mat, MatMut, Par, Side};
-use serde::Deserialize;
-
-/// Linear elastic material, plane stress.
-#[derive(Deserialize, Debug, Clone, Copy, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct Material {
-    /// Young's modulus E (> 0).
-    pub youngs_modulus: f64,
-    /// Poisson ratio ν (−1 < ν < 0.5).
-    pub poisson_ratio: f64,
-    /// Thickness t (> 0).
-    #[serde(default = "one")]
-    pub thickness: f64,
-    /// Elastic-limit strain e_L (> 0): largest absolute principal strain.
-    pub elastic_limit_strain: f64,
-}
-
-fn one() -> f64 {
-    1.0
-}
-
-impl Material {
-    /// Checks the ranges, naming the bad field.
-    pub fn validate(&self) -> Result<(), FemError> {
-        let bad = |field: &'static str, problem: &'static str| {
-            Err(FemError::InvalidMaterial { field, problem })
-        };
-        if !(self.youngs_modulus.is_finite() && self.youngs_modulus > 0.0) {
-            return bad("youngs_modulus", "must be a positive number");
-        }
-        if !(self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
-            return bad("poisson_ratio", "must lie in (-1, 0.5)");
-        }
-        if !(self.thickness.is_finite() && self.thickness > 0.0) {
-            return bad("thickness", "must be a positive number");
-        }
-        if !(self.elastic_limit_strain.is_finite() && self.elastic_limit_strain > 0.0) {
-            return bad("elastic_limit_strain", "must be a positive number");
-        }
-        Ok(())
-    }
-}
 
 /// Element data of one CST: strain-displacement matrix B (3 × 6) and area.
 #[derive(Debug, Clone, Copy)]
@@ -135,7 +94,7 @@ impl Fem {
             nodes: mesh.nodes.clone(),
             elements,
             d: plane_stress(mat.youngs_modulus, mat.poisson_ratio),
-            thickness: mat.thickness,
+            thickness: mat.thickness(),
         }
     }
 
@@ -289,13 +248,6 @@ pub enum FemError {
     Assembly(String),
     /// Triangle `t` of the mesh is degenerate: its element matrix cannot be formed.
     DegenerateTriangle(usize),
-    /// A material constant is out of range (bad input).
-    InvalidMaterial {
-        /// The field of `material`.
-        field: &'static str,
-        /// What is wrong with it.
-        problem: &'static str,
-    },
 }
 
 impl std::fmt::Display for FemError {
@@ -317,9 +269,6 @@ impl std::fmt::Display for FemError {
             ),
             FemError::Assembly(m) => f.write_str(m),
             FemError::DegenerateTriangle(t) => write!(f, "plate: degenerate triangle {t}"),
-            FemError::InvalidMaterial { field, problem } => {
-                write!(f, "field `material.{field}`: {problem}")
-            }
         }
     }
 }

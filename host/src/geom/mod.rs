@@ -1,8 +1,11 @@
 //! Plane geometry shared by every planner: points, orientation, segment
-//! intersection, point-in-polygon, polygon areas and the validation of a
-//! polygon with holes ([`validate_polygon`], typed [`PolygonError`]).
+//! intersection, point-in-polygon, polygon areas, the one [`Polygon`] with
+//! holes and its validation ([`validate_polygon`], typed [`PolygonError`]).
 
 pub mod interval;
+mod polygon;
+
+pub use polygon::{Edge, Polygon};
 
 use std::fmt;
 

@@ -20,8 +20,7 @@
 //! serde_json's `float_roundtrip` does.
 
 use crate::rigid::grasp::{
-    GraspError, ModelIn, default_edges, frame_of, planar_wrenches, raw_wrenches, spatial_wrenches,
-    wrench_count,
+    GraspError, ModelIn, contact_wrenches, default_edges, frame_of, raw_wrenches, wrench_count,
 };
 use fixel_core::{Contact2, Contact3, MAX_DIM, Wrenches};
 use lexical_parse_float::table::{POWER_OF_FIVE_128, SMALLEST_POWER_OF_FIVE};
@@ -107,11 +106,11 @@ impl LineGrasp {
             }
             Kind::Planar => {
                 let cs = self.planar.get(..n).unwrap_or(&[]);
-                planar_wrenches(cs, self.model, self.frame()?, normalize, f)
+                contact_wrenches(cs, self.model, self.frame()?, normalize, f)
             }
             Kind::Spatial => {
                 let cs = self.spatial.get(..n).unwrap_or(&[]);
-                spatial_wrenches(cs, self.model, self.frame()?, normalize, f)
+                contact_wrenches(cs, self.model, self.frame()?, normalize, f)
             }
         }
     }

@@ -14,8 +14,8 @@
 //! The loop of largest area is the outer boundary; every other loop is a hole.
 
 use crate::error::{CliError, input_err};
+use crate::geom::Polygon;
 use crate::geom::{P2, polygon_area};
-use crate::vgrip::Polygon;
 use std::f64::consts::PI;
 use std::path::Path;
 

@@ -1,4 +1,4 @@
-//! Parts: the part file of the CLI (`outer`, `holes`, `curve`, `material`,
+//! Parts: the one part file of the CLI (`outer`, `holes`, `curve`, `material`,
 //! `mesh`; see shared CLI.md), polygons with holes, and smooth closed curves.
 //!
 //! The part file's sections are all optional here so that every subcommand
@@ -26,7 +26,7 @@
 
 pub mod curve;
 
-use crate::geom::PolygonError;
+use crate::geom::{Polygon, PolygonError};
 use curve::{Boundary, Fourier, PolarFourier, Spline, Superellipse};
 use serde::{Deserialize, Serialize};
 
@@ -58,98 +58,6 @@ impl From<PolygonError> for PartError {
 
 fn invalid(msg: impl Into<String>) -> PartError {
     PartError::Invalid(msg.into())
-}
-
-/// A polygon with holes. Either orientation in the input; [`Polygon::normalized`]
-/// makes the outline counter-clockwise and the holes clockwise.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct Polygon {
-    /// Outline vertices.
-    pub outer: Vec<[f64; 2]>,
-    /// Hole outlines.
-    #[serde(default)]
-    pub holes: Vec<Vec<[f64; 2]>>,
-}
-
-/// One straight edge of a polygon with the part's inward normal.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Edge {
-    /// Start vertex.
-    pub a: [f64; 2],
-    /// End vertex.
-    pub b: [f64; 2],
-    /// Inward unit normal.
-    pub n: [f64; 2],
-    /// Length.
-    pub len: f64,
-}
-
-/// Signed area of a closed polyline (positive when counter-clockwise).
-pub fn signed_area(pts: &[[f64; 2]]) -> f64 {
-    let n = pts.len();
-    (0..n)
-        .map(|i| {
-            let (p, q) = (pts[i], pts[(i + 1) % n]);
-            p[0] * q[1] - p[1] * q[0]
-        })
-        .sum::<f64>()
-        * 0.5
-}
-
-impl Polygon {
-    /// Checks the outline and holes as every polygon input is checked
-    /// ([`crate::geom::validate_polygon`]: vertex counts, finite points, no
-    /// zero-length edge, no self-intersection, non-zero area, holes inside).
-    pub fn validate(&self) -> Result<(), PolygonError> {
-        crate::geom::validate_polygon(&self.outer, &self.holes)
-    }
-    /// The outline counter-clockwise, holes clockwise.
-    pub fn normalized(&self) -> Polygon {
-        let mut outer = self.outer.clone();
-        if signed_area(&outer) < 0.0 {
-            outer.reverse();
-        }
-        let holes = self
-            .holes
-            .iter()
-            .map(|h| {
-                let mut h = h.clone();
-                if signed_area(&h) > 0.0 {
-                    h.reverse();
-                }
-                h
-            })
-            .collect();
-        Polygon { outer, holes }
-    }
-    /// All edges (outline first, then holes) with inward normals (the part's
-    /// interior lies on the left of every normalized edge). Zero-length edges are skipped.
-    pub fn edges(&self) -> Vec<Edge> {
-        let p = self.normalized();
-        let mut out = Vec::new();
-        for ring in std::iter::once(&p.outer).chain(p.holes.iter()) {
-            let n = ring.len();
-            for i in 0..n {
-                let (a, b) = (ring[i], ring[(i + 1) % n]);
-                let d = [b[0] - a[0], b[1] - a[1]];
-                let len = d[0].hypot(d[1]);
-                if len > 0.0 {
-                    out.push(Edge {
-                        a,
-                        b,
-                        n: [-d[1] / len, d[0] / len],
-                        len,
-                    });
-                }
-            }
-        }
-        out
-    }
-    /// Area of the part (outline minus holes).
-    pub fn area(&self) -> f64 {
-        signed_area(&self.outer).abs()
-            - self.holes.iter().map(|h| signed_area(h).abs()).sum::<f64>()
-    }
 }
 
 /// A smooth closed boundary as written in the part file.
@@ -315,54 +223,107 @@ impl CurveSpec {
     }
 }
 
-/// Material constants (used by the FEM subcommands; unknown fields are ignored).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// The material of a part: one type for every subcommand. Plane-stress FEM
+/// (`fixel deform`) needs the elastic limit; a sheet (`fixel unilateral`)
+/// needs its thickness; each asks for what it needs ([`Material::elastic_limit`],
+/// [`Material::sheet_thickness`]), so a missing value is an error, never a default.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Material {
-    /// Young's modulus E.
+    /// Young's modulus E (> 0).
     pub youngs_modulus: f64,
-    /// Poisson ratio ν.
+    /// Poisson ratio ν (−1 < ν < 0.5).
     pub poisson_ratio: f64,
-    /// Plate thickness (default 1).
-    #[serde(default = "one")]
-    pub thickness: f64,
-    /// Elastic limit strain (default 1).
-    #[serde(default = "one")]
-    pub elastic_limit_strain: f64,
+    /// Thickness t (> 0); plane stress takes 1 when it is not given.
+    #[serde(default)]
+    pub thickness: Option<f64>,
+    /// Elastic-limit strain e_L (> 0): the largest absolute principal strain.
+    #[serde(default)]
+    pub elastic_limit_strain: Option<f64>,
 }
 
-fn one() -> f64 {
-    1.0
+impl Material {
+    /// Checks the ranges of what is given, naming the bad field.
+    pub fn validate(&self) -> Result<(), PartError> {
+        let bad = |f: &str, m: &str| Err(invalid(format!("field `material.{f}`: {m}")));
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        if !positive(self.youngs_modulus) {
+            return bad("youngs_modulus", "must be a positive number");
+        }
+        if !(self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
+            return bad("poisson_ratio", "must lie in (-1, 0.5)");
+        }
+        if self.thickness.is_some_and(|t| !positive(t)) {
+            return bad("thickness", "must be a positive number");
+        }
+        if self.elastic_limit_strain.is_some_and(|e| !positive(e)) {
+            return bad("elastic_limit_strain", "must be a positive number");
+        }
+        Ok(())
+    }
+
+    /// The plane-stress thickness: as given, else 1.
+    pub fn thickness(&self) -> f64 {
+        self.thickness.unwrap_or(1.0)
+    }
+
+    /// The elastic-limit strain, which deform closure needs.
+    pub fn elastic_limit(&self) -> Result<f64, PartError> {
+        self.elastic_limit_strain.ok_or_else(|| {
+            invalid("field `material.elastic_limit_strain`: missing (the elastic limit bounds the squeeze)")
+        })
+    }
+
+    /// The thickness of a sheet, which a plate model cannot guess.
+    pub fn sheet_thickness(&self) -> Result<f64, PartError> {
+        self.thickness.ok_or_else(|| {
+            invalid("field `material.thickness`: missing (a sheet needs its thickness)")
+        })
+    }
 }
 
-/// How to mesh the part: `{"max_area"}`, `{"size"}`, `{"file"}` or `{"nodes", "triangles"}`.
+/// How to mesh the part: `{"max_area"}` or `{"size"}` (with an optional
+/// `min_angle`), `{"file"}` or `{"nodes", "triangles"}`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "expected {\"max_area\"}, {\"size\"}, {\"file\"} or {\"nodes\", \"triangles\"}"
+)]
 pub enum MeshSpec {
-    /// Generate a mesh with this edge length.
-    Size {
-        /// Target element size.
-        size: f64,
+    /// An explicit mesh.
+    Inline {
+        /// Node coordinates.
+        nodes: Vec<[f64; 2]>,
+        /// Triangles as node indices (0-based).
+        triangles: Vec<[usize; 3]>,
     },
-    /// Generate a mesh with triangles of at most this area.
+    /// A mesh file: `.msh` (Gmsh ASCII) or `.json` (`{"nodes", "triangles"}`),
+    /// relative to the part file.
+    File {
+        /// The path.
+        file: String,
+    },
+    /// Refine to a largest triangle area.
     MaxArea {
         /// Largest triangle area.
         max_area: f64,
+        /// Smallest angle in degrees (≤ 30; default 30).
+        #[serde(default)]
+        min_angle: Option<f64>,
     },
-    /// Read a mesh file.
-    File {
-        /// Path (relative to the part file).
-        file: String,
-    },
-    /// An explicit mesh.
-    Explicit {
-        /// Node coordinates.
-        nodes: Vec<[f64; 2]>,
-        /// Triangles as node indices.
-        triangles: Vec<[usize; 3]>,
+    /// Refine to an element size h (max area √3/4 h²).
+    Size {
+        /// Target edge length.
+        size: f64,
+        /// Smallest angle in degrees (≤ 30; default 30).
+        #[serde(default)]
+        min_angle: Option<f64>,
     },
 }
 
-/// The part file of the CLI (every section optional; see the module docs).
+/// The part file of the CLI, one for every subcommand (every section
+/// optional; see the module docs). Unknown top-level keys are ignored, so
+/// that a file can carry what other tools need.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct PartFile {
     /// Polygon outline, either orientation.
@@ -377,10 +338,12 @@ pub struct PartFile {
     /// Material constants.
     #[serde(default)]
     pub material: Option<Material>,
-    /// Meshing instructions, kept raw so that each subcommand reads its own
-    /// form ([`PartFile::mesh_spec`] reads the common ones).
+    /// How to mesh the part (default: element size 1/20 of the outline's bounding-box diagonal).
     #[serde(default)]
-    pub mesh: Option<serde_json::Value>,
+    pub mesh: Option<MeshSpec>,
+    /// The jaw radius of the gripper meant for this part (`fixel vgrip`'s default).
+    #[serde(default)]
+    pub jaw_radius: Option<f64>,
 }
 
 /// The geometry of a part.
@@ -402,17 +365,29 @@ fn field_error(prefix: &str, e: &str) -> PartError {
 }
 
 impl PartFile {
-    /// The `mesh` section as one of the common forms (`None` when absent).
-    pub fn mesh_spec(&self) -> Result<Option<MeshSpec>, PartError> {
-        self.mesh
-            .as_ref()
-            .map(|v| {
-                serde_json::from_value(v.clone()).map_err(|_| {
-                    invalid("field `mesh`: expected {\"max_area\"}, {\"size\"}, {\"file\"} or {\"nodes\", \"triangles\"}")
-                })
-            })
-            .transpose()
+    /// The material, validated; an error when the part file has none.
+    pub fn material(&self) -> Result<Material, PartError> {
+        let m = self
+            .material
+            .ok_or_else(|| invalid("field `material`: missing (the part's elastic constants)"))?;
+        m.validate()?;
+        Ok(m)
     }
+
+    /// The polygon outline and holes, validated; an error for a curved part.
+    pub fn polygon(&self) -> Result<Polygon, PartError> {
+        let outer = self
+            .outer
+            .clone()
+            .ok_or_else(|| invalid("field `outer`: missing (this needs a polygonal part)"))?;
+        let p = Polygon {
+            outer,
+            holes: self.holes.clone(),
+        };
+        p.validate()?;
+        Ok(p)
+    }
+
     /// The part's shape: `curve` or `outer` (+ `holes`), exactly one of them.
     pub fn shape(&self) -> Result<Shape, PartError> {
         match (&self.curve, &self.outer) {

@@ -16,7 +16,7 @@
 //! total width. Solved for both sign assignments (Γ_i > 0 > Γ_j and the
 //! reverse). The answer is exact, hence certified.
 
-use crate::part::{Edge, Polygon};
+use crate::geom::{Edge, Polygon};
 use fixel_core::lp::{Columns, MAX_ROWS, Outcome, minimize};
 use fixel_core::planar4::planar4_forces;
 

@@ -2,7 +2,7 @@
 //! closed curve, [`polygon_report`] for a polygon, both with [`Options`] in
 //! and a typed [`Report`] (the fields `fixel regions --json` prints) out.
 
-use crate::part::Polygon;
+use crate::geom::Polygon;
 use crate::part::curve::Boundary;
 use crate::regions::{self, Boxes, polygon};
 use serde::Serialize;

@@ -257,7 +257,7 @@ impl GraspIn {
                     n: [c.n[0], c.n[1]],
                 })
                 .collect();
-            planar_wrenches(&v, self.model, frame, normalize, f)
+            contact_wrenches(&v, self.model, frame, normalize, f)
         } else {
             let v: Vec<Contact3<f64>> = cs
                 .iter()
@@ -266,7 +266,7 @@ impl GraspIn {
                     n: [c.n[0], c.n[1], c.n[2]],
                 })
                 .collect();
-            spatial_wrenches(&v, self.model, frame, normalize, f)
+            contact_wrenches(&v, self.model, frame, normalize, f)
         }
     }
 }
@@ -316,55 +316,77 @@ fn unit<const D: usize>(n: [f64; D], normalize: bool) -> [f64; D] {
     }
 }
 
-/// The wrenches of planar contacts (normals scaled first with `normalize`),
-/// with field-named errors, lent to `f`.
-pub fn planar_wrenches<const W: usize, R>(
-    cs: &[Contact2<f64>],
-    model: ModelIn,
-    frame: Frame<f64>,
-    normalize: bool,
-    f: impl FnOnce(&Wrenches<f64, W>) -> R,
-) -> Result<R, GraspError> {
-    let res = if normalize {
-        let v: Vec<Contact2<f64>> = cs
-            .iter()
-            .map(|c| Contact2 {
-                p: c.p,
-                n: unit(c.n, true),
-            })
-            .collect();
-        Wrenches::from_planar(&v, model.into(), frame)
-    } else {
-        Wrenches::from_planar(cs, model.into(), frame)
-    };
-    lend(&res, f, |e| {
-        contact_error(e, |i| cs.get(i).map(|c| c.n.to_vec()))
-    })
+/// Planar ([`Contact2`]) or spatial ([`Contact3`]) contacts: what the one
+/// wrench builder, [`contact_wrenches`], needs of each.
+pub trait Contact: Copy {
+    /// The contact with its normal scaled to unit length (a zero or non-finite
+    /// normal is left as it is, for fixel-core to reject).
+    fn normalized(self) -> Self;
+    /// The normal as given.
+    fn normal(&self) -> &[f64];
+    /// fixel-core's wrench matrix of these contacts.
+    fn wrenches<const W: usize>(
+        cs: &[Self],
+        model: ModelIn,
+        frame: Frame<f64>,
+    ) -> Result<Wrenches<f64, W>, Error>;
 }
 
-/// The wrenches of spatial contacts (normals scaled first with `normalize`),
-/// with field-named errors, lent to `f`.
-pub fn spatial_wrenches<const W: usize, R>(
-    cs: &[Contact3<f64>],
+impl Contact for Contact2<f64> {
+    fn normalized(self) -> Self {
+        Contact2 {
+            p: self.p,
+            n: unit(self.n, true),
+        }
+    }
+    fn normal(&self) -> &[f64] {
+        &self.n
+    }
+    fn wrenches<const W: usize>(
+        cs: &[Self],
+        model: ModelIn,
+        frame: Frame<f64>,
+    ) -> Result<Wrenches<f64, W>, Error> {
+        Wrenches::from_planar(cs, model.into(), frame)
+    }
+}
+
+impl Contact for Contact3<f64> {
+    fn normalized(self) -> Self {
+        Contact3 {
+            p: self.p,
+            n: unit(self.n, true),
+        }
+    }
+    fn normal(&self) -> &[f64] {
+        &self.n
+    }
+    fn wrenches<const W: usize>(
+        cs: &[Self],
+        model: ModelIn,
+        frame: Frame<f64>,
+    ) -> Result<Wrenches<f64, W>, Error> {
+        Wrenches::from_spatial(cs, model.into(), frame)
+    }
+}
+
+/// The wrenches of planar or spatial contacts (normals scaled first with
+/// `normalize`), with field-named errors, lent to `f`.
+pub fn contact_wrenches<C: Contact, const W: usize, R>(
+    cs: &[C],
     model: ModelIn,
     frame: Frame<f64>,
     normalize: bool,
     f: impl FnOnce(&Wrenches<f64, W>) -> R,
 ) -> Result<R, GraspError> {
     let res = if normalize {
-        let v: Vec<Contact3<f64>> = cs
-            .iter()
-            .map(|c| Contact3 {
-                p: c.p,
-                n: unit(c.n, true),
-            })
-            .collect();
-        Wrenches::from_spatial(&v, model.into(), frame)
+        let v: Vec<C> = cs.iter().map(|c| c.normalized()).collect();
+        C::wrenches(&v, model, frame)
     } else {
-        Wrenches::from_spatial(cs, model.into(), frame)
+        C::wrenches(cs, model, frame)
     };
     lend(&res, f, |e| {
-        contact_error(e, |i| cs.get(i).map(|c| c.n.to_vec()))
+        contact_error(e, |i| cs.get(i).map(|c| c.normal().to_vec()))
     })
 }
 

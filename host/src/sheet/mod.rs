@@ -26,30 +26,20 @@
 //! so "none found" is then a proof that no fixture of that size exists on
 //! those sites.
 
-use crate::elastic::polytope::next_combination;
 use crate::fem::FemError;
 use crate::fem::mesh::{Mesh, MeshError, mesh_polygon};
 use crate::fem::plate::{Plate, PlateFactor};
+use crate::geom::Polygon;
 use crate::geom::{P2, PolygonError, point_in_polygon, polygon_area, validate_polygon};
-use crate::vgrip::{Concave, Polygon, concave_vertices, seg_dist};
+use crate::part::{Material, PartError};
+use crate::vgrip::{Concave, concave_vertices, seg_dist};
+use fixel_core::combination::next_combination;
 use fixel_core::vgrip::{Groove, Kind, sensitivity_3d, test};
 use serde::{Deserialize, Serialize};
 use std::collections::HashSet;
 use std::fmt;
 use std::fmt::Write as _;
 use std::time::Instant;
-
-/// Material of a sheet (other keys of a part file's `material`, such as
-/// `elastic_limit_strain`, are ignored).
-#[derive(Deserialize, Serialize, Debug, Clone, Copy, PartialEq)]
-pub struct SheetMaterial {
-    /// Young's modulus (e.g. MPa = N/mm²).
-    pub youngs_modulus: f64,
-    /// Poisson ratio.
-    pub poisson_ratio: f64,
-    /// Sheet thickness (length units).
-    pub thickness: f64,
-}
 
 /// A point load normal to the sheet.
 #[derive(Deserialize, Serialize, Debug, Clone, PartialEq)]
@@ -121,7 +111,7 @@ pub struct SheetFile {
     #[serde(default)]
     pub holes: Vec<Vec<P2>>,
     /// Material and thickness.
-    pub material: SheetMaterial,
+    pub material: Material,
     /// Largest triangle area of the plate mesh (default: bbox area / 1500).
     #[serde(default)]
     pub max_area: Option<f64>,
@@ -242,6 +232,8 @@ pub enum SheetError {
     },
     /// The outline or holes are not a valid polygon (bad input).
     Polygon(PolygonError),
+    /// The material is out of range or lacks the thickness (bad input).
+    Material(PartError),
     /// The sheet could not be meshed.
     Mesh(MeshError),
     /// The plate stiffness could not be assembled or factored.
@@ -255,6 +247,7 @@ impl fmt::Display for SheetError {
         match self {
             SheetError::Invalid { field, problem } => write!(f, "field `{field}`: {problem}"),
             SheetError::Polygon(e) => write!(f, "{e}"),
+            SheetError::Material(e) => write!(f, "{e}"),
             SheetError::Mesh(e) => write!(f, "{e}"),
             SheetError::Fem(e) => write!(f, "{e}"),
             SheetError::NoPrimaryModelled => f.write_str("no primary pair could be modelled"),
@@ -267,6 +260,12 @@ impl std::error::Error for SheetError {}
 impl From<PolygonError> for SheetError {
     fn from(e: PolygonError) -> Self {
         SheetError::Polygon(e)
+    }
+}
+
+impl From<PartError> for SheetError {
+    fn from(e: PartError) -> Self {
+        SheetError::Material(e)
     }
 }
 
@@ -307,16 +306,8 @@ impl SheetFile {
     /// Checks the fields.
     pub fn validate(&self) -> Result<(), SheetError> {
         validate_polygon(&self.outer, &self.holes)?;
-        let m = &self.material;
-        if !(m.youngs_modulus.is_finite() && m.youngs_modulus > 0.0) {
-            return Err(bad("material.youngs_modulus", "must be > 0"));
-        }
-        if !(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5) {
-            return Err(bad("material.poisson_ratio", "must lie in (-1, 0.5)"));
-        }
-        if !(m.thickness.is_finite() && m.thickness > 0.0) {
-            return Err(bad("material.thickness", "must be > 0"));
-        }
+        self.material.validate()?;
+        self.material.sheet_thickness()?;
         if !(self.jaw_radius.is_finite() && self.jaw_radius > 0.0) {
             return Err(bad(
                 "jaw_radius",
@@ -402,7 +393,7 @@ pub fn primaries(sheet: &SheetFile) -> (Vec<Concave>, Vec<Primary>) {
     let cv = concave_vertices(&poly, sheet.jaw_radius);
     let groove = Groove {
         cone_angle: sheet.cone_angle_deg.unwrap_or(45.0).to_radians(),
-        half_thickness: sheet.material.thickness / 2.0,
+        half_thickness: sheet.material.thickness() / 2.0,
     };
     let ids: Vec<usize> = (0..cv.len())
         .filter(|&i| cv[i].clear && cv[i].ring > 0)
@@ -972,7 +963,7 @@ pub fn plan(
     progress("meshing the sheet");
     let mesh = sheet_mesh(sheet)?;
     let m = &sheet.material;
-    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, m.thickness);
+    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, m.thickness());
     let mut stats = TreeStats::default();
     let mut fallback: Option<(Primary, Eval, Vec<usize>, usize, Phase2)> = None;
     let load_points: Vec<P2> = sheet.loads.iter().map(|l| l.p).collect();

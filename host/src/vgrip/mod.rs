@@ -18,50 +18,8 @@
 
 pub mod report;
 
-use crate::geom::{P2, point_in_polygon, polygon_area};
+use crate::geom::{P2, Polygon, polygon_area};
 use fixel_core::vgrip::{Kind, Notch, sensitivity, sensitivity_closed_form, test};
-
-/// A polygon with holes: the part's material is inside `outer` and outside every hole.
-#[derive(Clone, Debug, PartialEq, Default)]
-pub struct Polygon {
-    /// Outer boundary (either orientation).
-    pub outer: Vec<P2>,
-    /// Holes (either orientation).
-    pub holes: Vec<Vec<P2>>,
-}
-
-impl Polygon {
-    /// The rings oriented with the material on the left: outer counter-clockwise,
-    /// holes clockwise. Ring 0 is the outer boundary, ring k the hole k − 1.
-    pub fn material_left_rings(&self) -> Vec<Vec<P2>> {
-        let mut out = Vec::with_capacity(1 + self.holes.len());
-        let mut o = self.outer.clone();
-        if polygon_area(&o) < 0.0 {
-            o.reverse();
-        }
-        out.push(o);
-        for h in &self.holes {
-            let mut h = h.clone();
-            if polygon_area(&h) > 0.0 {
-                h.reverse();
-            }
-            out.push(h);
-        }
-        out
-    }
-
-    /// Which free-space region a point lies in: `Some(0)` outside the part,
-    /// `Some(k)` inside hole k − 1, `None` inside the material.
-    pub fn free_region(&self, p: P2) -> Option<usize> {
-        if !point_in_polygon(p, &self.outer) {
-            return Some(0);
-        }
-        self.holes
-            .iter()
-            .position(|h| point_in_polygon(p, h))
-            .map(|k| k + 1)
-    }
-}
 
 /// A concave vertex with its seated jaw.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -3,7 +3,8 @@
 //! there is none (the fields `fixel vgrip --json` prints).
 
 use crate::geom::P2;
-use crate::vgrip::{Concave, Grip, Method, Polygon, all_grips, concave_vertices};
+use crate::geom::Polygon;
+use crate::vgrip::{Concave, Grip, Method, all_grips, concave_vertices};
 use fixel_core::vgrip::Kind;
 use serde::Serialize;
 

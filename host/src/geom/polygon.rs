@@ -1,0 +1,109 @@
+//! The polygon with holes that every planner shares: outline and holes in
+//! either orientation, validated once ([`Polygon::validate`]), with its
+//! oriented rings, edges with inward normals, area and free-space regions.
+
+use super::{P2, PolygonError, point_in_polygon, polygon_area, validate_polygon};
+use serde::{Deserialize, Serialize};
+
+/// A polygon with holes. Either orientation in the input; [`Polygon::normalized`]
+/// makes the outline counter-clockwise and the holes clockwise.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Polygon {
+    /// Outline vertices.
+    pub outer: Vec<[f64; 2]>,
+    /// Hole outlines.
+    #[serde(default)]
+    pub holes: Vec<Vec<[f64; 2]>>,
+}
+
+/// One straight edge of a polygon with the part's inward normal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Edge {
+    /// Start vertex.
+    pub a: [f64; 2],
+    /// End vertex.
+    pub b: [f64; 2],
+    /// Inward unit normal.
+    pub n: [f64; 2],
+    /// Length.
+    pub len: f64,
+}
+
+impl Polygon {
+    /// Checks the outline and holes as every polygon input is checked
+    /// ([`validate_polygon`]: vertex counts, finite points, no
+    /// zero-length edge, no self-intersection, non-zero area, holes inside).
+    pub fn validate(&self) -> Result<(), PolygonError> {
+        validate_polygon(&self.outer, &self.holes)
+    }
+    /// The outline counter-clockwise, holes clockwise.
+    pub fn normalized(&self) -> Polygon {
+        let mut outer = self.outer.clone();
+        if polygon_area(&outer) < 0.0 {
+            outer.reverse();
+        }
+        let holes = self
+            .holes
+            .iter()
+            .map(|h| {
+                let mut h = h.clone();
+                if polygon_area(&h) > 0.0 {
+                    h.reverse();
+                }
+                h
+            })
+            .collect();
+        Polygon { outer, holes }
+    }
+    /// All edges (outline first, then holes) with inward normals (the part's
+    /// interior lies on the left of every normalized edge). Zero-length edges are skipped.
+    pub fn edges(&self) -> Vec<Edge> {
+        let p = self.normalized();
+        let mut out = Vec::new();
+        for ring in std::iter::once(&p.outer).chain(p.holes.iter()) {
+            let n = ring.len();
+            for i in 0..n {
+                let (a, b) = (ring[i], ring[(i + 1) % n]);
+                let d = [b[0] - a[0], b[1] - a[1]];
+                let len = d[0].hypot(d[1]);
+                if len > 0.0 {
+                    out.push(Edge {
+                        a,
+                        b,
+                        n: [-d[1] / len, d[0] / len],
+                        len,
+                    });
+                }
+            }
+        }
+        out
+    }
+    /// Area of the part (outline minus holes).
+    pub fn area(&self) -> f64 {
+        polygon_area(&self.outer).abs()
+            - self
+                .holes
+                .iter()
+                .map(|h| polygon_area(h).abs())
+                .sum::<f64>()
+    }
+
+    /// The rings oriented with the material on the left: ring 0 the outline
+    /// (counter-clockwise), ring k the hole k − 1 (clockwise).
+    pub fn material_left_rings(&self) -> Vec<Vec<P2>> {
+        let p = self.normalized();
+        std::iter::once(p.outer).chain(p.holes).collect()
+    }
+
+    /// Which free-space region a point lies in: `Some(0)` outside the part,
+    /// `Some(k)` inside hole k − 1, `None` inside the material.
+    pub fn free_region(&self, p: P2) -> Option<usize> {
+        if !point_in_polygon(p, &self.outer) {
+            return Some(0);
+        }
+        self.holes
+            .iter()
+            .position(|h| point_in_polygon(p, h))
+            .map(|k| k + 1)
+    }
+}
