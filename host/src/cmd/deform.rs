@@ -7,8 +7,10 @@ use crate::error::{CliError, input_err};
 use crate::fem::mesh::Mesh;
 use crate::geom::P2;
 use crate::io::part_file::{Meshed, load_mesh};
+use crate::io::svg::{Canvas, Frame, bounds};
 use crate::part::{Material, MeshSpec};
 use serde::Serialize;
+use std::fmt::Write as _;
 use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -579,25 +581,16 @@ fn deformed(m: &Model, d: &PairData, sigma: f64) -> (Vec<f64>, f64) {
 pub fn mesh_svg(m: &Model, d: &PairData, sigma: f64) -> String {
     let (u, _) = deformed(m, d, sigma);
     let nodes = &m.mesh.nodes;
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for (k, p) in nodes.iter().enumerate() {
-        for c in 0..2 {
-            for x in [p[c], p[c] + u[2 * k + c]] {
-                lo[c] = lo[c].min(x);
-                hi[c] = hi[c].max(x);
-            }
-        }
-    }
+    let moved = nodes
+        .iter()
+        .enumerate()
+        .map(|(k, p)| [p[0] + u[2 * k], p[1] + u[2 * k + 1]]);
+    let (lo, hi) = bounds(nodes.iter().copied().chain(moved));
     let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-300);
-    let pad = 0.12 * span;
-    let w = 800.0;
-    let sc = w / (span + 2.0 * pad);
-    let tx = |x: f64| (x - lo[0] + pad) * sc;
-    let ty = |y: f64| (hi[1] - y + pad) * sc;
-    let hgt = ((hi[1] - lo[1]) + 2.0 * pad) * sc;
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w:.0}\" height=\"{hgt:.0}\" viewBox=\"0 0 {w:.1} {hgt:.1}\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    );
+    let (f, w, hgt) = Frame::fit(lo, hi, 0.12, 800.0);
+    let tx = |x: f64| f.x(x);
+    let ty = |y: f64| f.y(y);
+    let mut s = Canvas::new(w, hgt);
     let mut tri_path = |off: &dyn Fn(usize, usize) -> f64, color: &str, width: f64| {
         let mut path = String::new();
         for t in &m.mesh.tris {
@@ -613,8 +606,9 @@ pub fn mesh_svg(m: &Model, d: &PairData, sigma: f64) -> String {
                 a.0, a.1, b.0, b.1, c.0, c.1
             );
         }
-        s += &format!(
-            "<path d=\"{path}\" fill=\"none\" stroke=\"{color}\" stroke-width=\"{width}\"/>\n"
+        let _ = writeln!(
+            s,
+            "<path d=\"{path}\" fill=\"none\" stroke=\"{color}\" stroke-width=\"{width}\"/>"
         );
     };
     tri_path(&|_, _| 0.0, "#bbbbbb", 0.5);
@@ -636,8 +630,9 @@ pub fn mesh_svg(m: &Model, d: &PairData, sigma: f64) -> String {
     let l = 0.1 * span;
     for (q, dir) in [(pa, sign), (pb, -sign)] {
         let tail = [q[0] - dir * e[0] * l, q[1] - dir * e[1] * l];
-        s += &format!(
-            "<line x1=\"{:.2}\" y1=\"{:.2}\" x2=\"{:.2}\" y2=\"{:.2}\" stroke=\"#d62728\" stroke-width=\"4\"/><circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"5\" fill=\"#d62728\"/>\n",
+        let _ = writeln!(
+            s,
+            "<line x1=\"{:.2}\" y1=\"{:.2}\" x2=\"{:.2}\" y2=\"{:.2}\" stroke=\"#d62728\" stroke-width=\"4\"/><circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"5\" fill=\"#d62728\"/>",
             tx(tail[0]),
             ty(tail[1]),
             tx(q[0]),
@@ -646,11 +641,12 @@ pub fn mesh_svg(m: &Model, d: &PairData, sigma: f64) -> String {
             ty(q[1])
         );
     }
-    s += &format!(
-        "<text x=\"10\" y=\"20\" font-family=\"sans-serif\" font-size=\"14\">deformed at σ* = {sigma:.4} (σ0 = {:.4}); grey: undeformed</text>\n</svg>\n",
+    let _ = writeln!(
+        s,
+        "<text x=\"10\" y=\"20\" font-family=\"sans-serif\" font-size=\"14\">deformed at σ* = {sigma:.4} (σ0 = {:.4}); grey: undeformed</text>",
         d.sigma0
     );
-    s
+    s.finish()
 }
 
 /// SVG plot of U_A, U_L and Q against σ (the paper's figure).
@@ -668,10 +664,13 @@ pub fn plot_svg(c: &[AtSigma], sigma_opt: f64, sigma0: f64) -> String {
         .fold(0.0f64, f64::max)
         .max(1e-300)
         * 1.05;
-    let px = |x: f64| ml + (x - x0) / (x1 - x0).max(1e-300) * (w - ml - mr);
-    let py = |y: f64| h - mb - (y.min(ymax) / ymax) * (h - mb - mt);
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n<line x1=\"{ml}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"black\"/><line x1=\"{ml}\" y1=\"{mt}\" x2=\"{ml}\" y2=\"{}\" stroke=\"black\"/>\n",
+    let f = Frame::axes([x0, x1], [0.0, ymax], ml, w - mr, h - mb, mt);
+    let px = |x: f64| f.x(x);
+    let py = |y: f64| f.y(y.min(ymax));
+    let mut s = Canvas::new(w, h);
+    let _ = writeln!(
+        s,
+        "<line x1=\"{ml}\" y1=\"{}\" x2=\"{}\" y2=\"{}\" stroke=\"black\"/><line x1=\"{ml}\" y1=\"{mt}\" x2=\"{ml}\" y2=\"{}\" stroke=\"black\"/>",
         h - mb,
         w - mr,
         h - mb,
@@ -697,18 +696,21 @@ pub fn plot_svg(c: &[AtSigma], sigma_opt: f64, sigma0: f64) -> String {
             })
             .collect();
         let wdt = if k == 2 { 3.0 } else { 1.8 };
-        s += &format!(
-            "<polyline points=\"{}\" fill=\"none\" stroke=\"{color}\" stroke-width=\"{wdt}\"/>\n",
+        let _ = writeln!(
+            s,
+            "<polyline points=\"{}\" fill=\"none\" stroke=\"{color}\" stroke-width=\"{wdt}\"/>",
             pts.join(" ")
         );
-        s += &format!(
-            "<text x=\"{}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"14\" fill=\"{color}\">{name}</text>\n",
+        let _ = writeln!(
+            s,
+            "<text x=\"{}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"14\" fill=\"{color}\">{name}</text>",
             w - mr - 60.0,
             mt + 18.0 * (k as f64 + 1.0)
         );
     }
-    s += &format!(
-        "<line x1=\"{x:.2}\" y1=\"{mt}\" x2=\"{x:.2}\" y2=\"{}\" stroke=\"gray\" stroke-dasharray=\"4 3\"/>\n<text x=\"{x:.2}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"12\">σ* = {sigma_opt:.4}</text>\n",
+    let _ = writeln!(
+        s,
+        "<line x1=\"{x:.2}\" y1=\"{mt}\" x2=\"{x:.2}\" y2=\"{}\" stroke=\"gray\" stroke-dasharray=\"4 3\"/>\n<text x=\"{x:.2}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"12\">σ* = {sigma_opt:.4}</text>",
         h - mb,
         mt - 8.0,
         x = px(sigma_opt)
@@ -716,20 +718,22 @@ pub fn plot_svg(c: &[AtSigma], sigma_opt: f64, sigma0: f64) -> String {
     for k in 0..=4 {
         let x = x0 + (x1 - x0) * k as f64 / 4.0;
         let y = ymax * k as f64 / 4.0;
-        s += &format!(
-            "<text x=\"{:.2}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"middle\">{x:.3}</text>\n<text x=\"{}\" y=\"{:.2}\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"end\">{y:.3}</text>\n",
+        let _ = writeln!(
+            s,
+            "<text x=\"{:.2}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"middle\">{x:.3}</text>\n<text x=\"{}\" y=\"{:.2}\" font-family=\"sans-serif\" font-size=\"11\" text-anchor=\"end\">{y:.3}</text>",
             px(x),
             h - mb + 16.0,
             ml - 6.0,
             py(y) + 4.0
         );
     }
-    s += &format!(
-        "<text x=\"{}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"13\" text-anchor=\"middle\">jaw separation σ (σ0 = {sigma0:.4})</text>\n</svg>\n",
+    let _ = writeln!(
+        s,
+        "<text x=\"{}\" y=\"{}\" font-family=\"sans-serif\" font-size=\"13\" text-anchor=\"middle\">jaw separation σ (σ0 = {sigma0:.4})</text>",
         (ml + w - mr) / 2.0,
         h - 10.0
     );
-    s
+    s.finish()
 }
 
 /// VTK XML unstructured grid with point displacement and cell strain,

@@ -5,6 +5,8 @@ use crate::cmd::{GraspOpts, emit, write_output};
 use crate::elastic::design::{Design, DesignIn, Report, analyse};
 use crate::error::CliError;
 use crate::io::load;
+use crate::io::svg::{Canvas, Frame, bounds};
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `fixel design`.
@@ -25,35 +27,20 @@ pub struct Args {
 /// An SVG of the fixture: outline, candidates (grey), locators (blue),
 /// clamp (red), supports (green), arrows along the inward normals.
 pub fn svg(input: &DesignIn, d: &Design) -> String {
-    let pts: Vec<[f64; 2]> = input.candidates.iter().map(|c| [c.p[0], c.p[1]]).collect();
-    let mut all = pts.clone();
-    if let Some(o) = &input.outer {
-        all.extend(o.iter().copied());
-    }
-    let (x0, x1) = all
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[0]), b.max(p[0])));
-    let (y0, y1) = all
-        .iter()
-        .fold((f64::MAX, f64::MIN), |(a, b), p| (a.min(p[1]), b.max(p[1])));
+    let pts = input.candidates.iter().map(|c| [c.p[0], c.p[1]]);
+    let outline = input.outer.iter().flatten().copied();
+    let (lo, hi) = bounds(pts.chain(outline));
     let (w, h, pad) = (520.0, 520.0, 70.0);
-    let sc = ((w - 2.0 * pad) / (x1 - x0).max(1e-9)).min((h - 2.0 * pad) / (y1 - y0).max(1e-9));
-    let tx = |x: f64| pad + (x - x0) * sc;
-    let ty = |y: f64| h - pad - (y - y0) * sc;
-    let mut s = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    );
+    let f = Frame::fit_in(lo, hi, w, h, pad);
+    let mut s = Canvas::new(w, h);
     if let Some(o) = &input.outer {
-        let p: Vec<String> = o
-            .iter()
-            .map(|q| format!("{:.2},{:.2}", tx(q[0]), ty(q[1])))
-            .collect();
-        s += &format!(
-            "<polygon points=\"{}\" fill=\"#eeeeee\" stroke=\"black\"/>\n",
-            p.join(" ")
+        let _ = writeln!(
+            s,
+            "<polygon points=\"{}\" fill=\"#eeeeee\" stroke=\"black\"/>",
+            f.points(o.iter().copied())
         );
     }
-    let arrow = 0.12 * (x1 - x0).max(y1 - y0);
+    let arrow = 0.12 * (hi[0] - lo[0]).max(hi[1] - lo[1]);
     for (i, c) in input.candidates.iter().enumerate() {
         let (color, tag) = if d.locators.contains(&i) {
             ("#1f5fbf", "L")
@@ -64,28 +51,24 @@ pub fn svg(input: &DesignIn, d: &Design) -> String {
         } else {
             ("#999999", "")
         };
-        let (px, py) = (c.p[0], c.p[1]);
-        let (nx, ny) = (c.n[0], c.n[1]);
-        s += &format!(
-            "<line x1=\"{:.2}\" y1=\"{:.2}\" x2=\"{:.2}\" y2=\"{:.2}\" stroke=\"{color}\" stroke-width=\"2\"/>\n<circle cx=\"{:.2}\" cy=\"{:.2}\" r=\"4\" fill=\"{color}\"/>\n<text x=\"{:.2}\" y=\"{:.2}\" font-size=\"12\" font-family=\"sans-serif\" fill=\"{color}\">{tag}{i}</text>\n",
-            tx(px - arrow * nx),
-            ty(py - arrow * ny),
-            tx(px),
-            ty(py),
-            tx(px),
-            ty(py),
-            tx(px - arrow * nx) + 4.0,
-            ty(py - arrow * ny) - 4.0
+        let (px, py) = f.at([c.p[0], c.p[1]]);
+        let (tx, ty) = f.at([c.p[0] - arrow * c.n[0], c.p[1] - arrow * c.n[1]]);
+        let _ = writeln!(
+            s,
+            "<line x1=\"{tx:.2}\" y1=\"{ty:.2}\" x2=\"{px:.2}\" y2=\"{py:.2}\" stroke=\"{color}\" stroke-width=\"2\"/>\n<circle cx=\"{px:.2}\" cy=\"{py:.2}\" r=\"4\" fill=\"{color}\"/>\n<text x=\"{:.2}\" y=\"{:.2}\" font-size=\"12\" font-family=\"sans-serif\" fill=\"{color}\">{tag}{i}</text>",
+            tx + 4.0,
+            ty - 4.0
         );
     }
-    s += &format!(
-        "<text x=\"10\" y=\"20\" font-size=\"13\" font-family=\"sans-serif\">fixture: locators {:?}, clamp {}, supports {:?}; {} closure</text>\n</svg>\n",
+    let _ = writeln!(
+        s,
+        "<text x=\"10\" y=\"20\" font-size=\"13\" font-family=\"sans-serif\">fixture: locators {:?}, clamp {}, supports {:?}; {} closure</text>",
         d.locators,
         d.clamp,
         d.supports.iter().map(|x| x.index).collect::<Vec<_>>(),
         d.closure
     );
-    s
+    s.finish()
 }
 
 /// Runs `fixel design`.

@@ -5,9 +5,11 @@ use crate::cmd::{emit, write_output};
 use crate::error::{CliError, input_err};
 use crate::geom::Polygon;
 use crate::io::load;
+use crate::io::svg::{Canvas, Frame, bounds};
 use crate::part::{PartFile, Shape};
 use crate::regions::report::{Options, Report, curve_report, polygon_report};
 use crate::regions::svg;
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 /// Arguments of `fixel regions`.
@@ -140,38 +142,20 @@ fn polygon_svg(poly: &Polygon, r: &Report) -> String {
         .chain(p.holes.iter().flatten())
         .copied()
         .collect();
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for q in &all {
-        x0 = x0.min(q[0]);
-        x1 = x1.max(q[0]);
-        y0 = y0.min(q[1]);
-        y1 = y1.max(q[1]);
-    }
-    let pad = 0.1 * (x1 - x0).max(y1 - y0);
-    let px = 600.0 / (x1 - x0 + 2.0 * pad).max(y1 - y0 + 2.0 * pad);
-    let map = |q: [f64; 2]| ((q[0] - x0 + pad) * px, (y1 + pad - q[1]) * px);
-    let ring = |r: &[[f64; 2]]| {
-        r.iter()
-            .map(|q| {
-                let (a, b) = map(*q);
-                format!("{a:.2},{b:.2}")
-            })
-            .collect::<Vec<_>>()
-            .join(" ")
-    };
-    let mut s = format!(
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{0:.0}" height="{1:.0}"><rect width="100%" height="100%" fill="white"/>"#,
-        (x1 - x0 + 2.0 * pad) * px,
-        (y1 - y0 + 2.0 * pad) * px
-    );
-    s += &format!(
+    let (lo, hi) = bounds(all.iter().copied());
+    let (f, w, h) = Frame::fit(lo, hi, 0.1, 600.0);
+    let map = |q: [f64; 2]| f.at(q);
+    let mut s = Canvas::new(w, h);
+    let _ = write!(
+        s,
         r##"<polygon points="{}" fill="#eeeeee" stroke="black"/>"##,
-        ring(&p.outer)
+        f.points(p.outer.iter().copied())
     );
     for h in &p.holes {
-        s += &format!(
+        let _ = write!(
+            s,
             r#"<polygon points="{}" fill="white" stroke="black"/>"#,
-            ring(h)
+            f.points(h.iter().copied())
         );
     }
     if let Some(pts) = &r.points {
@@ -181,12 +165,13 @@ fn polygon_svg(poly: &Polygon, r: &Report) -> String {
         {
             let (a, b) = map(seg[0]);
             let (c, d) = map(seg[1]);
-            s += &format!(
+            let _ = write!(
+                s,
                 r#"<line x1="{a:.2}" y1="{b:.2}" x2="{c:.2}" y2="{d:.2}" stroke="{color}" stroke-width="7" stroke-opacity="0.75"/>"#
             );
         }
     }
-    s + "</svg>\n"
+    s.finish()
 }
 
 /// The short human-readable report.

@@ -5,6 +5,7 @@ use crate::error::{CliError, input_err};
 use crate::geom::P2;
 use crate::geom::Polygon;
 use crate::io::part_file::{load_polygon, valid_radius};
+use crate::io::svg::{Canvas, Frame, bounds};
 use crate::vgrip::report::{Report, analyse, kind_name};
 use crate::vgrip::{Concave, Grip, Method};
 use std::fmt::Write as _;
@@ -97,16 +98,17 @@ pub fn human(report: &Report, name: &str) -> String {
 pub fn svg(poly: &Polygon, cv: &[Concave], grips: &[Grip], n: usize) -> String {
     let mut pts: Vec<P2> = poly.outer.clone();
     pts.extend(cv.iter().map(|c| c.notch.centre));
-    let mut b = crate::sheet::svg_box(&pts);
-    let mut s = b.header();
-    s.push_str(&b.polygon_with_holes(poly, "#dde6f0", "#234"));
+    let (lo, hi) = bounds(pts.iter().copied());
+    let (b, w, h) = Frame::fit(lo, hi, 0.05, 800.0);
+    let mut s = Canvas::new(w, h);
+    let _ = write!(s, "{}", b.polygon_with_holes(poly, "#dde6f0", "#234"));
     for c in cv {
         let _ = write!(
             s,
             "<circle cx='{:.4}' cy='{:.4}' r='{:.4}' fill='{}'/>",
             b.x(c.notch.vertex[0]),
             b.y(c.notch.vertex[1]),
-            b.px(3.0),
+            3.0,
             if c.clear { "#c60" } else { "#999" }
         );
     }
@@ -121,35 +123,30 @@ pub fn svg(poly: &Polygon, cv: &[Concave], grips: &[Grip], n: usize) -> String {
             b.y(a.centre[1]),
             b.x(bb.centre[0]),
             b.y(bb.centre[1]),
-            b.px(4.0),
-            b.px(1.5)
+            4.0,
+            1.5
         );
         for j in [a, bb] {
-            let rr = if j.radius > 0.0 {
-                b.len(j.radius)
-            } else {
-                b.px(5.0)
-            };
+            let rr = if j.radius > 0.0 { b.len(j.radius) } else { 5.0 };
             let _ = write!(
                 s,
                 "<circle cx='{:.4}' cy='{:.4}' r='{:.4}' fill='none' stroke='{col}' stroke-width='{:.3}'/>",
                 b.x(j.centre[0]),
                 b.y(j.centre[1]),
                 rr,
-                b.px(2.0)
+                2.0
             );
         }
         let _ = write!(
             s,
             "<text x='{:.4}' y='{:.4}' font-size='{:.3}' fill='{col}'>#{} {} R_z={:.3}</text>",
             b.x(a.centre[0]),
-            b.y(a.centre[1]) - b.px(6.0),
-            b.px(12.0),
+            b.y(a.centre[1]) - 6.0,
+            12.0,
             k + 1,
             kind_name(g.kind),
             g.quality
         );
     }
-    b.footer(&mut s);
-    s
+    s.finish()
 }

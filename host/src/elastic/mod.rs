@@ -18,11 +18,13 @@ pub mod analysis;
 pub mod design;
 pub mod polytope;
 
+use crate::io::svg::{Canvas, Frame, bounds, escape};
 use crate::rigid::grasp::{CAPACITY, HostWrenches};
 use fixel_core::elastic::Elastic;
 use fixel_core::linalg::{Span, span};
 use polytope::{PolyError, Polytope};
 use serde::Serialize;
+use std::fmt::Write as _;
 
 /// The host's elastic grasp type.
 pub type HostElastic = Elastic<f64, CAPACITY>;
@@ -343,68 +345,52 @@ pub fn axis_index(name: &str, n: usize, from_contacts: bool) -> Option<usize> {
 /// labelled with the contact (and bound) that carries it.
 pub fn slice_svg(s: &SliceOut, names: [&str; 2]) -> String {
     let (w, h, pad) = (480.0, 480.0, 60.0);
-    let xs: Vec<f64> = s.vertices.iter().map(|v| v[0]).chain([0.0]).collect();
-    let ys: Vec<f64> = s.vertices.iter().map(|v| v[1]).chain([0.0]).collect();
-    let (x0, x1) = (
-        xs.iter().cloned().fold(f64::MAX, f64::min),
-        xs.iter().cloned().fold(f64::MIN, f64::max),
-    );
-    let (y0, y1) = (
-        ys.iter().cloned().fold(f64::MAX, f64::min),
-        ys.iter().cloned().fold(f64::MIN, f64::max),
-    );
-    let sc = ((w - 2.0 * pad) / (x1 - x0).max(1e-12)).min((h - 2.0 * pad) / (y1 - y0).max(1e-12));
-    let tx = |x: f64| pad + (x - x0) * sc;
-    let ty = |y: f64| h - pad - (y - y0) * sc;
-    let mut out = format!(
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" viewBox=\"0 0 {w} {h}\">\n<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n"
-    );
-    out += &format!(
-        "<line x1=\"{}\" y1=\"{:.2}\" x2=\"{}\" y2=\"{:.2}\" stroke=\"#bbb\"/>\n<line x1=\"{:.2}\" y1=\"{}\" x2=\"{:.2}\" y2=\"{}\" stroke=\"#bbb\"/>\n",
+    let (lo, hi) = bounds(s.vertices.iter().map(|v| [v[0], v[1]]).chain([[0.0, 0.0]]));
+    let f = Frame::fit_in(lo, hi, w, h, pad);
+    let mut out = Canvas::new(w, h);
+    let (ox, oy) = f.at([0.0, 0.0]);
+    let _ = writeln!(
+        out,
+        "<line x1=\"{}\" y1=\"{oy:.2}\" x2=\"{}\" y2=\"{oy:.2}\" stroke=\"#bbb\"/>\n<line x1=\"{ox:.2}\" y1=\"{}\" x2=\"{ox:.2}\" y2=\"{}\" stroke=\"#bbb\"/>",
         pad / 2.0,
-        ty(0.0),
         w - pad / 2.0,
-        ty(0.0),
-        tx(0.0),
         pad / 2.0,
-        tx(0.0),
         h - pad / 2.0
     );
-    let pts: Vec<String> = s
-        .vertices
-        .iter()
-        .map(|v| format!("{:.2},{:.2}", tx(v[0]), ty(v[1])))
-        .collect();
-    out += &format!(
-        "<polygon points=\"{}\" fill=\"#cfe3ff\" stroke=\"#1f5fbf\" stroke-width=\"2\"/>\n",
-        pts.join(" ")
+    let _ = writeln!(
+        out,
+        "<polygon points=\"{}\" fill=\"#cfe3ff\" stroke=\"#1f5fbf\" stroke-width=\"2\"/>",
+        f.points(s.vertices.iter().map(|v| [v[0], v[1]]))
     );
     for e in &s.edges {
         let (p, q) = (&s.vertices[e.from], &s.vertices[e.to]);
-        let (mx, my) = (tx(0.5 * (p[0] + q[0])), ty(0.5 * (p[1] + q[1])));
+        let (mx, my) = f.at([0.5 * (p[0] + q[0]), 0.5 * (p[1] + q[1])]);
         let label = match (e.contact, e.kind) {
             (Some(c), Some(Bound::LiftOff)) => format!("c{c} lift-off"),
             (Some(c), Some(Bound::ForceLimit)) => format!("c{c} limit"),
             _ => "?".to_string(),
         };
-        out += &format!(
-            "<text x=\"{mx:.2}\" y=\"{my:.2}\" font-size=\"12\" font-family=\"sans-serif\" fill=\"#a02020\">{label}</text>\n"
+        let _ = writeln!(
+            out,
+            "<text x=\"{mx:.2}\" y=\"{my:.2}\" font-size=\"12\" font-family=\"sans-serif\" fill=\"#a02020\">{label}</text>"
         );
     }
-    out += &format!(
-        "<text x=\"{:.2}\" y=\"{:.2}\" font-size=\"14\" font-family=\"sans-serif\">{}</text>\n<text x=\"{:.2}\" y=\"{:.2}\" font-size=\"14\" font-family=\"sans-serif\">{}</text>\n",
+    let _ = writeln!(
+        out,
+        "<text x=\"{:.2}\" y=\"{:.2}\" font-size=\"14\" font-family=\"sans-serif\">{}</text>\n<text x=\"{:.2}\" y=\"{:.2}\" font-size=\"14\" font-family=\"sans-serif\">{}</text>",
         w - pad,
-        ty(0.0) - 6.0,
-        names[0],
-        tx(0.0) + 6.0,
+        oy - 6.0,
+        escape(names[0]),
+        ox + 6.0,
         pad / 2.0 + 12.0,
-        names[1]
+        escape(names[1])
     );
-    out += &format!(
-        "<text x=\"10\" y=\"20\" font-size=\"13\" font-family=\"sans-serif\">allowable loads ({}, {}) slice, area {:.6}</text>\n</svg>\n",
-        names[0],
-        names[1],
+    let _ = writeln!(
+        out,
+        "<text x=\"10\" y=\"20\" font-size=\"13\" font-family=\"sans-serif\">allowable loads ({}, {}) slice, area {:.6}</text>",
+        escape(names[0]),
+        escape(names[1]),
         s.area.unwrap_or(f64::NAN)
     );
-    out
+    out.finish()
 }

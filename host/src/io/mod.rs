@@ -5,6 +5,7 @@ pub mod batch_line;
 pub mod dxf;
 pub mod gmsh;
 pub mod part_file;
+pub mod svg;
 
 use crate::error::{CliError, input_err};
 use serde::de::{DeserializeOwned, IgnoredAny};

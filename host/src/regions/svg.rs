@@ -2,6 +2,7 @@
 //! and the hk-space with its FC cells (the paper's figure).
 
 use super::{Boxes, HkSpace};
+use crate::io::svg::{Canvas, Frame, bounds};
 use crate::part::curve::Boundary;
 use std::f64::consts::TAU;
 use std::fmt::Write;
@@ -21,54 +22,24 @@ pub fn part_svg(
     let pts: Vec<[f64; 2]> = (0..=n)
         .map(|m| bd.point(TAU * m as f64 / n as f64))
         .collect();
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for p in &pts {
-        x0 = x0.min(p[0]);
-        x1 = x1.max(p[0]);
-        y0 = y0.min(p[1]);
-        y1 = y1.max(p[1]);
-    }
-    let span = (x1 - x0).max(y1 - y0);
-    let pad = 0.15 * span;
-    let (w, h) = (x1 - x0 + 2.0 * pad, y1 - y0 + 2.0 * pad);
-    let px = 600.0 / w.max(h);
-    // SVG y points down: map (x, y) → ((x − x0 + pad)·px, (y1 + pad − y)·px).
-    let map = |p: [f64; 2]| ((p[0] - x0 + pad) * px, (y1 + pad - p[1]) * px);
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{:.0}" height="{:.0}" viewBox="0 0 {:.0} {:.0}">"#,
-        w * px,
-        h * px,
-        w * px,
-        h * px
-    );
-    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
-    let path: Vec<String> = pts
-        .iter()
-        .map(|p| {
-            let (a, b) = map(*p);
-            format!("{a:.2},{b:.2}")
-        })
-        .collect();
+    let (lo, hi) = bounds(pts.iter().copied());
+    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]);
+    let (f, w, h) = Frame::fit(lo, hi, 0.15, 600.0);
+    let map = |p: [f64; 2]| f.at(p);
+    let mut s = Canvas::new(w, h);
     let _ = writeln!(
         s,
         r##"<polygon points="{}" fill="#eeeeee" stroke="black" stroke-width="1.5"/>"##,
-        path.join(" ")
+        f.points(pts.iter().copied())
     );
     if let Some(bx) = boxes {
         for (r, color) in bx.iter().zip(COLORS) {
             let m = 200;
-            let arc: Vec<String> = (0..=m)
-                .map(|t| {
-                    let (a, b) = map(bd.point(r[0] + (r[1] - r[0]) * t as f64 / m as f64));
-                    format!("{a:.2},{b:.2}")
-                })
-                .collect();
+            let arc = (0..=m).map(|t| bd.point(r[0] + (r[1] - r[0]) * t as f64 / m as f64));
             let _ = writeln!(
                 s,
                 r#"<polyline points="{}" fill="none" stroke="{color}" stroke-width="7" stroke-opacity="0.75"/>"#,
-                arc.join(" ")
+                f.points(arc)
             );
         }
     }
@@ -101,8 +72,7 @@ pub fn part_svg(
             );
         }
     }
-    s.push_str("</svg>\n");
-    s
+    s.finish()
 }
 
 /// The hk-space [0, 2π)²: the grid at the breakpoints, FC cells shaded, the
@@ -110,16 +80,10 @@ pub fn part_svg(
 pub fn hk_svg(hk: &HkSpace, start: Option<[f64; 2]>, boxes: Option<&Boxes>) -> String {
     let size = 560.0;
     let m = 50.0;
-    let sc = size / TAU;
-    let x = |u: f64| m + u.rem_euclid(TAU) * sc;
-    let y = |u: f64| m + size - u.rem_euclid(TAU) * sc;
-    let mut s = String::new();
-    let _ = writeln!(
-        s,
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{0:.0}" height="{0:.0}" viewBox="0 0 {0:.0} {0:.0}">"#,
-        size + 2.0 * m
-    );
-    let _ = writeln!(s, r#"<rect width="100%" height="100%" fill="white"/>"#);
+    let f = Frame::axes([0.0, TAU], [0.0, TAU], m, m + size, m + size, m);
+    let x = |u: f64| f.x(u.rem_euclid(TAU));
+    let y = |u: f64| f.y(u.rem_euclid(TAU));
+    let mut s = Canvas::new(size + 2.0 * m, size + 2.0 * m);
     // Cells (may wrap past 2π: draw each cell as up to four pieces).
     for c in hk.fc_cells() {
         for (h0, h1) in pieces(c.h) {
@@ -127,10 +91,10 @@ pub fn hk_svg(hk: &HkSpace, start: Option<[f64; 2]>, boxes: Option<&Boxes>) -> S
                 let _ = writeln!(
                     s,
                     r##"<rect x="{:.2}" y="{:.2}" width="{:.2}" height="{:.2}" fill="#9ecae1" stroke="none"/>"##,
-                    m + h0 * sc,
-                    m + size - k1 * sc,
-                    (h1 - h0) * sc,
-                    (k1 - k0) * sc
+                    f.x(h0),
+                    f.y(k1),
+                    f.len(h1 - h0),
+                    f.len(k1 - k0)
                 );
             }
         }
@@ -176,10 +140,10 @@ pub fn hk_svg(hk: &HkSpace, start: Option<[f64; 2]>, boxes: Option<&Boxes>) -> S
                 let _ = writeln!(
                     s,
                     r##"<rect x="{:.2}" y="{:.2}" width="{:.2}" height="{:.2}" fill="none" stroke="#d62728" stroke-width="2"/>"##,
-                    m + h0 * sc,
-                    m + size - k1 * sc,
-                    (h1 - h0) * sc,
-                    (k1 - k0) * sc
+                    f.x(h0),
+                    f.y(k1),
+                    f.len(h1 - h0),
+                    f.len(k1 - k0)
                 );
             }
         }
@@ -192,8 +156,7 @@ pub fn hk_svg(hk: &HkSpace, start: Option<[f64; 2]>, boxes: Option<&Boxes>) -> S
             y(k)
         );
     }
-    s.push_str("</svg>\n");
-    s
+    s.finish()
 }
 
 /// Splits an interval into pieces inside [0, 2π).

@@ -31,6 +31,7 @@ use crate::fem::mesh::{Mesh, MeshError, mesh_polygon};
 use crate::fem::plate::{Plate, PlateFactor};
 use crate::geom::Polygon;
 use crate::geom::{P2, PolygonError, point_in_polygon, polygon_area, validate_polygon};
+use crate::io::svg::{Canvas, Frame, bounds};
 use crate::part::{Material, PartError};
 use crate::vgrip::{Concave, concave_vertices, seg_dist};
 use fixel_core::combination::next_combination;
@@ -1129,99 +1130,13 @@ fn finish(
     }
 }
 
-/// A viewport for SVG drawings (y up in model space, down in SVG).
-pub struct SvgBox {
-    lo: P2,
-    hi: P2,
-    s: f64,
-    w: f64,
-    h: f64,
-}
-
-/// The SVG viewport of a point set, 800 px wide with a margin.
-pub fn svg_box(pts: &[P2]) -> SvgBox {
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in pts {
-        for d in 0..2 {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
-    }
-    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-300);
-    let pad = 0.05 * span;
-    lo = [lo[0] - pad, lo[1] - pad];
-    hi = [hi[0] + pad, hi[1] + pad];
-    let s = 800.0 / (hi[0] - lo[0]).max(1e-300);
-    SvgBox {
-        lo,
-        hi,
-        s,
-        w: 800.0,
-        h: (hi[1] - lo[1]) * s,
-    }
-}
-
-impl SvgBox {
-    /// SVG x of a model x.
-    pub fn x(&self, x: f64) -> f64 {
-        (x - self.lo[0]) * self.s
-    }
-    /// SVG y of a model y.
-    pub fn y(&self, y: f64) -> f64 {
-        (self.hi[1] - y) * self.s
-    }
-    /// A model length in SVG units.
-    pub fn len(&self, l: f64) -> f64 {
-        l * self.s
-    }
-    /// A size in pixels (SVG units).
-    pub fn px(&self, p: f64) -> f64 {
-        p
-    }
-    /// The opening tag.
-    pub fn header(&mut self) -> String {
-        format!(
-            "<svg xmlns='http://www.w3.org/2000/svg' width='{:.0}' height='{:.0}' viewBox='0 0 {:.3} {:.3}'><rect width='100%' height='100%' fill='white'/>",
-            self.w, self.h, self.w, self.h
-        )
-    }
-    /// The closing tag.
-    pub fn footer(&self, s: &mut String) {
-        s.push_str("</svg>\n");
-    }
-    fn ring_path(&self, r: &[P2]) -> String {
-        let mut d = String::new();
-        for (i, p) in r.iter().enumerate() {
-            let _ = write!(
-                d,
-                "{}{:.3},{:.3} ",
-                if i == 0 { "M" } else { "L" },
-                self.x(p[0]),
-                self.y(p[1])
-            );
-        }
-        d.push('Z');
-        d
-    }
-    /// A polygon with holes (even-odd fill).
-    pub fn polygon_with_holes(&self, poly: &Polygon, fill: &str, stroke: &str) -> String {
-        let mut d = self.ring_path(&poly.outer);
-        for h in &poly.holes {
-            d.push(' ');
-            d.push_str(&self.ring_path(h));
-        }
-        format!(
-            "<path d='{d}' fill='{fill}' fill-rule='evenodd' stroke='{stroke}' stroke-width='1'/>"
-        )
-    }
-}
-
 /// SVG of the sheet: the deflection map (|w|/tol colour per triangle), the
 /// primary jaws, the supports and the loads.
 pub fn svg(sheet: &SheetFile, fx: &Fixture) -> String {
     let poly = sheet.polygon();
-    let mut b = svg_box(&poly.outer);
-    let mut s = b.header();
+    let (lo, hi) = bounds(poly.outer.iter().copied());
+    let (b, w, h) = Frame::fit(lo, hi, 0.05, 800.0);
+    let mut s = Canvas::new(w, h);
     let mesh = &fx.mesh_data;
     let wmax = fx.max_deflection.max(1e-300);
     if fx.deflection.len() == mesh.nodes.len() {
@@ -1241,16 +1156,17 @@ pub fn svg(sheet: &SheetFile, fx: &Fixture) -> String {
             );
         }
     }
-    s.push_str(&b.polygon_with_holes(&poly, "none", "#234"));
+    let _ = write!(s, "{}", b.polygon_with_holes(&poly, "none", "#234"));
     for r in &sheet.stay_out {
-        s.push_str(&b.polygon_with_holes(
-            &Polygon {
-                outer: r.clone(),
-                holes: vec![],
-            },
-            "rgba(0,0,0,0.08)",
-            "#888",
-        ));
+        let stay_out = Polygon {
+            outer: r.clone(),
+            holes: vec![],
+        };
+        let _ = write!(
+            s,
+            "{}",
+            b.polygon_with_holes(&stay_out, "rgba(0,0,0,0.08)", "#888")
+        );
     }
     if let Some(p) = &fx.primary {
         for c in p.jaw_centres {
@@ -1299,6 +1215,5 @@ pub fn svg(sheet: &SheetFile, fx: &Fixture) -> String {
             "tolerances NOT met"
         }
     );
-    b.footer(&mut s);
-    s
+    s.finish()
 }
