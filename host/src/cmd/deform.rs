@@ -4,10 +4,12 @@
 use crate::deform::grasp::{Jaws, Solved, grasp};
 use crate::deform::{AtSigma, Kind, Model, Options, PairData, SetupTimes};
 use crate::error::{CliError, input_err};
+use crate::fem::max_abs_principal;
 use crate::fem::mesh::Mesh;
 use crate::geom::P2;
 use crate::io::part_file::{Meshed, load_mesh};
 use crate::io::svg::{Canvas, Frame, bounds};
+use crate::io::vtu::{Field, Values, unstructured_grid};
 use crate::part::{Material, MeshSpec};
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -740,44 +742,29 @@ pub fn plot_svg(c: &[AtSigma], sigma_opt: f64, sigma0: f64) -> String {
 /// max-abs principal strain and stress at σ*.
 pub fn vtu(m: &Model, d: &PairData, sigma: f64) -> String {
     let (u, _) = deformed(m, d, sigma);
-    let nodes = &m.mesh.nodes;
     let strains = m.fem.strains(&u);
     let stresses = m.fem.stresses(&u);
-    let (n, ne) = (nodes.len(), m.mesh.tris.len());
-    let mut s = format!(
-        "<?xml version=\"1.0\"?>\n<VTKFile type=\"UnstructuredGrid\" version=\"0.1\" byte_order=\"LittleEndian\">\n<UnstructuredGrid>\n<Piece NumberOfPoints=\"{n}\" NumberOfCells=\"{ne}\">\n<Points>\n<DataArray type=\"Float64\" NumberOfComponents=\"3\" format=\"ascii\">\n"
-    );
-    for p in nodes {
-        s += &format!("{} {} 0\n", p[0], p[1]);
-    }
-    s += "</DataArray>\n</Points>\n<PointData Vectors=\"displacement\">\n<DataArray type=\"Float64\" Name=\"displacement\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for k in 0..n {
-        s += &format!("{} {} 0\n", u[2 * k], u[2 * k + 1]);
-    }
-    s += "</DataArray>\n</PointData>\n<CellData Scalars=\"max_abs_principal_strain\">\n<DataArray type=\"Float64\" Name=\"strain\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for e in &strains {
-        s += &format!("{} {} {}\n", e[0], e[1], e[2]);
-    }
-    s += "</DataArray>\n<DataArray type=\"Float64\" Name=\"max_abs_principal_strain\" format=\"ascii\">\n";
-    for e in &strains {
-        s += &format!("{}\n", crate::fem::max_abs_principal(*e));
-    }
-    s += "</DataArray>\n<DataArray type=\"Float64\" Name=\"stress\" NumberOfComponents=\"3\" format=\"ascii\">\n";
-    for e in &stresses {
-        s += &format!("{} {} {}\n", e[0], e[1], e[2]);
-    }
-    s += "</DataArray>\n</CellData>\n<Cells>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
-    for t in &m.mesh.tris {
-        s += &format!("{} {} {}\n", t[0], t[1], t[2]);
-    }
-    s += "</DataArray>\n<DataArray type=\"Int64\" Name=\"offsets\" format=\"ascii\">\n";
-    for k in 0..ne {
-        s += &format!("{}\n", 3 * (k + 1));
-    }
-    s += "</DataArray>\n<DataArray type=\"UInt8\" Name=\"types\" format=\"ascii\">\n";
-    for _ in 0..ne {
-        s += "5\n";
-    }
-    s += "</DataArray>\n</Cells>\n</Piece>\n</UnstructuredGrid>\n</VTKFile>\n";
-    s
+    let disp: Vec<[f64; 3]> = u.chunks_exact(2).map(|c| [c[0], c[1], 0.0]).collect();
+    let peak: Vec<f64> = strains.iter().map(|e| max_abs_principal(*e)).collect();
+    unstructured_grid(
+        &m.mesh,
+        &[Field {
+            name: "displacement",
+            values: Values::Vectors(&disp),
+        }],
+        &[
+            Field {
+                name: "strain",
+                values: Values::Vectors(&strains),
+            },
+            Field {
+                name: "max_abs_principal_strain",
+                values: Values::Scalars(&peak),
+            },
+            Field {
+                name: "stress",
+                values: Values::Vectors(&stresses),
+            },
+        ],
+    )
 }

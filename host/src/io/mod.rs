@@ -6,6 +6,7 @@ pub mod dxf;
 pub mod gmsh;
 pub mod part_file;
 pub mod svg;
+pub mod vtu;
 
 use crate::error::{CliError, input_err};
 use serde::de::{DeserializeOwned, IgnoredAny};

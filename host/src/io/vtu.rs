@@ -110,7 +110,12 @@ mod tests {
             nodes: vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]],
             tris: vec![[0, 1, 2], [0, 2, 3]],
         };
-        let u = [[0.1, 0.0, 0.0], [0.2, 0.0, 0.0], [0.2, -0.1, 0.0], [0.1, -0.1, 0.0]];
+        let u = [
+            [0.1, 0.0, 0.0],
+            [0.2, 0.0, 0.0],
+            [0.2, -0.1, 0.0],
+            [0.1, -0.1, 0.0],
+        ];
         let e = [0.5, -0.25];
         let s = unstructured_grid(
             &mesh,
@@ -134,7 +139,10 @@ mod tests {
                 .map(str::to_string)
                 .collect()
         };
-        assert_eq!(block("displacement"), ["0.1 0 0", "0.2 0 0", "0.2 -0.1 0", "0.1 -0.1 0"]);
+        assert_eq!(
+            block("displacement"),
+            ["0.1 0 0", "0.2 0 0", "0.2 -0.1 0", "0.1 -0.1 0"]
+        );
         assert_eq!(block("strain"), ["0.5", "-0.25"]);
         assert_eq!(block("connectivity"), ["0 1 2", "0 2 3"]);
         assert_eq!(block("offsets"), ["3", "6"]);
