@@ -4,9 +4,9 @@
 
 use crate::elastic::polytope::PolyError;
 use crate::elastic::{HostElastic, PolytopeOut, Sets, SliceOut, axis_index, axis_names};
-use crate::rigid::grasp::{GraspError, GraspIn, HostWrenches};
+use crate::rigid::grasp::{CAPACITY, GraspError, GraspIn, HostWrenches};
 use fixel_core::Error;
-use fixel_core::elastic::{Accuracy, Capacity, Elastic, Limit, Membership};
+use fixel_core::elastic::{Accuracy, Capacity, Elastic, Envelope, Limit, Membership};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -327,172 +327,53 @@ pub fn analyse(input: &ElasticIn, normalize: bool) -> Result<Report, ElasticErro
     let k = input.stiffness.expand(m, "stiffness", "wrench")?;
     let e: HostElastic = Elastic::new(&g, &k).map_err(|e| elastic_error(e, m))?;
     let mut warnings = Vec::new();
-    let limit = match &input.force_limit {
-        None => vec![f64::INFINITY; m],
-        Some(l) => {
-            let v = l.expand(m, "force_limit", "wrench")?;
-            if let Some(i) = v.iter().position(|x| !(*x > 0.0)) {
-                return Err(invalid(format!("field `force_limit[{i}]`: must be > 0")));
-            }
-            v
-        }
-    };
-    let lambda0: Vec<f64> = match &input.preload {
-        Some(PreloadIn::Forces(v)) => v.clone(),
-        Some(PreloadIn::Word(w)) if w != "auto" => {
-            return Err(invalid(format!(
-                "field `preload`: expected a list of forces or \"auto\", got \"{w}\""
-            )));
-        }
-        _ => {
-            let lim = input.limit.unwrap_or(1.0);
-            if !(lim.is_finite() && lim > 0.0) {
-                return Err(invalid("field `limit`: must be a finite number > 0"));
-            }
-            if input.preload.is_none() {
-                warnings.push(format!(
-                    "no `preload` given: using \"auto\" with limit {lim}"
-                ));
-            }
-            let l = e.auto_preload(lim).map_err(ElasticError::AutoPreload)?;
-            l[..m].to_vec()
-        }
-    };
-    let accuracy = match &input.accuracy {
-        None => None,
-        Some(a) => {
-            if a.weight.len() != n || a.weight.iter().any(|r| r.len() != n) {
-                return Err(invalid(format!(
-                    "field `accuracy.weight`: must be {n} × {n}"
-                )));
-            }
-            let mut w = [[0.0; 6]; 6];
-            for (i, row) in a.weight.iter().enumerate() {
-                w[i][..n].copy_from_slice(row);
-            }
-            Some(Accuracy {
-                weight: w,
-                bound: a.bound,
-            })
-        }
-    };
+    let limit = force_limits(input, m)?;
+    let lambda0 = preload(input, &e, m, &mut warnings)?;
     let env = e
-        .envelope(&lambda0, &limit, accuracy)
+        .envelope(&lambda0, &limit, accuracy(input, n)?)
         .map_err(|er| preload_error(er, &axes))?;
-    let (mut effective, mut total, mut motion, mut energy) = (None, None, None, None);
-    let (mut in_f, mut f_member) = (None, None);
-    if let Some(w) = &input.wrench {
-        let ls = e
-            .effective_forces(w)
-            .map_err(|er| vec_error(er, "wrench"))?;
-        let lt = env.forces(w).map_err(|er| vec_error(er, "wrench"))?;
-        effective = Some(ls[..m].to_vec());
-        total = Some(lt[..m].to_vec());
-        motion = Some(e.motion(w).map_err(|er| vec_error(er, "wrench"))?[..n].to_vec());
-        energy = Some(e.energy(w).map_err(|er| vec_error(er, "wrench"))?);
-        let mb = env
-            .load_membership(w)
-            .map_err(|er| vec_error(er, "wrench"))?;
-        in_f = Some(mb.all());
-        f_member = Some(mb.into());
-    }
+    let load = input
+        .wrench
+        .as_ref()
+        .map(|w| load_response(&e, &env, w, n, m))
+        .transpose()?;
+    let motion = load.as_ref().map(|l| l.motion.clone());
     let tested = input.twist.clone().or_else(|| motion.clone());
-    let (mut in_d, mut d_member) = (None, None);
-    if let Some(d) = &tested {
-        let field = if input.twist.is_some() {
-            "twist"
-        } else {
-            "wrench"
-        };
-        let mb = env
-            .motion_membership(d)
-            .map_err(|er| vec_error(er, field))?;
-        in_d = Some(mb.all());
-        d_member = Some(mb.into());
-    }
-    let dirs: Vec<Vec<f64>> = match &input.directions {
-        Some(d) => d.clone(),
-        None => {
-            let mut v = Vec::new();
-            for ax in 0..n {
-                for s in [1.0, -1.0] {
-                    let mut u = vec![0.0; n];
-                    u[ax] = s;
-                    if e.motion(&u).is_ok() {
-                        v.push(u);
-                    }
-                }
-            }
-            v
+    let d_member: Option<Membership> = match &tested {
+        Some(d) => {
+            let field = if input.twist.is_some() {
+                "twist"
+            } else {
+                "wrench"
+            };
+            Some(
+                env.motion_membership(d)
+                    .map_err(|er| vec_error(er, field))?,
+            )
         }
+        None => None,
     };
     let owners: Vec<usize> = g.owners().iter().map(|o| *o as usize).collect();
-    let mut load_capacity = Vec::new();
-    for (i, u) in dirs.iter().enumerate() {
-        let c = env
-            .capacity(u)
-            .map_err(|er| vec_error(er, &format!("directions[{i}]")))?;
-        let (scale, wrench, limit) = match c {
-            Capacity::Unbounded => (None, None, None),
-            Capacity::Limited { scale, limit } => match limit {
-                Limit::LiftOff { index } => (Some(scale), Some(index), Some("lift_off")),
-                Limit::ForceLimit { index } => (Some(scale), Some(index), Some("force_limit")),
-                Limit::Accuracy => (Some(scale), None, Some("accuracy")),
-            },
-        };
-        load_capacity.push(CapacityOut {
-            direction: u.clone(),
-            scale,
-            limiting_contact: wrench.map(|w| owners.get(w).copied().unwrap_or(w)),
-            limiting_wrench: wrench,
-            limit,
-        });
-    }
+    let load_capacity = capacities(&env, &directions(input, &e, n), &owners)?;
     let sets = Sets::new(&g, &e, &lambda0, &limit);
-    let finite_limits = limit.iter().any(|x| x.is_finite());
-    let d0 = poly(
-        sets.polytope(&sets.motion_halfspaces(false)),
-        "d0",
-        &mut warnings,
-    );
-    let d = if finite_limits {
-        poly(
-            sets.polytope(&sets.motion_halfspaces(true)),
-            "d",
-            &mut warnings,
-        )
+    let polytope = |limits: bool, motion: bool, name: &str, warnings: &mut Vec<String>| {
+        let h = if motion {
+            sets.motion_halfspaces(limits)
+        } else {
+            sets.load_halfspaces(limits)
+        };
+        poly(sets.polytope(&h), name, warnings)
+    };
+    let d0 = polytope(false, true, "d0", &mut warnings);
+    let d = if limit.iter().any(|x| x.is_finite()) {
+        polytope(true, true, "d", &mut warnings)
     } else {
         None
     };
-    let alp = poly(
-        sets.polytope(&sets.load_halfspaces(true)),
-        "alp",
-        &mut warnings,
-    );
+    let alp = polytope(true, false, "alp", &mut warnings);
     let alp_slice = match &input.slice {
         None => None,
-        Some(names) => {
-            if !(names.len() == 2 || names.len() == 3) {
-                return Err(invalid("field `slice`: give two or three axis names"));
-            }
-            let mut idx = Vec::new();
-            for (i, s) in names.iter().enumerate() {
-                let a = axis_index(s, n, from_contacts).ok_or_else(|| {
-                    invalid(format!(
-                        "field `slice[{i}]`: unknown axis `{s}` (axes: {})",
-                        axes.join(", ")
-                    ))
-                })?;
-                if idx.contains(&a) {
-                    return Err(invalid(format!("field `slice[{i}]`: axis `{s}` repeated")));
-                }
-                idx.push(a);
-            }
-            Some(
-                sets.load_slice(&idx, true)
-                    .map_err(|msg| invalid(format!("field `slice`: {msg}")))?,
-            )
-        }
+        Some(names) => Some(slice(&sets, names, n, from_contacts, &axes)?),
     };
     Ok(Report {
         dim: n,
@@ -505,15 +386,15 @@ pub fn analyse(input: &ElasticIn, normalize: bool) -> Result<Report, ElasticErro
         initial_deformation: env.initial_deformation().to_vec(),
         force_limits: limit.iter().map(|l| l.is_finite().then_some(*l)).collect(),
         response_rows: sets.a.clone(),
-        effective_forces: effective,
-        total_forces: total,
+        effective_forces: load.as_ref().map(|l| l.effective.clone()),
+        total_forces: load.as_ref().map(|l| l.total.clone()),
         motion,
-        energy,
+        energy: load.as_ref().map(|l| l.energy),
         tested_twist: tested,
-        in_tolerable_motion: in_d,
-        tolerable_motion: d_member,
-        in_allowable_load: in_f,
-        allowable_load: f_member,
+        in_tolerable_motion: d_member.map(|mb| mb.all()),
+        tolerable_motion: d_member.map(MemberOut::from),
+        in_allowable_load: load.as_ref().map(|l| l.in_f),
+        allowable_load: load.as_ref().map(|l| l.member),
         load_capacity,
         inscribed_radius: env.inscribed_radius(),
         d0,
@@ -522,4 +403,176 @@ pub fn analyse(input: &ElasticIn, normalize: bool) -> Result<Report, ElasticErro
         alp_slice,
         warnings,
     })
+}
+
+/// The force limits λ̄ (∞ where none is given), each > 0.
+fn force_limits(input: &ElasticIn, m: usize) -> Result<Vec<f64>, ElasticError> {
+    let Some(l) = &input.force_limit else {
+        return Ok(vec![f64::INFINITY; m]);
+    };
+    let v = l.expand(m, "force_limit", "wrench")?;
+    if let Some(i) = v.iter().position(|x| !(*x > 0.0)) {
+        return Err(invalid(format!("field `force_limit[{i}]`: must be > 0")));
+    }
+    Ok(v)
+}
+
+/// The preload λ0: as given, or the "auto" max-min preload within `limit`
+/// (the default, with a warning when `preload` was not given at all).
+fn preload(
+    input: &ElasticIn,
+    e: &HostElastic,
+    m: usize,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<f64>, ElasticError> {
+    match &input.preload {
+        Some(PreloadIn::Forces(v)) => return Ok(v.clone()),
+        Some(PreloadIn::Word(w)) if w != "auto" => {
+            return Err(invalid(format!(
+                "field `preload`: expected a list of forces or \"auto\", got \"{w}\""
+            )));
+        }
+        _ => {}
+    }
+    let lim = input.limit.unwrap_or(1.0);
+    if !(lim.is_finite() && lim > 0.0) {
+        return Err(invalid("field `limit`: must be a finite number > 0"));
+    }
+    if input.preload.is_none() {
+        warnings.push(format!(
+            "no `preload` given: using \"auto\" with limit {lim}"
+        ));
+    }
+    let l = e.auto_preload(lim).map_err(ElasticError::AutoPreload)?;
+    Ok(l[..m].to_vec())
+}
+
+/// The accuracy ellipsoid De, its weight checked to be n × n.
+fn accuracy(input: &ElasticIn, n: usize) -> Result<Option<Accuracy<f64>>, ElasticError> {
+    let Some(a) = &input.accuracy else {
+        return Ok(None);
+    };
+    if a.weight.len() != n || a.weight.iter().any(|r| r.len() != n) {
+        return Err(invalid(format!(
+            "field `accuracy.weight`: must be {n} × {n}"
+        )));
+    }
+    let mut w = [[0.0; 6]; 6];
+    for (i, row) in a.weight.iter().enumerate() {
+        w[i][..n].copy_from_slice(row);
+    }
+    Ok(Some(Accuracy {
+        weight: w,
+        bound: a.bound,
+    }))
+}
+
+/// What an external load w does to the grasp.
+struct LoadResponse {
+    effective: Vec<f64>,
+    total: Vec<f64>,
+    motion: Vec<f64>,
+    energy: f64,
+    in_f: bool,
+    member: MemberOut,
+}
+
+fn load_response(
+    e: &HostElastic,
+    env: &Envelope<'_, f64, CAPACITY>,
+    w: &[f64],
+    n: usize,
+    m: usize,
+) -> Result<LoadResponse, ElasticError> {
+    let err = |er| vec_error(er, "wrench");
+    let ls = e.effective_forces(w).map_err(err)?;
+    let lt = env.forces(w).map_err(err)?;
+    let motion = e.motion(w).map_err(err)?[..n].to_vec();
+    let energy = e.energy(w).map_err(err)?;
+    let mb = env.load_membership(w).map_err(err)?;
+    Ok(LoadResponse {
+        effective: ls[..m].to_vec(),
+        total: lt[..m].to_vec(),
+        motion,
+        energy,
+        in_f: mb.all(),
+        member: mb.into(),
+    })
+}
+
+/// The load directions of the capacity: as given, else ± every axis that
+/// lies in span G.
+fn directions(input: &ElasticIn, e: &HostElastic, n: usize) -> Vec<Vec<f64>> {
+    if let Some(d) = &input.directions {
+        return d.clone();
+    }
+    let mut v = Vec::new();
+    for ax in 0..n {
+        for s in [1.0, -1.0] {
+            let mut u = vec![0.0; n];
+            u[ax] = s;
+            if e.motion(&u).is_ok() {
+                v.push(u);
+            }
+        }
+    }
+    v
+}
+
+/// The load capacity t*(u) along each direction, with what limits it.
+fn capacities(
+    env: &Envelope<'_, f64, CAPACITY>,
+    dirs: &[Vec<f64>],
+    owners: &[usize],
+) -> Result<Vec<CapacityOut>, ElasticError> {
+    let mut out = Vec::with_capacity(dirs.len());
+    for (i, u) in dirs.iter().enumerate() {
+        let c = env
+            .capacity(u)
+            .map_err(|er| vec_error(er, &format!("directions[{i}]")))?;
+        let (scale, wrench, limit) = match c {
+            Capacity::Unbounded => (None, None, None),
+            Capacity::Limited { scale, limit } => match limit {
+                Limit::LiftOff { index } => (Some(scale), Some(index), Some("lift_off")),
+                Limit::ForceLimit { index } => (Some(scale), Some(index), Some("force_limit")),
+                Limit::Accuracy => (Some(scale), None, Some("accuracy")),
+            },
+        };
+        out.push(CapacityOut {
+            direction: u.clone(),
+            scale,
+            limiting_contact: wrench.map(|w| owners.get(w).copied().unwrap_or(w)),
+            limiting_wrench: wrench,
+            limit,
+        });
+    }
+    Ok(out)
+}
+
+/// The requested 2-D or 3-D slice of the allowable loads, axes named as in the report.
+fn slice(
+    sets: &Sets<'_>,
+    names: &[String],
+    n: usize,
+    from_contacts: bool,
+    axes: &[String],
+) -> Result<SliceOut, ElasticError> {
+    if !(names.len() == 2 || names.len() == 3) {
+        return Err(invalid("field `slice`: give two or three axis names"));
+    }
+    let mut idx = Vec::new();
+    for (i, s) in names.iter().enumerate() {
+        let a = axis_index(s, n, from_contacts).ok_or_else(|| {
+            invalid(format!(
+                "field `slice[{i}]`: unknown axis `{s}` (axes: {})",
+                axes.join(", ")
+            ))
+        })?;
+        if idx.contains(&a) {
+            return Err(invalid(format!("field `slice[{i}]`: axis `{s}` repeated")));
+        }
+        idx.push(a);
+    }
+    sets.load_slice(&idx, true)
+        .map_err(|msg| invalid(format!("field `slice`: {msg}")))
 }
