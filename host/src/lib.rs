@@ -4,9 +4,9 @@
 //! `fixel` command line as one front end of it. The folders, from the bottom
 //! layer up (data flows `io → part → planners → service`, never back into `cmd`):
 //!
-//! - [`geom`]: plane geometry (points, polygons, intersection) and interval enclosures.
-//! - [`part`]: the part model of curved outlines (polygons and smooth curves).
-//! - [`io`]: reading files: JSON/TOML input, DXF outlines, Gmsh meshes, batch lines.
+//! - [`geom`]: plane geometry: points, the one [`geom::Polygon`], intersection, interval enclosures.
+//! - [`part`]: the one part model: part file, material, mesh spec, smooth curves.
+//! - [`io`]: files in and out: JSON/TOML, DXF, Gmsh, part files, batch lines; SVG and VTU.
 //! - [`rigid`]: rigid grasps: contacts → wrenches, closure and quality.
 //! - [`elastic`]: elastic grasps (G, K), their polytopes, and fixture design.
 //! - [`fem`]: triangle meshes, CST plane stress and Morley plate elements, factorizations.
