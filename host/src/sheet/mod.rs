@@ -640,19 +640,20 @@ impl Phase2 {
         let m = self.sites.len();
         let k = set.len();
         let n = self.u0.len();
-        // G = C_SS, rhs = −u0_S
-        let mut g = vec![0.0; k * k];
-        let mut r = vec![0.0; k];
-        for (a, &sa) in set.iter().enumerate() {
-            let na = self.sites[sa];
-            for (b, &sb) in set.iter().enumerate() {
-                g[a * k + b] = self.c[na * m + sb];
-            }
-            r[a] = -self.u0[na];
-        }
-        if !solve_dense(&mut g, &mut r, k) {
+        // G = C_SS, rhs = −u0_S, solved by faer's partially pivoted LU.
+        let g = faer::Mat::from_fn(k, k, |a, b| self.c[self.sites[set[a]] * m + set[b]]);
+        let scale = (0..k)
+            .flat_map(|a| (0..k).map(move |b| (a, b)))
+            .fold(0.0f64, |x, (a, b)| x.max(g[(a, b)].abs()))
+            .max(1e-300);
+        let lu = g.partial_piv_lu();
+        let u_diag = lu.U().diagonal();
+        if (0..k).any(|i| !(u_diag[i].abs() > 1e-13 * scale)) {
             return None;
         }
+        let mut rhs = faer::Mat::from_fn(k, 1, |a, _| -self.u0[self.sites[set[a]]]);
+        faer::linalg::solvers::Solve::solve_in_place(&lu, rhs.as_mut());
+        let r: Vec<f64> = (0..k).map(|a| rhs[(a, 0)]).collect();
         let mut worst = 0.0f64;
         let mut worst_i = 0;
         let mut excess = 0.0f64;
@@ -712,42 +713,6 @@ impl Eval {
     pub fn ok(&self) -> bool {
         self.ratio <= 1.0 && self.pushes()
     }
-}
-
-/// Solves the small dense system in place (Gaussian elimination, partial pivoting).
-fn solve_dense(a: &mut [f64], b: &mut [f64], n: usize) -> bool {
-    let scale = a.iter().fold(0.0f64, |m, x| m.max(x.abs())).max(1e-300);
-    for c in 0..n {
-        let p = (c..n)
-            .max_by(|x, y| a[x * n + c].abs().total_cmp(&a[y * n + c].abs()))
-            .unwrap_or(c);
-        if a[p * n + c].abs() <= 1e-13 * scale {
-            return false;
-        }
-        if p != c {
-            for j in 0..n {
-                a.swap(c * n + j, p * n + j);
-            }
-            b.swap(c, p);
-        }
-        for r in c + 1..n {
-            let f = a[r * n + c] / a[c * n + c];
-            if f != 0.0 {
-                for j in c..n {
-                    a[r * n + j] -= f * a[c * n + j];
-                }
-                b[r] -= f * b[c];
-            }
-        }
-    }
-    for c in (0..n).rev() {
-        let mut s = b[c];
-        for j in c + 1..n {
-            s -= a[c * n + j] * b[j];
-        }
-        b[c] = s / a[c * n + c];
-    }
-    true
 }
 
 fn thin(nodes: &[P2], ids: &[usize], max: usize) -> Vec<usize> {
