@@ -212,7 +212,9 @@ fn one_million_random_and_mutated_frames_never_panic() {
             if rng.random_bool(0.5) && !v.is_empty() {
                 v[0] = PROTOCOL_VERSION as u8;
                 if v.len() > 1 {
-                    v[1] = rng.random_range(0..8);
+                    // a kind code, or a byte next to one
+                    let codes = [1u8, 2, 3, 4, 16, 17, 32, 48, 0, 5, 15, 33];
+                    v[1] = codes[rng.random_range(0..codes.len())];
                 }
             }
             v

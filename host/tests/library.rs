@@ -173,7 +173,10 @@ fn regions_of_an_ellipse_are_certified_and_contain_the_start() {
         half_width: Some(0.0),
         ..RegionsOptions::default()
     };
-    assert!(curve_report(&bd, "ellipse", &bad).is_err());
+    assert!(matches!(
+        curve_report(&bd, "ellipse", &bad),
+        Err(fixel_host::regions::report::RegionsError::HalfWidth(w)) if w == 0.0
+    ));
 }
 
 #[test]
@@ -250,8 +253,10 @@ fn vgrip_grips_of_a_plate_with_two_holes_are_form_closed() {
 fn sheet_fixture_meets_its_tolerance_on_the_small_bracket() {
     let sheet: SheetFile = json("parts/sheet_small_bracket.json");
     let fx = plan(&sheet, &|_| {}, &|_| {}).expect("plan");
-    assert!(fx.primary.is_some());
-    assert_eq!(fx.tolerance_met, fx.max_ratio <= 1.0, "{}", fx.max_ratio);
+    assert!(fx.primary.is_some() && !fx.supports.is_empty());
+    assert!(fx.message.is_none(), "{:?}", fx.message);
+    // Met: every node within its tolerance (the largest |w| / tolerance ≤ 1).
+    assert!(fx.tolerance_met && fx.max_ratio <= 1.0, "{}", fx.max_ratio);
 }
 
 #[test]

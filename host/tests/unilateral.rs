@@ -109,7 +109,7 @@ fn phase_one_lists_only_lp_confirmed_3d_grips_ranked_by_q() {
     assert!(!prim.is_empty());
     let g = Groove {
         cone_angle: sheet.cone_angle_deg.unwrap().to_radians(),
-        half_thickness: sheet.material.thickness() / 2.0,
+        half_thickness: sheet.thickness() / 2.0,
     };
     let find =
         |v: [f64; 2]| -> Notch<f64> { cv.iter().find(|c| c.notch.vertex == v).unwrap().notch };
@@ -125,7 +125,7 @@ fn phase_one_lists_only_lp_confirmed_3d_grips_ranked_by_q() {
 fn small_phase2(sheet: &SheetFile) -> Phase2 {
     let mesh = sheet_mesh(sheet).unwrap();
     let m = sheet.material;
-    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, m.thickness());
+    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, sheet.thickness());
     let (_, prim) = primaries(sheet);
     Phase2::new(sheet, &plate, &prim[0].contacts, &|_| {})
         .unwrap()
@@ -137,7 +137,7 @@ fn low_rank_support_updates_match_fresh_factorizations() {
     let sheet = small_sheet();
     let mesh = sheet_mesh(&sheet).unwrap();
     let m = sheet.material;
-    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, m.thickness());
+    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, sheet.thickness());
     let (_, prim) = primaries(&sheet);
     let (p2, _) = Phase2::new(&sheet, &plate, &prim[0].contacts, &|_| {}).unwrap();
     let mut f = vec![0.0; plate.ndof()];

@@ -379,6 +379,13 @@ impl SheetFile {
         Ok(())
     }
 
+    /// The sheet's thickness; NaN when the file gives none (which
+    /// [`SheetFile::validate`] rejects), so that an unvalidated sheet fails
+    /// every check instead of taking a default.
+    pub fn thickness(&self) -> f64 {
+        self.material.thickness.unwrap_or(f64::NAN)
+    }
+
     /// The polygon.
     pub fn polygon(&self) -> Polygon {
         Polygon {
@@ -394,7 +401,7 @@ pub fn primaries(sheet: &SheetFile) -> (Vec<Concave>, Vec<Primary>) {
     let cv = concave_vertices(&poly, sheet.jaw_radius);
     let groove = Groove {
         cone_angle: sheet.cone_angle_deg.unwrap_or(45.0).to_radians(),
-        half_thickness: sheet.material.thickness() / 2.0,
+        half_thickness: sheet.thickness() / 2.0,
     };
     let ids: Vec<usize> = (0..cv.len())
         .filter(|&i| cv[i].clear && cv[i].ring > 0)
@@ -634,13 +641,11 @@ impl Phase2 {
         })
     }
 
-    /// Evaluates a support set (indices into `sites`): reactions, deflection
-    /// (when `full`), and the max violation ratio. `None` when C_SS is singular.
-    pub fn evaluate(&self, set: &[usize], full: bool) -> Option<Eval> {
-        let m = self.sites.len();
-        let k = set.len();
-        let n = self.u0.len();
-        // G = C_SS, rhs = −u0_S, solved by faer's partially pivoted LU.
+    /// The support reactions r of a non-empty set: C_SS r = −u0_S by faer's
+    /// partially pivoted LU; `None` when a pivot is at or below 1e-13 times
+    /// the largest |C_SS| (singular to working precision).
+    fn reactions(&self, set: &[usize]) -> Option<Vec<f64>> {
+        let (m, k) = (self.sites.len(), set.len());
         let g = faer::Mat::from_fn(k, k, |a, b| self.c[self.sites[set[a]] * m + set[b]]);
         let scale = (0..k)
             .flat_map(|a| (0..k).map(move |b| (a, b)))
@@ -653,7 +658,22 @@ impl Phase2 {
         }
         let mut rhs = faer::Mat::from_fn(k, 1, |a, _| -self.u0[self.sites[set[a]]]);
         faer::linalg::solvers::Solve::solve_in_place(&lu, rhs.as_mut());
-        let r: Vec<f64> = (0..k).map(|a| rhs[(a, 0)]).collect();
+        Some((0..k).map(|a| rhs[(a, 0)]).collect())
+    }
+
+    /// Evaluates a support set (indices into `sites`): reactions, deflection
+    /// (when `full`), and the max violation ratio. `None` when C_SS is singular.
+    pub fn evaluate(&self, set: &[usize], full: bool) -> Option<Eval> {
+        let m = self.sites.len();
+        let k = set.len();
+        let n = self.u0.len();
+        // G = C_SS, rhs = −u0_S, solved by faer's partially pivoted LU
+        // (no supports: no reactions, and nothing to factor).
+        let r = if k == 0 {
+            Vec::new()
+        } else {
+            self.reactions(set)?
+        };
         let mut worst = 0.0f64;
         let mut worst_i = 0;
         let mut excess = 0.0f64;
@@ -929,7 +949,7 @@ pub fn plan(
     progress("meshing the sheet");
     let mesh = sheet_mesh(sheet)?;
     let m = &sheet.material;
-    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, m.thickness());
+    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, sheet.thickness());
     let mut stats = TreeStats::default();
     let mut fallback: Option<(Primary, Eval, Vec<usize>, usize, Phase2)> = None;
     let load_points: Vec<P2> = sheet.loads.iter().map(|l| l.p).collect();
