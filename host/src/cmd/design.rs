@@ -4,8 +4,9 @@
 use crate::cmd::{GraspOpts, emit, write_output};
 use crate::elastic::design::{Design, DesignIn, Report, analyse};
 use crate::error::CliError;
+use crate::geom::bounds;
 use crate::io::load;
-use crate::io::svg::{Canvas, Frame, bounds};
+use crate::io::svg::{Canvas, Frame};
 use std::fmt::Write as _;
 use std::path::PathBuf;
 

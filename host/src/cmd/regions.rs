@@ -4,8 +4,9 @@
 use crate::cmd::{emit, write_output};
 use crate::error::{CliError, input_err};
 use crate::geom::Polygon;
+use crate::geom::bounds;
 use crate::io::load;
-use crate::io::svg::{Canvas, Frame, bounds};
+use crate::io::svg::{Canvas, Frame};
 use crate::part::{PartFile, Shape};
 use crate::regions::report::{Options, Report, curve_report, polygon_report};
 use crate::regions::svg;
@@ -73,7 +74,8 @@ fn options(args: &Args, edges: Option<usize>) -> Result<Options, CliError> {
             let v = parse_list(s, 4, "edges")?;
             let mut e = [0usize; 4];
             for (o, x) in e.iter_mut().zip(v.iter()) {
-                if x.fract() != 0.0 || *x < 0.0 || *x >= n as f64 {
+                // The range is the library's check (RegionsError::EdgeIndex).
+                if x.fract() != 0.0 || *x < 0.0 || *x > usize::MAX as f64 {
                     return Err(input_err(format!(
                         "--edges: {x} is not an edge index in 0..{n}"
                     )));

@@ -18,7 +18,8 @@ pub mod analysis;
 pub mod design;
 pub mod polytope;
 
-use crate::io::svg::{Canvas, Frame, bounds, escape};
+use crate::geom::bounds;
+use crate::io::svg::{Canvas, Frame, escape};
 use crate::rigid::grasp::{CAPACITY, HostWrenches};
 use fixel_core::elastic::Elastic;
 use fixel_core::linalg::{Span, span};

@@ -172,15 +172,22 @@ fn rings_cross(a: &[P2], b: &[P2]) -> bool {
     false
 }
 
+/// The diagonal of the smallest box holding `p`.
 pub(crate) fn bbox_diag(p: &[P2]) -> f64 {
+    let (lo, hi) = bounds(p.iter().copied());
+    (hi[0] - lo[0]).hypot(hi[1] - lo[1])
+}
+
+/// The smallest box holding `pts`: (lower-left, upper-right).
+pub fn bounds(pts: impl IntoIterator<Item = P2>) -> (P2, P2) {
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for q in p {
+    for p in pts {
         for d in 0..2 {
-            lo[d] = lo[d].min(q[d]);
-            hi[d] = hi[d].max(q[d]);
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
         }
     }
-    (hi[0] - lo[0]).hypot(hi[1] - lo[1])
+    (lo, hi)
 }
 
 /// Why a polygon with holes is not a valid part outline. Rings are named as

@@ -5,7 +5,7 @@
 
 use crate::error::{CliError, input_err};
 use crate::fem::mesh::{Mesh, mesh_polygon};
-use crate::geom::{P2, Polygon, validate_polygon};
+use crate::geom::{P2, Polygon};
 use crate::part::{Material, MeshSpec, PartFile};
 use std::path::Path;
 
@@ -128,26 +128,16 @@ pub fn load_polygon(path: &Path) -> Result<(Polygon, Option<f64>), CliError> {
         .extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("dxf"));
+    let place = path.display().to_string();
     let (poly, r) = if is_dxf {
-        (crate::io::dxf::load_polygon(path)?, None)
+        let poly = crate::io::dxf::load_polygon(path)?;
+        poly.validate().map_err(|e| CliError::from(e).at(&place))?;
+        (poly, None)
     } else {
         let p: PartFile = super::load(path)?;
-        let outer = p.outer.ok_or_else(|| {
-            input_err(format!(
-                "{}: field `outer`: missing (v-grips need a polygonal part)",
-                path.display()
-            ))
-        })?;
-        (
-            Polygon {
-                outer,
-                holes: p.holes,
-            },
-            p.jaw_radius,
-        )
+        let poly = p.polygon().map_err(|e| CliError::from(e).at(&place))?;
+        (poly, p.jaw_radius)
     };
-    let place = path.display().to_string();
-    validate_polygon(&poly.outer, &poly.holes).map_err(|e| CliError::from(e).at(&place))?;
     if let Some(x) = r.filter(|x| !valid_radius(*x)) {
         return Err(input_err(format!(
             "{place}: field `jaw_radius`: must be a finite number >= 0, got {x}"

@@ -21,18 +21,6 @@ pub struct Frame {
     py0: f64,
 }
 
-/// The smallest box holding `pts`: (lower-left, upper-right).
-pub fn bounds(pts: impl IntoIterator<Item = P2>) -> (P2, P2) {
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in pts {
-        for d in 0..2 {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
-    }
-    (lo, hi)
-}
-
 impl Frame {
     /// World x range `[x0, x1]` onto pixels `[left, right]` and world y range
     /// `[y0, y1]` onto `[bottom, top]` (independent scales: a chart).

@@ -376,10 +376,9 @@ impl PartFile {
 
     /// The polygon outline and holes, validated; an error for a curved part.
     pub fn polygon(&self) -> Result<Polygon, PartError> {
-        let outer = self
-            .outer
-            .clone()
-            .ok_or_else(|| invalid("field `outer`: missing (this needs a polygonal part)"))?;
+        let outer = self.outer.clone().ok_or_else(|| {
+            invalid("field `outer`: missing (this needs a polygonal outline, not a `curve`)")
+        })?;
         let p = Polygon {
             outer,
             holes: self.holes.clone(),

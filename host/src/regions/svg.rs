@@ -2,7 +2,8 @@
 //! and the hk-space with its FC cells (the paper's figure).
 
 use super::{Boxes, HkSpace};
-use crate::io::svg::{Canvas, Frame, bounds};
+use crate::geom::bounds;
+use crate::io::svg::{Canvas, Frame};
 use crate::part::curve::Boundary;
 use std::f64::consts::TAU;
 use std::fmt::Write;

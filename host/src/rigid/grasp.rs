@@ -215,11 +215,13 @@ impl GraspIn {
                 let refs: Vec<&[f64]> = ws.iter().map(|w| w.as_slice()).collect();
                 raw_wrenches(&refs, f)
             }
-            (Some(cs), None) => self.contact_wrenches(cs, normalize, f),
+            (Some(cs), None) => self.with_contacts(cs, normalize, f),
         }
     }
 
-    fn contact_wrenches<const W: usize, R>(
+    /// The contacts as fixel-core's planar or spatial contacts, checked for
+    /// one dimension, into [`contact_wrenches`].
+    fn with_contacts<const W: usize, R>(
         &self,
         cs: &[ContactIn],
         normalize: bool,
@@ -305,11 +307,11 @@ pub fn frame_of(
     Ok(frame)
 }
 
-/// `n` scaled to unit length when `normalize` (a zero or non-finite normal
-/// is left as it is, for fixel-core to reject).
-fn unit<const D: usize>(n: [f64; D], normalize: bool) -> [f64; D] {
+/// `n` scaled to unit length (a zero or non-finite normal is left as it is,
+/// for fixel-core to reject).
+fn unit<const D: usize>(n: [f64; D]) -> [f64; D] {
     let l = n.iter().map(|x| x * x).sum::<f64>().sqrt();
-    if normalize && l > 0.0 && l.is_finite() {
+    if l > 0.0 && l.is_finite() {
         n.map(|x| x / l)
     } else {
         n
@@ -336,7 +338,7 @@ impl Contact for Contact2<f64> {
     fn normalized(self) -> Self {
         Contact2 {
             p: self.p,
-            n: unit(self.n, true),
+            n: unit(self.n),
         }
     }
     fn normal(&self) -> &[f64] {
@@ -355,7 +357,7 @@ impl Contact for Contact3<f64> {
     fn normalized(self) -> Self {
         Contact3 {
             p: self.p,
-            n: unit(self.n, true),
+            n: unit(self.n),
         }
     }
     fn normal(&self) -> &[f64] {
