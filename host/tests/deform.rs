@@ -3,7 +3,7 @@
 //! local-minimum precheck, frame invariance, form ⇒ deform closure.
 
 use fixel_host::deform::dspace;
-use fixel_host::deform::{Kind, Model, Options};
+use fixel_host::deform::{Graph, Kind, Model, Options};
 use fixel_host::fem::mesh::{Mesh, mesh_polygon, structured_rectangle};
 use fixel_host::fem::{Fem, max_abs_principal};
 use fixel_host::part::Material;
@@ -267,12 +267,12 @@ fn union_find_bottleneck(m: &Model, t: f64) -> Vec<f64> {
 
 #[test]
 fn bottleneck_dijkstra_matches_union_find() {
-    for eight in [false, true] {
+    for graph in [Graph::Four, Graph::Eight] {
         let m = rect_model(
             16,
             8,
             Options {
-                eight,
+                graph,
                 ..Options::default()
             },
         );
@@ -616,5 +616,74 @@ fn all_pairs_optimum_matches_brute_force() {
             "all-pairs {} vs brute force {brute}",
             o.quality
         );
+    }
+}
+
+fn part_grasp(
+    file: &str,
+    h: f64,
+    pair: [[f64; 2]; 2],
+    graph: Graph,
+) -> fixel_host::deform::grasp::Verdict {
+    use fixel_host::deform::grasp::{Jaws, grasp, refine, verdict};
+    use fixel_host::io::part_file::load_mesh;
+    let path = std::path::Path::new(file);
+    let opts = Options {
+        graph,
+        ..Options::default()
+    };
+    let coarse = load_mesh(path, Some(h), &pair).unwrap();
+    let s = grasp(
+        coarse.mesh,
+        coarse.material,
+        opts,
+        Jaws::Pair(pair),
+        |_, _, _| {},
+    )
+    .unwrap();
+    let fine = load_mesh(path, Some(0.5 * h), &pair).unwrap().mesh;
+    let r = refine(&s, fine, Some(0.5 * h)).unwrap();
+    eprintln!(
+        "{file} h {h} {graph:?}: U_A {:.3e} → {:.3e} (ratio {:.3})",
+        s.exact.u_a, r.u_a, r.ratio
+    );
+    verdict(&s, Some(&r))
+}
+
+/// Issue 15.1: two frictionless point jaws on the parallel faces of a plain
+/// rectangle let it slide out; the barrier the one-jaw-at-a-time graph finds
+/// there shrinks under refinement. At no mesh size, with either graph, is
+/// that deform closure, while the foam block's V-notches hold (their barrier
+/// keeps ~0.88 of its height when h is halved).
+#[test]
+fn parallel_faces_do_not_hold_but_v_notches_do() {
+    use fixel_host::deform::grasp::Verdict;
+    let rect = std::env::temp_dir().join(format!("fixel-rect-40x20-{}.json", std::process::id()));
+    std::fs::write(
+        &rect,
+        r#"{"outer": [[0,0],[40,0],[40,20],[0,20]],
+            "material": {"youngs_modulus": 1, "poisson_ratio": 0.3,
+                         "thickness": 1, "elastic_limit_strain": 0.5}}"#,
+    )
+    .unwrap();
+    for h in [4.0, 2.0, 1.0] {
+        for graph in [Graph::Eight, Graph::Four] {
+            let v = part_grasp(
+                rect.to_str().unwrap(),
+                h,
+                [[20.0, 0.0], [20.0, 20.0]],
+                graph,
+            );
+            assert_ne!(v, Verdict::Closure, "rectangle h {h} {graph:?}");
+        }
+    }
+    std::fs::remove_file(&rect).unwrap();
+    let foam = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/parts/foam_block.json"
+    );
+    for h in [0.4, 0.2] {
+        let v = part_grasp(foam, h, [[2.0, 5.0], [12.0, 5.0]], Graph::Eight);
+        assert_eq!(v, Verdict::Closure, "foam block h {h}");
     }
 }

@@ -131,7 +131,7 @@ fn deform_jaw_pair_on_a_meshed_block() {
     let opts = DeformOptions {
         kind: Kind::Contracting,
         pad: None,
-        eight: false,
+        graph: fixel_host::deform::Graph::Four,
         check_line: true,
         strain_radius: None,
     };

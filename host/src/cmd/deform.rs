@@ -1,14 +1,14 @@
 //! `fixel deform`: optimal jaw separation for a two-jaw deform-closure grasp
 //! of a planar elastic part (Gopalakrishnan & Goldberg; ALGORITHMS.md §6, §8.1).
 
-use crate::deform::grasp::{Jaws, Solved, grasp};
-use crate::deform::{AtSigma, Kind, Model, Options, PairData, SetupTimes};
+use crate::deform::grasp::{Jaws, Refined, Solved, Verdict, grasp, refine, verdict};
+use crate::deform::{AtSigma, Graph, Kind, Model, Options, PairData, SetupTimes};
 use crate::error::{CliError, input_err};
 use crate::fem::max_abs_principal;
 use crate::fem::mesh::Mesh;
 use crate::geom::P2;
-use crate::geom::bounds;
-use crate::io::part_file::{Meshed, load_mesh};
+use crate::geom::{bbox_diag, bounds};
+use crate::io::part_file::{Meshed, load_mesh, mesh_part, pin_points};
 use crate::io::svg::{Canvas, Frame};
 use crate::io::vtu::{Field, Values, unstructured_grid};
 use crate::part::{Material, MeshSpec};
@@ -50,9 +50,15 @@ pub struct Args {
     /// Expanding grasp (jaws open inside a hole or slot) instead of contracting.
     #[arg(long)]
     pub expanding: bool,
-    /// Let both jaws move at once in the contact graph (8-neighbourhood).
+    /// The contact graph: `eight` (either jaw or both move, so the jaws can
+    /// slide together along the boundary) or `four` (one jaw at a time, the
+    /// paper's graph, for reproducing it).
+    #[arg(long, value_enum, default_value_t = GraphArg::Eight)]
+    pub graph: GraphArg,
+    /// Skip the check of the barrier on a mesh of half the element size
+    /// (the verdict is then `unrefined`).
     #[arg(long)]
-    pub eight: bool,
+    pub no_refine: bool,
     /// Element size h, overriding the part file's mesh size.
     #[arg(long, value_name = "H")]
     pub size: Option<f64>,
@@ -80,6 +86,15 @@ pub struct Args {
     /// Write displacement and strain at σ* for ParaView (VTK XML .vtu).
     #[arg(long, value_name = "FILE")]
     pub vtu: Option<PathBuf>,
+}
+
+/// `--graph`: the contact graph's moves.
+#[derive(clap::ValueEnum, Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GraphArg {
+    /// Either jaw or both move (the default).
+    Eight,
+    /// One jaw at a time (the paper's graph).
+    Four,
 }
 
 /// The pair in the report.
@@ -113,6 +128,14 @@ pub struct SampledOut {
 pub struct Report {
     /// "contracting" | "expanding".
     pub kind: &'static str,
+    /// Whether the part is held: "closure" (a barrier that persists when
+    /// the element size is halved), "escapes", "mesh_dependent" (a barrier
+    /// that collapses on the finer mesh) or "unrefined" (not checked).
+    pub verdict: Verdict,
+    /// "eight" | "four": the contact graph.
+    pub graph: &'static str,
+    /// U_A at σ* on a mesh of half the element size (null when not checked).
+    pub refinement: Option<Refined>,
     /// Undeformed jaw distance σ0.
     pub sigma0: f64,
     /// Effective stiffness k of the pair.
@@ -219,6 +242,8 @@ pub struct LevelOut {
     pub sigma_opt: f64,
     /// Q*.
     pub quality: f64,
+    /// U_A(σ*): the escape barrier on this mesh.
+    pub u_a: f64,
     /// Relative change of σ* from the previous level.
     pub sigma_opt_change: Option<f64>,
     /// Relative change of k.
@@ -261,7 +286,10 @@ fn options(args: &Args) -> Options {
             Kind::Contracting
         },
         pad: args.pad,
-        eight: args.eight,
+        graph: match args.graph {
+            GraphArg::Eight => Graph::Eight,
+            GraphArg::Four => Graph::Four,
+        },
         check_line: true,
         strain_radius: args.strain_radius.or(args.pad.map(|w| 0.5 * w)),
     }
@@ -340,6 +368,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let base_size = args.size.or(match &part.mesh {
         Some(MeshSpec::Size { size, .. }) => Some(*size),
         Some(MeshSpec::MaxArea { max_area, .. }) => Some((max_area * 4.0 / 3f64.sqrt()).sqrt()),
+        None => part.outer.as_deref().map(|o| bbox_diag(o) / 20.0),
         _ => None,
     });
     let quiet = args.json || !std::io::IsTerminal::is_terminal(&std::io::stderr());
@@ -349,9 +378,29 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let p = m.p();
     let (i, j) = (d.v / p, d.v % p);
     let (samp, delta, bound, tight) = m.optimum_sampled(d, args.samples.max(2) + 1);
+    let refinement = match base_size {
+        Some(h) if !args.no_refine && s.exact.quality > 0.0 => {
+            let mut fine = part.clone();
+            pin_points(&mut fine, &[m.pos(i), m.pos(j)]);
+            let dir = args.part.parent().unwrap_or(std::path::Path::new("."));
+            let mesh = mesh_part(&fine, dir, Some(0.5 * h)).map_err(|e| e.at(&name))?;
+            Some(refine(&s, mesh, Some(0.5 * h)).map_err(|e| CliError::from(e).at(&name))?)
+        }
+        _ => None,
+    };
+    let verdict = verdict(&s, refinement.as_ref());
     let mut warnings = Vec::new();
-    if s.exact.quality <= 0.0 {
-        warnings.push("no deform closure: U_A = 0 at every separation (not a strict local minimum, or no compression)".into());
+    match verdict {
+        Verdict::Escapes => warnings.push("no deform closure: U_A = 0 at every separation (not a strict local minimum, or no compression)".into()),
+        Verdict::MeshDependent => warnings.push(format!(
+            "no deform closure: the barrier U_A {:.3e} falls to {:.3e} when the element size is halved (a property of the mesh, not of the part)",
+            s.exact.u_a,
+            refinement.map_or(0.0, |r| r.u_a)
+        )),
+        Verdict::Unrefined => warnings.push(
+            "the barrier was not checked on a finer mesh (a given mesh, or --no-refine): it may be a property of the mesh".into(),
+        ),
+        Verdict::Closure => {}
     }
     if let Some(a) = &s.all
         && !a.certified
@@ -414,6 +463,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                     u_l_max: ulm,
                     sigma_opt: sl.exact.sigma,
                     quality: sl.exact.quality,
+                    u_a: sl.exact.u_a,
                     sigma_opt_change: prev.map(|q| rel(sl.exact.sigma, q.sigma_opt)),
                     stiffness_change: prev.map(|q| rel(sl.data.k, q.stiffness)),
                     u_l_change: prev.map(|q| rel(ulm, q.u_l_max)),
@@ -431,6 +481,12 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         } else {
             "contracting"
         },
+        verdict,
+        graph: match args.graph {
+            GraphArg::Eight => "eight",
+            GraphArg::Four => "four",
+        },
+        refinement,
         sigma0: d.sigma0,
         stiffness: d.k,
         sigma_opt: s.exact.sigma,
@@ -513,6 +569,17 @@ pub fn human(r: &Report, name: &str) -> String {
         r.kind, r.mesh.nodes, r.mesh.triangles, r.mesh.perimeter
     );
     s += &format!(
+        "  verdict: {} ({}-graph)\n",
+        verdict_text(r.verdict),
+        r.graph
+    );
+    if let Some(f) = &r.refinement {
+        s += &format!(
+            "  refined: {} nodes, U_A {:.6} at sigma* ({:.3} of this mesh's)\n",
+            f.nodes, f.u_a, f.ratio
+        );
+    }
+    s += &format!(
         "  pair: nodes {} {} at ({:.4}, {:.4}) ({:.4}, {:.4})\n",
         r.pair.nodes[0],
         r.pair.nodes[1],
@@ -552,15 +619,16 @@ pub fn human(r: &Report, name: &str) -> String {
         );
     }
     if let Some(c) = &r.convergence {
-        s += "  convergence: size nodes stiffness s_max U_L_max sigma* (change)\n";
+        s += "  convergence: size nodes stiffness s_max U_L_max U_A sigma* (change)\n";
         for l in c {
             s += &format!(
-                "    {:.4} {:>7} {:.6} {:.6} {:.6} {:.6} ({})\n",
+                "    {:.4} {:>7} {:.6} {:.6} {:.6} {:.6} {:.6} ({})\n",
                 l.size,
                 l.nodes,
                 l.stiffness,
                 l.s_max,
                 l.u_l_max,
+                l.u_a,
                 l.sigma_opt,
                 l.sigma_opt_change
                     .map_or("-".into(), |x| format!("{:.3}%", 100.0 * x))
@@ -572,6 +640,15 @@ pub fn human(r: &Report, name: &str) -> String {
         s += &format!("  warning: {w}\n");
     }
     s
+}
+
+fn verdict_text(v: Verdict) -> &'static str {
+    match v {
+        Verdict::Closure => "deform closure (the barrier persists on a mesh of half the size)",
+        Verdict::Escapes => "no deform closure (the part escapes)",
+        Verdict::MeshDependent => "no deform closure (the barrier is an artefact of the mesh)",
+        Verdict::Unrefined => "deform closure on this mesh, not checked on a finer one",
+    }
 }
 
 fn deformed(m: &Model, d: &PairData, sigma: f64) -> (Vec<f64>, f64) {

@@ -56,7 +56,7 @@ impl Model {
         push(pi, j);
         push(i, nj);
         push(i, pj);
-        if self.opts.eight {
+        if self.opts.graph == Graph::Eight {
             push(ni, nj);
             push(ni, pj);
             push(pi, nj);

@@ -76,3 +76,75 @@ pub fn grasp(
         optimum_secs: t.elapsed().as_secs_f64(),
     })
 }
+
+/// A barrier of the part keeps at least this fraction of its height when the
+/// element size is halved; a barrier of the mesh does not. Measured
+/// (`fixel deform`, point jaws, h → h/2): the foam block's V-notch cage keeps
+/// 0.88 of U_A (it falls slowly with the point-load stiffness), a plain
+/// rectangle squeezed across its parallel faces keeps 0.01–0.05 (eight-graph)
+/// or 0.19–0.22 (four-graph, where it shrinks like h²).
+pub const PERSISTS: f64 = 0.5;
+
+/// The escape energy of a solved grasp at its σ* on a finer mesh of the same part.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Refined {
+    /// Element size of the finer mesh (None when the caller did not state it).
+    pub size: Option<f64>,
+    /// Nodes of the finer mesh.
+    pub nodes: usize,
+    /// Perimeter nodes of the finer mesh.
+    pub perimeter: usize,
+    /// U_A at the same jaw points and σ* on the finer mesh.
+    pub u_a: f64,
+    /// That U_A over the coarse one (0 where the coarse one is 0).
+    pub ratio: f64,
+}
+
+/// Whether the part is held, from the grasp and its refinement check.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// Deform closure: a positive barrier that persists under refinement.
+    Closure,
+    /// No barrier at σ*: the jaws let the part escape.
+    Escapes,
+    /// A barrier on this mesh that collapses on the finer one: an artefact
+    /// of the discretisation, not a grasp.
+    MeshDependent,
+    /// A barrier on this mesh, not checked on a finer one (the mesh was
+    /// given, not generated from a size).
+    Unrefined,
+}
+
+/// Re-solves the escape energy of `solved` on `fine`, a finer mesh of the
+/// same part, at the same jaw points and separation σ*.
+pub fn refine(solved: &Solved, fine: Mesh, size: Option<f64>) -> Result<Refined, DeformError> {
+    let m = &solved.model;
+    let p = m.p();
+    let (i, j) = (solved.data.v / p, solved.data.v % p);
+    let (a, b) = (m.pos(i), m.pos(j));
+    let (fm, _) = Model::new(fine, m.material, m.opts)?;
+    let v = fm.nearest_perimeter(a) * fm.p() + fm.nearest_perimeter(b);
+    let u_a = fm.u_a_t(v, fm.to_t(solved.exact.sigma));
+    let coarse = solved.exact.u_a;
+    Ok(Refined {
+        size,
+        nodes: fm.mesh.nodes.len(),
+        perimeter: fm.p(),
+        u_a,
+        ratio: if coarse > 0.0 { u_a / coarse } else { 0.0 },
+    })
+}
+
+/// The verdict of a solved grasp and (where the mesh could be refined) its
+/// refinement check.
+pub fn verdict(solved: &Solved, refined: Option<&Refined>) -> Verdict {
+    if !(solved.exact.quality > 0.0) {
+        return Verdict::Escapes;
+    }
+    match refined {
+        None => Verdict::Unrefined,
+        Some(r) if r.ratio >= PERSISTS => Verdict::Closure,
+        Some(_) => Verdict::MeshDependent,
+    }
+}

@@ -6,8 +6,11 @@
 //!   every pair's effective stiffness is then k_ij = 1 / (b_ijᵀ C_pp b_ij) in
 //!   O(1) (O(pad²) with pads).
 //! * The contact graph has a vertex per ordered pair of perimeter nodes and an
-//!   edge where one jaw moves to an adjacent perimeter node (optionally both:
-//!   8-neighbourhood). Vertex energy U(v, σ) = ½ k_v (σ0_v − σ)₊² (contracting)
+//!   edge where either jaw or both move to an adjacent perimeter node
+//!   ([`Graph::Eight`], the default: a real pair of jaws can slide together
+//!   along the boundary), or only one jaw at a time ([`Graph::Four`], the
+//!   paper's graph, whose barriers along parallel faces are artefacts of the
+//!   mesh that shrink like h²). Vertex energy U(v, σ) = ½ k_v (σ0_v − σ)₊² (contracting)
 //!   or ½ k_v (σ − σ0_v)₊² (expanding); release vertices have U = 0.
 //! * U_A by bottleneck (minimax) Dijkstra: from the super-source of all release
 //!   vertices one pass gives B(v) for every start pair; a single-source variant
@@ -43,6 +46,20 @@ pub enum Kind {
     Expanding,
 }
 
+/// The moves between jaw pairs that the contact graph allows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Graph {
+    /// Either jaw or both move to a neighbouring perimeter node: the motions
+    /// a real pair of jaws can make, sliding together along the boundary
+    /// included (8-neighbourhood).
+    #[default]
+    Eight,
+    /// One jaw moves at a time (4-neighbourhood), as in the paper; kept for
+    /// reproducing its figures. Between parallel faces it finds a barrier
+    /// that is a property of the mesh, not of the part.
+    Four,
+}
+
 /// Options of the deform-closure model.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Options {
@@ -50,8 +67,8 @@ pub struct Options {
     pub kind: Kind,
     /// Jaw pad width (arc length along the boundary); None = point jaws.
     pub pad: Option<f64>,
-    /// Allow simultaneous moves of both jaws (8-neighbourhood).
-    pub eight: bool,
+    /// The contact graph's moves.
+    pub graph: Graph,
     /// Exclude pairs whose jaw line leaves the part (contracting) or passes
     /// through material (expanding).
     pub check_line: bool,
@@ -67,7 +84,7 @@ impl Default for Options {
         Options {
             kind: Kind::Contracting,
             pad: None,
-            eight: false,
+            graph: Graph::Eight,
             check_line: true,
             strain_radius: None,
         }

@@ -88,11 +88,7 @@ pub fn load_mesh(path: &Path, size: Option<f64>, pins: &[P2]) -> Result<Meshed, 
     let mut part: PartFile = super::load(path)?;
     let place = path.display().to_string();
     let material = part.material().map_err(|e| CliError::from(e).at(&place))?;
-    if let Some(outer) = part.outer.as_mut() {
-        for &q in pins {
-            insert_on_edge(outer, q);
-        }
-    }
+    pin_points(&mut part, pins);
     let dir = path.parent().unwrap_or(Path::new("."));
     let mesh = mesh_part(&part, dir, size).map_err(|e| e.at(&place))?;
     Ok(Meshed {
@@ -100,6 +96,16 @@ pub fn load_mesh(path: &Path, size: Option<f64>, pins: &[P2]) -> Result<Meshed, 
         material,
         mesh,
     })
+}
+
+/// Makes the points of `pins` that lie inside an edge of the outline
+/// vertices of it, so that a mesh of the part has nodes there (the jaws).
+pub fn pin_points(part: &mut PartFile, pins: &[P2]) {
+    if let Some(outer) = part.outer.as_mut() {
+        for &q in pins {
+            insert_on_edge(outer, q);
+        }
+    }
 }
 
 fn insert_on_edge(ring: &mut Vec<P2>, q: P2) {
