@@ -687,3 +687,54 @@ fn parallel_faces_do_not_hold_but_v_notches_do() {
         assert_eq!(v, Verdict::Closure, "foam block h {h}");
     }
 }
+
+/// Issue 15.5: the displacement per unit compression moves squeezing jaws
+/// towards each other and spreading jaws apart, and under either jaw (a
+/// pushing contact) the part is compressed along the jaw line.
+#[test]
+fn unit_compression_moves_the_jaws_the_right_way() {
+    let outer = vec![[0.0, 0.0], [10.0, 0.0], [10.0, 6.0], [0.0, 6.0]];
+    let hole = vec![[3.0, 2.0], [7.0, 2.0], [7.0, 4.0], [3.0, 4.0]];
+    // (kind, left jaw, right jaw, inside direction at the left jaw, closing)
+    for (kind, a, b, inside, closing) in [
+        (Kind::Contracting, [0.0, 1.0], [10.0, 1.0], 1.0, 1.0),
+        (Kind::Expanding, [3.0, 3.0], [7.0, 3.0], -1.0, -1.0),
+    ] {
+        let mesh = mesh_polygon(&outer, std::slice::from_ref(&hole), 0.3, 30.0).unwrap();
+        let opts = Options {
+            kind,
+            ..Options::default()
+        };
+        let m = Model::new(mesh, mat(), opts).unwrap().0;
+        let (i, j) = (m.nearest_perimeter(a), m.nearest_perimeter(b));
+        let d = m.pair_data(i * m.p() + j).unwrap();
+        let (ni, nj) = (m.perim[i], m.perim[j]);
+        let du = d.u_unit[2 * nj] - d.u_unit[2 * ni];
+        assert!(
+            (du + closing).abs() < 1e-9,
+            "{kind:?}: jaws move {du} along the line"
+        );
+        let strains = m.fem.strains(&d.u_unit);
+        let centroid = |t: &[usize; 3]| {
+            t.iter().fold([0.0, 0.0], |s, &n| {
+                let p = m.mesh.nodes[n];
+                [s[0] + p[0] / 3.0, s[1] + p[1] / 3.0]
+            })
+        };
+        let under = [a[0] + 0.4 * inside, a[1]];
+        let e = m
+            .mesh
+            .tris
+            .iter()
+            .map(|t| dist(centroid(t), under))
+            .enumerate()
+            .min_by(|x, y| x.1.total_cmp(&y.1))
+            .unwrap()
+            .0;
+        assert!(
+            strains[e][0] < 0.0,
+            "{kind:?}: ε_xx {} under the jaw",
+            strains[e][0]
+        );
+    }
+}

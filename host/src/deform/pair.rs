@@ -5,7 +5,8 @@
 use super::*;
 
 impl Model {
-    /// The pair load b_ij as (perimeter index, direction component, value) entries.
+    /// The pair load b_ij as (perimeter index, direction component, value)
+    /// entries: unit forces that push jaw i away from jaw j and j away from i.
     pub fn pair_load(&self, i: usize, j: usize) -> Vec<(usize, usize, f64)> {
         let (xi, xj) = (self.pos(i), self.pos(j));
         let d = (xj[0] - xi[0]).hypot(xj[1] - xi[1]);
@@ -86,10 +87,12 @@ impl Model {
         let f = self.pair_load_full(i, j);
         let mut u = self.factor.solve(&f);
         let k = self.k[v];
-        // unit compression: force k gives relative displacement 1 along the jaw line
+        // b_ij pushes the jaws apart (force −e at i, +e at j); unit compression
+        // is force k along −b_ij for squeezing jaws, along b_ij for spreading
+        // ones, so the jaws move 1 towards (away from) each other
         let sign = match self.opts.kind {
-            Kind::Contracting => 1.0,
-            Kind::Expanding => -1.0,
+            Kind::Contracting => -1.0,
+            Kind::Expanding => 1.0,
         };
         for x in &mut u {
             *x *= sign * k;
