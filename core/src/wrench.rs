@@ -305,7 +305,10 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
     }
 }
 
-/// Validates a contact's numbers and normal; returns the normal padded to 3.
+/// Validates a contact's numbers and normal; returns the normal scaled to
+/// unit length and padded to 3. A normal within 1e-3 of unit length is a
+/// direction rounded in the writing (0.7071, 0.7071): its length carries no
+/// meaning, so it must not scale the wrench (and the epsilon with it).
 fn check_normal<T: Real>(index: usize, p: &[T], n: &[T]) -> Result<[T; 3], Error> {
     if !p.iter().chain(n.iter()).all(|x| x.finite()) {
         return Err(Error::NonFinite { index });
@@ -314,12 +317,13 @@ fn check_normal<T: Real>(index: usize, p: &[T], n: &[T]) -> Result<[T; 3], Error
     if norm2 == T::zero() {
         return Err(Error::ZeroNormal { index });
     }
-    if (norm2.sqrt() - T::one()).abs() > T::c(1e-3) {
+    let norm = norm2.sqrt();
+    if (norm - T::one()).abs() > T::c(1e-3) {
         return Err(Error::NonUnitNormal { index });
     }
     let mut out = [T::zero(); 3];
     for (o, x) in out.iter_mut().zip(n.iter()) {
-        *o = *x;
+        *o = *x / norm;
     }
     Ok(out)
 }

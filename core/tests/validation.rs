@@ -50,6 +50,35 @@ fn zero_and_non_unit_normals_are_rejected() {
     assert_eq!(e, Error::NonUnitNormal { index: 1 });
 }
 
+/// Issue 15.8: a normal rounded in the writing (length 1.0009) is taken as
+/// its direction: the wrenches are those of the unit normal, not scaled by
+/// its length.
+#[test]
+fn nearly_unit_normals_are_used_as_directions() {
+    let p = [0.3, -0.2];
+    for (model, l) in [
+        (ContactModel::Frictionless, 1.0009),
+        (ContactModel::Coulomb { mu: 0.5, edges: 4 }, 0.9991),
+    ] {
+        let a = 0.6f64;
+        let unit = [Contact2 {
+            p,
+            n: [a.cos(), a.sin()],
+        }];
+        let long = [Contact2 {
+            p,
+            n: [l * a.cos(), l * a.sin()],
+        }];
+        let gu = G::from_planar(&unit, model, Frame::default()).unwrap();
+        let gl = G::from_planar(&long, model, Frame::default()).unwrap();
+        for (x, y) in gu.columns().iter().zip(gl.columns()) {
+            for (u, v) in x.iter().zip(y) {
+                assert!((u - v).abs() <= 1e-15, "{x:?} vs {y:?}");
+            }
+        }
+    }
+}
+
 #[test]
 fn too_many_contacts_or_wrenches_are_rejected() {
     let cs = [c3([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]); 17];

@@ -99,9 +99,11 @@ impl From<crate::deform::DeformError> for CliError {
             E::Mesh(m) => m.into(),
             E::Fem(f) => f.into(),
             E::PadWidth(_)
+            | E::StrainRadius(_)
             | E::PadLongerThanBoundary { .. }
             | E::NotAdmissible(..)
-            | E::NoPositivePair => CliError::Input(e.to_string()),
+            | E::NoPositivePair
+            | E::OffBoundary { .. } => CliError::Input(e.to_string()),
         }
     }
 }

@@ -41,11 +41,11 @@ pub struct Args {
     #[arg(long, value_name = "N", default_value_t = 50)]
     pub curve: usize,
     /// Jaw pad width (arc length): the load is spread over the nodes under the pad.
-    #[arg(long, value_name = "WIDTH")]
+    #[arg(long, value_name = "WIDTH", allow_negative_numbers = true)]
     pub pad: Option<f64>,
     /// Evaluate the elastic limit on strain averaged over this radius (default:
     /// half the pad width with --pad, element strain without).
-    #[arg(long, value_name = "R")]
+    #[arg(long, value_name = "R", allow_negative_numbers = true)]
     pub strain_radius: Option<f64>,
     /// Expanding grasp (jaws open inside a hole or slot) instead of contracting.
     #[arg(long)]
@@ -60,7 +60,7 @@ pub struct Args {
     #[arg(long)]
     pub no_refine: bool,
     /// Element size h, overriding the part file's mesh size.
-    #[arg(long, value_name = "H")]
+    #[arg(long, value_name = "H", allow_negative_numbers = true)]
     pub size: Option<f64>,
     /// Samples of the uniform σ grid (sampled optimum and all-pairs bounds).
     #[arg(long, value_name = "N", default_value_t = 64)]

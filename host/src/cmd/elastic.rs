@@ -7,7 +7,7 @@ use crate::cmd::{GraspOpts, emit, write_output};
 use crate::elastic::analysis::{ElasticIn, KEYS, Report, analyse};
 use crate::elastic::slice_svg;
 use crate::error::{CliError, input_err};
-use crate::io::load;
+use crate::io::{parse, read_text};
 use crate::rigid::grasp::GraspIn;
 use std::path::{Path, PathBuf};
 
@@ -32,8 +32,9 @@ pub struct Args {
 /// that are not fields (a typo such as `stifness`) are errors, as in
 /// `fixel design` and `fixel unilateral` (`description` is for comments).
 pub fn load_input(path: &Path) -> Result<ElasticIn, CliError> {
-    let _: GraspIn = load(path)?;
-    let input: ElasticIn = load(path)?;
+    let text = read_text(path)?;
+    let _: GraspIn = parse(&text, path)?;
+    let input: ElasticIn = parse(&text, path)?;
     if let Some(k) = input.unknown.keys().next() {
         return Err(input_err(format!(
             "{}: field `{k}`: unknown field, expected one of {}",

@@ -11,7 +11,8 @@ use std::time::Instant;
 /// Where the jaws go: a given pair of boundary points, or the best pair.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Jaws {
-    /// Jaws at the perimeter nodes nearest these two points.
+    /// Jaws at these two boundary points (mesh nodes: a part file's mesh
+    /// has them when they lie on its outline).
     Pair([P2; 2]),
     /// The optimal (pair, σ) over all admissible perimeter pairs.
     AllPairs {
@@ -52,7 +53,7 @@ pub fn grasp(
     let t = Instant::now();
     let (data, exact, all) = match jaws {
         Jaws::Pair([a, b]) => {
-            let (i, j) = (model.nearest_perimeter(a), model.nearest_perimeter(b));
+            let (i, j) = (model.jaw_node(a)?, model.jaw_node(b)?);
             let v = i * model.p() + j;
             let d = model.pair_data(v)?;
             let o = model.optimum_exact(&d);

@@ -222,6 +222,8 @@ pub enum DeformError {
     Fem(FemError),
     /// The jaw pad width is not a positive number (bad input).
     PadWidth(f64),
+    /// The strain-averaging radius is not a positive number (bad input).
+    StrainRadius(f64),
     /// The jaw pad is longer than the boundary loop it lies on (bad input).
     PadLongerThanBoundary {
         /// The pad width.
@@ -233,6 +235,16 @@ pub enum DeformError {
     NotAdmissible(usize, usize),
     /// The all-pairs search found no admissible pair with positive quality.
     NoPositivePair,
+    /// A jaw point given for the pair is not on the part's boundary (bad
+    /// input: it is not snapped to the nearest node silently).
+    OffBoundary {
+        /// The point as given.
+        point: P2,
+        /// The nearest boundary node.
+        nearest: P2,
+        /// Their distance.
+        distance: f64,
+    },
 }
 
 impl std::fmt::Display for DeformError {
@@ -241,7 +253,13 @@ impl std::fmt::Display for DeformError {
             DeformError::Material(e) => write!(f, "{e}"),
             DeformError::Mesh(e) => write!(f, "{e}"),
             DeformError::Fem(e) => write!(f, "{e}"),
-            DeformError::PadWidth(_) => f.write_str("--pad: width must be a positive number"),
+            DeformError::PadWidth(w) => {
+                write!(f, "--pad: the width must be a positive number, got {w}")
+            }
+            DeformError::StrainRadius(r) => write!(
+                f,
+                "--strain-radius: the radius must be a positive number, got {r}"
+            ),
             DeformError::PadLongerThanBoundary { width, boundary } => write!(
                 f,
                 "--pad: width {width} exceeds the boundary length {boundary}"
@@ -253,6 +271,15 @@ impl std::fmt::Display for DeformError {
             DeformError::NoPositivePair => {
                 f.write_str("no admissible jaw pair with positive quality was found")
             }
+            DeformError::OffBoundary {
+                point,
+                nearest,
+                distance,
+            } => write!(
+                f,
+                "--pair: ({}, {}) is not on the boundary: the nearest boundary node, ({}, {}), is {distance:.3e} away",
+                point[0], point[1], nearest[0], nearest[1]
+            ),
         }
     }
 }
@@ -335,6 +362,9 @@ impl Model {
             pad_elems: Vec::new(),
         };
         m.pads = m.make_pads(opts.pad)?;
+        if let Some(r) = opts.strain_radius.filter(|r| !(r.is_finite() && *r > 0.0)) {
+            return Err(DeformError::StrainRadius(r));
+        }
         let t1 = std::time::Instant::now();
         let c1 = cpu_seconds();
         let (comp, ring_strain, pad_elems) = m.perimeter_compliance();
@@ -650,6 +680,23 @@ impl Model {
         self.sigma0 = sigma0;
         self.k = k;
         self.valid = valid;
+    }
+
+    /// The perimeter index of a jaw point, which must be a boundary node
+    /// (within 1e-6 of the mesh's bounding-box diagonal).
+    pub fn jaw_node(&self, q: P2) -> Result<usize, DeformError> {
+        let a = self.nearest_perimeter(q);
+        let x = self.pos(a);
+        let distance = (x[0] - q[0]).hypot(x[1] - q[1]);
+        if distance <= 1e-6 * crate::geom::bbox_diag(&self.mesh.nodes) {
+            Ok(a)
+        } else {
+            Err(DeformError::OffBoundary {
+                point: q,
+                nearest: x,
+                distance,
+            })
+        }
     }
 
     /// Snaps a point to the nearest perimeter index.

@@ -32,13 +32,18 @@ impl Format {
     }
 }
 
-/// Parses a JSON string into `T`, naming the field path on error.
+/// Parses a JSON string into `T`, naming the field path on error. Anything
+/// but white space after the document is an error (a second document, a
+/// stray brace), not ignored.
 pub fn from_json_str<T: DeserializeOwned>(text: &str) -> Result<T, CliError> {
-    let de = &mut serde_json::Deserializer::from_str(text);
-    serde_path_to_error::deserialize(de).map_err(|e| {
+    let mut de = serde_json::Deserializer::from_str(text);
+    let value = serde_path_to_error::deserialize(&mut de).map_err(|e| {
         let path = e.path().to_string();
         at_field(&path, &e.into_inner().to_string())
-    })
+    })?;
+    de.end()
+        .map_err(|e| input_err(format!("after the JSON document: {e}")))?;
+    Ok(value)
 }
 
 /// An input error at a field path (`.` is the document itself).
@@ -59,15 +64,26 @@ pub fn from_toml_str<T: DeserializeOwned>(text: &str) -> Result<T, CliError> {
     })
 }
 
-/// Reads and parses a JSON or TOML file into `T`.
-pub fn load<T: DeserializeOwned>(path: &Path) -> Result<T, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| input_err(format!("{}: cannot read: {e}", path.display())))?;
+/// Reads a file's text, once: a pipe or a process substitution can be read
+/// only once, so every reader parses what this returns.
+pub fn read_text(path: &Path) -> Result<String, CliError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| input_err(format!("{}: cannot read: {e}", path.display())))
+}
+
+/// Parses the text of `path` (as [`read_text`] gave it) into `T`, in the
+/// format its extension selects; errors name the file and the field.
+pub fn parse<T: DeserializeOwned>(text: &str, path: &Path) -> Result<T, CliError> {
     let parsed = match Format::of(path) {
-        Format::Json => from_json_str(&text),
-        Format::Toml => from_toml_str(&text),
+        Format::Json => from_json_str(text),
+        Format::Toml => from_toml_str(text),
     };
     parsed.map_err(|e| e.at(&path.display().to_string()))
+}
+
+/// Reads and parses a JSON or TOML file into `T`.
+pub fn load<T: DeserializeOwned>(path: &Path) -> Result<T, CliError> {
+    parse(&read_text(path)?, path)
 }
 
 /// Fails on the first top-level key of `text` that is not in `allowed` (a
@@ -93,9 +109,8 @@ pub fn reject_unknown_keys(text: &str, format: Format, allowed: &[&str]) -> Resu
 
 /// [`load`], and every top-level key must be in `allowed`.
 pub fn load_known<T: DeserializeOwned>(path: &Path, allowed: &[&str]) -> Result<T, CliError> {
-    let value: T = load(path)?;
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| input_err(format!("{}: cannot read: {e}", path.display())))?;
+    let text = read_text(path)?;
+    let value: T = parse(&text, path)?;
     reject_unknown_keys(&text, Format::of(path), allowed)
         .map_err(|e| e.at(&path.display().to_string()))?;
     Ok(value)

@@ -42,7 +42,9 @@ pub fn mesh_part(
     let area_of = |h: f64| 3f64.sqrt() / 4.0 * h * h;
     if let Some(h) = size_override {
         if !(h.is_finite() && h > 0.0) {
-            return Err(input_err("element size must be a positive number"));
+            return Err(input_err(format!(
+                "--size: the element size must be a positive number, got {h}"
+            )));
         }
         let angle = match &part.mesh {
             Some(MeshSpec::MaxArea { min_angle, .. }) | Some(MeshSpec::Size { min_angle, .. }) => {
@@ -108,20 +110,24 @@ pub fn pin_points(part: &mut PartFile, pins: &[P2]) {
     }
 }
 
+/// Inserts `q` into the edge of `ring` it lies on (within 1e-6 of the
+/// ring's bounding-box diagonal, the tolerance of
+/// [`crate::deform::Model::jaw_node`]), projected onto that edge.
 fn insert_on_edge(ring: &mut Vec<P2>, q: P2) {
     let n = ring.len();
-    let scale = ring
-        .iter()
-        .fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()))
-        .max(1.0);
+    let tol = 1e-6 * crate::geom::bbox_diag(ring);
     for i in 0..n {
         let (a, b) = (ring[i], ring[(i + 1) % n]);
         let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
         let l2 = dx * dx + dy * dy;
+        if !(l2 > 0.0) {
+            continue;
+        }
         let s = ((q[0] - a[0]) * dx + (q[1] - a[1]) * dy) / l2;
         let d = ((q[0] - a[0]) * dy - (q[1] - a[1]) * dx).abs() / l2.sqrt();
-        if d < 1e-9 * scale && s > 1e-6 && s < 1.0 - 1e-6 {
-            ring.insert(i + 1, q);
+        let l = l2.sqrt();
+        if d <= tol && s * l > tol && (1.0 - s) * l > tol {
+            ring.insert(i + 1, [a[0] + s * dx, a[1] + s * dy]);
             return;
         }
     }

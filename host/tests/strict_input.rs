@@ -1,0 +1,153 @@
+//! Strict input (issue 15.8) through the command line: trailing garbage after
+//! a JSON document is an error in every subcommand, and every input file is
+//! read once, so a pipe works where a file does.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+fn fixel() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_fixel"))
+}
+
+fn example(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples")
+        .join(rel)
+}
+
+/// Each subcommand with a bundled JSON input and the options that keep it quick.
+const CASES: &[(&str, &str, &[&str])] = &[
+    ("closure", "grasps/xiong_planar_p1_p4.json", &[]),
+    ("elastic", "elastic/planar4.json", &[]),
+    ("design", "design/box.json", &[]),
+    ("regions", "parts/ellipse.json", &[]),
+    ("vgrip", "parts/vgrip_two_holes.json", &[]),
+    (
+        "deform",
+        "parts/foam_block.json",
+        &["--pair", "2,5,12,5", "--size", "1", "--no-refine"],
+    ),
+    ("unilateral", "parts/sheet_small_bracket.json", &["--quiet"]),
+];
+
+#[test]
+fn trailing_garbage_after_the_document_is_an_error() {
+    let dir = std::env::temp_dir().join(format!("fixel-strict-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (cmd, file, opts) in CASES {
+        let text = std::fs::read_to_string(example(file)).unwrap();
+        for tail in ["}", "{}", "[1]", "x"] {
+            let bad = dir.join(format!("{cmd}.json"));
+            std::fs::write(&bad, format!("{text}\n{tail}\n")).unwrap();
+            let out = fixel()
+                .arg(cmd)
+                .arg(&bad)
+                .args(*opts)
+                .arg("--json")
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{cmd} + {tail:?}: {err}");
+            assert!(
+                err.contains("after the JSON document") && err.contains(&*bad.to_string_lossy()),
+                "{cmd} + {tail:?}: {err}"
+            );
+        }
+        // white space after the document is fine
+        let ok = dir.join(format!("{cmd}-ok.json"));
+        std::fs::write(&ok, format!("{text}\n \t\n")).unwrap();
+        let out = fixel()
+            .arg(cmd)
+            .arg(&ok)
+            .args(*opts)
+            .arg("--json")
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{cmd}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn inputs_are_read_once_so_a_pipe_works() {
+    for (cmd, file, opts) in CASES {
+        let text = std::fs::read(example(file)).unwrap();
+        let mut child = fixel()
+            .arg(cmd)
+            .arg("/dev/stdin")
+            .args(*opts)
+            .arg("--json")
+            .stdin(Stdio::piped())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        child.stdin.take().unwrap().write_all(&text).unwrap();
+        let out = child.wait_with_output().unwrap();
+        assert!(
+            out.status.success(),
+            "{cmd} from a pipe: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let from_file = fixel()
+            .arg(cmd)
+            .arg(example(file))
+            .args(*opts)
+            .arg("--json")
+            .output()
+            .unwrap();
+        assert!(from_file.status.success(), "{cmd}");
+        let (a, b) = (timeless(&out.stdout), timeless(&from_file.stdout));
+        assert_eq!(a, b, "{cmd}: the pipe and the file give different reports");
+    }
+}
+
+/// The JSON report without the fields that hold wall or CPU times.
+fn timeless(out: &[u8]) -> serde_json::Value {
+    fn strip(v: &mut serde_json::Value) {
+        match v {
+            serde_json::Value::Object(m) => {
+                m.retain(|k, _| {
+                    !(k.contains("time") || k.contains("second") || k.contains("secs"))
+                });
+                m.values_mut().for_each(strip);
+            }
+            serde_json::Value::Array(a) => a.iter_mut().for_each(strip),
+            _ => {}
+        }
+    }
+    let mut v: serde_json::Value = serde_json::from_slice(out).unwrap();
+    strip(&mut v);
+    v
+}
+
+/// A jaw point off the boundary, or a negative size, is an error naming the
+/// option, not snapped or clamped silently.
+#[test]
+fn bad_deform_options_name_the_option() {
+    let foam = example("parts/foam_block.json");
+    for (opts, name) in [
+        (&["--pair", "2,5.3,12,5"][..], "--pair"),
+        (&["--pair", "2,5,12,5", "--size", "-1"][..], "--size"),
+        (&["--pair", "2,5,12,5", "--pad", "-0.5"][..], "--pad"),
+        (
+            &["--pair", "2,5,12,5", "--strain-radius", "-1"][..],
+            "--strain-radius",
+        ),
+    ] {
+        let out = fixel()
+            .arg("deform")
+            .arg(&foam)
+            .args(opts)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{opts:?}: {err}");
+        assert!(err.contains(name), "{opts:?}: {err}");
+    }
+}
