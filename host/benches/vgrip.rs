@@ -44,10 +44,8 @@ fn main() {
         .unwrap_or_else(|| vec![100, 1000, 10000]);
     let mut rng = ChaCha8Rng::seed_from_u64(1);
     for n in sizes {
-        let poly = Polygon {
-            outer: star(&mut rng, n, 0.8, 1.0),
-            holes: vec![star(&mut rng, (n / 10).max(3), 0.2, 0.3)],
-        };
+        let outer = star(&mut rng, n, 0.8, 1.0);
+        let poly = Polygon::new(outer, vec![star(&mut rng, (n / 10).max(3), 0.2, 0.3)]);
         let reps = if n <= 1000 { 5 } else { 1 };
         let r = 0.0;
         let cv = time(

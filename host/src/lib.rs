@@ -4,7 +4,7 @@
 //! `fixel` command line as one front end of it. The folders, from the bottom
 //! layer up (data flows `io → part → planners → service`, never back into `cmd`):
 //!
-//! - [`geom`]: plane geometry: points, the one [`geom::Polygon`], intersection, interval enclosures.
+//! - [`geom`]: plane geometry: points, outlines of lines and arcs ([`geom::Outline`]), the one [`geom::Polygon`] they flatten to, intersection, interval enclosures.
 //! - [`part`]: the one part model: part file, material, mesh spec, smooth curves.
 //! - [`io`]: files in and out: JSON/TOML, DXF, Gmsh, part files, batch lines; SVG and VTU.
 //! - [`rigid`]: rigid grasps: contacts → wrenches, closure and quality.

@@ -205,6 +205,7 @@ fn vgrip_grips_of_a_plate_with_two_holes_are_form_closed() {
     let poly = fixel_host::geom::Polygon {
         outer: vec![[0.0, 0.0], [10.0, 0.0], [10.0, 6.0], [0.0, 6.0]],
         holes: holes.iter().map(|h| corners(*h)).collect(),
+        ..Default::default()
     };
     let (r, _, _) = vgrip(&poly, 0.0, Method::Auto);
     let mut cv = r.concave_vertices.clone();
@@ -348,6 +349,7 @@ fn one_part_file_gives_every_subcommand_the_same_geometry() {
             [0.0, 5.0],
         ],
         holes: vec![vec![[1.0, 1.0], [2.0, 1.0], [2.0, 3.0], [1.0, 3.0]]],
+        ..Default::default()
     };
     for path in [&json_path, &toml_path] {
         // regions
@@ -357,7 +359,8 @@ fn one_part_file_gives_every_subcommand_the_same_geometry() {
         };
         assert_eq!(regions_poly, want);
         // vgrip
-        let (vgrip_poly, r) = fixel_host::io::part_file::load_polygon(path).expect("vgrip part");
+        let (vgrip_poly, r) =
+            fixel_host::io::part_file::load_polygon(path, None).expect("vgrip part");
         assert_eq!(vgrip_poly, want);
         assert_eq!(r, Some(0.05));
         // deform

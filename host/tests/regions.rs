@@ -163,6 +163,7 @@ fn normals_point_inward_for_either_orientation() {
     let mut sq = Polygon {
         outer: vec![[0.0, 0.0], [0.0, 2.0], [2.0, 2.0], [2.0, 0.0]],
         holes: vec![vec![[0.5, 0.5], [1.5, 0.5], [1.5, 1.5], [0.5, 1.5]]],
+        ..Default::default()
     };
     for _ in 0..2 {
         for e in sq.edges() {
@@ -523,6 +524,7 @@ fn polygon_torque_box_regions_are_exact() {
             [1.0, -1.2],
         ],
         holes: vec![],
+        ..Default::default()
     };
     let r = polygon::best_edges(&hex, 40).unwrap();
     assert!(r.min_width > 0.0);

@@ -105,7 +105,7 @@ fn small_sheet() -> SheetFile {
 #[test]
 fn phase_one_lists_only_lp_confirmed_3d_grips_ranked_by_q() {
     let sheet = small_sheet();
-    let (cv, prim) = primaries(&sheet);
+    let (cv, prim) = primaries(&sheet).unwrap();
     assert!(!prim.is_empty());
     let g = Groove {
         cone_angle: sheet.cone_angle_deg.unwrap().to_radians(),
@@ -126,7 +126,7 @@ fn small_phase2(sheet: &SheetFile) -> Phase2 {
     let mesh = sheet_mesh(sheet).unwrap();
     let m = sheet.material;
     let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, sheet.thickness());
-    let (_, prim) = primaries(sheet);
+    let (_, prim) = primaries(sheet).unwrap();
     Phase2::new(sheet, &plate, &prim[0].contacts, &|_| {})
         .unwrap()
         .0
@@ -138,7 +138,7 @@ fn low_rank_support_updates_match_fresh_factorizations() {
     let mesh = sheet_mesh(&sheet).unwrap();
     let m = sheet.material;
     let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, sheet.thickness());
-    let (_, prim) = primaries(&sheet);
+    let (_, prim) = primaries(&sheet).unwrap();
     let (p2, _) = Phase2::new(&sheet, &plate, &prim[0].contacts, &|_| {}).unwrap();
     let mut f = vec![0.0; plate.ndof()];
     for l in &sheet.loads {

@@ -33,7 +33,7 @@ fn random_part(rng: &mut ChaCha8Rng) -> Polygon {
         let m = rng.random_range(3..12);
         holes.push(star(rng, m, 0.1, 0.3, [0.0, 0.0]));
     }
-    Polygon { outer, holes }
+    Polygon::new(outer, holes)
 }
 
 fn lp_form(a: &fixel_core::vgrip::Notch<f64>, b: &fixel_core::vgrip::Notch<f64>) -> bool {
@@ -48,6 +48,7 @@ fn part_without_concavities_has_no_vgrip_and_says_so() {
     let poly = Polygon {
         outer: vec![[0.0, 0.0], [4.0, 0.0], [4.0, 3.0], [0.0, 3.0]],
         holes: vec![],
+        ..Default::default()
     };
     let (report, cv, grips) = fixel_host::vgrip::report::analyse(&poly, 0.0, Method::Auto);
     assert!(cv.is_empty() && grips.is_empty());
@@ -60,6 +61,7 @@ fn part_without_concavities_has_no_vgrip_and_says_so() {
     let poly = Polygon {
         outer: hexa,
         holes: vec![],
+        ..Default::default()
     };
     assert!(concave_vertices(&poly, 0.1).is_empty());
 }
@@ -124,6 +126,7 @@ fn jaw_clearance_rejects_jaws_that_do_not_fit() {
             [0.0, 2.0],
         ],
         holes: vec![],
+        ..Default::default()
     };
     let small = concave_vertices(&poly, 0.05);
     assert_eq!(small.len(), 2);
@@ -138,6 +141,7 @@ fn two_holes_plate_has_expanding_grips_in_the_holes() {
     let poly = Polygon {
         outer: rect(0.0, 0.0, 10.0, 6.0),
         holes: vec![rect(1.0, 1.0, 4.0, 3.5), rect(6.0, 2.0, 9.0, 5.0)],
+        ..Default::default()
     };
     let cv = concave_vertices(&poly, 0.2);
     assert_eq!(cv.len(), 8);
@@ -263,7 +267,10 @@ const DXF_PLATE: &str = "0\nSECTION\n2\nENTITIES\n\
 
 #[test]
 fn dxf_outline_with_lines_and_circle_is_read_as_polygon_with_holes() {
-    let p = fixel_host::io::dxf::polygon_from_str(DXF_PLATE).unwrap();
+    let p = fixel_host::io::dxf::outline_from_str(DXF_PLATE, None)
+        .unwrap()
+        .polygon()
+        .unwrap();
     assert_eq!(p.outer.len(), 4);
     assert_eq!(p.holes.len(), 2);
     let area = |r: &[[f64; 2]]| fixel_host::geom::polygon_area(r).abs();
@@ -273,7 +280,7 @@ fn dxf_outline_with_lines_and_circle_is_read_as_polygon_with_holes() {
     // The circle (r = 1) is inscribed with chord sagitta ≤ s = ARC_SAGITTA ×
     // drawing diagonal: each chord loses at most chord·s, so the area lies in
     // [π − 2π s, π).
-    let s = fixel_host::io::dxf::ARC_SAGITTA * 10.0f64.hypot(6.0);
+    let s = fixel_host::geom::outline::ARC_SAGITTA * 10.0f64.hypot(6.0);
     assert!(ha[0] < PI && ha[0] > PI - 2.0 * PI * s, "{}", ha[0]);
     assert!((ha[1] - 7.5).abs() < 1e-9);
     // Same grips as the JSON version of the rectangle hole part.
@@ -303,5 +310,5 @@ fn dxf_outline_with_lines_and_circle_is_read_as_polygon_with_holes() {
         "0\nLINE\n8\n0\n10\n1.0\n20\n3.5\n30\n0.0\n11\n1.0\n21\n1.0\n31\n0.0\n",
         "",
     );
-    assert!(fixel_host::io::dxf::polygon_from_str(&open).is_err());
+    assert!(fixel_host::io::dxf::outline_from_str(&open, None).is_err());
 }

@@ -7,8 +7,8 @@ use crate::error::{CliError, input_err};
 use crate::fem::max_abs_principal;
 use crate::fem::mesh::Mesh;
 use crate::geom::P2;
-use crate::geom::{bbox_diag, bounds};
-use crate::io::part_file::{Meshed, load_mesh, mesh_part, pin_points};
+use crate::geom::bounds;
+use crate::io::part_file::{Meshed, load_mesh, mesh_part};
 use crate::io::svg::{Canvas, Frame};
 use crate::io::vtu::{Field, Values, unstructured_grid};
 use crate::part::{Material, MeshSpec};
@@ -368,7 +368,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let base_size = args.size.or(match &part.mesh {
         Some(MeshSpec::Size { size, .. }) => Some(*size),
         Some(MeshSpec::MaxArea { max_area, .. }) => Some((max_area * 4.0 / 3f64.sqrt()).sqrt()),
-        None => part.outer.as_deref().map(|o| bbox_diag(o) / 20.0),
+        None => part.outline().ok().map(|o| o.diagonal() / 20.0),
         _ => None,
     });
     let quiet = args.json || !std::io::IsTerminal::is_terminal(&std::io::stderr());
@@ -380,10 +380,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let (samp, delta, bound, tight) = m.optimum_sampled(d, args.samples.max(2) + 1);
     let refinement = match base_size {
         Some(h) if !args.no_refine && s.exact.quality > 0.0 => {
-            let mut fine = part.clone();
-            pin_points(&mut fine, &[m.pos(i), m.pos(j)]);
             let dir = args.part.parent().unwrap_or(std::path::Path::new("."));
-            let mesh = mesh_part(&fine, dir, Some(0.5 * h)).map_err(|e| e.at(&name))?;
+            let mesh = mesh_part(&part, dir, Some(0.5 * h), &[m.pos(i), m.pos(j)])
+                .map_err(|e| e.at(&name))?;
             Some(refine(&s, mesh, Some(0.5 * h)).map_err(|e| CliError::from(e).at(&name))?)
         }
         _ => None,

@@ -62,7 +62,11 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         .map_err(|e| CliError::from(e).at(&args.sheet.display().to_string()))?;
     pb.finish_and_clear();
     if let Some(path) = &args.svg {
-        write_output(path, &svg(&sheet, &fx))?;
+        let place = args.sheet.display().to_string();
+        write_output(
+            path,
+            &svg(&sheet, &fx).map_err(|e| CliError::from(e).at(&place))?,
+        )?;
     }
     emit(args.json, &fx, || {
         human(&fx, &args.sheet.display().to_string())

@@ -15,9 +15,15 @@ use std::path::PathBuf;
 /// Arguments of `fixel vgrip`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The part file: JSON or TOML (`outer`, `holes`), or a DXF drawing
-    /// (closed LWPOLYLINEs, or LINE/ARC chains; CIRCLEs become polygons).
+    /// The part file: JSON or TOML (`outer`, `holes`, with arcs as bulges
+    /// or circles), or a DXF drawing (closed LWPOLYLINEs or POLYLINEs,
+    /// LINE/ARC chains, CIRCLEs). Arcs are smooth boundary: jaws seat only at
+    /// true corners.
     pub part: PathBuf,
+    /// DXF input: the layer that holds the part (default: every layer but
+    /// annotation layers and centre, hidden or dashed lines).
+    #[arg(long, value_name = "NAME")]
+    pub layer: Option<String>,
     /// Jaw radius r (default 0, or the part file's `jaw_radius`).
     #[arg(long, allow_negative_numbers = true)]
     pub jaw_radius: Option<f64>,
@@ -37,7 +43,7 @@ pub struct Args {
 
 /// Runs `fixel vgrip`.
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let (poly, file_r) = load_polygon(&args.part)?;
+    let (poly, file_r) = load_polygon(&args.part, args.layer.as_deref())?;
     if let Some(x) = args.jaw_radius.filter(|x| !valid_radius(*x)) {
         return Err(input_err(format!(
             "--jaw-radius: must be a finite number >= 0, got {x}"

@@ -3,8 +3,10 @@
 //! holes and its validation ([`validate_polygon`], typed [`PolygonError`]).
 
 pub mod interval;
+pub mod outline;
 mod polygon;
 
+pub use outline::{Loop, Outline};
 pub use polygon::{Edge, Polygon};
 
 use std::fmt;
@@ -250,6 +252,22 @@ pub enum PolygonError {
         /// The hole around it.
         other: String,
     },
+    /// An arc's numbers are unusable.
+    BadArc {
+        /// The ring.
+        ring: String,
+        /// The vertex the arc starts at.
+        vertex: usize,
+        /// What is wrong.
+        what: String,
+    },
+    /// The flattened outline would have more points than the limit.
+    TooManyPoints {
+        /// How many it would have.
+        points: u64,
+        /// The limit.
+        limit: usize,
+    },
 }
 
 impl fmt::Display for PolygonError {
@@ -285,6 +303,11 @@ impl fmt::Display for PolygonError {
             E::NestedHole { hole, other } => write!(
                 f,
                 "field `{hole}`: hole lies inside `{other}` (nested holes are not supported)"
+            ),
+            E::BadArc { ring, vertex, what } => write!(f, "field `{ring}[{vertex}]`: {what}"),
+            E::TooManyPoints { points, limit } => write!(
+                f,
+                "the outline's arcs need {points} points at the arc tolerance; the limit is {limit}"
             ),
         }
     }

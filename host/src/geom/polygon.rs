@@ -14,6 +14,12 @@ pub struct Polygon {
     /// Hole outlines.
     #[serde(default)]
     pub holes: Vec<Vec<[f64; 2]>>,
+    /// Per ring (outline, then holes) and vertex: whether the boundary is
+    /// smooth there (a point of a flattened arc, or a tangent join), so no
+    /// jaw can seat at it. Empty: every vertex is a corner. See
+    /// [`super::Outline::polygon`].
+    #[serde(skip)]
+    pub smooth: Vec<Vec<bool>>,
 }
 
 /// One straight edge of a polygon with the part's inward normal.
@@ -36,24 +42,40 @@ impl Polygon {
     pub fn validate(&self) -> Result<(), PolygonError> {
         validate_polygon(&self.outer, &self.holes)
     }
-    /// The outline counter-clockwise, holes clockwise.
-    pub fn normalized(&self) -> Polygon {
-        let mut outer = self.outer.clone();
-        if polygon_area(&outer) < 0.0 {
-            outer.reverse();
+    /// A polygon of straight edges with every vertex a corner.
+    pub fn new(outer: Vec<P2>, holes: Vec<Vec<P2>>) -> Polygon {
+        Polygon {
+            outer,
+            holes,
+            smooth: Vec::new(),
         }
-        let holes = self
-            .holes
-            .iter()
-            .map(|h| {
-                let mut h = h.clone();
-                if polygon_area(&h) > 0.0 {
-                    h.reverse();
+    }
+
+    /// Whether vertex `index` of ring `ring` (0 the outline, k hole k − 1)
+    /// lies on smooth boundary (see [`Polygon::smooth`]).
+    pub fn is_smooth(&self, ring: usize, index: usize) -> bool {
+        self.smooth
+            .get(ring)
+            .and_then(|r| r.get(index))
+            .copied()
+            .unwrap_or(false)
+    }
+
+    /// The outline counter-clockwise, holes clockwise (with their
+    /// [`Polygon::smooth`] flags).
+    pub fn normalized(&self) -> Polygon {
+        let mut p = self.clone();
+        let rings = std::iter::once(&mut p.outer).chain(p.holes.iter_mut());
+        for (k, ring) in rings.enumerate() {
+            let area = polygon_area(ring);
+            if (k == 0 && area < 0.0) || (k > 0 && area > 0.0) {
+                ring.reverse();
+                if let Some(s) = p.smooth.get_mut(k) {
+                    s.reverse();
                 }
-                h
-            })
-            .collect();
-        Polygon { outer, holes }
+            }
+        }
+        p
     }
     /// All edges (outline first, then holes) with inward normals (the part's
     /// interior lies on the left of every normalized edge). Zero-length edges are skipped.

@@ -3,81 +3,66 @@
 //! A small reader of ASCII DXF (group-code / value line pairs) that keeps the
 //! entities describing closed outlines in the XY plane (the `dxf` crate on
 //! crates.io, ixmilia/dxf-rs 0.6, is sound, but pulls `image`, `moxcms` and
-//! `chrono` into every build for these four entity types; binary DXF is not
-//! read):
-//! * `LWPOLYLINE` (closed, or open pieces chained with others; bulges become arcs),
+//! `chrono` into every build for these entity types):
+//! * `LWPOLYLINE` and R12 `POLYLINE`/`VERTEX` (closed, or open pieces
+//!   chained with others; bulges are arcs),
 //! * `LINE` and `ARC` (chained end to end into closed loops),
-//! * `CIRCLE` (a closed loop).
+//! * `CIRCLE` (a closed loop of two half arcs).
 //!
-//! Arcs are replaced by inscribed polylines with a chord sagitta at most
-//! [`ARC_SAGITTA`] × (drawing size), at least 4 segments per full circle.
-//! The loop of largest area is the outer boundary; every other loop is a hole.
+//! Arcs stay arcs: the result is an [`Outline`] with bulges, flattened only
+//! by the planner that needs a polygon. Entities with an extrusion direction
+//! of −z (mirrored in CAD) are mirrored back. The loop of largest area is the
+//! outer boundary; every other loop is a hole. Entities on another layer
+//! than `layer`, or by default on an annotation layer or in a centre,
+//! hidden or dashed line type (centre lines, border frames, notes), are
+//! left out. Binary DXF and block references (`INSERT`) are not read.
 
 use crate::error::{CliError, input_err};
-use crate::geom::Polygon;
-use crate::geom::{P2, polygon_area};
-use std::f64::consts::PI;
+use crate::geom::{Loop, Outline, P2};
 use std::path::Path;
 
-/// Largest arc sagitta relative to the drawing's bounding-box diagonal.
-pub const ARC_SAGITTA: f64 = 1e-3;
-
-/// A piece of outline: a polyline (closed or open).
+/// A piece of outline: points with one bulge each (the bulge of the last
+/// point of an open piece is unused until the piece is chained).
 #[derive(Clone, Debug)]
 struct Piece {
     pts: Vec<P2>,
+    bulges: Vec<f64>,
     closed: bool,
 }
 
-fn arc_points(c: P2, r: f64, a0: f64, a1: f64, sag: f64) -> Vec<P2> {
-    // a0 → a1 counter-clockwise (a1 > a0).
-    let sweep = a1 - a0;
-    let step = if r > sag {
-        2.0 * (1.0 - sag / r).acos()
-    } else {
-        PI / 2.0
-    };
-    let n = ((sweep / step).ceil() as usize)
-        .max((sweep / (PI / 2.0)).ceil() as usize)
-        .max(1);
-    (0..=n)
-        .map(|k| {
-            let t = a0 + sweep * k as f64 / n as f64;
-            [c[0] + r * t.cos(), c[1] + r * t.sin()]
-        })
-        .collect()
+impl Piece {
+    fn reversed(mut self) -> Piece {
+        self.pts.reverse();
+        let n = self.bulges.len();
+        let mut b: Vec<f64> = self.bulges[..n.saturating_sub(1)]
+            .iter()
+            .rev()
+            .map(|x| -x)
+            .collect();
+        b.push(0.0);
+        self.bulges = b;
+        self
+    }
 }
 
-/// Points of a bulged LWPOLYLINE segment from p to q (exclusive of q).
-fn bulge_points(p: P2, q: P2, bulge: f64, sag: f64) -> Vec<P2> {
-    if bulge.abs() < 1e-12 {
-        return vec![p];
-    }
-    // Included angle θ = 4 atan(bulge); positive = counter-clockwise.
-    let theta = 4.0 * bulge.atan();
-    let chord = (q[0] - p[0]).hypot(q[1] - p[1]);
-    let r = chord / (2.0 * (theta / 2.0).sin().abs());
-    let mid = [(p[0] + q[0]) / 2.0, (p[1] + q[1]) / 2.0];
-    let d = (r * r - chord * chord / 4.0).max(0.0).sqrt();
-    let (ux, uy) = ((q[0] - p[0]) / chord, (q[1] - p[1]) / chord);
-    // Centre to the left of p→q for a ccw arc of less than π.
-    let side = if (theta > 0.0) == (theta.abs() < PI) {
-        1.0
-    } else {
-        -1.0
-    };
-    let c = [mid[0] - side * d * uy, mid[1] + side * d * ux];
-    let a0 = (p[1] - c[1]).atan2(p[0] - c[0]);
-    let mut pts = if theta > 0.0 {
-        arc_points(c, r, a0, a0 + theta, sag)
-    } else {
-        let mut v = arc_points(c, r, a0 + theta, a0, sag);
-        v.reverse();
-        v
-    };
-    pts.pop();
-    pts
-}
+/// Layer names that hold drawing annotation, not the part (matched
+/// case-insensitively as substrings), left out unless `--layer` names one.
+const ANNOTATION_LAYERS: [&str; 11] = [
+    "center",
+    "centre",
+    "dim",
+    "border",
+    "frame",
+    "title",
+    "text",
+    "note",
+    "hidden",
+    "construction",
+    "defpoints",
+];
+
+/// Line types of centre, hidden and dashed lines, left out by default.
+const ANNOTATION_LINETYPES: [&str; 5] = ["center", "centre", "hidden", "dash", "phantom"];
 
 /// One entity of the ENTITIES section: its type and its group codes.
 #[derive(Clone, Debug, Default)]
@@ -92,6 +77,28 @@ impl Entity {
             .iter()
             .find(|(c, _)| *c == code)
             .and_then(|(_, v)| v.trim().parse().ok())
+    }
+    fn text(&self, code: i32) -> &str {
+        self.codes
+            .iter()
+            .find(|(c, _)| *c == code)
+            .map_or("", |(_, v)| v.as_str())
+    }
+    /// Whether the entity belongs to the part: on `layer` when one is
+    /// named, else not on an annotation layer or line type.
+    fn selected(&self, layer: Option<&str>) -> bool {
+        let name = self.text(8);
+        if let Some(l) = layer {
+            return name.eq_ignore_ascii_case(l);
+        }
+        let (lay, lt) = (name.to_ascii_lowercase(), self.text(6).to_ascii_lowercase());
+        !ANNOTATION_LAYERS.iter().any(|a| lay.contains(a))
+            && !ANNOTATION_LINETYPES.iter().any(|a| lt.contains(a))
+    }
+    /// Whether the entity's extrusion direction is −z: its coordinates are
+    /// in a mirrored frame (x → −x) and its arcs turn the other way.
+    fn mirrored(&self) -> bool {
+        self.f(230).is_some_and(|z| z < 0.0)
     }
     fn num(&self, code: i32, what: &str) -> Result<f64, CliError> {
         self.f(code).ok_or_else(|| {
@@ -156,168 +163,262 @@ fn entities(text: &str) -> Result<Vec<Entity>, CliError> {
     Ok(out)
 }
 
-/// LWPOLYLINE vertices: (x, y, bulge) in order, and the closed flag.
-fn lwpolyline(e: &Entity) -> (Vec<(f64, f64, f64)>, bool) {
-    let mut verts: Vec<(f64, f64, f64)> = Vec::new();
+/// A number of a group code, or an error naming the entity and the code.
+fn number(kind: &str, code: i32, v: &str) -> Result<f64, CliError> {
+    v.trim()
+        .parse::<f64>()
+        .ok()
+        .filter(|x| x.is_finite())
+        .ok_or_else(|| {
+            input_err(format!(
+                "{kind} entity: group code {code}: `{}` is not a finite number",
+                v.trim()
+            ))
+        })
+}
+
+/// A polyline vertex: x, y and the bulge of the piece to the next vertex.
+type Vertex = (f64, f64, f64);
+
+/// LWPOLYLINE vertices in order, and the closed flag.
+fn lwpolyline(e: &Entity) -> Result<(Vec<Vertex>, bool), CliError> {
+    let mut verts: Vec<Vertex> = Vec::new();
     let mut closed = false;
     for (c, v) in &e.codes {
-        let x: f64 = v.trim().parse().unwrap_or(0.0);
         match c {
             70 => closed = (v.trim().parse::<i64>().unwrap_or(0) & 1) == 1,
-            10 => verts.push((x, 0.0, 0.0)),
-            20 => {
+            10 => verts.push((number(&e.kind, *c, v)?, 0.0, 0.0)),
+            20 | 42 => {
+                let x = number(&e.kind, *c, v)?;
                 if let Some(last) = verts.last_mut() {
-                    last.1 = x;
-                }
-            }
-            42 => {
-                if let Some(last) = verts.last_mut() {
-                    last.2 = x;
-                }
-            }
-            _ => {}
-        }
-    }
-    (verts, closed)
-}
-
-/// Reads a DXF file into a polygon with holes.
-pub fn load_polygon(path: &Path) -> Result<Polygon, CliError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| input_err(format!("{}: cannot read DXF: {e}", path.display())))?;
-    polygon_from_str(&text).map_err(|e| e.at(&path.display().to_string()))
-}
-
-/// Parses ASCII DXF text into a polygon with holes.
-pub fn polygon_from_str(text: &str) -> Result<Polygon, CliError> {
-    let ents = entities(text)?;
-    // First pass: the drawing's size, for the arc tolerance and the joins.
-    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    let mut grow = |p: P2| {
-        for d in 0..2 {
-            lo[d] = lo[d].min(p[d]);
-            hi[d] = hi[d].max(p[d]);
-        }
-    };
-    for e in &ents {
-        match e.kind.as_str() {
-            "LWPOLYLINE" => lwpolyline(e).0.iter().for_each(|v| grow([v.0, v.1])),
-            "LINE" => {
-                grow([e.num(10, "x1")?, e.num(20, "y1")?]);
-                grow([e.num(11, "x2")?, e.num(21, "y2")?]);
-            }
-            "ARC" | "CIRCLE" => {
-                let (x, y, r) = (
-                    e.num(10, "centre x")?,
-                    e.num(20, "centre y")?,
-                    e.num(40, "radius")?,
-                );
-                grow([x - r, y - r]);
-                grow([x + r, y + r]);
-            }
-            _ => {}
-        }
-    }
-    let diag = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
-    if !(diag.is_finite() && diag > 0.0) {
-        return Err(input_err(
-            "no LWPOLYLINE, LINE, ARC or CIRCLE entities with extent found",
-        ));
-    }
-    let sag = ARC_SAGITTA * diag;
-    let mut pieces = Vec::new();
-    for e in &ents {
-        match e.kind.as_str() {
-            "LWPOLYLINE" => {
-                let (vs, closed) = lwpolyline(e);
-                let n = vs.len();
-                let mut pts = Vec::new();
-                for (i, v) in vs.iter().enumerate() {
-                    let p = [v.0, v.1];
-                    if i + 1 < n || closed {
-                        let w = vs[(i + 1) % n];
-                        pts.extend(bulge_points(p, [w.0, w.1], v.2, sag));
+                    if *c == 20 {
+                        last.1 = x;
                     } else {
-                        pts.push(p);
+                        last.2 = x;
                     }
                 }
-                pieces.push(Piece { pts, closed });
             }
-            "LINE" => pieces.push(Piece {
+            _ => {}
+        }
+    }
+    Ok((verts, closed))
+}
+
+/// A polyline's vertices as a piece, mirrored back when the entity is.
+fn polyline_piece(verts: &[Vertex], closed: bool, mirrored: bool) -> Piece {
+    let s = if mirrored { -1.0 } else { 1.0 };
+    let pts = verts.iter().map(|v| [s * v.0, v.1]).collect();
+    let mut bulges: Vec<f64> = verts.iter().map(|v| s * v.2).collect();
+    if !closed && let Some(b) = bulges.last_mut() {
+        *b = 0.0;
+    }
+    Piece {
+        pts,
+        bulges,
+        closed,
+    }
+}
+
+/// An ARC entity as a two-point piece with its bulge (counter-clockwise
+/// from the start angle to the end angle, in degrees).
+fn arc_piece(e: &Entity) -> Result<Piece, CliError> {
+    let (c, r) = centre_radius(e)?;
+    let a0 = e.num(50, "start angle")?;
+    let a1 = e.num(51, "end angle")?;
+    if !(a0.is_finite() && a1.is_finite()) {
+        return Err(input_err("ARC entity: the angles must be finite numbers"));
+    }
+    let mut sweep = (a1 - a0).rem_euclid(360.0);
+    if sweep == 0.0 {
+        sweep = 360.0;
+    }
+    let (t0, t1) = (a0.to_radians(), (a0 + sweep).to_radians());
+    let s = if e.mirrored() { -1.0 } else { 1.0 };
+    let at = |t: f64| [s * (c[0] + r * t.cos()), c[1] + r * t.sin()];
+    if sweep >= 360.0 {
+        return Ok(circle_piece(c, r, s));
+    }
+    Ok(Piece {
+        pts: vec![at(t0), at(t1)],
+        bulges: vec![s * (sweep.to_radians() / 4.0).tan(), 0.0],
+        closed: false,
+    })
+}
+
+/// A full circle as a closed piece of two half arcs.
+fn circle_piece(c: P2, r: f64, mirror: f64) -> Piece {
+    let l = Loop::circle([mirror * c[0], c[1]], r);
+    Piece {
+        pts: l.points,
+        bulges: l.bulges,
+        closed: true,
+    }
+}
+
+/// The centre and radius of an ARC or CIRCLE (a radius must be > 0).
+fn centre_radius(e: &Entity) -> Result<(P2, f64), CliError> {
+    let c = [e.num(10, "centre x")?, e.num(20, "centre y")?];
+    let r = e.num(40, "radius")?;
+    if !(r.is_finite() && r > 0.0 && c[0].is_finite() && c[1].is_finite()) {
+        return Err(input_err(format!(
+            "{} entity: needs a finite centre and a radius > 0, got radius {r}",
+            e.kind
+        )));
+    }
+    Ok((c, r))
+}
+
+/// The pieces of the selected entities; R12 `POLYLINE`s gather the
+/// `VERTEX` entities that follow them up to `SEQEND`.
+fn pieces(ents: &[Entity], layer: Option<&str>) -> Result<Vec<Piece>, CliError> {
+    let mut out = Vec::new();
+    let mut k = 0;
+    while k < ents.len() {
+        let e = &ents[k];
+        k += 1;
+        if e.kind == "POLYLINE" {
+            let mut verts = Vec::new();
+            while k < ents.len() && ents[k].kind == "VERTEX" {
+                let v = &ents[k];
+                verts.push((v.num(10, "x")?, v.num(20, "y")?, v.f(42).unwrap_or(0.0)));
+                k += 1;
+            }
+            if e.selected(layer) && verts.len() >= 2 {
+                let closed = (e.f(70).unwrap_or(0.0) as i64 & 1) == 1;
+                out.push(polyline_piece(&verts, closed, e.mirrored()));
+            }
+            continue;
+        }
+        if !e.selected(layer) {
+            continue;
+        }
+        match e.kind.as_str() {
+            "LWPOLYLINE" => {
+                let (vs, closed) = lwpolyline(e)?;
+                if vs.len() >= 2 {
+                    out.push(polyline_piece(&vs, closed, e.mirrored()));
+                }
+            }
+            "LINE" => out.push(Piece {
                 pts: vec![
                     [e.num(10, "x1")?, e.num(20, "y1")?],
                     [e.num(11, "x2")?, e.num(21, "y2")?],
                 ],
+                bulges: vec![0.0, 0.0],
                 closed: false,
             }),
-            "ARC" => {
-                let a0 = e.f(50).unwrap_or(0.0).to_radians();
-                let mut a1 = e.f(51).unwrap_or(360.0).to_radians();
-                while a1 <= a0 {
-                    a1 += 2.0 * PI;
-                }
-                let c = [e.num(10, "centre x")?, e.num(20, "centre y")?];
-                pieces.push(Piece {
-                    pts: arc_points(c, e.num(40, "radius")?, a0, a1, sag),
-                    closed: false,
-                });
-            }
+            "ARC" => out.push(arc_piece(e)?),
             "CIRCLE" => {
-                let c = [e.num(10, "centre x")?, e.num(20, "centre y")?];
-                let mut pts = arc_points(c, e.num(40, "radius")?, 0.0, 2.0 * PI, sag);
-                pts.pop();
-                pieces.push(Piece { pts, closed: true });
+                let (c, r) = centre_radius(e)?;
+                out.push(circle_piece(c, r, if e.mirrored() { -1.0 } else { 1.0 }));
             }
             _ => {}
         }
     }
-    let loops = chain(pieces, 1e-6 * diag)?;
-    let mut loops: Vec<Vec<P2>> = loops.into_iter().filter(|l| l.len() >= 3).collect();
+    Ok(out)
+}
+
+/// Reads a DXF file into an outline with holes (arcs kept) from the
+/// entities of `layer` (see the module docs for the default).
+pub fn load_outline(path: &Path, layer: Option<&str>) -> Result<Outline, CliError> {
+    let bytes = std::fs::read(path)
+        .map_err(|e| input_err(format!("{}: cannot read DXF: {e}", path.display())))?;
+    let place = path.display().to_string();
+    if bytes.starts_with(b"AutoCAD Binary DXF") {
+        return Err(input_err(format!(
+            "{place}: a binary DXF file, which fixel does not read: save it as ASCII DXF"
+        )));
+    }
+    let text = String::from_utf8_lossy(&bytes);
+    outline_from_str(&text, layer).map_err(|e| e.at(&place))
+}
+
+/// Parses ASCII DXF text into an outline with holes (arcs kept).
+pub fn outline_from_str(text: &str, layer: Option<&str>) -> Result<Outline, CliError> {
+    let ents = entities(text)?;
+    let pieces = pieces(&ents, layer)?;
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for p in pieces.iter().flat_map(|p| p.pts.iter()) {
+        for d in 0..2 {
+            lo[d] = lo[d].min(p[d]);
+            hi[d] = hi[d].max(p[d]);
+        }
+    }
+    let diag = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
+    if !(diag.is_finite() && diag > 0.0) {
+        let layers = layer_names(&ents);
+        return Err(input_err(match layer {
+            Some(l) => format!("no outline entities on layer `{l}` (layers: {layers})"),
+            None => format!(
+                "no LWPOLYLINE, POLYLINE, LINE, ARC or CIRCLE entities with extent found (layers: {layers}; choose one with --layer)"
+            ),
+        }));
+    }
+    let mut loops: Vec<Loop> = chain(pieces, 1e-6 * diag)?
+        .into_iter()
+        .filter(|l| l.points.len() >= 3 || !l.is_straight())
+        .collect();
     if loops.is_empty() {
         return Err(input_err("no closed outline found in the DXF entities"));
     }
     let outer_i = (0..loops.len())
-        .max_by(|a, b| {
-            polygon_area(&loops[*a])
-                .abs()
-                .total_cmp(&polygon_area(&loops[*b]).abs())
-        })
+        .max_by(|a, b| loops[*a].area().abs().total_cmp(&loops[*b].area().abs()))
         .unwrap_or(0);
     let outer = loops.swap_remove(outer_i);
-    Ok(Polygon {
+    Ok(Outline {
         outer,
         holes: loops,
     })
 }
 
+/// The layer names of the entities, for the error that asks for `--layer`.
+fn layer_names(ents: &[Entity]) -> String {
+    let mut names: Vec<&str> = ents.iter().map(|e| e.text(8)).collect();
+    names.sort_unstable();
+    names.dedup();
+    if names.is_empty() {
+        "none".into()
+    } else {
+        names.join(", ")
+    }
+}
+
 /// Chains open pieces end to end into closed loops.
-fn chain(pieces: Vec<Piece>, tol: f64) -> Result<Vec<Vec<P2>>, CliError> {
+fn chain(pieces: Vec<Piece>, tol: f64) -> Result<Vec<Loop>, CliError> {
     let close = |a: P2, b: P2| (a[0] - b[0]).hypot(a[1] - b[1]) <= tol;
     let mut loops = Vec::new();
-    let mut open: Vec<Vec<P2>> = Vec::new();
+    let mut open: Vec<Piece> = Vec::new();
+    let finish = |mut p: Piece| {
+        let n = p.pts.len();
+        if n > 1 && close(p.pts[0], p.pts[n - 1]) {
+            p.pts.pop();
+            p.bulges.remove(n - 1);
+        }
+        Loop {
+            points: p.pts,
+            bulges: p.bulges,
+        }
+    };
     for p in pieces {
         if p.closed {
-            let mut pts = p.pts;
-            if pts.len() > 1 && close(pts[0], pts[pts.len() - 1]) {
-                pts.pop();
-            }
-            loops.push(pts);
+            loops.push(finish(p));
         } else if p.pts.len() >= 2 {
-            open.push(p.pts);
+            open.push(p);
         }
     }
     while let Some(mut cur) = open.pop() {
         loop {
-            if cur.len() > 2 && close(cur[0], cur[cur.len() - 1]) {
-                cur.pop();
-                loops.push(cur);
+            let n = cur.pts.len();
+            if (n > 2 || cur.bulges.iter().any(|b| *b != 0.0)) && close(cur.pts[0], cur.pts[n - 1])
+            {
+                loops.push(finish(cur));
                 break;
             }
-            let end = cur[cur.len() - 1];
+            let end = cur.pts[n - 1];
             let Some((k, rev)) = open.iter().enumerate().find_map(|(k, q)| {
-                if close(q[0], end) {
+                if close(q.pts[0], end) {
                     Some((k, false))
-                } else if close(q[q.len() - 1], end) {
+                } else if close(q.pts[q.pts.len() - 1], end) {
                     Some((k, true))
                 } else {
                     None
@@ -328,11 +429,11 @@ fn chain(pieces: Vec<Piece>, tol: f64) -> Result<Vec<Vec<P2>>, CliError> {
                     end[0], end[1]
                 )));
             };
-            let mut q = open.swap_remove(k);
-            if rev {
-                q.reverse();
-            }
-            cur.extend(q.into_iter().skip(1));
+            let q = open.swap_remove(k);
+            let q = if rev { q.reversed() } else { q };
+            cur.bulges.pop();
+            cur.bulges.extend(q.bulges);
+            cur.pts.extend(q.pts.into_iter().skip(1));
         }
     }
     Ok(loops)

@@ -5,6 +5,7 @@
 
 use crate::error::{CliError, input_err};
 use crate::fem::mesh::{Mesh, mesh_polygon};
+use crate::geom::outline::ARC_SAGITTA;
 use crate::geom::{P2, Polygon};
 use crate::part::{Material, MeshSpec, PartFile};
 use std::path::Path;
@@ -12,7 +13,7 @@ use std::path::Path;
 /// A part read from its file and meshed.
 #[derive(Debug, Clone)]
 pub struct Meshed {
-    /// The part file as read (jaw points inserted into the outline).
+    /// The part file as read.
     pub part: PartFile,
     /// Its material, validated.
     pub material: Material,
@@ -20,26 +21,33 @@ pub struct Meshed {
     pub mesh: Mesh,
 }
 
-/// Builds the mesh of a polygonal part. `dir` resolves relative mesh-file
-/// paths; `size_override` replaces the part file's element size when given.
+/// Builds the mesh of a part. `dir` resolves relative mesh-file paths;
+/// `size_override` replaces the part file's element size when given; the
+/// points of `pins` that lie on the boundary become mesh nodes (the jaws).
+/// Arcs are flattened to chords no longer than the element size.
 pub fn mesh_part(
     part: &PartFile,
     dir: &Path,
     size_override: Option<f64>,
+    pins: &[P2],
 ) -> Result<Mesh, CliError> {
+    let area_of = |h: f64| 3f64.sqrt() / 4.0 * h * h;
     let from_poly = |max_area: f64, angle: Option<f64>| -> Result<Mesh, CliError> {
-        let outer = part
-            .outer
-            .as_ref()
-            .ok_or_else(|| input_err("field `outer`: missing (needed to mesh the part)"))?;
+        let outline = part
+            .outline()
+            .map_err(|_| input_err("field `outer`: missing (needed to mesh the part)"))?;
+        let h = (max_area * 4.0 / 3f64.sqrt()).sqrt();
+        let mut poly = outline.polygon_at(ARC_SAGITTA * outline.diagonal(), h)?;
+        for &q in pins {
+            insert_on_edge(&mut poly, q);
+        }
         Ok(mesh_polygon(
-            outer,
-            &part.holes,
+            &poly.outer,
+            &poly.holes,
             max_area,
             angle.unwrap_or(30.0),
         )?)
     };
-    let area_of = |h: f64| 3f64.sqrt() / 4.0 * h * h;
     if let Some(h) = size_override {
         if !(h.is_finite() && h > 0.0) {
             return Err(input_err(format!(
@@ -56,11 +64,10 @@ pub fn mesh_part(
     }
     match &part.mesh {
         None => {
-            let outer = part
-                .outer
-                .as_ref()
-                .ok_or_else(|| input_err("field `outer`: missing (needed to mesh the part)"))?;
-            from_poly(area_of(crate::geom::bbox_diag(outer) / 20.0), None)
+            let outline = part
+                .outline()
+                .map_err(|_| input_err("field `outer`: missing (needed to mesh the part)"))?;
+            from_poly(area_of(outline.diagonal() / 20.0), None)
         }
         Some(MeshSpec::MaxArea {
             max_area,
@@ -85,14 +92,13 @@ pub fn mesh_part(
     }
 }
 
-/// Loads and meshes the part; jaw points on the outline become mesh vertices.
+/// Loads and meshes the part; jaw points on the boundary become mesh nodes.
 pub fn load_mesh(path: &Path, size: Option<f64>, pins: &[P2]) -> Result<Meshed, CliError> {
-    let mut part: PartFile = super::load(path)?;
+    let part: PartFile = super::load(path)?;
     let place = path.display().to_string();
     let material = part.material().map_err(|e| CliError::from(e).at(&place))?;
-    pin_points(&mut part, pins);
     let dir = path.parent().unwrap_or(Path::new("."));
-    let mesh = mesh_part(&part, dir, size).map_err(|e| e.at(&place))?;
+    let mesh = mesh_part(&part, dir, size, pins).map_err(|e| e.at(&place))?;
     Ok(Meshed {
         part,
         material,
@@ -100,52 +106,52 @@ pub fn load_mesh(path: &Path, size: Option<f64>, pins: &[P2]) -> Result<Meshed, 
     })
 }
 
-/// Makes the points of `pins` that lie inside an edge of the outline
-/// vertices of it, so that a mesh of the part has nodes there (the jaws).
-pub fn pin_points(part: &mut PartFile, pins: &[P2]) {
-    if let Some(outer) = part.outer.as_mut() {
-        for &q in pins {
-            insert_on_edge(outer, q);
-        }
-    }
-}
-
-/// Inserts `q` into the edge of `ring` it lies on (within 1e-6 of the
-/// ring's bounding-box diagonal, the tolerance of
+/// Inserts `q` into the edge of `poly` it lies on (within 1e-6 of the
+/// bounding-box diagonal, the tolerance of
 /// [`crate::deform::Model::jaw_node`]), projected onto that edge.
-fn insert_on_edge(ring: &mut Vec<P2>, q: P2) {
-    let n = ring.len();
-    let tol = 1e-6 * crate::geom::bbox_diag(ring);
-    for i in 0..n {
-        let (a, b) = (ring[i], ring[(i + 1) % n]);
-        let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-        let l2 = dx * dx + dy * dy;
-        if !(l2 > 0.0) {
-            continue;
-        }
-        let s = ((q[0] - a[0]) * dx + (q[1] - a[1]) * dy) / l2;
-        let d = ((q[0] - a[0]) * dy - (q[1] - a[1]) * dx).abs() / l2.sqrt();
-        let l = l2.sqrt();
-        if d <= tol && s * l > tol && (1.0 - s) * l > tol {
-            ring.insert(i + 1, [a[0] + s * dx, a[1] + s * dy]);
-            return;
+fn insert_on_edge(poly: &mut Polygon, q: P2) {
+    let tol = 1e-6 * crate::geom::bbox_diag(&poly.outer);
+    for ring in std::iter::once(&mut poly.outer).chain(poly.holes.iter_mut()) {
+        let n = ring.len();
+        for i in 0..n {
+            let (a, b) = (ring[i], ring[(i + 1) % n]);
+            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+            let l = dx.hypot(dy);
+            if !(l > 0.0) {
+                continue;
+            }
+            let s = ((q[0] - a[0]) * dx + (q[1] - a[1]) * dy) / (l * l);
+            let d = ((q[0] - a[0]) * dy - (q[1] - a[1]) * dx).abs() / l;
+            if d <= tol && s * l > tol && (1.0 - s) * l > tol {
+                ring.insert(i + 1, [a[0] + s * dx, a[1] + s * dy]);
+                return;
+            }
         }
     }
 }
 
-/// Loads a part's polygon from its part file (JSON/TOML) or a DXF drawing,
-/// validated, with the part file's jaw radius (`fixel vgrip`).
-pub fn load_polygon(path: &Path) -> Result<(Polygon, Option<f64>), CliError> {
+/// Loads a part's polygon from its part file (JSON/TOML) or a DXF drawing
+/// (the entities of `layer`; see [`super::dxf`]), arcs flattened at the
+/// default tolerance with their points marked smooth, validated, with the
+/// part file's jaw radius (`fixel vgrip`).
+pub fn load_polygon(path: &Path, layer: Option<&str>) -> Result<(Polygon, Option<f64>), CliError> {
     let is_dxf = path
         .extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("dxf"));
     let place = path.display().to_string();
     let (poly, r) = if is_dxf {
-        let poly = crate::io::dxf::load_polygon(path)?;
-        poly.validate().map_err(|e| CliError::from(e).at(&place))?;
+        let outline = crate::io::dxf::load_outline(path, layer)?;
+        let poly = outline
+            .polygon()
+            .map_err(|e| CliError::from(e).at(&place))?;
         (poly, None)
     } else {
+        if layer.is_some() {
+            return Err(input_err(format!(
+                "--layer: {place} is not a DXF drawing (layers are a DXF notion)"
+            )));
+        }
         let p: PartFile = super::load(path)?;
         let poly = p.polygon().map_err(|e| CliError::from(e).at(&place))?;
         (poly, p.jaw_radius)

@@ -26,7 +26,7 @@
 
 pub mod curve;
 
-use crate::geom::{Polygon, PolygonError};
+use crate::geom::{Loop, Outline, Polygon, PolygonError};
 use curve::{Boundary, Fourier, PolarFourier, Spline, Superellipse};
 use serde::{Deserialize, Serialize};
 
@@ -326,12 +326,13 @@ pub enum MeshSpec {
 /// that a file can carry what other tools need.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct PartFile {
-    /// Polygon outline, either orientation.
+    /// The outline, either orientation: vertices `[x, y]`, or `[x, y, bulge]`
+    /// where the piece to the next vertex is a circular arc (see [`Loop`]).
     #[serde(default)]
-    pub outer: Option<Vec<[f64; 2]>>,
-    /// Holes.
+    pub outer: Option<Loop>,
+    /// Holes: loops like `outer`, or `{"circle": [cx, cy, r]}`.
     #[serde(default)]
-    pub holes: Vec<Vec<[f64; 2]>>,
+    pub holes: Vec<Loop>,
     /// A smooth closed boundary instead of `outer`.
     #[serde(default)]
     pub curve: Option<CurveSpec>,
@@ -374,17 +375,22 @@ impl PartFile {
         Ok(m)
     }
 
-    /// The polygon outline and holes, validated; an error for a curved part.
-    pub fn polygon(&self) -> Result<Polygon, PartError> {
+    /// The outline and holes with their arcs, unchecked; an error for a
+    /// curved part.
+    pub fn outline(&self) -> Result<Outline, PartError> {
         let outer = self.outer.clone().ok_or_else(|| {
             invalid("field `outer`: missing (this needs a polygonal outline, not a `curve`)")
         })?;
-        let p = Polygon {
+        Ok(Outline {
             outer,
             holes: self.holes.clone(),
-        };
-        p.validate()?;
-        Ok(p)
+        })
+    }
+
+    /// The polygon of the outline and holes, arcs flattened at the default
+    /// tolerance ([`Outline::polygon`]), validated; an error for a curved part.
+    pub fn polygon(&self) -> Result<Polygon, PartError> {
+        Ok(self.outline()?.polygon()?)
     }
 
     /// The part's shape: `curve` or `outer` (+ `holes`), exactly one of them.
@@ -402,14 +408,7 @@ impl PartFile {
                     .map(Shape::Curve)
                     .map_err(|e| field_error("curve.", &e))
             }
-            (None, Some(o)) => {
-                let p = Polygon {
-                    outer: o.clone(),
-                    holes: self.holes.clone(),
-                };
-                p.validate()?;
-                Ok(Shape::Polygon(p))
-            }
+            (None, Some(_)) => Ok(Shape::Polygon(self.polygon()?)),
         }
     }
 }

@@ -31,7 +31,8 @@ use crate::fem::mesh::{Mesh, MeshError, mesh_polygon};
 use crate::fem::plate::{Plate, PlateFactor};
 use crate::geom::Polygon;
 use crate::geom::bounds;
-use crate::geom::{P2, PolygonError, point_in_polygon, polygon_area, validate_polygon};
+use crate::geom::outline::ARC_SAGITTA;
+use crate::geom::{Loop, Outline, P2, PolygonError, point_in_polygon};
 use crate::io::svg::{Canvas, Frame};
 use crate::part::{Material, PartError};
 use crate::vgrip::{Concave, concave_vertices, seg_dist};
@@ -107,11 +108,11 @@ impl Default for SearchOpts {
 #[derive(Deserialize, Debug, Clone)]
 #[serde(deny_unknown_fields)]
 pub struct SheetFile {
-    /// Outline.
-    pub outer: Vec<P2>,
-    /// Holes.
+    /// Outline (vertices, or with bulges: see [`Loop`]).
+    pub outer: Loop,
+    /// Holes (loops like `outer`, or `{"circle": [cx, cy, r]}`).
     #[serde(default)]
-    pub holes: Vec<Vec<P2>>,
+    pub holes: Vec<Loop>,
     /// Material and thickness.
     pub material: Material,
     /// Largest triangle area of the plate mesh (default: bbox area / 1500).
@@ -307,7 +308,7 @@ fn region(r: &[P2], field: &str) -> Result<(), SheetError> {
 impl SheetFile {
     /// Checks the fields.
     pub fn validate(&self) -> Result<(), SheetError> {
-        validate_polygon(&self.outer, &self.holes)?;
+        self.polygon()?;
         self.material.validate()?;
         self.material.sheet_thickness()?;
         if !(self.jaw_radius.is_finite() && self.jaw_radius > 0.0) {
@@ -387,18 +388,33 @@ impl SheetFile {
         self.material.thickness.unwrap_or(f64::NAN)
     }
 
-    /// The polygon.
-    pub fn polygon(&self) -> Polygon {
-        Polygon {
+    /// The outline and holes with their arcs.
+    pub fn outline(&self) -> Outline {
+        Outline {
             outer: self.outer.clone(),
             holes: self.holes.clone(),
         }
     }
+
+    /// The largest triangle area of the plate mesh.
+    pub fn max_area(&self) -> f64 {
+        self.max_area
+            .unwrap_or(self.outline().outer.area().abs() / 1500.0)
+    }
+
+    /// The polygon that Phase I and the mesh share: arcs flattened at the
+    /// default sagitta into chords no longer than the mesh's element size,
+    /// their points marked smooth (no jaw seats there); validated.
+    pub fn polygon(&self) -> Result<Polygon, SheetError> {
+        let o = self.outline();
+        let h = (self.max_area() * 4.0 / 3f64.sqrt()).sqrt();
+        Ok(o.polygon_at(ARC_SAGITTA * o.diagonal(), h)?)
+    }
 }
 
 /// Phase I: all expanding grooved-jaw pairs between hole corners, ranked by Q.
-pub fn primaries(sheet: &SheetFile) -> (Vec<Concave>, Vec<Primary>) {
-    let poly = sheet.polygon();
+pub fn primaries(sheet: &SheetFile) -> Result<(Vec<Concave>, Vec<Primary>), SheetError> {
+    let poly = sheet.polygon()?;
     let cv = concave_vertices(&poly, sheet.jaw_radius);
     let groove = Groove {
         cone_angle: sheet.cone_angle_deg.unwrap_or(45.0).to_radians(),
@@ -436,7 +452,7 @@ pub fn primaries(sheet: &SheetFile) -> (Vec<Concave>, Vec<Primary>) {
         }
     }
     out.sort_by(|x, y| x.quality.total_cmp(&y.quality));
-    (cv, out)
+    Ok((cv, out))
 }
 
 /// The plate problem for one primary pair: factorization, base solution and
@@ -472,11 +488,12 @@ fn nearest_node(nodes: &[P2], p: P2) -> usize {
 /// jaw are inserted into the hole outlines first, so that the primary jaws
 /// constrain mesh nodes exactly at their contacts (two distinct nodes per
 /// jaw, which is what grounds the plate's rotation about the jaw line).
-pub fn sheet_mesh(sheet: &SheetFile) -> Result<Mesh, MeshError> {
-    let area = polygon_area(&sheet.outer).abs();
-    let max_area = sheet.max_area.unwrap_or(area / 1500.0);
-    let cv = concave_vertices(&sheet.polygon(), sheet.jaw_radius);
-    let mut holes = sheet.holes.clone();
+pub fn sheet_mesh(sheet: &SheetFile) -> Result<Mesh, SheetError> {
+    let poly = sheet.polygon()?;
+    let area = poly.area();
+    let max_area = sheet.max_area();
+    let cv = concave_vertices(&poly, sheet.jaw_radius);
+    let mut holes = poly.holes.clone();
     let scale = area.sqrt();
     for c in cv.iter().filter(|c| c.clear && c.ring > 0) {
         let ring = &mut holes[c.ring - 1];
@@ -501,7 +518,7 @@ pub fn sheet_mesh(sheet: &SheetFile) -> Result<Mesh, MeshError> {
             }
         }
     }
-    mesh_polygon(&sheet.outer, &holes, max_area, 25.0)
+    Ok(mesh_polygon(&poly.outer, &holes, max_area, 25.0)?)
 }
 
 /// Drops supports that a valid fixture does not need (largest set first
@@ -556,7 +573,7 @@ impl Phase2 {
         let u0: Vec<f64> = u[..n].to_vec();
         // Tolerances.
         let h =
-            (polygon_area(&sheet.outer).abs() / plate.mesh.tris.len().max(1) as f64 * 2.0).sqrt();
+            (sheet.outline().outer.area().abs() / plate.mesh.tris.len().max(1) as f64 * 2.0).sqrt();
         let mut tol = vec![sheet.tolerance; n];
         for (i, p) in nodes.iter().enumerate() {
             for r in &sheet.tolerance_regions {
@@ -946,7 +963,7 @@ pub fn plan(
     let t0 = Instant::now();
     sheet.validate()?;
     progress("Phase I: primary jaw pairs");
-    let (_cv, prim) = primaries(sheet);
+    let (_cv, prim) = primaries(sheet)?;
     progress("meshing the sheet");
     let mesh = sheet_mesh(sheet)?;
     let m = &sheet.material;
@@ -1118,8 +1135,8 @@ fn finish(
 
 /// SVG of the sheet: the deflection map (|w|/tol colour per triangle), the
 /// primary jaws, the supports and the loads.
-pub fn svg(sheet: &SheetFile, fx: &Fixture) -> String {
-    let poly = sheet.polygon();
+pub fn svg(sheet: &SheetFile, fx: &Fixture) -> Result<String, SheetError> {
+    let poly = sheet.polygon()?;
     let (lo, hi) = bounds(poly.outer.iter().copied());
     let (b, w, h) = Frame::fit(lo, hi, 0.05, 800.0);
     let mut s = Canvas::new(w, h);
@@ -1147,6 +1164,7 @@ pub fn svg(sheet: &SheetFile, fx: &Fixture) -> String {
         let stay_out = Polygon {
             outer: r.clone(),
             holes: vec![],
+            ..Default::default()
         };
         let _ = write!(
             s,
@@ -1201,5 +1219,5 @@ pub fn svg(sheet: &SheetFile, fx: &Fixture) -> String {
             "tolerances NOT met"
         }
     );
-    s.finish()
+    Ok(s.finish())
 }

@@ -37,9 +37,12 @@ pub struct Concave {
 }
 
 /// Lists the strictly concave vertices of the part, with jaw centres for jaw
-/// radius `r` and the clearance check.
+/// radius `r` and the clearance check. Vertices on smooth boundary (points of
+/// a flattened arc, tangent joins: [`Polygon::smooth`]) are no corners and
+/// seat no jaw, however finely the arc was drawn.
 pub fn concave_vertices(part: &Polygon, r: f64) -> Vec<Concave> {
     let rings = part.material_left_rings();
+    let norm = part.normalized();
     let mut out = Vec::new();
     let mut ml = Vec::new();
     for (k, ring) in rings.iter().enumerate() {
@@ -51,6 +54,9 @@ pub fn concave_vertices(part: &Polygon, r: f64) -> Vec<Concave> {
             polygon_area(&part.holes[k - 1]) > 0.0
         };
         for i in 0..n {
+            if norm.is_smooth(k, i) {
+                continue;
+            }
             let prev = ring[(i + n - 1) % n];
             let v = ring[i];
             let next = ring[(i + 1) % n];
