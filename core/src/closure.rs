@@ -141,7 +141,23 @@ impl<T: Real> Columns<T> for MarginLp<'_, T> {
 
 /// Decides form / relative form closure, with margin, forces and escape twist.
 pub fn closure<T: Real, const W: usize>(g: &Wrenches<T, W>) -> Result<Closure<T, W>, Error> {
-    closure_of_qr(g, &Qr::<T, W>::new(g.columns(), g.dim()))
+    match g.equilibrated() {
+        Some((gs, d)) => {
+            let c = closure_of_qr(&gs, &Qr::<T, W>::new(gs.columns(), gs.dim()))?;
+            Ok(c.unscaled(g, &d))
+        }
+        None => closure_of_qr(g, &Qr::<T, W>::new(g.columns(), g.dim())),
+    }
+}
+
+impl<T: Real, const W: usize> Closure<T, W> {
+    /// The closure of G from that of D G (`scales` = D, see
+    /// [`Wrenches::equilibrated`]): the same verdict, rank, margin and
+    /// forces; the escape twist mapped back.
+    pub(crate) fn unscaled(mut self, g: &Wrenches<T, W>, scales: &[T; MAX_DIM]) -> Self {
+        self.escape_twist = self.escape_twist.map(|t| g.unscaled_twist(t, scales));
+        self
+    }
 }
 
 /// [`closure`] for a caller that also needs the QR of `g` (the elastic

@@ -105,14 +105,57 @@ pub struct Analysis<T, const W: usize> {
 }
 
 /// Closure, simplex-grasp measures and quality of one grasp, sharing one QR.
+///
+/// The verdict comes from G with its rows rescaled by powers of two where
+/// they are far apart ([`Wrenches::equilibrated`]), so that it does not
+/// depend on the torque scale or the wrenches' units; the frame-dependent
+/// measures (volume, singular values, epsilon) from G as given.
 pub fn analyze<T: Real, const W: usize>(
+    g: &Wrenches<T, W>,
+    opts: &Options,
+) -> Result<Analysis<T, W>, Error> {
+    let Some((g1, c)) = g.uniformly_scaled() else {
+        return analyze_in_range(g, opts);
+    };
+    let mut a = analyze_in_range(&g1, opts)?;
+    a.singular.min /= c;
+    a.singular.max /= c;
+    if let Some(s) = a.simplex.as_mut() {
+        for _ in 0..a.closure.rank {
+            s.volume /= c;
+        }
+    }
+    if let Some(Ok(e)) = a.epsilon.as_mut() {
+        e.value /= c;
+    }
+    Ok(a)
+}
+
+/// [`analyze`] of wrenches whose entries are within 2^±64 of 1.
+fn analyze_in_range<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
     opts: &Options,
 ) -> Result<Analysis<T, W>, Error> {
     let s = linalg::Qr::<T, W>::new(g.columns(), g.dim());
     let facets = inner::simplex_facets(&s);
-    let closure = closure::closure_from(g, &s, facets.as_ref())?;
-    let simplex = facets.map(|(sg, _)| sg);
+    let (closure, simplex) = match g.equilibrated() {
+        None => (
+            closure::closure_from(g, &s, facets.as_ref())?,
+            facets.map(|(sg, _)| sg),
+        ),
+        Some((gs, d)) => {
+            let ss = linalg::Qr::<T, W>::new(gs.columns(), gs.dim());
+            let fs = inner::simplex_facets(&ss);
+            let c = closure::closure_from(&gs, &ss, fs.as_ref())?.unscaled(g, &d);
+            // λ is the same for D G; the volume is G's (when G's own QR
+            // still sees the simplex)
+            let simplex = fs.map(|(mut sg, _)| {
+                sg.volume = facets.map_or(T::c(f64::NAN), |(o, _)| o.volume);
+                sg
+            });
+            (c, simplex)
+        }
+    };
     let singular = quality::singular_from(&s)?;
     let epsilon = opts.epsilon.then(|| {
         quality::epsilon_with(

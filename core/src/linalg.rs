@@ -228,10 +228,12 @@ impl<T: Real, const W: usize> Qr<T, W> {
         Span { rank: self.rank, q }
     }
 
-    /// R Rᵀ (n × n, zero beyond): Qᵀ G Gᵀ Q, with the eigenvalues of G Gᵀ.
-    /// Each entry is the sum over the columns in pivot order; only the upper
+    /// c² R Rᵀ (n × n, zero beyond): c² Qᵀ G Gᵀ Q, with the eigenvalues of
+    /// c² G Gᵀ. A power of two `c` near 1 / [`Qr::scale`] keeps the squares
+    /// from overflowing or underflowing for wrenches of any magnitude. Each
+    /// entry is the sum over the columns in pivot order; only the upper
     /// triangle is summed and then mirrored (entry (j, i) has the same terms).
-    pub fn gram(&self) -> [[T; MAX_DIM]; MAX_DIM] {
+    pub fn gram(&self, c: T) -> [[T; MAX_DIM]; MAX_DIM] {
         let mut g = [[T::zero(); MAX_DIM]; MAX_DIM];
         for col in self.pivoted() {
             for (i, (row, ci)) in g.iter_mut().zip(col.iter()).enumerate() {
@@ -239,7 +241,7 @@ impl<T: Real, const W: usize> Qr<T, W> {
                     continue;
                 };
                 for (e, cj) in row.iter_mut().zip(cj.iter()) {
-                    *e += *ci * *cj;
+                    *e += (c * *ci) * (c * *cj);
                 }
             }
         }

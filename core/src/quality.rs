@@ -42,10 +42,11 @@ pub fn singular_values<T: Real, const W: usize>(g: &Wrenches<T, W>) -> Result<Si
 /// eigenvalues of R Rᵀ.
 pub(crate) fn singular_from<T: Real, const W: usize>(qr: &Qr<T, W>) -> Result<Singular<T>, Error> {
     let n = qr.dim();
-    let ggt = qr.gram();
+    let c = crate::wrench::pow2_near_inverse(qr.scale());
+    let ggt = qr.gram(c);
     let (lo, hi) = extreme_eigenvalues(n, ggt)?;
-    let max = hi.max(T::zero()).sqrt();
-    let min = lo.max(T::zero()).sqrt();
+    let max = hi.max(T::zero()).sqrt() / c;
+    let min = lo.max(T::zero()).sqrt() / c;
     // Round-off floor: eigenvalues below 64·eps·λ_max count as zero.
     let min = if min * min <= T::eps() * T::c(64.0) * max * max {
         T::zero()
@@ -126,8 +127,10 @@ pub(crate) fn epsilon_with<T: Real, const W: usize>(
     }
 }
 
-/// [`epsilon`] for a grasp already known to be form closed (0 ∈ int conv W).
-pub(crate) fn epsilon_of_closed<T: Real, const W: usize>(
+/// [`epsilon`] for a grasp already known to be form closed (0 ∈ int conv W),
+/// by facet enumeration (for a caller that decided closure in a better
+/// conditioned frame than the one whose epsilon it wants).
+pub fn epsilon_of_closed<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
     budget: u64,
 ) -> Result<Epsilon<T>, Error> {
@@ -145,7 +148,17 @@ pub(crate) fn epsilon_of_closed<T: Real, const W: usize>(
     if needed > budget {
         return Err(Error::Budget { needed, budget });
     }
-    let tol = T::eps().sqrt();
+    // A facet a·w = 1 (distance 1/‖a‖) is accepted when no wrench lies
+    // beyond it by more than the rounding of a·w, about n·eps·‖a‖·‖w‖: a
+    // tolerance in distance of n·eps·max‖w‖, scaled by the plane's ‖a‖.
+    // (A fixed tolerance on a·w rejects the true nearest facet once
+    // ε < √eps·max‖w‖, and a farther one was reported in its place.)
+    let wmax = cols
+        .iter()
+        .map(|w| dot(n, w, w))
+        .fold(T::zero(), |m, x| m.max(x))
+        .sqrt();
+    let tol_dist = T::c(8.0 * n as f64) * T::eps() * wmax;
     let mut best: Option<(T, [T; MAX_DIM])> = None; // (‖a‖², a)
     let mut idx = [0usize; MAX_DIM];
     for (k, x) in idx.iter_mut().enumerate().take(n) {
@@ -171,6 +184,7 @@ pub(crate) fn epsilon_of_closed<T: Real, const W: usize>(
             }
             let norm2 = dot(n, &av, &av);
             let improves = best.is_none_or(|(b, _)| norm2 > b);
+            let tol = tol_dist * norm2.sqrt();
             if improves && cols.iter().all(|w| dot(n, w, &av) <= T::one() + tol) {
                 best = Some((norm2, av));
             }
@@ -180,6 +194,8 @@ pub(crate) fn epsilon_of_closed<T: Real, const W: usize>(
         }
     }
     match best {
+        // closed, yet no facet passed: the rounding beat the tolerance
+        None => Err(Error::Numerical),
         Some((norm2, a)) if norm2 > T::zero() => {
             let norm = norm2.sqrt();
             let direction = core::array::from_fn(|i| a.get(i).copied().unwrap_or(T::zero()) / norm);

@@ -71,6 +71,10 @@ pub struct Wrenches<T, const W: usize> {
     owner: [u8; W],
     origin: Origin,
     torque_scale: T,
+    /// The largest lever arm |p − c| (or torsion length) of the contacts:
+    /// the scale of the torques before the division by L, and so of their
+    /// rounding (0 for raw wrenches).
+    reach: T,
 }
 
 impl<T: Real, const W: usize> Wrenches<T, W> {
@@ -90,6 +94,7 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
             owner: [0; W],
             origin: Origin::Raw,
             torque_scale: T::one(),
+            reach: T::zero(),
         })
     }
 
@@ -168,6 +173,7 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         for (i, c) in contacts.iter().enumerate() {
             let n = check_normal(i, &c.p, &c.n)?;
             let (rx, ry) = (c.p[0] - cx, c.p[1] - cy);
+            set.reach = set.reach.max(rx.abs()).max(ry.abs());
             let mut push = |fx: T, fy: T| {
                 let mut col = [T::zero(); MAX_DIM];
                 col[0] = fx;
@@ -216,6 +222,10 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
             let n = check_normal(i, &c.p, &c.n)?;
             let n = [n[0], n[1], n.get(2).copied().unwrap_or(T::zero())];
             let r = [c.p[0] - c0[0], c.p[1] - c0[1], c.p[2] - c0[2]];
+            set.reach = r.iter().fold(set.reach, |m, x| m.max(x.abs()));
+            if let ContactModel::SoftFinger { torsion, .. } = model {
+                set.reach = set.reach.max(torsion.abs());
+            }
             let mut push = |f: [T; 3], extra: [T; 3]| {
                 let m = cross(r, f);
                 let col = [
@@ -285,18 +295,134 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         self.owner.get(..self.len).unwrap_or(&[])
     }
 
+    /// A copy with the torque rows of contact wrenches multiplied by the
+    /// power of two nearest L / reach (exactly), then the whole matrix by one
+    /// power of two into range ([`Wrenches::uniformly_scaled`]), and the row
+    /// factors; `None` when neither is needed (L within 2^±[`ROW_SLACK`] of
+    /// the lever arms, entries within 2^±64 of 1). The torques are then those of a torque scale equal to the lever
+    /// arms, whatever L the user chose (1e-300 or 1e300): closure verdicts,
+    /// ranks, margins and forces do not change under this scaling
+    /// (D G λ = 0 ⇔ G λ = 0), while the rank and LP tolerances, relative to
+    /// the largest entry, then see the torques. The factor comes from the
+    /// geometry, not from the torques' size: torques that are rounding noise
+    /// (every contact through the reference point, as on a sphere) must stay
+    /// noise, never become directions the contacts resist.
+    pub(crate) fn equilibrated(&self) -> Option<(Self, [T; MAX_DIM])> {
+        let mut scales = [T::one(); MAX_DIM];
+        let torques = self.torque_factor().map(|s| {
+            let mut out = self.clone();
+            for k in self.rotational() {
+                if let Some(x) = scales.get_mut(k) {
+                    *x = s;
+                }
+            }
+            for c in out.cols.iter_mut().take(self.len) {
+                for (x, s) in c.iter_mut().zip(scales.iter()) {
+                    *x *= *s;
+                }
+            }
+            out
+        });
+        // then the whole matrix into range, as [`Wrenches::uniformly_scaled`]
+        let (out, u) = match &torques {
+            Some(t) => t
+                .uniformly_scaled()
+                .unwrap_or_else(|| (t.clone(), T::one())),
+            None => self.uniformly_scaled()?,
+        };
+        for x in &mut scales {
+            *x *= u;
+        }
+        Some((out, scales))
+    }
+
+    /// The power of two nearest L / reach, when it is farther than
+    /// 2^±[`ROW_SLACK`] from 1 (see [`Wrenches::equilibrated`]).
+    fn torque_factor(&self) -> Option<T> {
+        if self.rotational().is_empty() {
+            return None;
+        }
+        let ratio = self.reach.to_f64() / self.torque_scale.to_f64();
+        if !(ratio > 0.0 && ratio.is_finite()) {
+            return None;
+        }
+        let (_, e) = libm::frexp(ratio);
+        if (-ROW_SLACK..=ROW_SLACK).contains(&(e - 1)) {
+            return None;
+        }
+        Some(pow2_near_inverse(T::c(ratio)))
+    }
+
+    /// A copy of G times one power of two c that brings its largest entry
+    /// into [1, 2), and c; `None` when that entry lies within 2^±64 of 1.
+    /// Uniform scaling keeps every measure in proportion (ε, σ by c, the
+    /// volume by c^r), so entries near the ends of the float range (1e±300)
+    /// are analysed without overflow or underflow.
+    pub(crate) fn uniformly_scaled(&self) -> Option<(Self, T)> {
+        let mx = self
+            .columns()
+            .iter()
+            .flat_map(|c| c.iter().take(self.dim))
+            .fold(0.0f64, |m, x| m.max(x.to_f64().abs()));
+        let (_, e) = libm::frexp(mx);
+        if !(mx > 0.0 && mx.is_finite()) || (-64..=64).contains(&(e - 1)) {
+            return None;
+        }
+        let c = pow2_near_inverse(T::c(mx));
+        let mut out = self.clone();
+        for col in out.cols.iter_mut().take(self.len) {
+            for x in col.iter_mut() {
+                *x *= c;
+            }
+        }
+        Some((out, c))
+    }
+
+    /// The escape twist of G from one of D G (`scales` = D, from
+    /// [`Wrenches::equilibrated`]): the dual d of D G gives D d for G,
+    /// normalized to unit length in dual coordinates as [`Wrenches::twist_from_dual`] expects.
+    pub(crate) fn unscaled_twist(&self, t: [T; MAX_DIM], scales: &[T; MAX_DIM]) -> [T; MAX_DIM] {
+        // back to the dual of D G (undo the /L), then d = D d'
+        let mut d = self.dual_from_twist(t);
+        for (x, s) in d.iter_mut().zip(scales.iter()) {
+            *x *= *s;
+        }
+        let norm = d.iter().fold(T::zero(), |a, x| a + *x * *x).sqrt();
+        if norm > T::zero() {
+            for x in &mut d {
+                *x /= norm;
+            }
+        }
+        self.twist_from_dual(d)
+    }
+
+    /// The inverse of [`Wrenches::twist_from_dual`].
+    fn dual_from_twist(&self, t: [T; MAX_DIM]) -> [T; MAX_DIM] {
+        let mut d = t;
+        for k in self.rotational() {
+            if let Some(x) = d.get_mut(k) {
+                *x *= self.torque_scale;
+            }
+        }
+        d
+    }
+
+    /// The rotational (torque) entries of a wrench.
+    fn rotational(&self) -> core::ops::Range<usize> {
+        match self.origin {
+            Origin::Planar => 2..3,
+            Origin::Spatial => 3..6,
+            Origin::Raw => 0..0,
+        }
+    }
+
     /// Converts a dual vector `d` (with `w·d` the power of wrench `w`) into a
     /// physical twist: moment entries divided by nothing, rotational entries
     /// divided by L, so that `n·(v + ω × (p − c)) = w·d`.
     pub(crate) fn twist_from_dual(&self, d: [T; MAX_DIM]) -> [T; MAX_DIM] {
         let l = self.torque_scale;
         let mut t = d;
-        let rot = match self.origin {
-            Origin::Planar => 2..3,
-            Origin::Spatial => 3..6,
-            Origin::Raw => 0..0,
-        };
-        for k in rot {
+        for k in self.rotational() {
             if let Some(x) = t.get_mut(k) {
                 *x /= l;
             }
@@ -304,6 +430,26 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         t
     }
 }
+
+/// The power of two 2^k with x·2^k in [1, 2) (exact scaling), or 1 where
+/// x is not a positive finite number or 2^k is not representable in T.
+pub(crate) fn pow2_near_inverse<T: Real>(x: T) -> T {
+    let x = x.to_f64();
+    if !(x > 0.0 && x.is_finite()) {
+        return T::one();
+    }
+    let (_, e) = libm::frexp(x);
+    let s = T::c(libm::ldexp(1.0, 1 - e));
+    if s.finite() && s > T::zero() {
+        s
+    } else {
+        T::one()
+    }
+}
+
+/// Torques whose torque scale is within 2^±20 of their lever arms need no
+/// rescaling for the closure tolerances (see [`Wrenches::equilibrated`]).
+pub const ROW_SLACK: i32 = 20;
 
 /// Validates a contact's numbers and normal; returns the normal scaled to
 /// unit length and padded to 3. A normal within 1e-3 of unit length is a

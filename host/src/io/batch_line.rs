@@ -20,7 +20,8 @@
 //! serde_json's `float_roundtrip` does.
 
 use crate::rigid::grasp::{
-    GraspError, ModelIn, contact_wrenches, default_edges, frame_of, raw_wrenches, wrench_count,
+    Frames, GraspError, ModelIn, contact_wrenches, default_edges, frame_of, lend_contacts,
+    raw_wrenches, wrench_count,
 };
 use fixel_core::{Contact2, Contact3, MAX_DIM, Wrenches};
 use lexical_parse_float::table::{POWER_OF_FIVE_128, SMALLEST_POWER_OF_FIVE};
@@ -111,6 +112,26 @@ impl LineGrasp {
             Kind::Spatial => {
                 let cs = self.spatial.get(..n).unwrap_or(&[]);
                 contact_wrenches(cs, self.model, self.frame()?, normalize, f)
+            }
+        }
+    }
+
+    /// [`crate::rigid::grasp::WrenchSource::with_centred`] for a batch line.
+    pub fn with_centred<const W: usize, R>(
+        &self,
+        normalize: bool,
+        f: impl FnOnce(&Wrenches<f64, W>, Frames) -> R,
+    ) -> Result<Option<R>, GraspError> {
+        let n = self.len;
+        match self.kind {
+            Kind::Raw { .. } => Ok(None),
+            Kind::Planar => {
+                let cs = self.planar.get(..n).unwrap_or(&[]);
+                lend_contacts(cs, self.model, self.frame()?, normalize, true, f)
+            }
+            Kind::Spatial => {
+                let cs = self.spatial.get(..n).unwrap_or(&[]);
+                lend_contacts(cs, self.model, self.frame()?, normalize, true, f)
             }
         }
     }

@@ -2,7 +2,7 @@
 //! [`analyse`] takes a [`GraspIn`] and [`Options`] and gives a typed
 //! [`Report`] (the same fields `fixel closure --json` prints).
 
-use crate::rigid::grasp::{GraspError, GraspIn, WrenchSource};
+use crate::rigid::grasp::{Frames, GraspError, GraspIn, WrenchSource, twist_in_user_frame};
 use fixel_core::{Analysis, Closure, Epsilon, Error, Verdict as CoreVerdict, Wrenches, analyze};
 use serde::Serialize;
 
@@ -152,9 +152,72 @@ fn report_of<const W: usize, S: WrenchSource>(
     opts: &Options,
 ) -> Result<Report, GraspError> {
     src.with_wrenches::<W, _>(opts.normalize, |g| {
-        let a = analyze(g, &opts.core()).map_err(GraspError::Numerical)?;
+        let mut a = analyze(g, &opts.core()).map_err(GraspError::Numerical)?;
+        if let Some((c, frames)) = centred_closure(src, opts.normalize)? {
+            recentre(&mut a, g, c, frames, &opts.core());
+        }
         Ok(report(g, &a))
     })?
+}
+
+/// The closure of `src`'s contacts computed in their own frame, when the
+/// user's reference point is far from them ([`WrenchSource::with_centred`]):
+/// the verdict does not depend on the reference point, but in a frame
+/// 1e15 away the torque rows of G are combinations of its force rows to
+/// rounding, and the rank test cannot see the difference.
+pub fn centred_closure<const W: usize, S: WrenchSource>(
+    src: &S,
+    normalize: bool,
+) -> Result<Option<(Closure<f64, W>, Frames)>, GraspError> {
+    match src.with_centred::<W, _>(normalize, |g, frames| {
+        fixel_core::closure(g).map(|c| (c, frames))
+    })? {
+        Some(r) => r.map(Some).map_err(GraspError::Numerical),
+        None => Ok(None),
+    }
+}
+
+/// The closure `c` of the centred frame in the user's: the escape twist
+/// moved to the user's reference point.
+pub fn in_user_frame<const W: usize>(
+    mut c: Closure<f64, W>,
+    frames: Frames,
+    n: usize,
+) -> Closure<f64, W> {
+    c.escape_twist = c.escape_twist.map(|t| {
+        let v = twist_in_user_frame(t.get(..n).unwrap_or(&[]), frames);
+        let mut out = [0.0; fixel_core::MAX_DIM];
+        for (o, x) in out.iter_mut().zip(v) {
+            *o = x;
+        }
+        out
+    });
+    c
+}
+
+/// Replaces the closure of the user-frame analysis `a` of `g` by the
+/// centred one, and recomputes the epsilon where that changes whether the
+/// grasp is form closed.
+pub fn recentre<const W: usize>(
+    a: &mut Analysis<f64, W>,
+    g: &Wrenches<f64, W>,
+    c: Closure<f64, W>,
+    frames: Frames,
+    opts: &fixel_core::Options,
+) {
+    let c = in_user_frame(c, frames, g.dim());
+    let closed = c.is_form_closed();
+    if opts.epsilon && closed != a.closure.is_form_closed() {
+        a.epsilon = Some(if closed {
+            fixel_core::quality::epsilon_of_closed(g, opts.epsilon_budget)
+        } else {
+            Ok(Epsilon {
+                value: 0.0,
+                direction: [0.0; fixel_core::MAX_DIM],
+            })
+        });
+    }
+    a.closure = c;
 }
 
 /// The reported epsilon and its direction: the value when computed, the
@@ -176,16 +239,42 @@ pub(crate) fn epsilon_fields(
     }
 }
 
+/// An epsilon below this fraction of the largest wrench is near-degenerate.
+/// Above it the reported epsilon agreed with exact rational hulls to the
+/// facet test's tolerance, 8·n·eps of the largest wrench, on every case of
+/// the families tried (nearly flat facets, mixed magnitudes, conditioning to
+/// 1e13); below it the error reached 2.4e-13 of that wrench on grasps of
+/// condition 1e12, so the report says so.
+pub const NEAR_DEGENERATE: f64 = 1e-8;
+
 /// The warnings of a report (no allocation when there are none).
 pub(crate) fn warnings<const W: usize>(
+    g: &Wrenches<f64, W>,
     c: Option<&Closure<f64, W>>,
     e: Option<&Result<Epsilon<f64>, Error>>,
 ) -> Vec<String> {
     let mut out = Vec::new();
-    if let Some(Err(e)) = e {
-        out.push(format!(
+    if let Some(Ok(e)) = e {
+        let wmax = g
+            .columns()
+            .iter()
+            .map(|w| w.iter().map(|x| x * x).sum::<f64>())
+            .fold(0.0, f64::max)
+            .sqrt();
+        if e.value > 0.0 && e.value < NEAR_DEGENERATE * wmax {
+            out.push(format!(
+                "near-degenerate: epsilon {:.3e} is {:.1e} of the largest wrench; rounding limits it to about 1e-12 of that wrench, so few of its digits are known",
+                e.value,
+                e.value / wmax,
+            ));
+        }
+    }
+    match e {
+        Some(Err(e @ Error::Budget { .. })) => out.push(format!(
             "epsilon not computed: {e} (raise --epsilon-budget)"
-        ));
+        )),
+        Some(Err(e)) => out.push(format!("epsilon not computed: {e}")),
+        _ => {}
     }
     if let Some(c) = c {
         if c.verdict == CoreVerdict::NotClosed && c.margin.is_some_and(|t| t > 0.0) {
@@ -226,6 +315,6 @@ pub(crate) fn report<const W: usize>(g: &Wrenches<f64, W>, a: &Analysis<f64, W>)
         escape_twist: c.escape_twist.map(|d| d[..n].to_vec()),
         wrenches: m,
         torque_scale: g.torque_scale(),
-        warnings: warnings(Some(c), a.epsilon.as_ref()),
+        warnings: warnings(g, Some(c), a.epsilon.as_ref()),
     }
 }

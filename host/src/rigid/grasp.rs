@@ -88,6 +88,23 @@ pub trait WrenchSource {
         normalize: bool,
         f: impl FnOnce(&Wrenches<f64, W>) -> R,
     ) -> Result<R, GraspError>;
+    /// The wrenches of the contacts in their own frame ([`centred_frame`])
+    /// when the given frame's reference point is far from them, lent to `f`
+    /// with both frames; `None` for raw wrenches or a frame near the contacts.
+    fn with_centred<const W: usize, R>(
+        &self,
+        normalize: bool,
+        f: impl FnOnce(&Wrenches<f64, W>, Frames) -> R,
+    ) -> Result<Option<R>, GraspError>;
+}
+
+/// The frame the wrenches were built in and the frame the user gave.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frames {
+    /// The frame of the matrix lent.
+    pub used: Frame<f64>,
+    /// The user's frame (the one the report speaks in).
+    pub user: Frame<f64>,
 }
 
 impl WrenchSource for GraspIn {
@@ -101,6 +118,16 @@ impl WrenchSource for GraspIn {
     ) -> Result<R, GraspError> {
         GraspIn::with_wrenches(self, normalize, f)
     }
+    fn with_centred<const W: usize, R>(
+        &self,
+        normalize: bool,
+        f: impl FnOnce(&Wrenches<f64, W>, Frames) -> R,
+    ) -> Result<Option<R>, GraspError> {
+        match (&self.contacts, &self.wrenches) {
+            (Some(cs), None) => self.with_contacts(cs, normalize, true, f),
+            _ => Ok(None),
+        }
+    }
 }
 
 impl WrenchSource for crate::io::batch_line::LineGrasp {
@@ -113,6 +140,13 @@ impl WrenchSource for crate::io::batch_line::LineGrasp {
         f: impl FnOnce(&Wrenches<f64, W>) -> R,
     ) -> Result<R, GraspError> {
         crate::io::batch_line::LineGrasp::with_wrenches(self, normalize, f)
+    }
+    fn with_centred<const W: usize, R>(
+        &self,
+        normalize: bool,
+        f: impl FnOnce(&Wrenches<f64, W>, Frames) -> R,
+    ) -> Result<Option<R>, GraspError> {
+        crate::io::batch_line::LineGrasp::with_centred(self, normalize, f)
     }
 }
 
@@ -215,18 +249,22 @@ impl GraspIn {
                 let refs: Vec<&[f64]> = ws.iter().map(|w| w.as_slice()).collect();
                 raw_wrenches(&refs, f)
             }
-            (Some(cs), None) => self.with_contacts(cs, normalize, f),
+            (Some(cs), None) => self
+                .with_contacts(cs, normalize, false, |g, _| f(g))?
+                .ok_or(GraspError::Numerical(Error::Numerical)),
         }
     }
 
     /// The contacts as fixel-core's planar or spatial contacts, checked for
-    /// one dimension, into [`contact_wrenches`].
+    /// one dimension, into [`lend_contacts`] (in their own frame with
+    /// `centred`, see [`WrenchSource::with_centred`]).
     fn with_contacts<const W: usize, R>(
         &self,
         cs: &[ContactIn],
         normalize: bool,
-        f: impl FnOnce(&Wrenches<f64, W>) -> R,
-    ) -> Result<R, GraspError> {
+        centred: bool,
+        f: impl FnOnce(&Wrenches<f64, W>, Frames) -> R,
+    ) -> Result<Option<R>, GraspError> {
         let first = cs
             .first()
             .ok_or_else(|| invalid("field `contacts`: is empty"))?;
@@ -259,7 +297,7 @@ impl GraspIn {
                     n: [c.n[0], c.n[1]],
                 })
                 .collect();
-            contact_wrenches(&v, self.model, frame, normalize, f)
+            lend_contacts(&v, self.model, frame, normalize, centred, f)
         } else {
             let v: Vec<Contact3<f64>> = cs
                 .iter()
@@ -268,7 +306,7 @@ impl GraspIn {
                     n: [c.n[0], c.n[1], c.n[2]],
                 })
                 .collect();
-            contact_wrenches(&v, self.model, frame, normalize, f)
+            lend_contacts(&v, self.model, frame, normalize, centred, f)
         }
     }
 }
@@ -326,6 +364,8 @@ pub trait Contact: Copy {
     fn normalized(self) -> Self;
     /// The normal as given.
     fn normal(&self) -> &[f64];
+    /// The contact point.
+    fn point(&self) -> &[f64];
     /// fixel-core's wrench matrix of these contacts.
     fn wrenches<const W: usize>(
         cs: &[Self],
@@ -343,6 +383,9 @@ impl Contact for Contact2<f64> {
     }
     fn normal(&self) -> &[f64] {
         &self.n
+    }
+    fn point(&self) -> &[f64] {
+        &self.p
     }
     fn wrenches<const W: usize>(
         cs: &[Self],
@@ -363,6 +406,9 @@ impl Contact for Contact3<f64> {
     fn normal(&self) -> &[f64] {
         &self.n
     }
+    fn point(&self) -> &[f64] {
+        &self.p
+    }
     fn wrenches<const W: usize>(
         cs: &[Self],
         model: ModelIn,
@@ -370,6 +416,153 @@ impl Contact for Contact3<f64> {
     ) -> Result<Wrenches<f64, W>, Error> {
         Wrenches::from_spatial(cs, model.into(), frame)
     }
+}
+
+/// A reference point farther from the contacts than this many times their
+/// spread (RMS distance from their centroid) makes the torque rows of G
+/// nearly combinations of its force rows: the verdict is then taken in the
+/// contacts' own frame ([`centred_frame`]).
+pub const FAR_REFERENCE: f64 = 1024.0;
+
+/// The contacts' own frame, reference point at their centroid and torque
+/// scale their spread, when `user`'s reference point is more than
+/// [`FAR_REFERENCE`] spreads away; `None` otherwise (or when the contacts
+/// have no spread or non-finite points, which the matrix's checks report).
+pub fn centred_frame<C: Contact>(
+    cs: &[C],
+    user: Frame<f64>,
+) -> Result<Option<Frame<f64>>, GraspError> {
+    let Some(first) = cs.first() else {
+        return Ok(None);
+    };
+    let dim = first.point().len();
+    let n = cs.len() as f64;
+    let mut c = [0.0f64; 3];
+    for p in cs {
+        for (ck, x) in c.iter_mut().zip(p.point()) {
+            *ck += x / n;
+        }
+    }
+    // max-norms first, so that neither the spread nor the size overflows
+    // or underflows for coordinates near the ends of the float range
+    let off = |p: &C| {
+        p.point()
+            .iter()
+            .zip(&c)
+            .map(|(x, y)| (x - y).abs())
+            .fold(0.0, f64::max)
+    };
+    let reach = cs.iter().map(off).fold(0.0, f64::max);
+    let size = cs
+        .iter()
+        .flat_map(|p| p.point().iter())
+        .fold(0.0f64, |m, x| m.max(x.abs()));
+    if !(reach.is_finite() && size.is_finite()) {
+        return Ok(None);
+    }
+    // coincident contacts are a grasp; contacts one or two ulps apart are
+    // distinct points whose geometry the coordinates no longer hold
+    if reach > 0.0 && !(reach > LOST_DIGITS * f64::EPSILON * size) {
+        return Err(invalid(format!(
+            "field `contacts`: the contacts are {size:.3e} from the origin but at most {reach:.3e} apart: their coordinates cannot tell them apart (move the part near the origin)"
+        )));
+    }
+    let spread = reach
+        * (cs
+            .iter()
+            .map(|p| {
+                p.point()
+                    .iter()
+                    .zip(&c)
+                    .map(|(x, y)| ((x - y) / reach).powi(2))
+                    .sum::<f64>()
+            })
+            .sum::<f64>()
+            / n)
+            .sqrt();
+    let away = user
+        .reference
+        .iter()
+        .zip(&c)
+        .take(dim)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    if !(spread > 0.0 && spread.is_finite() && away > FAR_REFERENCE * spread) {
+        return Ok(None);
+    }
+    Ok(Some(Frame {
+        reference: c,
+        torque_scale: spread,
+    }))
+}
+
+/// Distinct contacts no more than this many ulps of their coordinates apart
+/// cannot be told apart: the grasp's geometry is lost to rounding in the
+/// input, and it is refused rather than analysed.
+pub const LOST_DIGITS: f64 = 2.0;
+
+/// [`contact_wrenches`] in the user's frame, or with `centred` in the
+/// contacts' own frame when the user's is far from them (else `None`), lent
+/// to `f` with both frames.
+pub(crate) fn lend_contacts<C: Contact, const W: usize, R>(
+    cs: &[C],
+    model: ModelIn,
+    user: Frame<f64>,
+    normalize: bool,
+    centred: bool,
+    f: impl FnOnce(&Wrenches<f64, W>, Frames) -> R,
+) -> Result<Option<R>, GraspError> {
+    let used = if centred {
+        match centred_frame(cs, user)? {
+            Some(c) => c,
+            None => return Ok(None),
+        }
+    } else {
+        user
+    };
+    contact_wrenches(cs, model, used, normalize, |g| f(g, Frames { used, user })).map(Some)
+}
+
+/// An escape twist (v, ω) computed in `frames.used` as the same rigid
+/// motion in `frames.user`: v moves with the reference point,
+/// v_user = v + ω × (c_user − c_used), and the twist is scaled to unit
+/// length in the user frame's dual coordinates (v, L ω), as fixel-core gives it.
+pub fn twist_in_user_frame(t: &[f64], frames: Frames) -> Vec<f64> {
+    let (cu, cn) = (frames.user.reference, frames.used.reference);
+    let d = [cu[0] - cn[0], cu[1] - cn[1], cu[2] - cn[2]];
+    let mut out = t.to_vec();
+    let l = frames.user.torque_scale;
+    match t.len() {
+        3 => {
+            let w = t[2];
+            out[0] += -w * d[1];
+            out[1] += w * d[0];
+        }
+        6 => {
+            let w = [t[3], t[4], t[5]];
+            out[0] += w[1] * d[2] - w[2] * d[1];
+            out[1] += w[2] * d[0] - w[0] * d[2];
+            out[2] += w[0] * d[1] - w[1] * d[0];
+        }
+        _ => return out,
+    }
+    let rot = if t.len() == 3 { 2..3 } else { 3..6 };
+    let norm = out
+        .iter()
+        .enumerate()
+        .map(|(k, x)| {
+            if rot.contains(&k) {
+                (x * l) * (x * l)
+            } else {
+                x * x
+            }
+        })
+        .sum::<f64>()
+        .sqrt();
+    if norm > 0.0 {
+        out.iter_mut().for_each(|x| *x /= norm);
+    }
+    out
 }
 
 /// The wrenches of planar or spatial contacts (normals scaled first with

@@ -132,7 +132,7 @@ pub(super) fn write<const W: usize>(out: &mut Vec<u8>, g: &Wrenches<f64, W>, p: 
     o.lit(",\"warnings\":[");
     let end = o.at;
     out.truncate(end);
-    for (k, w) in warnings(c, p.epsilon).iter().enumerate() {
+    for (k, w) in warnings(g, c, p.epsilon).iter().enumerate() {
         if k > 0 {
             out.push(b',');
         }

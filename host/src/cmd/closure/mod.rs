@@ -2,8 +2,10 @@
 
 use crate::error::{CliError, input_err};
 use crate::io::load_known;
-use crate::rigid::analysis::{self, Options, Report, Verdict, by_capacity};
-use crate::rigid::grasp::{GRASP_KEYS, GraspIn, WrenchSource};
+use crate::rigid::analysis::{
+    self, Options, Report, Verdict, by_capacity, centred_closure, in_user_frame, recentre,
+};
+use crate::rigid::grasp::{Frames, GRASP_KEYS, GraspIn, WrenchSource};
 use fixel_core::{Analysis, Closure, Epsilon, Error, SimplexGrasp, Singular, Wrenches, analyze};
 use std::io::Write;
 use std::path::PathBuf;
@@ -94,16 +96,23 @@ impl<'a, const W: usize> From<&'a Analysis<f64, W>> for Parts<'a, W> {
 /// to `f`.
 fn compute<const W: usize, R>(
     g: &Wrenches<f64, W>,
+    centred: Option<(Closure<f64, W>, Frames)>,
     args: &Args,
     f: impl FnOnce(&Parts<'_, W>) -> R,
 ) -> Result<R, CliError> {
     Ok(match args.only {
         None => {
-            let a = analyze(g, &options(args).core());
-            f(&a.as_ref().map_err(analysis_failed)?.into())
+            let mut a = analyze(g, &options(args).core()).map_err(|e| analysis_failed(&e))?;
+            if let Some((c, frames)) = centred {
+                recentre(&mut a, g, c, frames, &options(args).core());
+            }
+            f(&(&a).into())
         }
         Some(Only::Closure) => {
-            let c = fixel_core::closure(g);
+            let c = match centred {
+                Some((c, frames)) => Ok(in_user_frame(c, frames, g.dim())),
+                None => fixel_core::closure(g),
+            };
             f(&Parts {
                 closure: Some(c.as_ref().map_err(analysis_failed)?),
                 simplex: None,
@@ -132,7 +141,11 @@ fn emit<const W: usize, S: WrenchSource>(
     out: &mut Vec<u8>,
 ) -> Result<(), CliError> {
     src.with_wrenches::<W, _>(args.normalize, |g| {
-        compute(g, args, |parts| {
+        let centred = match args.only {
+            Some(Only::Epsilon) => None,
+            _ => centred_closure(src, args.normalize)?,
+        };
+        compute(g, centred, args, |parts| {
             if args.json {
                 json::write(out, g, parts);
             } else if let Some(c) = parts.closure {
