@@ -103,7 +103,8 @@ impl From<crate::deform::DeformError> for CliError {
             | E::PadLongerThanBoundary { .. }
             | E::NotAdmissible(..)
             | E::NoPositivePair
-            | E::OffBoundary { .. } => CliError::Input(e.to_string()),
+            | E::OffBoundary { .. }
+            | E::TooLarge { .. } => CliError::Input(e.to_string()),
         }
     }
 }

@@ -134,6 +134,7 @@ fn deform_jaw_pair_on_a_meshed_block() {
         graph: fixel_host::deform::Graph::Four,
         check_line: true,
         strain_radius: None,
+        memory_limit: fixel_host::deform::MEMORY_LIMIT,
     };
     let s = grasp(
         mesh,

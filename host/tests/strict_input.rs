@@ -139,6 +139,15 @@ fn bad_deform_options_name_the_option() {
             &["--pair", "2,5,12,5", "--strain-radius", "-1"][..],
             "--strain-radius",
         ),
+        (
+            &["--pair", "2,5,12,5", "--max-memory", "-1"][..],
+            "--max-memory",
+        ),
+        // a model over the memory limit is refused with its size
+        (
+            &["--pair", "2,5,12,5", "--max-memory", "0.001"][..],
+            "needs about",
+        ),
     ] {
         let out = fixel()
             .arg("deform")

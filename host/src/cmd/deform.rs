@@ -55,6 +55,10 @@ pub struct Args {
     /// paper's graph, for reproducing it).
     #[arg(long, value_enum, default_value_t = GraphArg::Eight)]
     pub graph: GraphArg,
+    /// The most memory the model may take, in GB (default 4): a finer mesh
+    /// is refused with its estimated size before anything is allocated.
+    #[arg(long, value_name = "GB", allow_negative_numbers = true)]
+    pub max_memory: Option<f64>,
     /// Skip the check of the barrier on a mesh of half the element size
     /// (the verdict is then `unrefined`).
     #[arg(long)]
@@ -292,6 +296,9 @@ fn options(args: &Args) -> Options {
         },
         check_line: true,
         strain_radius: args.strain_radius.or(args.pad.map(|w| 0.5 * w)),
+        memory_limit: args
+            .max_memory
+            .map_or(crate::deform::MEMORY_LIMIT, |g| (g * 1e9) as u64),
     }
 }
 
@@ -343,6 +350,11 @@ fn progress_bar(quiet: bool) -> Option<indicatif::ProgressBar> {
 pub fn run(args: &Args) -> Result<(), CliError> {
     let total = Instant::now();
     let name = args.part.display().to_string();
+    if let Some(g) = args.max_memory.filter(|g| !(g.is_finite() && *g > 0.0)) {
+        return Err(input_err(format!(
+            "--max-memory: must be a positive number of GB, got {g}"
+        )));
+    }
     let pins = match &args.pair {
         Some(s) => {
             let v = parse_list(s, "--pair")?;
@@ -371,6 +383,23 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         None => part.outline().ok().map(|o| o.diagonal() / 20.0),
         _ => None,
     });
+    let refining = base_size.is_some() && !args.no_refine;
+    if refining {
+        // the mesh of half the size: twice the perimeter, four times the bytes
+        let (need, p) =
+            crate::deform::mesh_bytes(&mesh).map_err(|e| CliError::from(e).at(&name))?;
+        let limit = options(args).memory_limit;
+        if need.saturating_mul(4) > limit {
+            let e = crate::deform::DeformError::TooLarge {
+                need: need.saturating_mul(4),
+                limit,
+                perimeter: 2 * p,
+            };
+            return Err(input_err(format!(
+                "{name}: the refinement check on a mesh of half the element size: {e} (or skip it with --no-refine)"
+            )));
+        }
+    }
     let quiet = args.json || !std::io::IsTerminal::is_terminal(&std::io::stderr());
     let s = solve(mesh, material, args, pins, quiet).map_err(|e| e.at(&name))?;
     let m = &s.model;
@@ -379,7 +408,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let (i, j) = (d.v / p, d.v % p);
     let (samp, delta, bound, tight) = m.optimum_sampled(d, args.samples.max(2) + 1);
     let refinement = match base_size {
-        Some(h) if !args.no_refine && s.exact.quality > 0.0 => {
+        Some(h) if refining && s.exact.quality > 0.0 => {
             let dir = args.part.parent().unwrap_or(std::path::Path::new("."));
             let mesh = mesh_part(&part, dir, Some(0.5 * h), &[m.pos(i), m.pos(j)])
                 .map_err(|e| e.at(&name))?;

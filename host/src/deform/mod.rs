@@ -77,7 +77,14 @@ pub struct Options {
     /// centroid (None: element strain). Makes s_max mesh-independent where the
     /// strain is singular (point loads, re-entrant corners).
     pub strain_radius: Option<f64>,
+    /// The most memory (bytes) the model may take: its dense perimeter
+    /// blocks grow with the square of the perimeter, so a fine mesh of a
+    /// large part is refused with the figure before anything is allocated.
+    pub memory_limit: u64,
 }
+
+/// The default [`Options::memory_limit`]: 4 GiB.
+pub const MEMORY_LIMIT: u64 = 4 << 30;
 
 impl Default for Options {
     fn default() -> Self {
@@ -87,6 +94,7 @@ impl Default for Options {
             graph: Graph::Eight,
             check_line: true,
             strain_radius: None,
+            memory_limit: MEMORY_LIMIT,
         }
     }
 }
@@ -235,6 +243,15 @@ pub enum DeformError {
     NotAdmissible(usize, usize),
     /// The all-pairs search found no admissible pair with positive quality.
     NoPositivePair,
+    /// The model would need more memory than [`Options::memory_limit`].
+    TooLarge {
+        /// Its estimated size (bytes).
+        need: u64,
+        /// The limit (bytes).
+        limit: u64,
+        /// Perimeter nodes.
+        perimeter: usize,
+    },
     /// A jaw point given for the pair is not on the part's boundary (bad
     /// input: it is not snapped to the nearest node silently).
     OffBoundary {
@@ -271,6 +288,16 @@ impl std::fmt::Display for DeformError {
             DeformError::NoPositivePair => {
                 f.write_str("no admissible jaw pair with positive quality was found")
             }
+            DeformError::TooLarge {
+                need,
+                limit,
+                perimeter,
+            } => write!(
+                f,
+                "this mesh ({perimeter} perimeter nodes) needs about {} for the perimeter compliance and the pair table; the limit is {}, set by --max-memory (or coarsen the mesh with --size)",
+                gigabytes(*need),
+                gigabytes(*limit)
+            ),
             DeformError::OffBoundary {
                 point,
                 nearest,
@@ -337,6 +364,14 @@ impl Model {
         // the ring nodes (perimeter and their element neighbours) are eliminated
         // last: their Schur complement gives the compliance and ring strains
         let tail = ring_tail(&fem, &perim, mesh.nodes.len());
+        let need = model_bytes(perim.len(), tail.len());
+        if need > opts.memory_limit {
+            return Err(DeformError::TooLarge {
+                need,
+                limit: opts.memory_limit,
+                perimeter: perim.len(),
+            });
+        }
         let anchor = loops_nodes[0][0];
         let factor = fem.factor_with_tail(fem.grounding(anchor), &tail)?;
         times.factor = t0.elapsed().as_secs_f64();
@@ -710,6 +745,50 @@ impl Model {
             })
             .unwrap_or(0)
     }
+}
+
+/// Bytes as GB with three significant digits.
+fn gigabytes(b: u64) -> String {
+    format!("{:.3} GB", b as f64 / 1e9)
+}
+
+/// The bytes a model takes, for p perimeter nodes and t trailing DOFs: the
+/// dense parts (the trailing block of the factor and its inverse, 2·8t²; the
+/// perimeter compliance, 8·(2p)²; the ring strains, about 2p ring elements ×
+/// 2p loads × 24; the pair tables, 17p²) and half as much again for the
+/// sparse factor and the rest (measured: 0.29 GB and 1.13 GB peak RSS for
+/// estimates of 0.32 GB and 1.26 GB, foam block at h = 0.1 and 0.05).
+pub fn model_bytes(p: usize, t: usize) -> u64 {
+    let (p, t) = (p as u64, t as u64);
+    let dense = (16 * t * t)
+        .saturating_add(32 * p * p)
+        .saturating_add(96 * p * p)
+        .saturating_add(17 * p * p);
+    dense.saturating_add(dense / 2)
+}
+
+/// [`model_bytes`] of the model of `mesh`, from its boundary and the nodes
+/// that share a triangle with it, and its perimeter node count; cheap, so
+/// that a caller can refuse a mesh before any work.
+pub fn mesh_bytes(mesh: &Mesh) -> Result<(u64, usize), MeshError> {
+    let loops = mesh.boundary_loops()?;
+    let mut on = vec![0u8; mesh.nodes.len()];
+    for &n in loops.iter().flatten() {
+        on[n] = 2;
+    }
+    let p = loops.iter().map(Vec::len).sum::<usize>();
+    let mut ring = 0;
+    for t in &mesh.tris {
+        if t.iter().any(|&n| on[n] == 2) {
+            for &n in t {
+                if on[n] == 0 {
+                    on[n] = 1;
+                    ring += 1;
+                }
+            }
+        }
+    }
+    Ok((model_bytes(p, 2 * (p + ring)), p))
 }
 
 /// The DOFs eliminated last: those of the nodes sharing an element with a
