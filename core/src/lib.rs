@@ -106,10 +106,12 @@ pub struct Analysis<T, const W: usize> {
 
 /// Closure, simplex-grasp measures and quality of one grasp, sharing one QR.
 ///
-/// The verdict comes from G with its rows rescaled by powers of two where
-/// they are far apart ([`Wrenches::equilibrated`]), so that it does not
-/// depend on the torque scale or the wrenches' units; the frame-dependent
-/// measures (volume, singular values, epsilon) from G as given.
+/// The verdict does not depend on the torque scale or the wrenches' units:
+/// it comes from G with its torque rows scaled by the power of two nearest
+/// L / (largest lever arm) where those are more than 2^±[`wrench::ROW_SLACK`]
+/// apart, and the whole matrix scaled into range, both exactly. The
+/// frame-dependent measures (volume, singular values, epsilon) are G's as
+/// given, computed on a range-scaled copy and scaled back.
 pub fn analyze<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
     opts: &Options,

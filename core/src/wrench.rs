@@ -448,7 +448,7 @@ pub(crate) fn pow2_near_inverse<T: Real>(x: T) -> T {
 }
 
 /// Torques whose torque scale is within 2^±20 of their lever arms need no
-/// rescaling for the closure tolerances (see [`Wrenches::equilibrated`]).
+/// rescaling for the closure tolerances (see [`crate::analyze`]).
 pub const ROW_SLACK: i32 = 20;
 
 /// Validates a contact's numbers and normal; returns the normal scaled to
