@@ -93,9 +93,21 @@ pub fn epsilon<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
     budget: u64,
 ) -> Result<Epsilon<T>, Error> {
+    // entries near the ends of the float range: ε scales with the wrenches
+    if let Some((g1, c)) = g.uniformly_scaled() {
+        let mut e = epsilon(&g1, budget)?;
+        e.value /= c;
+        return Ok(e);
+    }
     let qr = Qr::<T, W>::new(g.columns(), g.dim());
     let facets = crate::inner::simplex_facets(&qr);
-    let closed = crate::closure::closure_from(g, &qr, facets.as_ref())?.is_form_closed();
+    // closedness as [`crate::closure()`] decides it (torques rescaled where
+    // the torque scale is far from the lever arms); the QR is shared otherwise
+    let closed = if g.equilibrated().is_some() {
+        crate::closure::closure(g)?.is_form_closed()
+    } else {
+        crate::closure::closure_from(g, &qr, facets.as_ref())?.is_form_closed()
+    };
     epsilon_with(g, &qr, facets.as_ref(), closed, budget)
 }
 

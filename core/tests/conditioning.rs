@@ -25,6 +25,14 @@ fn grasp() -> Vec<Vec<f64>> {
     ]
 }
 
+/// Every wrench of [`grasp`] times `s`.
+fn all_of(s: f64) -> Vec<Vec<f64>> {
+    grasp()
+        .iter()
+        .map(|w| w.iter().map(|x| x * s).collect())
+        .collect()
+}
+
 /// The square block of the host's examples: four frictionless contacts.
 fn square() -> Vec<Contact2<f64>> {
     [
@@ -55,10 +63,7 @@ fn verdict_and_margin_do_not_depend_on_the_units() {
     for k in [-1000, -600, -200, -60, 60, 200, 600, 1000] {
         let s = 2f64.powi(k);
         // every wrench scaled
-        let all: Vec<Vec<f64>> = grasp()
-            .iter()
-            .map(|w| w.iter().map(|x| x * s).collect())
-            .collect();
+        let all = all_of(s);
         // contacts with a torque scale of 2^k (torques over 2^k)
         for (g, m0) in [(raw(&all), t0), (planar(&square(), s), sq0)] {
             let c = closure(&g).unwrap();
@@ -68,7 +73,20 @@ fn verdict_and_margin_do_not_depend_on_the_units() {
             let a = analyze(&g, &Default::default()).unwrap();
             assert_eq!(a.closure.verdict, Verdict::Form, "2^{k}: analyze");
             assert!(a.singular.max.is_finite() && a.singular.max > 0.0, "2^{k}");
+            // epsilon alone decides closedness the same way (in a torque
+            // scale of 2^±600 the hull is flat to rounding: its epsilon is
+            // then refused as numerical, never reported as 0)
+            match fixel_core::epsilon(&g, 1 << 20) {
+                Ok(e) => assert!(e.value > 0.0, "2^{k}: epsilon {e:?}"),
+                Err(e) => assert_eq!(e, fixel_core::Error::Numerical, "2^{k}"),
+            }
         }
+        // and scales with the wrenches
+        let e0 = fixel_core::epsilon(&raw(&grasp()), 1 << 20).unwrap().value;
+        let e = fixel_core::epsilon(&raw(&all_of(s)), 1 << 20)
+            .unwrap()
+            .value;
+        assert!((e / s - e0).abs() <= 1e-12 * e0, "2^{k}: {e} vs {e0} x {s}");
     }
     // an escape twist stays a twist no contact resists (w·d ≥ 0: every
     // contact separates or slides) whatever the torque scale
