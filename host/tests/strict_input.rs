@@ -160,3 +160,20 @@ fn bad_deform_options_name_the_option() {
         assert!(err.contains(name), "{opts:?}: {err}");
     }
 }
+
+/// `--threads` is bounded (it was accepted up to 2^64).
+#[test]
+fn threads_are_bounded() {
+    let g = example("grasps/xiong_planar_p1_p4.json");
+    for t in ["0", "257", "18446744073709551615"] {
+        let out = fixel()
+            .args(["closure", "--batch"])
+            .arg(&g)
+            .args(["--threads", t])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "--threads {t}: {err}");
+        assert!(err.contains("--threads"), "{err}");
+    }
+}

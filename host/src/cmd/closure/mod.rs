@@ -35,7 +35,7 @@ pub struct Args {
     /// Largest number of facet candidates the epsilon may examine.
     #[arg(long, default_value_t = fixel_core::DEFAULT_EPSILON_BUDGET)]
     pub epsilon_budget: u64,
-    /// Worker threads for --batch (default: all cores). Output order is the input order.
+    /// Worker threads for --batch, 1..=256 (default: all cores). Output order is the input order.
     #[arg(long)]
     pub threads: Option<usize>,
     /// Compute only part of the report (with --json; the other fields are
@@ -162,11 +162,20 @@ fn emit<const W: usize, S: WrenchSource>(
     })?
 }
 
+/// The most worker threads `--threads` may ask for: each has its own stack
+/// and buffers, and more than this many cannot make a batch faster.
+pub const MAX_THREADS: usize = 256;
+
 fn check_args(args: &Args) -> Result<(), CliError> {
     if args.only == Some(Only::Epsilon) && args.no_epsilon {
         return Err(input_err(
             "--only epsilon and --no-epsilon contradict each other",
         ));
+    }
+    if let Some(t) = args.threads.filter(|t| !(1..=MAX_THREADS).contains(t)) {
+        return Err(input_err(format!(
+            "--threads: must be 1..={MAX_THREADS}, got {t}"
+        )));
     }
     Ok(())
 }
