@@ -324,10 +324,11 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
             out
         });
         // then the whole matrix into range, as [`Wrenches::uniformly_scaled`]
-        let (out, u) = match &torques {
-            Some(t) => t
-                .uniformly_scaled()
-                .unwrap_or_else(|| (t.clone(), T::one())),
+        let (out, u) = match torques {
+            Some(t) => match t.uniformly_scaled() {
+                Some(scaled) => scaled,
+                None => (t, T::one()),
+            },
             None => self.uniformly_scaled()?,
         };
         for x in &mut scales {
