@@ -5,7 +5,8 @@
 //! explicit, documented rank tolerance. So the two kernels the closure test
 //! needs are written out: a column-pivoted Householder QR (rank and an
 //! orthonormal basis of span G) and Gaussian elimination with partial pivoting
-//! (solve and determinant of at most 7 × 7 systems).
+//! (one elimination, [`solve`] and [`invert`], for the determinant, solution
+//! and inverse of at most 7 × 7 systems).
 
 use crate::Real;
 use crate::real::Tol;
@@ -379,10 +380,40 @@ fn reflect_from<T: Real, const K: usize>(v: &[T; MAX_DIM], vtv: T, x: &mut [T; M
 /// to working precision).
 pub fn solve<T: Real>(
     k: usize,
-    mut a: [[T; MAX_SQ]; MAX_SQ],
-    mut b: [T; MAX_SQ],
+    a: [[T; MAX_SQ]; MAX_SQ],
+    b: [T; MAX_SQ],
     rel_tol: T,
 ) -> Option<([T; MAX_SQ], T)> {
+    let rhs = b.map(|x| [x]);
+    let (x, det) = eliminate(k, a, rhs, rel_tol)?;
+    Some((x.map(|[x]| x), det))
+}
+
+/// Inverts the k × k matrix `a` (row-major) by the elimination of [`solve`]
+/// with the identity as right-hand side. Returns `(a⁻¹, det a)`, or `None`
+/// when a pivot is at or below `rel_tol` times the largest entry (singular
+/// to working precision).
+pub fn invert<T: Real>(
+    k: usize,
+    a: [[T; MAX_SQ]; MAX_SQ],
+    rel_tol: T,
+) -> Option<([[T; MAX_SQ]; MAX_SQ], T)> {
+    let eye: [[T; MAX_SQ]; MAX_SQ] = core::array::from_fn(|i| {
+        core::array::from_fn(|j| if i == j { T::one() } else { T::zero() })
+    });
+    eliminate(k, a, eye, rel_tol)
+}
+
+/// The one dense solver of fixel-core: Gaussian elimination with partial
+/// pivoting of the k × k system `a X = B` for `R` right-hand-side columns,
+/// then back substitution. Returns `(X, det a)`, or `None` when a pivot is at
+/// or below `rel_tol` times the largest entry of `a`.
+fn eliminate<T: Real, const R: usize>(
+    k: usize,
+    mut a: [[T; MAX_SQ]; MAX_SQ],
+    mut b: [[T; R]; MAX_SQ],
+    rel_tol: T,
+) -> Option<([[T; R]; MAX_SQ], T)> {
     let k = k.min(MAX_SQ);
     let mut amax = T::zero();
     for row in a.iter().take(k) {
@@ -406,29 +437,41 @@ pub fn solve<T: Real>(
         let pb = *b.get(c)?;
         let piv = *prow.get(c)?;
         det *= piv;
-        for r in (c + 1)..k {
-            let row = a.get_mut(r)?;
+        for (row, br) in a.iter_mut().zip(b.iter_mut()).take(k).skip(c + 1) {
             let f = *row.get(c)? / piv;
             if f != T::zero() {
                 for (x, y) in row.iter_mut().zip(prow.iter()).take(k).skip(c) {
                     *x -= f * *y;
                 }
-                let br = b.get_mut(r)?;
-                *br -= f * pb;
+                for (x, y) in br.iter_mut().zip(pb.iter()) {
+                    *x -= f * *y;
+                }
             }
         }
     }
-    // back substitution
-    let mut x = [T::zero(); MAX_SQ];
+    back_substitute(k, &a, b).map(|x| (x, det))
+}
+
+/// Back substitution of the upper-triangular k × k `u` for `R` columns of `b`.
+fn back_substitute<T: Real, const R: usize>(
+    k: usize,
+    u: &[[T; MAX_SQ]; MAX_SQ],
+    b: [[T; R]; MAX_SQ],
+) -> Option<[[T; R]; MAX_SQ]> {
+    let mut x = [[T::zero(); R]; MAX_SQ];
     for r in (0..k).rev() {
-        let row = a.get(r)?;
+        let row = u.get(r)?;
         let mut s = *b.get(r)?;
         for (c, xc) in x.iter().enumerate().take(k).skip(r + 1) {
-            s -= *row.get(c)? * *xc;
+            let a = *row.get(c)?;
+            for (si, xi) in s.iter_mut().zip(xc.iter()) {
+                *si -= a * *xi;
+            }
         }
-        *x.get_mut(r)? = s / *row.get(r)?;
+        let d = *row.get(r)?;
+        *x.get_mut(r)? = s.map(|v| v / d);
     }
-    Some((x, det))
+    Some(x)
 }
 
 /// Swaps two entries without a panic path (out-of-range indices do nothing).
@@ -855,74 +898,6 @@ fn tridiagonal_step<T: Real, const K: usize>(a: &mut [[T; MAX_DIM]; MAX_DIM], n:
     (dk, alpha)
 }
 
-/// Inverts the k × k matrix `a` (row-major) by Gauss–Jordan elimination with
-/// partial pivoting. Returns `(a⁻¹, det a)`, or `None` when a pivot is at or
-/// below `rel_tol` times the largest entry (singular to working precision).
-pub fn invert<T: Real>(
-    k: usize,
-    mut a: [[T; MAX_SQ]; MAX_SQ],
-    rel_tol: T,
-) -> Option<([[T; MAX_SQ]; MAX_SQ], T)> {
-    let k = k.min(MAX_SQ);
-    let mut inv = [[T::zero(); MAX_SQ]; MAX_SQ];
-    let mut amax = T::zero();
-    for (i, (row, irow)) in a.iter().zip(inv.iter_mut()).enumerate().take(k) {
-        for x in row.iter().take(k) {
-            amax = amax.max(x.abs());
-        }
-        if let Some(x) = irow.get_mut(i) {
-            *x = T::one();
-        }
-    }
-    if amax == T::zero() {
-        return None;
-    }
-    let tol = rel_tol * amax;
-    let mut det = T::one();
-    for c in 0..k {
-        let p = pivot_row(&a, k, c, tol)?;
-        if p != c {
-            swap(&mut a, p, c);
-            swap(&mut inv, p, c);
-            det = -det;
-        }
-        let piv = a.get(c)?.get(c).copied()?;
-        det *= piv;
-        let f = T::one() / piv;
-        let prow: [T; MAX_SQ] = core::array::from_fn(|j| {
-            a.get(c)
-                .and_then(|r| r.get(j))
-                .copied()
-                .unwrap_or(T::zero())
-                * f
-        });
-        let pinv: [T; MAX_SQ] = core::array::from_fn(|j| {
-            inv.get(c)
-                .and_then(|r| r.get(j))
-                .copied()
-                .unwrap_or(T::zero())
-                * f
-        });
-        for (r, (row, irow)) in a.iter_mut().zip(inv.iter_mut()).enumerate().take(k) {
-            if r == c {
-                *row = prow;
-                *irow = pinv;
-                continue;
-            }
-            let m = row.get(c).copied().unwrap_or(T::zero());
-            if m != T::zero() {
-                for (x, y) in row.iter_mut().zip(prow.iter()).take(k) {
-                    *x -= m * *y;
-                }
-                for (x, y) in irow.iter_mut().zip(pinv.iter()).take(k) {
-                    *x -= m * *y;
-                }
-            }
-        }
-    }
-    Some((inv, det))
-}
-
 /// Partial pivoting: the row in c..k with the largest |a[row][c]|, or `None`
 /// when that is at or below `tol` (singular to working precision).
 fn pivot_row<T: Real>(a: &[[T; MAX_SQ]; MAX_SQ], k: usize, c: usize, tol: T) -> Option<usize> {
@@ -969,6 +944,50 @@ mod tests {
             }
         }
         qr
+    }
+
+    /// `solve` and `invert` are one elimination: A A⁻¹ = I, A⁻¹ b is the
+    /// solution of A x = b, both give the same determinant, and a 3 × 3
+    /// case matches its hand-computed inverse and determinant.
+    #[test]
+    #[allow(clippy::needless_range_loop)]
+    fn solve_and_invert_agree() {
+        let mut a = [[0.0f64; MAX_SQ]; MAX_SQ];
+        for (i, row) in a.iter_mut().enumerate() {
+            for (j, x) in row.iter_mut().enumerate() {
+                *x = ((i * 7 + j * 3) % 11) as f64 - 5.0 + if i == j { 9.0 } else { 0.0 };
+            }
+        }
+        let b: [f64; MAX_SQ] = core::array::from_fn(|i| i as f64 - 2.5);
+        let (inv, d1) = invert(MAX_SQ, a, 1e-12).unwrap();
+        let (x, d2) = solve(MAX_SQ, a, b, 1e-12).unwrap();
+        assert_eq!(d1, d2);
+        for i in 0..MAX_SQ {
+            let xi: f64 = (0..MAX_SQ).map(|j| inv[i][j] * b[j]).sum();
+            assert!((xi - x[i]).abs() < 1e-12, "row {i}: {xi} vs {}", x[i]);
+            for j in 0..MAX_SQ {
+                let e: f64 = (0..MAX_SQ).map(|k| a[i][k] * inv[k][j]).sum();
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((e - want).abs() < 1e-12, "(A A⁻¹)[{i}][{j}] = {e}");
+            }
+        }
+        // [[2, 1, 0], [1, 3, 1], [0, 1, 2]]: det 8, inverse (1/8)[[5, -2, 1], [-2, 4, -2], [1, -2, 5]]
+        let mut m = [[0.0f64; MAX_SQ]; MAX_SQ];
+        for (i, r) in [[2.0, 1.0, 0.0], [1.0, 3.0, 1.0], [0.0, 1.0, 2.0]]
+            .iter()
+            .enumerate()
+        {
+            m[i][..3].copy_from_slice(r);
+        }
+        let (inv, det) = invert(3, m, 1e-12).unwrap();
+        assert!((det - 8.0).abs() < 1e-14);
+        let want = [[5.0, -2.0, 1.0], [-2.0, 4.0, -2.0], [1.0, -2.0, 5.0]];
+        for i in 0..3 {
+            for j in 0..3 {
+                assert!((inv[i][j] - want[i][j] / 8.0).abs() < 1e-15);
+            }
+        }
+        assert!(invert(3, [[0.0; MAX_SQ]; MAX_SQ], 1e-12).is_none());
     }
 
     #[test]
