@@ -61,6 +61,18 @@ pub enum Origin {
     Raw,
 }
 
+impl Origin {
+    /// The rotational (torque, or angular velocity) entries of a wrench or
+    /// twist of this origin: `2..3` planar, `3..6` spatial, none raw.
+    pub fn rotational(self) -> core::ops::Range<usize> {
+        match self {
+            Origin::Planar => 2..3,
+            Origin::Spatial => 3..6,
+            Origin::Raw => 0..0,
+        }
+    }
+}
+
 /// A set of at most `W` wrenches of one dimension: the grasp matrix G, one
 /// column per wrench, stored on the stack.
 #[derive(Clone, Debug)]
@@ -410,11 +422,7 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
 
     /// The rotational (torque) entries of a wrench.
     fn rotational(&self) -> core::ops::Range<usize> {
-        match self.origin {
-            Origin::Planar => 2..3,
-            Origin::Spatial => 3..6,
-            Origin::Raw => 0..0,
-        }
+        self.origin.rotational()
     }
 
     /// Converts a dual vector `d` (with `w·d` the power of wrench `w`) into a

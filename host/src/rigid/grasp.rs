@@ -2,7 +2,7 @@
 //! contacts (with a contact model and frame) or raw wrenches, and its
 //! conversion into fixel-core's wrench matrix with field-named errors.
 
-use fixel_core::{Contact2, Contact3, ContactModel, Error, Frame, Wrenches};
+use fixel_core::{Contact2, Contact3, ContactModel, Error, Frame, Origin, Wrenches};
 use serde::{Deserialize, Serialize};
 
 /// Wrench capacity of the host tools (see [`fixel_core::DEFAULT_CAPACITY`]).
@@ -532,21 +532,23 @@ pub fn twist_in_user_frame(t: &[f64], frames: Frames) -> Vec<f64> {
     let d = [cu[0] - cn[0], cu[1] - cn[1], cu[2] - cn[2]];
     let mut out = t.to_vec();
     let l = frames.user.torque_scale;
-    match t.len() {
+    let origin = match t.len() {
         3 => {
             let w = t[2];
             out[0] += -w * d[1];
             out[1] += w * d[0];
+            Origin::Planar
         }
         6 => {
             let w = [t[3], t[4], t[5]];
             out[0] += w[1] * d[2] - w[2] * d[1];
             out[1] += w[2] * d[0] - w[0] * d[2];
             out[2] += w[0] * d[1] - w[1] * d[0];
+            Origin::Spatial
         }
         _ => return out,
-    }
-    let rot = if t.len() == 3 { 2..3 } else { 3..6 };
+    };
+    let rot = origin.rotational();
     let norm = out
         .iter()
         .enumerate()
