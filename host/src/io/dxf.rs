@@ -21,26 +21,27 @@ use crate::error::{CliError, input_err};
 use crate::geom::{Loop, Outline, P2};
 use std::path::Path;
 
-/// A piece of outline: points with one bulge each (the bulge of the last
-/// point of an open piece is unused until the piece is chained).
+/// A piece of outline: a closed [`Loop`], or an open path whose last bulge
+/// is unused until the piece is chained.
 #[derive(Clone, Debug)]
 struct Piece {
-    pts: Vec<P2>,
-    bulges: Vec<f64>,
+    path: Loop,
     closed: bool,
 }
 
 impl Piece {
+    /// An open path traversed the other way (bulges change sign).
     fn reversed(mut self) -> Piece {
-        self.pts.reverse();
-        let n = self.bulges.len();
-        let mut b: Vec<f64> = self.bulges[..n.saturating_sub(1)]
+        let Loop { points, bulges } = &mut self.path;
+        points.reverse();
+        let n = bulges.len();
+        let mut b: Vec<f64> = bulges[..n.saturating_sub(1)]
             .iter()
             .rev()
             .map(|x| -x)
             .collect();
         b.push(0.0);
-        self.bulges = b;
+        *bulges = b;
         self
     }
 }
@@ -213,8 +214,10 @@ fn polyline_piece(verts: &[Vertex], closed: bool, mirrored: bool) -> Piece {
         *b = 0.0;
     }
     Piece {
-        pts,
-        bulges,
+        path: Loop {
+            points: pts,
+            bulges,
+        },
         closed,
     }
 }
@@ -239,18 +242,18 @@ fn arc_piece(e: &Entity) -> Result<Piece, CliError> {
         return Ok(circle_piece(c, r, s));
     }
     Ok(Piece {
-        pts: vec![at(t0), at(t1)],
-        bulges: vec![s * (sweep.to_radians() / 4.0).tan(), 0.0],
+        path: Loop {
+            points: vec![at(t0), at(t1)],
+            bulges: vec![s * (sweep.to_radians() / 4.0).tan(), 0.0],
+        },
         closed: false,
     })
 }
 
 /// A full circle as a closed piece of two half arcs.
 fn circle_piece(c: P2, r: f64, mirror: f64) -> Piece {
-    let l = Loop::circle([mirror * c[0], c[1]], r);
     Piece {
-        pts: l.points,
-        bulges: l.bulges,
+        path: Loop::circle([mirror * c[0], c[1]], r),
         closed: true,
     }
 }
@@ -300,11 +303,10 @@ fn pieces(ents: &[Entity], layer: Option<&str>) -> Result<Vec<Piece>, CliError> 
                 }
             }
             "LINE" => out.push(Piece {
-                pts: vec![
+                path: Loop::polygon(vec![
                     [e.num(10, "x1")?, e.num(20, "y1")?],
                     [e.num(11, "x2")?, e.num(21, "y2")?],
-                ],
-                bulges: vec![0.0, 0.0],
+                ]),
                 closed: false,
             }),
             "ARC" => out.push(arc_piece(e)?),
@@ -338,7 +340,7 @@ pub fn outline_from_str(text: &str, layer: Option<&str>) -> Result<Outline, CliE
     let ents = entities(text)?;
     let pieces = pieces(&ents, layer)?;
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-    for p in pieces.iter().flat_map(|p| p.pts.iter()) {
+    for p in pieces.iter().flat_map(|p| p.path.points.iter()) {
         for d in 0..2 {
             lo[d] = lo[d].min(p[d]);
             hi[d] = hi[d].max(p[d]);
@@ -388,37 +390,37 @@ fn chain(pieces: Vec<Piece>, tol: f64) -> Result<Vec<Loop>, CliError> {
     let close = |a: P2, b: P2| (a[0] - b[0]).hypot(a[1] - b[1]) <= tol;
     let mut loops = Vec::new();
     let mut open: Vec<Piece> = Vec::new();
-    let finish = |mut p: Piece| {
-        let n = p.pts.len();
-        if n > 1 && close(p.pts[0], p.pts[n - 1]) {
-            p.pts.pop();
-            p.bulges.remove(n - 1);
+    let finish = |p: Piece| {
+        let mut l = p.path;
+        let n = l.points.len();
+        if n > 1 && close(l.points[0], l.points[n - 1]) {
+            l.points.pop();
+            l.bulges.remove(n - 1);
         }
-        Loop {
-            points: p.pts,
-            bulges: p.bulges,
-        }
+        l
     };
     for p in pieces {
         if p.closed {
             loops.push(finish(p));
-        } else if p.pts.len() >= 2 {
+        } else if p.path.points.len() >= 2 {
             open.push(p);
         }
     }
     while let Some(mut cur) = open.pop() {
         loop {
-            let n = cur.pts.len();
-            if (n > 2 || cur.bulges.iter().any(|b| *b != 0.0)) && close(cur.pts[0], cur.pts[n - 1])
+            let c = &mut cur.path;
+            let n = c.points.len();
+            if (n > 2 || c.bulges.iter().any(|b| *b != 0.0)) && close(c.points[0], c.points[n - 1])
             {
                 loops.push(finish(cur));
                 break;
             }
-            let end = cur.pts[n - 1];
+            let end = c.points[n - 1];
             let Some((k, rev)) = open.iter().enumerate().find_map(|(k, q)| {
-                if close(q.pts[0], end) {
+                let qp = &q.path.points;
+                if close(qp[0], end) {
                     Some((k, false))
-                } else if close(q.pts[q.pts.len() - 1], end) {
+                } else if close(qp[qp.len() - 1], end) {
                     Some((k, true))
                 } else {
                     None
@@ -430,10 +432,10 @@ fn chain(pieces: Vec<Piece>, tol: f64) -> Result<Vec<Loop>, CliError> {
                 )));
             };
             let q = open.swap_remove(k);
-            let q = if rev { q.reversed() } else { q };
-            cur.bulges.pop();
-            cur.bulges.extend(q.bulges);
-            cur.pts.extend(q.pts.into_iter().skip(1));
+            let q = if rev { q.reversed() } else { q }.path;
+            c.bulges.pop();
+            c.bulges.extend(q.bulges);
+            c.points.extend(q.points.into_iter().skip(1));
         }
     }
     Ok(loops)
