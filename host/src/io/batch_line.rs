@@ -14,17 +14,17 @@
 //! in the same single pass that gathers their digits. The `0.…` fractions
 //! that make up most coordinates are read sixteen bytes at once with SIMD
 //! and converted by an Eisel–Lemire step specialized to their exponents
-//! (`fraction`, `fraction_value`); other numbers by Clinger's fast path
-//! or the Eisel–Lemire step of `lexical-parse-float` (`decimal_to_f64`),
-//! and its complete parser for the rare rest. All round correctly, as
-//! serde_json's `float_roundtrip` does.
+//! (`fraction`, `fraction_value`, whose four powers of five a test derives
+//! by exact arithmetic); other numbers by Clinger's fast path
+//! (`decimal_to_f64`), and the rest from their text by the public parser of
+//! `lexical-parse-float`. All round correctly, as serde_json's
+//! `float_roundtrip` does.
 
 use crate::rigid::grasp::{
     Frames, GraspError, ModelIn, contact_wrenches, default_edges, frame_of, lend_contacts,
     raw_wrenches, wrench_count,
 };
 use fixel_core::{Contact2, Contact3, MAX_DIM, Wrenches};
-use lexical_parse_float::table::{POWER_OF_FIVE_128, SMALLEST_POWER_OF_FIVE};
 use wide::{i16x8, u8x16};
 
 /// Most contacts or raw wrenches a line may hold on the fast path (the host
@@ -356,26 +356,33 @@ fn eight_digits(d: u64) -> u64 {
     (d.wrapping_mul(10_000).wrapping_add(d >> 32)) & 0xffff_ffff
 }
 
-/// The value of the decimal `m · 10^e`, correctly rounded (`m` exact: at
-/// most [`EXACT_DIGITS`] digits), or `None` when it takes the complete
-/// parser. When m ≤ 2^53 and |e| ≤ 22 both factors are exact in f64, so
-/// one IEEE operation rounds correctly (Clinger's fast path: most numbers
-/// of 16 or fewer digits). Otherwise (17 significant digits, as 35 % of
-/// what Python writes) the Eisel–Lemire step of `lexical-parse-float` on
-/// (m, e) gives the correctly rounded float, or says it cannot decide (a
-/// negative exponent: near-halfway cases it cannot settle with its 128-bit
-/// product), and then `None`, as for an infinite value.
+/// The value of the decimal `m · 10^e`, correctly rounded, or `None` when
+/// it takes the complete parser. When m ≤ 2^53 and |e| ≤ 22 both factors
+/// are exact in f64, so one IEEE operation rounds correctly (Clinger's fast
+/// path: most numbers of 16 or fewer digits). The others (17 significant
+/// digits and |x| ≥ 1, or large exponents) are read again from their text
+/// by [`number_slow`].
 #[inline(always)]
 fn decimal_to_f64(m: u64, e: i64) -> Option<f64> {
-    if m <= 1 << 53 {
-        if let Some(&p) = POW10.get(e.unsigned_abs() as usize) {
-            return Some(if e < 0 { m as f64 / p } else { m as f64 * p });
-        }
+    if m <= 1 << 53
+        && let Some(&p) = POW10.get(e.unsigned_abs() as usize)
+    {
+        return Some(if e < 0 { m as f64 / p } else { m as f64 * p });
     }
-    let fp = lexical_parse_float::lemire::compute_float::<f64>(e, m, false);
-    let v = lexical_parse_float::float::extended_to_float::<f64>(fp);
-    (fp.exp >= 0 && v.is_finite()).then_some(v)
+    None
 }
+
+/// 5^q for q = −19..=−16 (the exponents [`fraction_value`] meets),
+/// normalized to 128 bits with the top bit set and rounded up, as (high,
+/// low) words: the entries of the Eisel–Lemire table (`lexical-parse-float`
+/// and `fast_float` use the same ones). The test
+/// `powers_of_five_are_exact` derives them by long division.
+const POW5_FRACTION: [(u64, u64); 4] = [
+    (0xec1e_4a7d_b695_61a5, 0x2b31_e9e3_d06c_32e6), // 5^-19
+    (0x9392_ee8e_921d_5d07, 0x3aff_322e_6243_9fd0), // 5^-18
+    (0xb877_aa32_36a4_b449, 0x09be_feb9_fad4_87c3), // 5^-17
+    (0xe695_94be_c44d_e15b, 0x4c2e_be68_7989_a9b4), // 5^-16
+];
 
 /// `KEEP[k]`: all ones in the first k of sixteen bytes, zeros after.
 const KEEP: [[u8; 16]; 17] = {
@@ -454,9 +461,9 @@ fn fraction(rest: &[u8]) -> Option<(f64, &[u8])> {
 
 /// m · 10^q correctly rounded, for what [`fraction`] reads: m < 10^19 and
 /// −19 ≤ q ≤ −16, so a nonzero value lies in [10^−19, 1), far from
-/// subnormals and overflow. This is the Eisel–Lemire step, with
-/// `lexical-parse-float`'s 128-bit table of powers of five, without the
-/// branches this range never takes:
+/// subnormals and overflow. This is the Eisel–Lemire step, with its
+/// 128-bit powers of five ([`POW5_FRACTION`]), without the branches this
+/// range never takes:
 /// - the 128-bit product always decides the rounding for −27 ≤ q ≤ 55
 ///   (Mushtak & Lemire, "Fast number parsing without fallback", 2023), so
 ///   there is no undecided case;
@@ -471,9 +478,9 @@ fn fraction_value(m: u64, q: i64) -> Option<f64> {
     if m == 0 {
         return Some(0.0);
     }
-    let index = usize::try_from(q - i64::from(SMALLEST_POWER_OF_FIVE)).ok()?;
+    let index = usize::try_from(q + 19).ok()?;
     // 5^q normalized to 128 bits (the top bit set): high and low words.
-    let &(hi5, lo5) = POWER_OF_FIVE_128.get(index)?;
+    let &(hi5, lo5) = POW5_FRACTION.get(index)?;
     let lz = m.leading_zeros();
     let w = m << lz;
     let first = u128::from(w) * u128::from(hi5);
@@ -510,7 +517,9 @@ fn fraction_value(m: u64, q: i64) -> Option<f64> {
 
 /// A number, already checked against the JSON grammar, that the one-pass
 /// reader does not convert itself: `lexical-parse-float`'s complete
-/// (correctly rounding) parser reads it from its text.
+/// (correctly rounding) parser reads it from its text. Its public API
+/// only: it measured 233 instructions a number here, `fast_float2` 200 and
+/// `str::parse` 407 (bench/README.md).
 #[cold]
 #[inline(never)]
 fn number_slow(text: &[u8]) -> Option<f64> {
@@ -548,7 +557,8 @@ fn ws(mut s: &[u8]) -> &[u8] {
 /// converts them. `0.…` fractions take [`fraction`] first. A number it
 /// does not convert (more than
 /// [`EXACT_DIGITS`] significant digits, an exponent of more than 4
-/// digits, a near-halfway case) goes to [`number_slow`] with its text.
+/// digits, or a significand Clinger's fast path cannot take) goes to
+/// [`number_slow`] with its text.
 #[inline(always)]
 fn number(text: &[u8]) -> Option<(f64, &[u8])> {
     let (neg, s) = match text {
@@ -845,6 +855,31 @@ impl<'a> Cursor<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// [`POW5_FRACTION`] is ⌈2^b / 5^k⌉ for k = 19..=16, with b such that
+    /// the quotient has exactly 128 bits, by exact long division.
+    #[test]
+    fn powers_of_five_are_exact() {
+        for (entry, k) in POW5_FRACTION.iter().zip([19u32, 18, 17, 16]) {
+            let d = 5u128.pow(k);
+            // 2^b / d bit by bit: the quotient grows until it has 128 bits
+            let (mut q, mut r) = (0u128, 1u128);
+            let mut bits = 0;
+            while bits < 128 {
+                r <<= 1;
+                let bit = r >= d;
+                if bit {
+                    r -= d;
+                }
+                if q != 0 || bit {
+                    q = (q << 1) | u128::from(bit);
+                    bits += 1;
+                }
+            }
+            let ceil = q + u128::from(r != 0);
+            assert_eq!(*entry, ((ceil >> 64) as u64, ceil as u64), "5^-{k}");
+        }
+    }
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
