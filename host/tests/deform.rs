@@ -619,13 +619,15 @@ fn all_pairs_optimum_matches_brute_force() {
     }
 }
 
+/// The verdict of `fixel_host::deform::grasp::grasp_checked` (the grasp
+/// and its refinement check at h/2 in one library call) for jaws at `pair`.
 fn part_grasp(
     file: &str,
     h: f64,
     pair: [[f64; 2]; 2],
     graph: Graph,
 ) -> fixel_host::deform::grasp::Verdict {
-    use fixel_host::deform::grasp::{Jaws, grasp, refine, verdict};
+    use fixel_host::deform::grasp::{Jaws, grasp_checked};
     use fixel_host::io::part_file::load_mesh;
     let path = std::path::Path::new(file);
     let opts = Options {
@@ -633,21 +635,23 @@ fn part_grasp(
         ..Options::default()
     };
     let coarse = load_mesh(path, Some(h), &pair).unwrap();
-    let s = grasp(
+    let c = grasp_checked(
         coarse.mesh,
         coarse.material,
         opts,
         Jaws::Pair(pair),
+        Some((&coarse.part, h)),
         |_, _, _| {},
     )
     .unwrap();
-    let fine = load_mesh(path, Some(0.5 * h), &pair).unwrap().mesh;
-    let r = refine(&s, fine, Some(0.5 * h)).unwrap();
-    eprintln!(
-        "{file} h {h} {graph:?}: U_A {:.3e} → {:.3e} (ratio {:.3})",
-        s.exact.u_a, r.u_a, r.ratio
-    );
-    verdict(&s, Some(&r))
+    let (u_a, fine) = (c.solved.exact.u_a, c.refinement);
+    eprintln!("{file} h {h} {graph:?}: U_A {u_a:.3e}, at h/2 {fine:?}");
+    if let Some(r) = fine {
+        assert_eq!(r.size, Some(0.5 * h));
+        assert!(r.nodes > c.solved.model.mesh.nodes.len());
+        assert_eq!(r.ratio, r.u_a / u_a);
+    }
+    c.verdict
 }
 
 /// Issue 15.1: two frictionless point jaws on the parallel faces of a plain

@@ -1,17 +1,17 @@
 //! `fixel deform`: optimal jaw separation for a two-jaw deform-closure grasp
 //! of a planar elastic part (Gopalakrishnan & Goldberg; ALGORITHMS.md §6, §8.1).
 
-use crate::deform::grasp::{Jaws, Refined, Solved, Verdict, grasp, refine, verdict};
+use crate::deform::grasp::{Checked, Jaws, Refined, Solved, Verdict, grasp_checked};
 use crate::deform::{AtSigma, Graph, Kind, Model, Options, PairData, SetupTimes};
 use crate::error::{CliError, input_err};
 use crate::fem::max_abs_principal;
 use crate::fem::mesh::Mesh;
 use crate::geom::P2;
 use crate::geom::bounds;
-use crate::io::part_file::{Meshed, load_mesh, mesh_part};
+use crate::io::part_file::{Meshed, load_mesh};
 use crate::io::svg::{Canvas, Frame};
 use crate::io::vtu::{Field, Values, unstructured_grid};
-use crate::part::{Material, MeshSpec};
+use crate::part::{Material, PartFile};
 use serde::Serialize;
 use std::fmt::Write as _;
 use std::io::Write;
@@ -302,13 +302,16 @@ fn options(args: &Args) -> Options {
     }
 }
 
+/// Solves the grasp with a progress bar for the all-pairs search, and its
+/// refinement check when `refine_on` is given.
 fn solve(
     mesh: Mesh,
     material: Material,
     args: &Args,
     pins: Option<[P2; 2]>,
+    refine_on: Option<(&PartFile, f64)>,
     quiet: bool,
-) -> Result<Solved, CliError> {
+) -> Result<Checked, CliError> {
     let jaws = match pins {
         Some(p) => Jaws::Pair(p),
         None => Jaws::AllPairs {
@@ -321,7 +324,8 @@ fn solve(
     } else {
         None
     };
-    let s = grasp(mesh, material, options(args), jaws, |stage, k, n| {
+    let opts = options(args);
+    let c = grasp_checked(mesh, material, opts, jaws, refine_on, |stage, k, n| {
         if let Some(b) = &bar {
             b.set_length(n as u64);
             b.set_position(k as u64);
@@ -331,7 +335,7 @@ fn solve(
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    Ok(s?)
+    Ok(c?)
 }
 
 fn progress_bar(quiet: bool) -> Option<indicatif::ProgressBar> {
@@ -346,6 +350,18 @@ fn progress_bar(quiet: bool) -> Option<indicatif::ProgressBar> {
     Some(b)
 }
 
+/// `--pair x0,y0,x1,y1` as two points.
+fn jaw_pins(args: &Args) -> Result<Option<[P2; 2]>, CliError> {
+    let Some(s) = &args.pair else {
+        return Ok(None);
+    };
+    let v = parse_list(s, "--pair")?;
+    if v.len() != 4 {
+        return Err(input_err("--pair: give four numbers x0,y0,x1,y1"));
+    }
+    Ok(Some([[v[0], v[1]], [v[2], v[3]]]))
+}
+
 /// Runs `fixel deform`.
 pub fn run(args: &Args) -> Result<(), CliError> {
     let total = Instant::now();
@@ -355,16 +371,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
             "--max-memory: must be a positive number of GB, got {g}"
         )));
     }
-    let pins = match &args.pair {
-        Some(s) => {
-            let v = parse_list(s, "--pair")?;
-            if v.len() != 4 {
-                return Err(input_err("--pair: give four numbers x0,y0,x1,y1"));
-            }
-            Some([[v[0], v[1]], [v[2], v[3]]])
-        }
-        None => None,
-    };
+    let pins = jaw_pins(args)?;
     let at_list = match &args.at {
         Some(s) => parse_list(s, "--at")?,
         None => Vec::new(),
@@ -377,55 +384,41 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         mesh,
     } = load_mesh(&args.part, args.size, &pin_pts)?;
     let mesh_secs = t_mesh.elapsed().as_secs_f64();
-    let base_size = args.size.or(match &part.mesh {
-        Some(MeshSpec::Size { size, .. }) => Some(*size),
-        Some(MeshSpec::MaxArea { max_area, .. }) => Some((max_area * 4.0 / 3f64.sqrt()).sqrt()),
-        None => part.outline().ok().map(|o| o.diagonal() / 20.0),
-        _ => None,
-    });
-    let refining = base_size.is_some() && !args.no_refine;
-    if refining {
-        // the mesh of half the size: twice the perimeter, four times the bytes
-        let (need, p) =
-            crate::deform::mesh_bytes(&mesh).map_err(|e| CliError::from(e).at(&name))?;
-        let limit = options(args).memory_limit;
-        if need.saturating_mul(4) > limit {
-            let e = crate::deform::DeformError::TooLarge {
-                need: need.saturating_mul(4),
-                limit,
-                perimeter: 2 * p,
-            };
-            return Err(input_err(format!(
-                "{name}: the refinement check on a mesh of half the element size: {e} (or skip it with --no-refine)"
-            )));
-        }
-    }
+    let base_size = args.size.or(part.element_size());
+    let refine_on = base_size.filter(|_| !args.no_refine).map(|h| (&part, h));
     let quiet = args.json || !std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let s = solve(mesh, material, args, pins, quiet).map_err(|e| e.at(&name))?;
-    let m = &s.model;
-    let d = &s.data;
-    let p = m.p();
-    let (i, j) = (d.v / p, d.v % p);
-    let (samp, delta, bound, tight) = m.optimum_sampled(d, args.samples.max(2) + 1);
-    let refinement = match base_size {
-        Some(h) if refining && s.exact.quality > 0.0 => {
-            let dir = args.part.parent().unwrap_or(std::path::Path::new("."));
-            let mesh = mesh_part(&part, dir, Some(0.5 * h), &[m.pos(i), m.pos(j)])
-                .map_err(|e| e.at(&name))?;
-            Some(refine(&s, mesh, Some(0.5 * h)).map_err(|e| CliError::from(e).at(&name))?)
+    let c = solve(mesh, material, args, pins, refine_on, quiet).map_err(|e| e.at(&name))?;
+    let per_pair = args.per_pair.then(|| per_pair(&c.solved));
+    let jaws = pins.unwrap_or(c.solved.jaw_points());
+    let convergence = match args.converge {
+        Some(levels) if levels >= 1 => {
+            let h0 = base_size.ok_or_else(|| {
+                input_err("--converge needs a mesh size (part file `mesh.size` or --size)")
+            })?;
+            Some(converge(args, material, h0, levels, &pin_pts, jaws)?)
         }
         _ => None,
     };
-    let verdict = verdict(&s, refinement.as_ref());
-    let mut warnings = Vec::new();
-    match verdict {
-        Verdict::Escapes => warnings.push("no deform closure: U_A = 0 at every separation (not a strict local minimum, or no compression)".into()),
-        Verdict::MeshDependent => warnings.push(format!(
+    let mut r = report(args, &c, &at_list);
+    r.per_pair = per_pair;
+    r.convergence = convergence;
+    r.times.mesh = mesh_secs;
+    r.times.total = total.elapsed().as_secs_f64();
+    write_outputs(args, &c.solved, &r, &name)
+}
+
+/// What the verdict and the all-pairs search warn about.
+fn warnings(c: &Checked) -> Vec<String> {
+    let s = &c.solved;
+    let mut w = Vec::new();
+    match c.verdict {
+        Verdict::Escapes => w.push("no deform closure: U_A = 0 at every separation (not a strict local minimum, or no compression)".into()),
+        Verdict::MeshDependent => w.push(format!(
             "no deform closure: the barrier U_A {:.3e} falls to {:.3e} when the element size is halved (a property of the mesh, not of the part)",
             s.exact.u_a,
-            refinement.map_or(0.0, |r| r.u_a)
+            c.refinement.map_or(0.0, |r| r.u_a)
         )),
-        Verdict::Unrefined => warnings.push(
+        Verdict::Unrefined => w.push(
             "the barrier was not checked on a finer mesh (a given mesh, or --no-refine): it may be a property of the mesh".into(),
         ),
         Verdict::Closure => {}
@@ -433,95 +426,104 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     if let Some(a) = &s.all
         && !a.certified
     {
-        warnings.push(format!(
+        w.push(format!(
             "all-pairs optimum not certified: stopped after {} exact pairs (raise --max-exact)",
             a.exact_solved
         ));
     }
-    let per_pair = if args.per_pair {
-        let t = Instant::now();
-        let k = m.per_pair_stiffness(|_, _| {});
-        let secs = t.elapsed().as_secs_f64();
-        let mut worst = 0.0f64;
-        let mut solves = 0;
-        for (v, (&kv, &mk)) in k.iter().zip(&m.k).enumerate() {
-            if m.valid[v] {
-                worst = worst.max((kv - mk).abs() / mk);
-                if v / p < v % p {
-                    solves += 1;
-                }
+    w
+}
+
+/// `--per-pair`: every pair's stiffness by its own solve, against the fast path.
+fn per_pair(s: &Solved) -> PerPairOut {
+    let m = &s.model;
+    let p = m.p();
+    let t = Instant::now();
+    let k = m.per_pair_stiffness(|_, _| {});
+    let secs = t.elapsed().as_secs_f64();
+    let mut worst = 0.0f64;
+    let mut solves = 0;
+    for (v, (&kv, &mk)) in k.iter().zip(&m.k).enumerate() {
+        if m.valid[v] {
+            worst = worst.max((kv - mk).abs() / mk);
+            if v / p < v % p {
+                solves += 1;
             }
         }
-        let fast = s.times.compliance + s.times.pairs;
-        Some(PerPairOut {
-            seconds: secs,
-            fast_seconds: fast,
-            speedup: secs / fast.max(1e-12),
-            solves,
-            max_rel_diff: worst,
-        })
-    } else {
-        None
-    };
-    let convergence = match args.converge {
-        Some(levels) if levels >= 1 => {
-            let h0 = base_size.ok_or_else(|| {
-                input_err("--converge needs a mesh size (part file `mesh.size` or --size)")
-            })?;
-            let mut out: Vec<LevelOut> = Vec::new();
-            for l in 0..levels {
-                let h = h0 / 2f64.powi(l as i32);
-                let mesh = load_mesh(&args.part, Some(h), &pin_pts)?.mesh;
-                let nodes = mesh.nodes.len();
-                let sl = solve(
-                    mesh,
-                    material,
-                    args,
-                    Some(pins.unwrap_or([m.pos(i), m.pos(j)])),
-                    true,
-                )?;
-                let ulm = 0.5 * sl.data.k * sl.data.c_l * sl.data.c_l;
-                let rel = |a: f64, b: f64| ((a - b) / b).abs();
-                let prev = out.last();
-                out.push(LevelOut {
-                    size: h,
-                    nodes,
-                    stiffness: sl.data.k,
-                    s_max: sl.data.s_max,
-                    u_l_max: ulm,
-                    sigma_opt: sl.exact.sigma,
-                    quality: sl.exact.quality,
-                    u_a: sl.exact.u_a,
-                    sigma_opt_change: prev.map(|q| rel(sl.exact.sigma, q.sigma_opt)),
-                    stiffness_change: prev.map(|q| rel(sl.data.k, q.stiffness)),
-                    u_l_change: prev.map(|q| rel(ulm, q.u_l_max)),
-                });
-            }
-            Some(out)
-        }
-        _ => None,
-    };
+    }
+    let fast = s.times.compliance + s.times.pairs;
+    PerPairOut {
+        seconds: secs,
+        fast_seconds: fast,
+        speedup: secs / fast.max(1e-12),
+        solves,
+        max_rel_diff: worst,
+    }
+}
+
+/// `--converge L`: the same jaw points re-solved at element sizes h0 / 2^l.
+fn converge(
+    args: &Args,
+    material: Material,
+    h0: f64,
+    levels: usize,
+    pin_pts: &[P2],
+    jaws: [P2; 2],
+) -> Result<Vec<LevelOut>, CliError> {
+    let mut out: Vec<LevelOut> = Vec::new();
+    for l in 0..levels {
+        let h = h0 / 2f64.powi(l as i32);
+        let mesh = load_mesh(&args.part, Some(h), pin_pts)?.mesh;
+        let nodes = mesh.nodes.len();
+        let sl = solve(mesh, material, args, Some(jaws), None, true)?.solved;
+        let ulm = 0.5 * sl.data.k * sl.data.c_l * sl.data.c_l;
+        let rel = |a: f64, b: f64| ((a - b) / b).abs();
+        let prev = out.last();
+        out.push(LevelOut {
+            size: h,
+            nodes,
+            stiffness: sl.data.k,
+            s_max: sl.data.s_max,
+            u_l_max: ulm,
+            sigma_opt: sl.exact.sigma,
+            quality: sl.exact.quality,
+            u_a: sl.exact.u_a,
+            sigma_opt_change: prev.map(|q| rel(sl.exact.sigma, q.sigma_opt)),
+            stiffness_change: prev.map(|q| rel(sl.data.k, q.stiffness)),
+            u_l_change: prev.map(|q| rel(ulm, q.u_l_max)),
+        });
+    }
+    Ok(out)
+}
+
+/// The report of a checked grasp (per-pair, convergence and the mesh and
+/// total times are the caller's to fill).
+fn report(args: &Args, c: &Checked, at_list: &[f64]) -> Report {
+    let s = &c.solved;
+    let (m, d) = (&s.model, &s.data);
+    let p = m.p();
+    let (i, j) = (d.v / p, d.v % p);
+    let (samp, delta, bound, tight) = m.optimum_sampled(d, args.samples.max(2) + 1);
     let (lo, _) = m.t_range(d);
-    let sigma_l = m.to_sigma(lo);
-    let report = Report {
+    Report {
         kind: if args.expanding {
             "expanding"
         } else {
             "contracting"
         },
-        verdict,
+        verdict: c.verdict,
         graph: match args.graph {
             GraphArg::Eight => "eight",
             GraphArg::Four => "four",
         },
-        refinement,
+        refinement: c.refinement,
         sigma0: d.sigma0,
         stiffness: d.k,
         sigma_opt: s.exact.sigma,
         quality: s.exact.quality,
         u_a: s.exact.u_a,
         u_l: s.exact.u_l,
-        sigma_l,
+        sigma_l: m.to_sigma(lo),
         s_max: d.s_max,
         pair: PairOut {
             nodes: [m.perim[i], m.perim[j]],
@@ -558,16 +560,21 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         },
         pad: args.pad,
         strain_radius: args.strain_radius.or(args.pad.map(|w| 0.5 * w)),
-        per_pair,
-        convergence,
+        per_pair: None,
+        convergence: None,
         times: TimesOut {
-            mesh: mesh_secs,
+            mesh: 0.0,
             setup: s.times,
             optimum: s.optimum_secs,
-            total: total.elapsed().as_secs_f64(),
+            total: 0.0,
         },
-        warnings,
-    };
+        warnings: warnings(c),
+    }
+}
+
+/// Writes the pictures asked for and the report (JSON or text) to stdout.
+fn write_outputs(args: &Args, s: &Solved, r: &Report, name: &str) -> Result<(), CliError> {
+    let (m, d) = (&s.model, &s.data);
     let io = |e: std::io::Error| CliError::Internal(e.to_string());
     if let Some(f) = &args.svg {
         std::fs::write(f, mesh_svg(m, d, s.exact.sigma)).map_err(io)?;
@@ -582,10 +589,10 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let out = std::io::stdout();
     let mut out = out.lock();
     if args.json {
-        serde_json::to_writer(&mut out, &report).map_err(|e| CliError::Internal(e.to_string()))?;
+        serde_json::to_writer(&mut out, r).map_err(|e| CliError::Internal(e.to_string()))?;
         writeln!(out).map_err(io)?;
     } else {
-        write!(out, "{}", human(&report, &name)).map_err(io)?;
+        write!(out, "{}", human(r, name)).map_err(io)?;
     }
     Ok(())
 }

@@ -20,7 +20,9 @@
 
 use crate::fem::Fem;
 use crate::fem::mesh::Mesh;
-use crate::geom::{P2, cross3, point_in_polygon, polygon_area, segments_intersect};
+use crate::geom::{
+    P2, cross3, point_in_polygon, polygon_area, segment_distance, segments_intersect,
+};
 use fixel_core::{Contact2, ContactModel, Frame, Wrenches, closure};
 
 /// Why a configuration is not in D_free.
@@ -132,21 +134,8 @@ pub fn triangle_hits_polygon(t: [P2; 3], body: &[P2]) -> bool {
 pub fn dist_to_polygon(p: P2, body: &[P2]) -> f64 {
     let n = body.len();
     (0..n)
-        .map(|i| seg_dist(p, body[i], body[(i + 1) % n]).0)
+        .map(|i| segment_distance(p, body[i], body[(i + 1) % n]).0)
         .fold(f64::INFINITY, f64::min)
-}
-
-/// Distance from p to segment ab and the parameter of the nearest point.
-fn seg_dist(p: P2, a: P2, b: P2) -> (f64, f64) {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let l2 = dx * dx + dy * dy;
-    let s = if l2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    let (x, y) = (a[0] + s * dx, a[1] + s * dy);
-    ((p[0] - x).hypot(p[1] - y), s)
 }
 
 /// Membership in the D-obstacle of finger body `body`: the first element that
@@ -254,7 +243,7 @@ pub fn deform_closure(
                 // nearest jaw edge
                 let mut best = (f64::INFINITY, 0usize, 0.0);
                 for i in 0..m {
-                    let (d, s) = seg_dist(p, body[i], body[(i + 1) % m]);
+                    let (d, s) = segment_distance(p, body[i], body[(i + 1) % m]);
                     if d < best.0 {
                         best = (d, i, s);
                     }

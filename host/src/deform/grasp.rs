@@ -1,11 +1,14 @@
 //! A two-jaw deform-closure grasp as one library call: [`grasp`] builds the
 //! model of a meshed part and finds the optimal jaw separation for a given
-//! pair of jaws or the best pair ([`Jaws`]).
+//! pair of jaws or the best pair ([`Jaws`]); [`grasp_checked`] adds the
+//! refinement check and the [`Verdict`].
 
-use crate::deform::{AllPairs, DeformError, Model, Optimum, Options, PairData, SetupTimes};
+use crate::deform::{
+    AllPairs, DeformError, Model, Optimum, Options, PairData, SetupTimes, mesh_bytes,
+};
 use crate::fem::mesh::Mesh;
 use crate::geom::P2;
-use crate::part::Material;
+use crate::part::{Material, PartFile, size_area};
 use std::time::Instant;
 
 /// Where the jaws go: a given pair of boundary points, or the best pair.
@@ -37,6 +40,17 @@ pub struct Solved {
     pub all: Option<AllPairs>,
     /// Wall time of the optimum search (s).
     pub optimum_secs: f64,
+}
+
+impl Solved {
+    /// The jaw points of the chosen pair (perimeter nodes of the mesh).
+    pub fn jaw_points(&self) -> [P2; 2] {
+        let p = self.model.p();
+        [
+            self.model.pos(self.data.v / p),
+            self.model.pos(self.data.v % p),
+        ]
+    }
 }
 
 /// Builds the deform-closure model of a meshed part and finds the optimal
@@ -148,4 +162,54 @@ pub fn verdict(solved: &Solved, refined: Option<&Refined>) -> Verdict {
         Some(r) if r.ratio >= PERSISTS => Verdict::Closure,
         Some(_) => Verdict::MeshDependent,
     }
+}
+
+/// A grasp with its refinement check and verdict ([`grasp_checked`]).
+pub struct Checked {
+    /// The grasp on the given mesh.
+    pub solved: Solved,
+    /// Its barrier on the mesh of half the element size (None: not checked).
+    pub refinement: Option<Refined>,
+    /// Whether the part is held.
+    pub verdict: Verdict,
+}
+
+/// Solves the grasp on `mesh` ([`grasp`]) and gives its [`Verdict`]. With
+/// `refine_on` = (the part, the element size of `mesh`), the barrier is
+/// re-solved ([`refine`]) on the part meshed at half that size with the jaw
+/// points as nodes; without it the verdict is at most
+/// [`Verdict::Unrefined`]. A finer mesh over `opts.memory_limit` (four times
+/// the bytes of this one: twice the perimeter) is refused before any work.
+pub fn grasp_checked(
+    mesh: Mesh,
+    material: Material,
+    opts: Options,
+    jaws: Jaws,
+    refine_on: Option<(&PartFile, f64)>,
+    progress: impl FnMut(&str, usize, usize),
+) -> Result<Checked, DeformError> {
+    if refine_on.is_some() {
+        let (need, p) = mesh_bytes(&mesh)?;
+        if need.saturating_mul(4) > opts.memory_limit {
+            return Err(DeformError::TooLarge {
+                need: need.saturating_mul(4),
+                limit: opts.memory_limit,
+                perimeter: 2 * p,
+                refining: true,
+            });
+        }
+    }
+    let solved = grasp(mesh, material, opts, jaws, progress)?;
+    let refinement = match refine_on {
+        Some((part, h)) if solved.exact.quality > 0.0 => {
+            let fine = part.mesh_outline(size_area(0.5 * h), &solved.jaw_points())?;
+            Some(refine(&solved, fine, Some(0.5 * h))?)
+        }
+        _ => None,
+    };
+    Ok(Checked {
+        verdict: verdict(&solved, refinement.as_ref()),
+        solved,
+        refinement,
+    })
 }

@@ -251,6 +251,9 @@ pub enum DeformError {
         limit: u64,
         /// Perimeter nodes.
         perimeter: usize,
+        /// Whether it is the mesh of half the element size that the
+        /// refinement check ([`grasp::grasp_checked`]) would build.
+        refining: bool,
     },
     /// A jaw point given for the pair is not on the part's boundary (bad
     /// input: it is not snapped to the nearest node silently).
@@ -292,11 +295,22 @@ impl std::fmt::Display for DeformError {
                 need,
                 limit,
                 perimeter,
+                refining,
             } => write!(
                 f,
-                "this mesh ({perimeter} perimeter nodes) needs about {} for the perimeter compliance and the pair table; the limit is {}, set by --max-memory (or coarsen the mesh with --size)",
+                "{}this mesh ({perimeter} perimeter nodes) needs about {} for the perimeter compliance and the pair table; the limit is {}, set by --max-memory (or coarsen the mesh with --size{})",
+                if *refining {
+                    "the refinement check on a mesh of half the element size: "
+                } else {
+                    ""
+                },
                 gigabytes(*need),
-                gigabytes(*limit)
+                gigabytes(*limit),
+                if *refining {
+                    ", or skip the check with --no-refine"
+                } else {
+                    ""
+                }
             ),
             DeformError::OffBoundary {
                 point,
@@ -370,6 +384,7 @@ impl Model {
                 need,
                 limit: opts.memory_limit,
                 perimeter: perim.len(),
+                refining: false,
             });
         }
         let anchor = loops_nodes[0][0];

@@ -19,6 +19,20 @@ pub fn cross3(a: P2, b: P2, c: P2) -> f64 {
     (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 }
 
+/// The distance from `p` to the segment `a`–`b`, and the parameter s ∈ [0, 1]
+/// of the nearest point a + s (b − a) (s = 0 when the segment is a point).
+pub fn segment_distance(p: P2, a: P2, b: P2) -> (f64, f64) {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l2 = dx * dx + dy * dy;
+    let s = if l2 > 0.0 {
+        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    let (x, y) = (a[0] + s * dx, a[1] + s * dy);
+    ((p[0] - x).hypot(p[1] - y), s)
+}
+
 /// Signed area of a closed polygon (positive = counter-clockwise).
 pub fn polygon_area(p: &[P2]) -> f64 {
     let n = p.len();

@@ -2,7 +2,7 @@
 //! either orientation, validated once ([`Polygon::validate`]), with its
 //! oriented rings, edges with inward normals, area and free-space regions.
 
-use super::{P2, PolygonError, point_in_polygon, polygon_area, validate_polygon};
+use super::{P2, PolygonError, point_in_polygon, polygon_area, segment_distance, validate_polygon};
 use serde::{Deserialize, Serialize};
 
 /// A polygon with holes. Either orientation in the input; [`Polygon::normalized`]
@@ -100,6 +100,43 @@ impl Polygon {
         }
         out
     }
+    /// Makes `q` a vertex of the edge nearest to it (a jaw or contact point
+    /// that must be a mesh node): inserted, projected onto that edge, when it
+    /// lies within `on` of the edge and farther than `apart` from both of its
+    /// ends. The new vertex is not a corner (it is marked smooth). Returns
+    /// whether `q` was inserted.
+    pub fn insert_on_edge(&mut self, q: P2, on: f64, apart: f64) -> bool {
+        let mut best: Option<(usize, usize, f64, f64)> = None;
+        let rings = std::iter::once(&self.outer).chain(self.holes.iter());
+        for (k, ring) in rings.enumerate() {
+            let n = ring.len();
+            for i in 0..n {
+                let (d, s) = segment_distance(q, ring[i], ring[(i + 1) % n]);
+                if best.is_none_or(|b| d < b.2) {
+                    best = Some((k, i, d, s));
+                }
+            }
+        }
+        let Some((k, i, d, s)) = best else {
+            return false;
+        };
+        let ring = if k == 0 {
+            &mut self.outer
+        } else {
+            &mut self.holes[k - 1]
+        };
+        let (a, b) = (ring[i], ring[(i + 1) % ring.len()]);
+        let len = (b[0] - a[0]).hypot(b[1] - a[1]);
+        if !(d <= on && s * len > apart && (1.0 - s) * len > apart) {
+            return false;
+        }
+        ring.insert(i + 1, [a[0] + s * (b[0] - a[0]), a[1] + s * (b[1] - a[1])]);
+        if let Some(flags) = self.smooth.get_mut(k) {
+            flags.insert((i + 1).min(flags.len()), true);
+        }
+        true
+    }
+
     /// Area of the part (outline minus holes).
     pub fn area(&self) -> f64 {
         polygon_area(&self.outer).abs()

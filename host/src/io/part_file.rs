@@ -4,10 +4,9 @@
 //! material validated, its mesh generated (spade) or read ([`super::gmsh`]).
 
 use crate::error::{CliError, input_err};
-use crate::fem::mesh::{Mesh, mesh_polygon};
-use crate::geom::outline::ARC_SAGITTA;
+use crate::fem::mesh::Mesh;
 use crate::geom::{P2, Polygon};
-use crate::part::{Material, MeshSpec, PartFile};
+use crate::part::{Material, MeshSpec, PartFile, size_area};
 use std::path::Path;
 
 /// A part read from its file and meshed.
@@ -31,53 +30,28 @@ pub fn mesh_part(
     size_override: Option<f64>,
     pins: &[P2],
 ) -> Result<Mesh, CliError> {
-    let area_of = |h: f64| 3f64.sqrt() / 4.0 * h * h;
-    let from_poly = |max_area: f64, angle: Option<f64>| -> Result<Mesh, CliError> {
-        let outline = part
-            .outline()
-            .map_err(|_| input_err("field `outer`: missing (needed to mesh the part)"))?;
-        let h = (max_area * 4.0 / 3f64.sqrt()).sqrt();
-        let mut poly = outline.polygon_at(ARC_SAGITTA * outline.diagonal(), h)?;
-        for &q in pins {
-            insert_on_edge(&mut poly, q);
-        }
-        Ok(mesh_polygon(
-            &poly.outer,
-            &poly.holes,
-            max_area,
-            angle.unwrap_or(30.0),
-        )?)
-    };
+    let from_poly = |max_area: f64| Ok(part.mesh_outline(max_area, pins)?);
     if let Some(h) = size_override {
         if !(h.is_finite() && h > 0.0) {
             return Err(input_err(format!(
                 "--size: the element size must be a positive number, got {h}"
             )));
         }
-        let angle = match &part.mesh {
-            Some(MeshSpec::MaxArea { min_angle, .. }) | Some(MeshSpec::Size { min_angle, .. }) => {
-                *min_angle
-            }
-            _ => None,
-        };
-        return from_poly(area_of(h), angle);
+        return from_poly(size_area(h));
     }
     match &part.mesh {
         None => {
-            let outline = part
-                .outline()
-                .map_err(|_| input_err("field `outer`: missing (needed to mesh the part)"))?;
-            from_poly(area_of(outline.diagonal() / 20.0), None)
+            let h = part
+                .element_size()
+                .ok_or_else(|| input_err("field `outer`: missing (needed to mesh the part)"))?;
+            from_poly(size_area(h))
         }
-        Some(MeshSpec::MaxArea {
-            max_area,
-            min_angle,
-        }) => from_poly(*max_area, *min_angle),
-        Some(MeshSpec::Size { size, min_angle }) => {
+        Some(MeshSpec::MaxArea { max_area, .. }) => from_poly(*max_area),
+        Some(MeshSpec::Size { size, .. }) => {
             if !(size.is_finite() && *size > 0.0) {
                 return Err(input_err("field `mesh.size`: must be a positive number"));
             }
-            from_poly(area_of(*size), *min_angle)
+            from_poly(size_area(*size))
         }
         Some(MeshSpec::Inline { nodes, triangles }) => {
             let mut m = Mesh {
@@ -104,30 +78,6 @@ pub fn load_mesh(path: &Path, size: Option<f64>, pins: &[P2]) -> Result<Meshed, 
         material,
         mesh,
     })
-}
-
-/// Inserts `q` into the edge of `poly` it lies on (within 1e-6 of the
-/// bounding-box diagonal, the tolerance of
-/// [`crate::deform::Model::jaw_node`]), projected onto that edge.
-fn insert_on_edge(poly: &mut Polygon, q: P2) {
-    let tol = 1e-6 * crate::geom::bbox_diag(&poly.outer);
-    for ring in std::iter::once(&mut poly.outer).chain(poly.holes.iter_mut()) {
-        let n = ring.len();
-        for i in 0..n {
-            let (a, b) = (ring[i], ring[(i + 1) % n]);
-            let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-            let l = dx.hypot(dy);
-            if !(l > 0.0) {
-                continue;
-            }
-            let s = ((q[0] - a[0]) * dx + (q[1] - a[1]) * dy) / (l * l);
-            let d = ((q[0] - a[0]) * dy - (q[1] - a[1]) * dx).abs() / l;
-            if d <= tol && s * l > tol && (1.0 - s) * l > tol {
-                ring.insert(i + 1, [a[0] + s * dx, a[1] + s * dy]);
-                return;
-            }
-        }
-    }
 }
 
 /// Loads a part's polygon from its part file (JSON/TOML) or a DXF drawing

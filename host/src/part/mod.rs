@@ -26,7 +26,9 @@
 
 pub mod curve;
 
-use crate::geom::{Loop, Outline, Polygon, PolygonError};
+use crate::fem::mesh::{Mesh, MeshError, mesh_polygon};
+use crate::geom::outline::ARC_SAGITTA;
+use crate::geom::{Loop, Outline, P2, Polygon, PolygonError};
 use curve::{Boundary, Fourier, PolarFourier, Spline, Superellipse};
 use serde::{Deserialize, Serialize};
 
@@ -54,6 +56,12 @@ impl From<PolygonError> for PartError {
     fn from(e: PolygonError) -> Self {
         PartError::Polygon(e)
     }
+}
+
+/// The area of the equilateral triangle of edge `size`: the largest
+/// triangle area of a mesh of element size `size`.
+pub fn size_area(size: f64) -> f64 {
+    3f64.sqrt() / 4.0 * size * size
 }
 
 fn invalid(msg: impl Into<String>) -> PartError {
@@ -391,6 +399,48 @@ impl PartFile {
     /// tolerance ([`Outline::polygon`]), validated; an error for a curved part.
     pub fn polygon(&self) -> Result<Polygon, PartError> {
         Ok(self.outline()?.polygon()?)
+    }
+
+    /// The element size of the mesh generated from the outline: the file's
+    /// `mesh.size`, the size of an equilateral triangle of its `max_area`,
+    /// or a twentieth of the outline's diagonal when the file names no mesh.
+    /// `None` for a given mesh (inline or a file), which cannot be regenerated.
+    pub fn element_size(&self) -> Option<f64> {
+        match &self.mesh {
+            Some(MeshSpec::Size { size, .. }) => Some(*size),
+            Some(MeshSpec::MaxArea { max_area, .. }) => Some((max_area * 4.0 / 3f64.sqrt()).sqrt()),
+            None => self.outline().ok().map(|o| o.diagonal() / 20.0),
+            Some(MeshSpec::Inline { .. } | MeshSpec::File { .. }) => None,
+        }
+    }
+
+    /// Meshes the outline into triangles of area at most `max_area` (see
+    /// [`size_area`] for an element size) and the file's smallest angle
+    /// (default 30°). Arcs become chords no longer than the element size; the
+    /// `pins` that lie on the boundary (within 1e-6 of the diagonal, as
+    /// [`crate::deform::Model::jaw_node`] asks) become mesh nodes.
+    pub fn mesh_outline(&self, max_area: f64, pins: &[P2]) -> Result<Mesh, MeshError> {
+        if !(max_area.is_finite() && max_area > 0.0) {
+            return Err(MeshError::Invalid(format!(
+                "the largest triangle area must be a positive number, got {max_area}"
+            )));
+        }
+        let outline = self.outline().map_err(|_| {
+            MeshError::Invalid("field `outer`: missing (needed to mesh the part)".into())
+        })?;
+        let h = (max_area * 4.0 / 3f64.sqrt()).sqrt();
+        let mut poly = outline.polygon_at(ARC_SAGITTA * outline.diagonal(), h)?;
+        let tol = 1e-6 * crate::geom::bbox_diag(&poly.outer);
+        for &q in pins {
+            poly.insert_on_edge(q, tol, tol);
+        }
+        let angle = match &self.mesh {
+            Some(MeshSpec::MaxArea { min_angle, .. } | MeshSpec::Size { min_angle, .. }) => {
+                *min_angle
+            }
+            _ => None,
+        };
+        mesh_polygon(&poly.outer, &poly.holes, max_area, angle.unwrap_or(30.0))
     }
 
     /// The part's shape: `curve` or `outer` (+ `holes`), exactly one of them.

@@ -35,7 +35,7 @@ use crate::geom::outline::ARC_SAGITTA;
 use crate::geom::{Loop, Outline, P2, PolygonError, point_in_polygon};
 use crate::io::svg::{Canvas, Frame};
 use crate::part::{Material, PartError};
-use crate::vgrip::{Concave, concave_vertices, seg_dist};
+use crate::vgrip::{Concave, concave_vertices};
 use fixel_core::combination::next_combination;
 use fixel_core::vgrip::{Groove, Kind, sensitivity_3d, test};
 use serde::{Deserialize, Serialize};
@@ -493,32 +493,14 @@ pub fn sheet_mesh(sheet: &SheetFile) -> Result<Mesh, SheetError> {
     let area = poly.area();
     let max_area = sheet.max_area();
     let cv = concave_vertices(&poly, sheet.jaw_radius);
-    let mut holes = poly.holes.clone();
+    let mut pinned = poly.clone();
     let scale = area.sqrt();
     for c in cv.iter().filter(|c| c.clear && c.ring > 0) {
-        let ring = &mut holes[c.ring - 1];
         for t in c.notch.contacts() {
-            let p = t.p;
-            let n = ring.len();
-            let mut best = (usize::MAX, f64::INFINITY);
-            for i in 0..n {
-                let (a, b) = (ring[i], ring[(i + 1) % n]);
-                let d = seg_dist(p, a, b);
-                if d < best.1 {
-                    best = (i, d);
-                }
-            }
-            let (i, d) = best;
-            let (a, b) = (ring[i], ring[(i + 1) % n]);
-            let near_end = (p[0] - a[0])
-                .hypot(p[1] - a[1])
-                .min((p[0] - b[0]).hypot(p[1] - b[1]));
-            if i != usize::MAX && d <= 1e-9 * scale && near_end > 1e-6 * scale {
-                ring.insert(i + 1, p);
-            }
+            pinned.insert_on_edge(t.p, 1e-9 * scale, 1e-6 * scale);
         }
     }
-    Ok(mesh_polygon(&poly.outer, &holes, max_area, 25.0)?)
+    Ok(mesh_polygon(&pinned.outer, &pinned.holes, max_area, 25.0)?)
 }
 
 /// Drops supports that a valid fixture does not need (largest set first

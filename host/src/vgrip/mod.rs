@@ -18,7 +18,7 @@
 
 pub mod report;
 
-use crate::geom::{P2, Polygon, polygon_area};
+use crate::geom::{P2, Polygon, polygon_area, segment_distance};
 use fixel_core::vgrip::{Kind, Notch, sensitivity, sensitivity_closed_form, test};
 
 /// A concave vertex with its seated jaw.
@@ -81,18 +81,6 @@ pub fn concave_vertices(part: &Polygon, r: f64) -> Vec<Concave> {
         c.region = region;
     }
     out
-}
-
-/// Distance from `p` to the segment `a`–`b` (to `a` when the segment is a point).
-pub fn seg_dist(p: P2, a: P2, b: P2) -> f64 {
-    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
-    let l2 = dx * dx + dy * dy;
-    let t = if l2 > 0.0 {
-        (((p[0] - a[0]) * dx + (p[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    (p[0] - a[0] - t * dx).hypot(p[1] - a[1] - t * dy)
 }
 
 /// A uniform grid over the edges, for the clearance queries.
@@ -172,7 +160,7 @@ impl EdgeGrid {
                         continue;
                     }
                     let (a, b) = self.segs[k][i];
-                    best = best.min(seg_dist(p, a, b));
+                    best = best.min(segment_distance(p, a, b).0);
                 }
             }
         }
@@ -198,7 +186,7 @@ fn jaw_clear(
         // Tangency points must lie on the incident segments.
         for (e, t) in [ein, eout].iter().zip(c.notch.contacts().iter()) {
             let (a, b) = grid.segs[c.ring][*e];
-            if seg_dist(t.p, a, b) > tol {
+            if segment_distance(t.p, a, b).0 > tol {
                 return (false, None);
             }
         }
