@@ -139,7 +139,7 @@ fn trailing_block_compliance_matches_unit_load_solves() {
         .filter(|&e| m.fem.elements[e].nodes.iter().any(|n| on_perim.contains(n)))
         .collect();
     assert_eq!(m.ring_strain.len(), ring.len() * np);
-    let scale = m.comp.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+    let scale = m.compliance.iter().fold(0.0f64, |a, x| a.max(x.abs()));
     let (mut worst_c, mut worst_s, mut s_scale) = (0.0f64, 0.0f64, 0.0f64);
     for gc in (0..np).step_by(7) {
         let mut f = vec![0.0; m.fem.ndof()];
@@ -147,7 +147,7 @@ fn trailing_block_compliance_matches_unit_load_solves() {
         let u = plain.solve(&f);
         for row in 0..np {
             let x = u[2 * m.perim[row / 2] + row % 2];
-            worst_c = worst_c.max((m.comp[row * np + gc] - x).abs());
+            worst_c = worst_c.max((m.compliance[row * np + gc] - x).abs());
         }
         for (re, &e) in ring.iter().enumerate() {
             let s = m.fem.strain(&m.fem.elements[e], &u);
@@ -185,7 +185,7 @@ fn compliance_matches_per_pair_solves() {
         let k = m.per_pair_stiffness(|_, _| {});
         let mut worst = 0.0f64;
         let mut count = 0;
-        for ((&valid, &kv), &mk) in m.valid.iter().zip(&k).zip(&m.k) {
+        for ((&valid, &kv), &mk) in m.valid.iter().zip(&k).zip(&m.stiffness) {
             if valid {
                 worst = worst.max((kv - mk).abs() / mk);
                 count += 1;
@@ -207,7 +207,7 @@ fn compliance_matches_per_pair_solves() {
         let c: f64 = f.iter().zip(&u).map(|(a, b)| a * b).sum();
         let v = i * p + j;
         if m.valid[v] {
-            assert!((1.0 / c - m.k[v]).abs() < 1e-9 * m.k[v]);
+            assert!((1.0 / c - m.stiffness[v]).abs() < 1e-9 * m.stiffness[v]);
         }
     }
 }
@@ -306,13 +306,13 @@ fn exact_optimum_vs_sampling() {
     let v0 = pair_at(&m, [0.0, 5.0], [20.0, 5.0]);
     let mut d = m.pair_data(v0).unwrap();
     for e_l in [0.05, 0.1, 0.3, 1.0] {
-        d.c_l = e_l / d.s_max;
+        d.limit_compression = e_l / d.strain_per_compression;
         let exact = m.optimum_exact(&d);
         assert!(exact.quality > 0.0, "e_L {e_l}: no closure?");
         // the reported value is Q at σ*
         let at = m.at(&d, exact.sigma);
         assert!(
-            (at.q - exact.quality).abs() <= 1e-9 * exact.quality,
+            (at.quality - exact.quality).abs() <= 1e-9 * exact.quality,
             "{at:?} vs {exact:?}"
         );
         for n in [11, 41] {
@@ -329,7 +329,7 @@ fn exact_optimum_vs_sampling() {
             assert!(tight <= bound * (1.0 + 1e-12));
         }
         let dense = m.curve(&d, 801);
-        let top = dense.iter().map(|a| a.q).fold(0.0, f64::max);
+        let top = dense.iter().map(|a| a.quality).fold(0.0, f64::max);
         assert!(
             top <= exact.quality * (1.0 + 1e-9),
             "dense {top} > exact {}",
@@ -351,7 +351,7 @@ fn not_local_minimum_has_no_closure() {
     // right jaw one node above the middle: moving it back down lowers U
     let v = pair_at(&m, [0.0, 5.0], [20.0, 8.75]);
     let d = m.pair_data(v).unwrap();
-    let sigma = 0.8 * d.sigma0;
+    let sigma = 0.8 * d.rest_separation;
     let t = m.to_t(sigma);
     assert!(!m.strict_local_min_t(v, t));
     assert_eq!(m.u_a_t(v, t), 0.0);
@@ -390,18 +390,21 @@ fn frame_invariance() {
         let w = map(v);
         assert_eq!(a.valid[v], b.valid[w]);
         if a.valid[v] {
-            assert!((a.k[v] - b.k[w]).abs() < 1e-9 * a.k[v]);
-            assert!((a.sigma0[v] - b.sigma0[w]).abs() < 1e-9);
+            assert!((a.stiffness[v] - b.stiffness[w]).abs() < 1e-9 * a.stiffness[v]);
+            assert!((a.rest_separation[v] - b.rest_separation[w]).abs() < 1e-9);
         }
     }
     let v0 = pair_at(&a, [0.0, 5.0], [20.0, 5.0]);
     let (da, db) = (a.pair_data(v0).unwrap(), b.pair_data(map(v0)).unwrap());
-    assert!((da.s_max - db.s_max).abs() < 1e-9 * da.s_max);
+    assert!(
+        (da.strain_per_compression - db.strain_per_compression).abs()
+            < 1e-9 * da.strain_per_compression
+    );
     for sigma in [15.0, 18.0] {
         let (x, y) = (a.at(&da, sigma), b.at(&db, sigma));
         assert!(
-            (x.u_a - y.u_a).abs() < 1e-9 * (1.0 + x.u_a)
-                && (x.u_l - y.u_l).abs() < 1e-9 * (1.0 + x.u_l)
+            (x.escape_energy - y.escape_energy).abs() < 1e-9 * (1.0 + x.escape_energy)
+                && (x.limit_energy - y.limit_energy).abs() < 1e-9 * (1.0 + x.limit_energy)
         );
     }
     let (oa, ob) = (a.optimum_exact(&da), b.optimum_exact(&db));
@@ -418,7 +421,7 @@ fn frame_invariance() {
         .collect();
     assert!((fa.energy(&ua) - fb.energy(&ub)).abs() < 1e-9 * fa.energy(&ua));
     // ½ k c² = U of the FEM field at unit compression
-    assert!((fa.energy(&ua) - 0.5 * da.k).abs() < 1e-9 * da.k);
+    assert!((fa.energy(&ua) - 0.5 * da.stiffness).abs() < 1e-9 * da.stiffness);
 }
 
 /// Theorem (form ⇒ deform closure): four jaws touching a square in first-order
@@ -499,10 +502,16 @@ fn expanding_grasp_in_a_hole() {
     );
     assert!(!m.valid[a * m.p() + b]);
     let d = m.pair_data(v).unwrap();
-    assert!((m.energy(v, d.sigma0 + 0.1) - 0.5 * d.k * 0.01).abs() < 1e-12 * d.k);
-    assert_eq!(m.energy(v, d.sigma0 - 0.1), 0.0);
+    assert!(
+        (m.energy(v, d.rest_separation + 0.1) - 0.5 * d.stiffness * 0.01).abs()
+            < 1e-12 * d.stiffness
+    );
+    assert_eq!(m.energy(v, d.rest_separation - 0.1), 0.0);
     let exact = m.optimum_exact(&d);
-    assert!(exact.sigma >= d.sigma0 - 1e-12 && exact.sigma <= d.sigma0 + d.c_l + 1e-12);
+    assert!(
+        exact.sigma >= d.rest_separation - 1e-12
+            && exact.sigma <= d.rest_separation + d.limit_compression + 1e-12
+    );
     let (s, _, _, tight) = m.optimum_sampled(&d, 101);
     assert!(
         s.quality <= exact.quality * (1.0 + 1e-12) && exact.quality - s.quality <= tight + 1e-12
@@ -560,24 +569,34 @@ fn paper_rectangle_mesh_sensitivity() {
     let m = rect_model(32, 16, Options::default());
     let v0 = pair_at(&m, [0.0, 5.0], [20.0, 5.0]);
     let d = m.pair_data(v0).unwrap();
-    eprintln!("32x16: k01 {} s_max {}", d.k, d.s_max);
-    assert!((d.k - 0.18314).abs() < 5e-5, "k01 {}", d.k);
-    assert!((d.s_max - 0.22062).abs() < 5e-5, "s_max {}", d.s_max);
+    eprintln!(
+        "32x16: k01 {} s_max {}",
+        d.stiffness, d.strain_per_compression
+    );
+    assert!((d.stiffness - 0.18314).abs() < 5e-5, "k01 {}", d.stiffness);
+    assert!(
+        (d.strain_per_compression - 0.22062).abs() < 5e-5,
+        "s_max {}",
+        d.strain_per_compression
+    );
     // the strain lower bound used by the all-pairs search is a lower bound, and
     // tight at a point jaw (the largest strain is at a contact element)
     let lb = m.s_max_lower_bound(v0);
     assert!(
-        lb <= d.s_max * (1.0 + 1e-12) && lb >= 0.999 * d.s_max,
+        lb <= d.strain_per_compression * (1.0 + 1e-12) && lb >= 0.999 * d.strain_per_compression,
         "{lb} vs {}",
-        d.s_max
+        d.strain_per_compression
     );
     let m16 = rect_model(16, 8, Options::default());
     let d16 = m16
         .pair_data(pair_at(&m16, [0.0, 5.0], [20.0, 5.0]))
         .unwrap();
-    eprintln!("16x8: k01 {} s_max {}", d16.k, d16.s_max);
+    eprintln!(
+        "16x8: k01 {} s_max {}",
+        d16.stiffness, d16.strain_per_compression
+    );
     assert!(
-        d16.k > d.k && d16.s_max < d.s_max,
+        d16.stiffness > d.stiffness && d16.strain_per_compression < d.strain_per_compression,
         "point jaws soften and concentrate under refinement"
     );
 }
@@ -644,7 +663,7 @@ fn part_grasp(
         |_, _, _| {},
     )
     .unwrap();
-    let (u_a, fine) = (c.solved.exact.u_a, c.refinement);
+    let (u_a, fine) = (c.solved.exact.escape_energy, c.refinement);
     eprintln!("{file} h {h} {graph:?}: U_A {u_a:.3e}, at h/2 {fine:?}");
     if let Some(r) = fine {
         assert_eq!(r.size, Some(0.5 * h));

@@ -96,7 +96,7 @@ const P4: &str =
 fn planar_p1_p4_d0_is_the_hand_computed_simplex() {
     // D0 = {d : P_i·d ≤ 1}: vertices solved by hand from three equalities each.
     let r = analyse(&input(P4), false).unwrap();
-    let d0 = r.d0.unwrap();
+    let d0 = r.motion_polytope.unwrap();
     let expect = [
         [1.0, 1.0, 0.0],
         [-3.0, 1.0, 0.0],
@@ -120,7 +120,7 @@ fn planar_p1_p4_d0_is_the_hand_computed_simplex() {
         assert_eq!(f.vertices.len(), 3);
     }
     // F0 = Ks D0: vol F0 = det(Ks) vol D0 (Prop. 8), det by independent elimination.
-    let alp = r.alp.unwrap();
+    let alp = r.load_polytope.unwrap();
     let dks = det(r.stiffness_matrix.clone());
     assert!(
         close(alp.volume, dks * d0.volume, 1e-10),
@@ -148,7 +148,7 @@ fn volumes_agree_with_monte_carlo() {
     let mut inp = input(P4);
     inp.force_limit = Some(fixel_host::elastic::analysis::PerWrench::All(2.5));
     let r = analyse(&inp, false).unwrap();
-    let d = r.d.unwrap();
+    let d = r.limited_motion_polytope.unwrap();
     assert!(d.vertices.len() > 4);
     // Half-spaces in the original coordinates (rank 3 = n here): P_i·d ≤ 1, −P_i·d ≤ 1.5.
     let p = [
@@ -170,7 +170,7 @@ fn volumes_agree_with_monte_carlo() {
     assert!((mc - d.volume).abs() <= sig, "{mc} ± {sig} vs {}", d.volume);
 
     let r = analyse(&example("cylinder_g2.json"), false).unwrap();
-    let d0 = r.d0.unwrap();
+    let d0 = r.motion_polytope.unwrap();
     assert_eq!(d0.dim, 4);
     // Cylinder D0 in its own 4 coordinates (fx, fy, mx, my rows of G): raw 4-D twins.
     let g: Vec<Vec<f64>> = (0..5)
@@ -188,7 +188,7 @@ fn volumes_agree_with_monte_carlo() {
         .collect();
     let raw = serde_json::json!({"wrenches": g, "stiffness": 1.0, "preload": [1,1,1,1,1]});
     let r4 = analyse(&serde_json::from_value(raw).unwrap(), false).unwrap();
-    let v4 = r4.d0.unwrap();
+    let v4 = r4.motion_polytope.unwrap();
     assert!(
         close(v4.volume, d0.volume, 1e-9),
         "{} vs {}",
@@ -285,7 +285,7 @@ fn clipped_area(r: &fixel_host::elastic::analysis::Report, axes: [usize; 2]) -> 
 fn cylinder_alp_slice_two_ways_and_independent_of_z() {
     // §4.5: K = I, λ0 = 1, λ̄ = 4, loads in (fx, fy) at zero moment.
     let r2 = analyse(&example("cylinder_g2.json"), false).unwrap();
-    let s2 = r2.alp_slice.clone().unwrap();
+    let s2 = r2.load_slice.clone().unwrap();
     let area = s2.area.unwrap();
     assert!(
         close(area, clipped_area(&r2, [0, 1]), 1e-9),
@@ -313,14 +313,14 @@ fn cylinder_alp_slice_two_ways_and_independent_of_z() {
         c.p[2] *= 0.5;
     }
     let r1 = analyse(&inp, false).unwrap();
-    let s1 = r1.alp_slice.unwrap();
+    let s1 = r1.load_slice.unwrap();
     assert!(close(s1.area.unwrap(), area, 1e-10));
     assert_eq!(s1.vertices.len(), s2.vertices.len());
     // But the 4-D ALP volume scales with z² per moment row: s⁻²… F ⊂ R^4 has
     // moment coordinates scaled by s, so vol F(z/2) = vol F(z) / 4.
     assert!(close(
-        r1.alp.unwrap().volume * 4.0,
-        r2.alp.unwrap().volume,
+        r1.load_polytope.unwrap().volume * 4.0,
+        r2.load_polytope.unwrap().volume,
         1e-9
     ));
 }
@@ -329,7 +329,7 @@ fn cylinder_alp_slice_two_ways_and_independent_of_z() {
 fn capacity_equals_the_slice_boundary_along_each_direction() {
     // t*(u) from the closed form must be where the ray t·u leaves the slice polygon.
     let r = analyse(&example("cylinder_g2.json"), false).unwrap();
-    let s = r.alp_slice.unwrap();
+    let s = r.load_slice.unwrap();
     let n = s.vertices.len();
     for c in r
         .load_capacity
@@ -380,13 +380,13 @@ fn invariances_of_the_report() {
         assert!(close(*a, b, 1e-12));
     }
     assert!(close(
-        base.alp.unwrap().volume,
-        r.alp.unwrap().volume,
+        base.load_polytope.unwrap().volume,
+        r.load_polytope.unwrap().volume,
         1e-10
     ));
     assert!(close(
-        base.d0.unwrap().volume / 27.0,
-        r.d0.unwrap().volume,
+        base.motion_polytope.unwrap().volume / 27.0,
+        r.motion_polytope.unwrap().volume,
         1e-10
     ));
     assert!(close(
@@ -406,8 +406,8 @@ fn invariances_of_the_report() {
         assert!(close(fb[i], fp[j], 1e-12));
     }
     assert!(close(
-        b.alp_slice.unwrap().area.unwrap(),
-        p.alp_slice.unwrap().area.unwrap(),
+        b.load_slice.unwrap().area.unwrap(),
+        p.load_slice.unwrap().area.unwrap(),
         1e-12
     ));
 }

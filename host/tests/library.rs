@@ -145,11 +145,18 @@ fn deform_jaw_pair_on_a_meshed_block() {
     )
     .expect("solved");
     // The jaws sit on mesh nodes, so σ0 is their distance exactly.
-    assert!((s.data.sigma0 - 4.0).abs() < 1e-12, "{}", s.data.sigma0);
-    assert!(s.data.k > 0.0);
-    assert!(s.exact.sigma > 0.0 && s.exact.sigma <= s.data.sigma0);
+    assert!(
+        (s.data.rest_separation - 4.0).abs() < 1e-12,
+        "{}",
+        s.data.rest_separation
+    );
+    assert!(s.data.stiffness > 0.0);
+    assert!(s.exact.sigma > 0.0 && s.exact.sigma <= s.data.rest_separation);
     // Q(σ) = min(U_A, U_L).
-    assert!((s.exact.quality - s.exact.u_a.min(s.exact.u_l)).abs() <= 1e-12 * s.exact.u_l.abs());
+    assert!(
+        (s.exact.quality - s.exact.escape_energy.min(s.exact.limit_energy)).abs()
+            <= 1e-12 * s.exact.limit_energy.abs()
+    );
 }
 
 #[test]

@@ -179,20 +179,20 @@ fn dfs_with_full_branching_agrees_with_exhaustive_search() {
     // Vary the tolerance so that some bounds admit fixtures and some do not:
     // r0 is the violation ratio with no supports.
     let r0 = p2
-        .u0
+        .free_deflection
         .iter()
-        .zip(p2.tol.iter())
+        .zip(p2.tolerance.iter())
         .fold(0.0f64, |m, (u, t)| m.max(u.abs() / t));
     for scale in [0.002, 0.01, 0.05, 0.2, 0.5, 1.01].map(|x| x * r0) {
         let mut p = Phase2 {
             sites: p2.sites.clone(),
-            u0: p2.u0.clone(),
-            c: p2.c.clone(),
-            tol: p2.tol.iter().map(|t| t * scale).collect(),
+            free_deflection: p2.free_deflection.clone(),
+            compliance: p2.compliance.clone(),
+            tolerance: p2.tolerance.iter().map(|t| t * scale).collect(),
             jaw_nodes: p2.jaw_nodes.clone(),
-            xy: p2.xy.clone(),
+            positions: p2.positions.clone(),
         };
-        p.tol.shrink_to_fit();
+        p.tolerance.shrink_to_fit();
         for max in 0..=3 {
             let ex = exhaustive(&p, max);
             let opts = SearchOpts {
@@ -216,7 +216,10 @@ fn dfs_with_full_branching_agrees_with_exhaustive_search() {
                 found_any = true;
                 assert!(set.len() <= max);
                 let ok = if set.is_empty() {
-                    p.u0.iter().zip(p.tol.iter()).all(|(u, t)| u.abs() <= *t)
+                    p.free_deflection
+                        .iter()
+                        .zip(p.tolerance.iter())
+                        .all(|(u, t)| u.abs() <= *t)
                 } else {
                     p.evaluate(set, false).unwrap().ok()
                 };

@@ -415,7 +415,7 @@ fn warnings(c: &Checked) -> Vec<String> {
         Verdict::Escapes => w.push("no deform closure: U_A = 0 at every separation (not a strict local minimum, or no compression)".into()),
         Verdict::MeshDependent => w.push(format!(
             "no deform closure: the barrier U_A {:.3e} falls to {:.3e} when the element size is halved (a property of the mesh, not of the part)",
-            s.exact.u_a,
+            s.exact.escape_energy,
             c.refinement.map_or(0.0, |r| r.u_a)
         )),
         Verdict::Unrefined => w.push(
@@ -443,7 +443,7 @@ fn per_pair(s: &Solved) -> PerPairOut {
     let secs = t.elapsed().as_secs_f64();
     let mut worst = 0.0f64;
     let mut solves = 0;
-    for (v, (&kv, &mk)) in k.iter().zip(&m.k).enumerate() {
+    for (v, (&kv, &mk)) in k.iter().zip(&m.stiffness).enumerate() {
         if m.valid[v] {
             worst = worst.max((kv - mk).abs() / mk);
             if v / p < v % p {
@@ -476,20 +476,20 @@ fn converge(
         let mesh = load_mesh(&args.part, Some(h), pin_pts)?.mesh;
         let nodes = mesh.nodes.len();
         let sl = solve(mesh, material, args, Some(jaws), None, true)?.solved;
-        let ulm = 0.5 * sl.data.k * sl.data.c_l * sl.data.c_l;
+        let ulm = 0.5 * sl.data.stiffness * sl.data.limit_compression * sl.data.limit_compression;
         let rel = |a: f64, b: f64| ((a - b) / b).abs();
         let prev = out.last();
         out.push(LevelOut {
             size: h,
             nodes,
-            stiffness: sl.data.k,
-            s_max: sl.data.s_max,
+            stiffness: sl.data.stiffness,
+            s_max: sl.data.strain_per_compression,
             u_l_max: ulm,
             sigma_opt: sl.exact.sigma,
             quality: sl.exact.quality,
-            u_a: sl.exact.u_a,
+            u_a: sl.exact.escape_energy,
             sigma_opt_change: prev.map(|q| rel(sl.exact.sigma, q.sigma_opt)),
-            stiffness_change: prev.map(|q| rel(sl.data.k, q.stiffness)),
+            stiffness_change: prev.map(|q| rel(sl.data.stiffness, q.stiffness)),
             u_l_change: prev.map(|q| rel(ulm, q.u_l_max)),
         });
     }
@@ -502,7 +502,7 @@ fn report(args: &Args, c: &Checked, at_list: &[f64]) -> Report {
     let s = &c.solved;
     let (m, d) = (&s.model, &s.data);
     let p = m.p();
-    let (i, j) = (d.v / p, d.v % p);
+    let (i, j) = (d.pair / p, d.pair % p);
     let (samp, delta, bound, tight) = m.optimum_sampled(d, args.samples.max(2) + 1);
     let (lo, _) = m.t_range(d);
     Report {
@@ -517,14 +517,14 @@ fn report(args: &Args, c: &Checked, at_list: &[f64]) -> Report {
             GraphArg::Four => "four",
         },
         refinement: c.refinement,
-        sigma0: d.sigma0,
-        stiffness: d.k,
+        sigma0: d.rest_separation,
+        stiffness: d.stiffness,
         sigma_opt: s.exact.sigma,
         quality: s.exact.quality,
-        u_a: s.exact.u_a,
-        u_l: s.exact.u_l,
+        u_a: s.exact.escape_energy,
+        u_l: s.exact.limit_energy,
         sigma_l: m.to_sigma(lo),
-        s_max: d.s_max,
+        s_max: d.strain_per_compression,
         pair: PairOut {
             nodes: [m.perim[i], m.perim[j]],
             points: [m.pos(i), m.pos(j)],
@@ -581,7 +581,7 @@ fn write_outputs(args: &Args, s: &Solved, r: &Report, name: &str) -> Result<(), 
     }
     if let Some(f) = &args.plot {
         let c = m.curve(d, args.curve.max(200));
-        std::fs::write(f, plot_svg(&c, s.exact.sigma, d.sigma0)).map_err(io)?;
+        std::fs::write(f, plot_svg(&c, s.exact.sigma, d.rest_separation)).map_err(io)?;
     }
     if let Some(f) = &args.vtu {
         std::fs::write(f, vtu(m, d, s.exact.sigma)).map_err(io)?;
@@ -644,7 +644,7 @@ pub fn human(r: &Report, name: &str) -> String {
     for a in &r.at {
         s += &format!(
             "  at sigma {:.6}: U_A {:.6} U_L {:.6} Q {:.6}\n",
-            a.sigma, a.u_a, a.u_l, a.q
+            a.sigma, a.escape_energy, a.limit_energy, a.quality
         );
     }
     if let Some(pp) = &r.per_pair {
@@ -687,7 +687,7 @@ fn verdict_text(v: Verdict) -> &'static str {
 }
 
 fn deformed(m: &Model, d: &PairData, sigma: f64) -> (Vec<f64>, f64) {
-    let c = (m.s0(d.v) - m.to_t(sigma)).max(0.0);
+    let c = (m.s0(d.pair) - m.to_t(sigma)).max(0.0);
     (d.u_unit.iter().map(|u| u * c).collect(), c)
 }
 
@@ -729,7 +729,7 @@ pub fn mesh_svg(m: &Model, d: &PairData, sigma: f64) -> String {
     tri_path(&|_, _| 0.0, "#bbbbbb", 0.5);
     tri_path(&|n, c| u[2 * n + c], "#1f5fbf", 0.6);
     let p = m.p();
-    let (i, j) = (d.v / p, d.v % p);
+    let (i, j) = (d.pair / p, d.pair % p);
     let (a, b) = (m.perim[i], m.perim[j]);
     let pa = [nodes[a][0] + u[2 * a], nodes[a][1] + u[2 * a + 1]];
     let pb = [nodes[b][0] + u[2 * b], nodes[b][1] + u[2 * b + 1]];
@@ -759,7 +759,7 @@ pub fn mesh_svg(m: &Model, d: &PairData, sigma: f64) -> String {
     let _ = writeln!(
         s,
         "<text x=\"10\" y=\"20\" font-family=\"sans-serif\" font-size=\"14\">deformed at σ* = {sigma:.4} (σ0 = {:.4}); grey: undeformed</text>",
-        d.sigma0
+        d.rest_separation
     );
     s.finish()
 }
@@ -774,7 +774,7 @@ pub fn plot_svg(c: &[AtSigma], sigma_opt: f64, sigma0: f64) -> String {
     );
     let ymax = c
         .iter()
-        .flat_map(|a| [a.u_a, a.u_l])
+        .flat_map(|a| [a.escape_energy, a.limit_energy])
         .filter(|y| y.is_finite())
         .fold(0.0f64, f64::max)
         .max(1e-300)
@@ -799,9 +799,9 @@ pub fn plot_svg(c: &[AtSigma], sigma_opt: f64, sigma0: f64) -> String {
             .iter()
             .map(|a| {
                 let y = match k {
-                    0 => a.u_a,
-                    1 => a.u_l,
-                    _ => a.q,
+                    0 => a.escape_energy,
+                    1 => a.limit_energy,
+                    _ => a.quality,
                 };
                 format!(
                     "{:.2},{:.2}",

@@ -52,7 +52,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let r = analyse(&input, args.opts.normalize).map_err(|e| CliError::from(e).at(&place))?;
     if let Some(path) = &args.svg {
         let s = r
-            .alp_slice
+            .load_slice
             .as_ref()
             .filter(|s| s.axes.len() == 2)
             .ok_or_else(|| {
@@ -100,21 +100,21 @@ pub fn human(r: &Report, name: &str) -> String {
             c.limiting_contact.map_or("-".into(), |x| x.to_string())
         );
     }
-    if let Some(d) = &r.d0 {
+    if let Some(d) = &r.motion_polytope {
         s += &format!(
             "  D0: {} vertices, volume {:.6}\n",
             d.vertices.len(),
             d.volume
         );
     }
-    if let Some(f) = &r.alp {
+    if let Some(f) = &r.load_polytope {
         s += &format!(
             "  ALP: {} vertices, volume {:.6}\n",
             f.vertices.len(),
             f.volume
         );
     }
-    if let Some(sl) = &r.alp_slice {
+    if let Some(sl) = &r.load_slice {
         s += &format!(
             "  ALP slice: {} vertices, {}\n",
             sl.vertices.len(),

@@ -22,8 +22,8 @@ impl Model {
     #[inline]
     pub fn s0(&self, v: usize) -> f64 {
         match self.opts.kind {
-            Kind::Contracting => self.sigma0[v],
-            Kind::Expanding => -self.sigma0[v],
+            Kind::Contracting => self.rest_separation[v],
+            Kind::Expanding => -self.rest_separation[v],
         }
     }
 
@@ -31,7 +31,7 @@ impl Model {
     #[inline]
     pub fn energy_t(&self, v: usize, t: f64) -> f64 {
         let c = (self.s0(v) - t).max(0.0);
-        0.5 * self.k[v] * c * c
+        0.5 * self.stiffness[v] * c * c
     }
 
     /// Vertex energy at separation σ.
@@ -159,7 +159,7 @@ impl Model {
         let n = self.valid.len();
         ws.reset(n);
         let line = |v: usize| {
-            let b = self.k[v].sqrt();
+            let b = self.stiffness[v].sqrt();
             (b * self.s0(v), b)
         };
         // key at t+: released (s0 <= t) → minimal

@@ -47,8 +47,8 @@ impl Solved {
     pub fn jaw_points(&self) -> [P2; 2] {
         let p = self.model.p();
         [
-            self.model.pos(self.data.v / p),
-            self.model.pos(self.data.v % p),
+            self.model.pos(self.data.pair / p),
+            self.model.pos(self.data.pair % p),
         ]
     }
 }
@@ -136,12 +136,12 @@ pub enum Verdict {
 pub fn refine(solved: &Solved, fine: Mesh, size: Option<f64>) -> Result<Refined, DeformError> {
     let m = &solved.model;
     let p = m.p();
-    let (i, j) = (solved.data.v / p, solved.data.v % p);
+    let (i, j) = (solved.data.pair / p, solved.data.pair % p);
     let (a, b) = (m.pos(i), m.pos(j));
     let (fm, _) = Model::new(fine, m.material, m.opts)?;
     let v = fm.nearest_perimeter(a) * fm.p() + fm.nearest_perimeter(b);
     let u_a = fm.u_a_t(v, fm.to_t(solved.exact.sigma));
-    let coarse = solved.exact.u_a;
+    let coarse = solved.exact.escape_energy;
     Ok(Refined {
         size,
         nodes: fm.mesh.nodes.len(),

@@ -126,11 +126,11 @@ pub struct Model {
     /// Pad load weights of each perimeter index: (perimeter index, weight), Σ = 1.
     pub pads: Vec<Vec<(usize, f64)>>,
     /// Perimeter compliance C_pp (2p × 2p, row-major; DOF 2a + c of perimeter index a).
-    pub comp: Vec<f64>,
+    pub compliance: Vec<f64>,
     /// Pair table: undeformed distance σ0 of ordered pair v = i·p + j.
-    pub sigma0: Vec<f64>,
+    pub rest_separation: Vec<f64>,
     /// Pair table: effective stiffness k_v (0 where invalid).
-    pub k: Vec<f64>,
+    pub stiffness: Vec<f64>,
     /// Pair table: admissible pairs.
     pub valid: Vec<bool>,
     /// Strain (per unit load) of the elements touching the perimeter, for each
@@ -168,16 +168,16 @@ pub fn cpu_seconds() -> f64 {
 /// Per-pair analysis data (a start pair v0).
 #[derive(Debug, Clone)]
 pub struct PairData {
-    /// Vertex index v0 = i·p + j.
-    pub v: usize,
+    /// The pair's vertex index v0 = i·p + j.
+    pub pair: usize,
     /// Undeformed distance σ0.
-    pub sigma0: f64,
+    pub rest_separation: f64,
     /// Effective stiffness k.
-    pub k: f64,
-    /// Largest absolute principal strain per unit compression.
-    pub s_max: f64,
+    pub stiffness: f64,
+    /// Largest absolute principal strain per unit compression, s_max.
+    pub strain_per_compression: f64,
     /// Compression at the elastic limit c_L = e_L / s_max.
-    pub c_l: f64,
+    pub limit_compression: f64,
     /// Full displacement per unit compression (at σ: (σ0 − σ)·u for contracting,
     /// (σ − σ0)·u for expanding).
     pub u_unit: Vec<f64>,
@@ -190,12 +190,15 @@ pub struct PairData {
 pub struct AtSigma {
     /// Separation σ.
     pub sigma: f64,
-    /// U_A(σ).
-    pub u_a: f64,
-    /// U_L(σ).
-    pub u_l: f64,
-    /// Q(σ) = min(U_A, U_L).
-    pub q: f64,
+    /// The escape energy U_A(σ): the least work that frees the part.
+    #[serde(rename = "u_a")]
+    pub escape_energy: f64,
+    /// The energy margin to the elastic limit, U_L(σ).
+    #[serde(rename = "u_l")]
+    pub limit_energy: f64,
+    /// The quality Q(σ) = min(U_A, U_L).
+    #[serde(rename = "q")]
+    pub quality: f64,
 }
 
 /// An optimum over σ.
@@ -205,10 +208,12 @@ pub struct Optimum {
     pub sigma: f64,
     /// Q(σ*).
     pub quality: f64,
-    /// U_A(σ*).
-    pub u_a: f64,
-    /// U_L(σ*).
-    pub u_l: f64,
+    /// The escape energy U_A(σ*).
+    #[serde(rename = "u_a")]
+    pub escape_energy: f64,
+    /// The energy margin to the elastic limit, U_L(σ*).
+    #[serde(rename = "u_l")]
+    pub limit_energy: f64,
     /// Number of pieces (exact sweep) or samples.
     pub evaluations: usize,
 }
@@ -404,9 +409,9 @@ impl Model {
             loop_of,
             loops,
             pads: Vec::new(),
-            comp: Vec::new(),
-            sigma0: Vec::new(),
-            k: Vec::new(),
+            compliance: Vec::new(),
+            rest_separation: Vec::new(),
+            stiffness: Vec::new(),
             valid: Vec::new(),
             ring_strain: Vec::new(),
             pad_elems: Vec::new(),
@@ -418,7 +423,7 @@ impl Model {
         let t1 = std::time::Instant::now();
         let c1 = cpu_seconds();
         let (comp, ring_strain, pad_elems) = m.perimeter_compliance();
-        m.comp = comp;
+        m.compliance = comp;
         m.ring_strain = ring_strain;
         m.pad_elems = pad_elems;
         times.compliance = t1.elapsed().as_secs_f64();
@@ -590,7 +595,7 @@ impl Model {
                 for (q, &r) in rows.iter().enumerate() {
                     if r != usize::MAX {
                         let u = y[(r, k)];
-                        for (sr, br) in s.iter_mut().zip(&el.b) {
+                        for (sr, br) in s.iter_mut().zip(&el.strain_displacement) {
                             *sr += br[q] * u;
                         }
                     }
@@ -727,8 +732,8 @@ impl Model {
                 }
             }
         }
-        self.sigma0 = sigma0;
-        self.k = k;
+        self.rest_separation = sigma0;
+        self.stiffness = k;
         self.valid = valid;
     }
 

@@ -25,7 +25,7 @@ impl Model {
                     s[q] += val * r[q];
                 }
             }
-            best = best.max(self.k[v] * max_abs_principal(s));
+            best = best.max(self.stiffness[v] * max_abs_principal(s));
         }
         best
     }
@@ -89,7 +89,7 @@ impl Model {
                 }
                 let ua = b[v] - self.energy_t(v, tb);
                 let c = s0 - tb.min(s0);
-                let ul = 0.5 * self.k[v] * (c_ub[x] * c_ub[x] - c * c);
+                let ul = 0.5 * self.stiffness[v] * (c_ub[x] * c_ub[x] - c * c);
                 let h = ua.min(ul);
                 if h > ub[x] {
                     ub[x] = h;
@@ -122,11 +122,11 @@ impl Model {
                 // U_L, and the σ range, can only grow, so its optimum bounds the
                 // pair's Q without the FEM solve for s_max
                 let bound = PairData {
-                    v,
-                    sigma0: self.sigma0[v],
-                    k: self.k[v],
-                    s_max: e_l / c_ub[x],
-                    c_l: c_ub[x],
+                    pair: v,
+                    rest_separation: self.rest_separation[v],
+                    stiffness: self.stiffness[v],
+                    strain_per_compression: e_l / c_ub[x],
+                    limit_compression: c_ub[x],
                     u_unit: Vec::new(),
                     s_max_element: 0,
                 };
@@ -171,35 +171,40 @@ impl Model {
 
     /// U_L at internal t for pair data d.
     pub fn u_l_t(&self, d: &PairData, t: f64) -> f64 {
-        let c = self.s0(d.v) - t;
-        if c < -1e-300 || c > d.c_l {
+        let c = self.s0(d.pair) - t;
+        if c < -1e-300 || c > d.limit_compression {
             // beyond σ0 U_L is taken at the undeformed state; below σ_L it is 0
-            if c > d.c_l {
+            if c > d.limit_compression {
                 return 0.0;
             }
-            return 0.5 * d.k * d.c_l * d.c_l;
+            return 0.5 * d.stiffness * d.limit_compression * d.limit_compression;
         }
-        0.5 * d.k * (d.c_l * d.c_l - c * c)
+        0.5 * d.stiffness * (d.limit_compression * d.limit_compression - c * c)
     }
 
     /// U_A, U_L and Q at separation σ for pair d.
     pub fn at(&self, d: &PairData, sigma: f64) -> AtSigma {
         let t = self.to_t(sigma);
-        let c = self.s0(d.v) - t;
-        let u_a = self.u_a_t(d.v, t);
+        let c = self.s0(d.pair) - t;
+        let u_a = self.u_a_t(d.pair, t);
         let u_l = self.u_l_t(d, t);
-        let q = if c < 0.0 || c > d.c_l {
+        let q = if c < 0.0 || c > d.limit_compression {
             0.0
         } else {
             u_a.min(u_l)
         };
-        AtSigma { sigma, u_a, u_l, q }
+        AtSigma {
+            sigma,
+            escape_energy: u_a,
+            limit_energy: u_l,
+            quality: q,
+        }
     }
 
     /// The internal t range [t_lo, t_hi] over which Q is maximized for pair d.
     pub fn t_range(&self, d: &PairData) -> (f64, f64) {
-        let hi = self.s0(d.v);
-        let mut lo = hi - d.c_l;
+        let hi = self.s0(d.pair);
+        let mut lo = hi - d.limit_compression;
         if self.opts.kind == Kind::Contracting {
             lo = lo.max(0.0);
         }
@@ -228,29 +233,29 @@ impl Model {
             .iter()
             .copied()
             .fold(None::<AtSigma>, |b, x| match b {
-                Some(b) if b.q >= x.q => Some(b),
+                Some(b) if b.quality >= x.quality => Some(b),
                 _ => Some(x),
             })
             .unwrap_or(AtSigma {
                 sigma: self.to_sigma(hi),
-                u_a: 0.0,
-                u_l: 0.0,
-                q: 0.0,
+                escape_energy: 0.0,
+                limit_energy: 0.0,
+                quality: 0.0,
             });
         let (mut lp, mut lt) = (0.0f64, 0.0f64);
         for v in 0..self.valid.len() {
             if self.valid[v] {
-                lp = lp.max(self.sigma0[v] * self.k[v]);
-                lt = lt.max(self.k[v] * (self.s0(v) - lo).max(0.0));
+                lp = lp.max(self.rest_separation[v] * self.stiffness[v]);
+                lt = lt.max(self.stiffness[v] * (self.s0(v) - lo).max(0.0));
             }
         }
-        let lt = lt.max(d.k * d.c_l);
+        let lt = lt.max(d.stiffness * d.limit_compression);
         (
             Optimum {
                 sigma: best.sigma,
-                quality: best.q,
-                u_a: best.u_a,
-                u_l: best.u_l,
+                quality: best.quality,
+                escape_energy: best.escape_energy,
+                limit_energy: best.limit_energy,
                 evaluations: n,
             },
             delta,
@@ -263,10 +268,10 @@ impl Model {
     /// piecewise-quadratic pieces of U_A (ALGORITHMS.md §6.7, §8.1.3).
     pub fn optimum_exact(&self, d: &PairData) -> Optimum {
         let (lo, hi) = self.t_range(d);
-        let v0 = d.v;
-        let b0 = self.k[v0].sqrt();
+        let v0 = d.pair;
+        let b0 = self.stiffness[v0].sqrt();
         let a0 = b0 * self.s0(v0);
-        let kc = d.k * d.c_l * d.c_l;
+        let kc = d.stiffness * d.limit_compression * d.limit_compression;
         let q_at = |t: f64, line: (f64, f64), local: bool| -> (f64, f64, f64) {
             let g = (line.0 - line.1 * t).max(0.0);
             let g0 = (a0 - b0 * t).max(0.0);
@@ -276,14 +281,14 @@ impl Model {
                 0.0
             };
             let c = self.s0(v0) - t;
-            let ul = (0.5 * (kc - d.k * c * c)).max(0.0);
+            let ul = (0.5 * (kc - d.stiffness * c * c)).max(0.0);
             (ua.min(ul), ua, ul)
         };
         let mut best = Optimum {
             sigma: self.to_sigma(hi),
             quality: 0.0,
-            u_a: 0.0,
-            u_l: self.u_l_t(d, hi),
+            escape_energy: 0.0,
+            limit_energy: self.u_l_t(d, hi),
             evaluations: 0,
         };
         let mut t = lo;
@@ -309,8 +314,8 @@ impl Model {
                     best = Optimum {
                         sigma: self.to_sigma(tn),
                         quality: ul,
-                        u_a: f64::INFINITY,
-                        u_l: ul,
+                        escape_energy: f64::INFINITY,
+                        limit_energy: ul,
                         evaluations: 0,
                     };
                 }
@@ -320,7 +325,7 @@ impl Model {
             let (a, b) = step.line;
             let cross_after = |w: usize, rising: bool| -> Option<f64> {
                 // when does line w cross the critical line after t, in the bad direction?
-                let bw = self.k[w].sqrt();
+                let bw = self.stiffness[w].sqrt();
                 let aw = bw * self.s0(w);
                 let db = bw - b;
                 if rising && db >= 0.0 || !rising && db <= 0.0 {
@@ -352,7 +357,7 @@ impl Model {
             }
             for &w in &nbr {
                 // local-minimum status of v0 changes where a neighbour crosses line 0
-                let bw = self.k[w].sqrt();
+                let bw = self.stiffness[w].sqrt();
                 let aw = bw * self.s0(w);
                 if (bw - b0).abs() > 0.0 {
                     let x = (aw - a0) / (bw - b0);
@@ -375,7 +380,7 @@ impl Model {
                 cands.push((ks * (a / b) - k0 * (a0 / b0)) / (ks - k0));
             }
             if b > 0.0 {
-                cands.push((a - (k0).sqrt() * d.c_l) / b);
+                cands.push((a - (k0).sqrt() * d.limit_compression) / b);
             }
             for &c in &cands {
                 if c >= t && c <= tn {
@@ -384,8 +389,8 @@ impl Model {
                         best = Optimum {
                             sigma: self.to_sigma(c),
                             quality: q,
-                            u_a: ua,
-                            u_l: ul,
+                            escape_energy: ua,
+                            limit_energy: ul,
                             evaluations: 0,
                         };
                     }

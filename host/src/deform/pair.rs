@@ -31,7 +31,7 @@ impl Model {
         for &(a, ca, va) in &b {
             let row = (2 * a + ca) * np;
             for &(bb, cb, vb) in &b {
-                s += va * vb * self.comp[row + 2 * bb + cb];
+                s += va * vb * self.compliance[row + 2 * bb + cb];
             }
         }
         s
@@ -86,7 +86,7 @@ impl Model {
         let (i, j) = (v / p, v % p);
         let f = self.pair_load_full(i, j);
         let mut u = self.factor.solve(&f);
-        let k = self.k[v];
+        let k = self.stiffness[v];
         // b_ij pushes the jaws apart (force −e at i, +e at j); unit compression
         // is force k along −b_ij for squeezing jaws, along b_ij for spreading
         // ones, so the jaws move 1 towards (away from) each other
@@ -111,11 +111,11 @@ impl Model {
             }
         }
         Ok(PairData {
-            v,
-            sigma0: self.sigma0[v],
-            k,
-            s_max,
-            c_l: self.elastic_limit / s_max,
+            pair: v,
+            rest_separation: self.rest_separation[v],
+            stiffness: k,
+            strain_per_compression: s_max,
+            limit_compression: self.elastic_limit / s_max,
             u_unit: u,
             s_max_element: arg,
         })

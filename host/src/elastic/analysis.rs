@@ -232,14 +232,20 @@ pub struct Report {
     pub load_capacity: Vec<CapacityOut>,
     /// Radius of the largest load ball in F0 ∩ F1.
     pub inscribed_radius: f64,
-    /// D0 (32): vertices, facets, r-dimensional volume.
-    pub d0: Option<PolytopeOut>,
-    /// D0 ∩ D1 (33) when force limits are given.
-    pub d: Option<PolytopeOut>,
+    /// The tolerable-motion polytope D0 (32): vertices, facets,
+    /// r-dimensional volume.
+    #[serde(rename = "d0")]
+    pub motion_polytope: Option<PolytopeOut>,
+    /// D = D0 ∩ D1 (33), the tolerable motions within the force limits, when
+    /// they are given.
+    #[serde(rename = "d")]
+    pub limited_motion_polytope: Option<PolytopeOut>,
     /// The allowable-load polytope F0 ∩ F1 (37–38).
-    pub alp: Option<PolytopeOut>,
+    #[serde(rename = "alp")]
+    pub load_polytope: Option<PolytopeOut>,
     /// The requested slice of F0 ∩ F1.
-    pub alp_slice: Option<SliceOut>,
+    #[serde(rename = "alp_slice")]
+    pub load_slice: Option<SliceOut>,
     /// Anything the user should know.
     pub warnings: Vec<String>,
 }
@@ -397,10 +403,10 @@ pub fn analyse(input: &ElasticIn, normalize: bool) -> Result<Report, ElasticErro
         allowable_load: load.as_ref().map(|l| l.member),
         load_capacity,
         inscribed_radius: env.inscribed_radius(),
-        d0,
-        d,
-        alp,
-        alp_slice,
+        motion_polytope: d0,
+        limited_motion_polytope: d,
+        load_polytope: alp,
+        load_slice: alp_slice,
         warnings,
     })
 }

@@ -54,8 +54,8 @@ pub enum Role {
 /// The design problem.
 #[derive(Clone, Debug)]
 pub struct Problem {
-    /// One wrench per candidate site (frictionless contacts).
-    pub g: HostWrenches,
+    /// The wrench matrix G: one wrench per candidate site (frictionless contacts).
+    pub wrenches: HostWrenches,
     /// Roles of the candidates.
     pub roles: Vec<Role>,
     /// Stiffness of each candidate.
@@ -291,7 +291,7 @@ fn trace(e: &HostElastic) -> f64 {
 
 /// Designs a fixture, or says why none exists.
 pub fn design(p: &Problem) -> Result<Design, String> {
-    let g = &p.g;
+    let g = &p.wrenches;
     let n = g.dim();
     let m = g.len();
     let pool: Vec<usize> = (0..m)
@@ -364,7 +364,7 @@ fn finish(
     feasible: Vec<usize>,
     inner: Vec<f64>,
 ) -> Result<Design, String> {
-    let g = &p.g;
+    let g = &p.wrenches;
     let n = g.dim();
     let mut fixture = loc.clone();
     fixture.push(clamp);
@@ -629,7 +629,7 @@ pub fn problem(input: &DesignIn, normalize: bool) -> Result<Problem, ElasticErro
         }
     }
     Ok(Problem {
-        g,
+        wrenches: g,
         roles: input.candidates.iter().map(|c| c.role).collect(),
         stiffness,
         clamp_force,

@@ -37,8 +37,8 @@ pub struct Element {
     pub nodes: [usize; 3],
     /// Area.
     pub area: f64,
-    /// B, row-major 3 × 6: ε = (εxx, εyy, γxy) = B u_e.
-    pub b: [[f64; 6]; 3],
+    /// The strain-displacement matrix B, row-major 3 × 6: ε = (εxx, εyy, γxy) = B u_e.
+    pub strain_displacement: [[f64; 6]; 3],
 }
 
 /// The CST model of a mesh.
@@ -49,7 +49,7 @@ pub struct Fem {
     /// Elements.
     pub elements: Vec<Element>,
     /// Plane-stress elasticity matrix D (3 × 3).
-    pub d: [[f64; 3]; 3],
+    pub elasticity: [[f64; 3]; 3],
     /// Thickness.
     pub thickness: f64,
 }
@@ -86,14 +86,14 @@ impl Fem {
                 Element {
                     nodes: t,
                     area: 0.5 * a2,
-                    b,
+                    strain_displacement: b,
                 }
             })
             .collect();
         Fem {
             nodes: mesh.nodes.clone(),
             elements,
-            d: plane_stress(mat.youngs_modulus, mat.poisson_ratio),
+            elasticity: plane_stress(mat.youngs_modulus, mat.poisson_ratio),
             thickness: mat.thickness(),
         }
     }
@@ -106,11 +106,19 @@ impl Fem {
     /// The 6 × 6 element stiffness t·A·BᵀDB.
     pub fn element_stiffness(&self, e: &Element) -> [[f64; 6]; 6] {
         let db: [[f64; 6]; 3] = std::array::from_fn(|r| {
-            std::array::from_fn(|c| (0..3).map(|k| self.d[r][k] * e.b[k][c]).sum())
+            std::array::from_fn(|c| {
+                (0..3)
+                    .map(|k| self.elasticity[r][k] * e.strain_displacement[k][c])
+                    .sum()
+            })
         });
         let s = self.thickness * e.area;
         std::array::from_fn(|r| {
-            std::array::from_fn(|c| s * (0..3).map(|q| e.b[q][r] * db[q][c]).sum::<f64>())
+            std::array::from_fn(|c| {
+                s * (0..3)
+                    .map(|q| e.strain_displacement[q][r] * db[q][c])
+                    .sum::<f64>()
+            })
         })
     }
 
@@ -151,7 +159,7 @@ impl Fem {
         let d = Self::element_dofs(e);
         let mut s = [0.0; 3];
         for (r, sr) in s.iter_mut().enumerate() {
-            *sr = (0..6).map(|c| e.b[r][c] * u[d[c]]).sum();
+            *sr = (0..6).map(|c| e.strain_displacement[r][c] * u[d[c]]).sum();
         }
         s
     }
@@ -168,7 +176,7 @@ impl Fem {
             .map(|s| {
                 let mut o = [0.0; 3];
                 for (r, or) in o.iter_mut().enumerate() {
-                    *or = (0..3).map(|k| self.d[r][k] * s[k]).sum();
+                    *or = (0..3).map(|k| self.elasticity[r][k] * s[k]).sum();
                 }
                 o
             })

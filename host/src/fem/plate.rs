@@ -36,8 +36,8 @@ pub struct Plate {
     pub tri_edges: Vec<[usize; 3]>,
     /// Flexural rigidity D₀ = E t³ / (12 (1 − ν²)).
     pub rigidity: f64,
-    /// Poisson ratio.
-    pub nu: f64,
+    /// Poisson ratio ν.
+    pub poisson_ratio: f64,
     /// Edges on the boundary (used by exactly one triangle).
     pub boundary_edge: Vec<bool>,
 }
@@ -113,7 +113,7 @@ impl Plate {
             edges,
             tri_edges,
             rigidity: e * t * t * t / (12.0 * (1.0 - nu * nu)),
-            nu,
+            poisson_ratio: nu,
             boundary_edge: count.iter().map(|c| *c == 1).collect(),
         }
     }
@@ -189,7 +189,7 @@ impl Plate {
         let h2 = l.h * l.h;
         let b: [[f64; 6]; 3] = [3, 5, 4].map(|q| std::array::from_fn(|j| 2.0 * l.coef[q][j] / h2));
         let d0 = self.rigidity;
-        let nu = self.nu;
+        let nu = self.poisson_ratio;
         let d = [
             [d0, d0 * nu, 0.0],
             [d0 * nu, d0, 0.0],

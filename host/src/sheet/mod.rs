@@ -460,17 +460,17 @@ pub fn primaries(sheet: &SheetFile) -> Result<(Vec<Concave>, Vec<Primary>), Shee
 pub struct Phase2 {
     /// Candidate site node indices.
     pub sites: Vec<usize>,
-    /// Base deflection at every node (primary jaws only).
-    pub u0: Vec<f64>,
+    /// Base deflection u0 at every node (primary jaws only).
+    pub free_deflection: Vec<f64>,
     /// Compliance C\[node\]\[site\] = w_node under a unit +z force at the site
     /// (row-major, nodes × sites).
-    pub c: Vec<f64>,
+    pub compliance: Vec<f64>,
     /// Tolerance per node.
-    pub tol: Vec<f64>,
+    pub tolerance: Vec<f64>,
     /// Jaw nodes (w = 0).
     pub jaw_nodes: Vec<usize>,
     /// Node coordinates.
-    pub xy: Vec<P2>,
+    pub positions: Vec<P2>,
 }
 
 fn nearest_node(nodes: &[P2], p: P2) -> usize {
@@ -512,7 +512,10 @@ pub fn prune(p: &Phase2, set: &[usize]) -> Vec<usize> {
         let mut trial = cur.clone();
         trial.remove(k);
         let ok = if trial.is_empty() {
-            p.u0.iter().zip(p.tol.iter()).all(|(u, t)| u.abs() <= *t)
+            p.free_deflection
+                .iter()
+                .zip(p.tolerance.iter())
+                .all(|(u, t)| u.abs() <= *t)
         } else {
             p.evaluate(&trial, false).is_some_and(|e| e.ok())
         };
@@ -614,11 +617,11 @@ impl Phase2 {
         Ok((
             Phase2 {
                 sites,
-                u0,
-                c: cm,
-                tol,
+                free_deflection: u0,
+                compliance: cm,
+                tolerance: tol,
                 jaw_nodes,
-                xy: nodes.clone(),
+                positions: nodes.clone(),
             },
             factor,
         ))
@@ -631,13 +634,13 @@ impl Phase2 {
         self.evaluate(set, true).unwrap_or_else(|| Eval {
             reactions: vec![],
             ratio: self
-                .u0
+                .free_deflection
                 .iter()
-                .zip(self.tol.iter())
+                .zip(self.tolerance.iter())
                 .fold(0.0, |m, (u, t)| m.max(u.abs() / t)),
             excess: 0.0,
             worst_node: 0,
-            u: self.u0.clone(),
+            u: self.free_deflection.clone(),
         })
     }
 
@@ -646,7 +649,9 @@ impl Phase2 {
     /// the largest |C_SS| (singular to working precision).
     fn reactions(&self, set: &[usize]) -> Option<Vec<f64>> {
         let (m, k) = (self.sites.len(), set.len());
-        let g = faer::Mat::from_fn(k, k, |a, b| self.c[self.sites[set[a]] * m + set[b]]);
+        let g = faer::Mat::from_fn(k, k, |a, b| {
+            self.compliance[self.sites[set[a]] * m + set[b]]
+        });
         let scale = (0..k)
             .flat_map(|a| (0..k).map(move |b| (a, b)))
             .fold(0.0f64, |x, (a, b)| x.max(g[(a, b)].abs()))
@@ -656,7 +661,7 @@ impl Phase2 {
         if (0..k).any(|i| !(u_diag[i].abs() > 1e-13 * scale)) {
             return None;
         }
-        let mut rhs = faer::Mat::from_fn(k, 1, |a, _| -self.u0[self.sites[set[a]]]);
+        let mut rhs = faer::Mat::from_fn(k, 1, |a, _| -self.free_deflection[self.sites[set[a]]]);
         faer::linalg::solvers::Solve::solve_in_place(&lu, rhs.as_mut());
         Some((0..k).map(|a| rhs[(a, 0)]).collect())
     }
@@ -666,7 +671,7 @@ impl Phase2 {
     pub fn evaluate(&self, set: &[usize], full: bool) -> Option<Eval> {
         let m = self.sites.len();
         let k = set.len();
-        let n = self.u0.len();
+        let n = self.free_deflection.len();
         // G = C_SS, rhs = −u0_S, solved by faer's partially pivoted LU
         // (no supports: no reactions, and nothing to factor).
         let r = if k == 0 {
@@ -683,12 +688,12 @@ impl Phase2 {
             Vec::new()
         };
         for i in 0..n {
-            let row = &self.c[i * m..(i + 1) * m];
-            let mut w = self.u0[i];
+            let row = &self.compliance[i * m..(i + 1) * m];
+            let mut w = self.free_deflection[i];
             for (a, &sa) in set.iter().enumerate() {
                 w += row[sa] * r[a];
             }
-            let ratio = w.abs() / self.tol[i];
+            let ratio = w.abs() / self.tolerance[i];
             excess += (ratio - 1.0).max(0.0);
             if ratio > worst {
                 worst = ratio;
@@ -822,15 +827,15 @@ impl<'a> Search<'a> {
                 reactions: vec![],
                 ratio: self
                     .p
-                    .u0
+                    .free_deflection
                     .iter()
-                    .zip(self.p.tol.iter())
+                    .zip(self.p.tolerance.iter())
                     .fold(0.0f64, |m, (u, t)| m.max(u.abs() / t)),
                 excess: 0.0,
-                worst_node: (0..self.p.u0.len())
+                worst_node: (0..self.p.free_deflection.len())
                     .max_by(|a, b| {
-                        (self.p.u0[*a].abs() / self.p.tol[*a])
-                            .total_cmp(&(self.p.u0[*b].abs() / self.p.tol[*b]))
+                        (self.p.free_deflection[*a].abs() / self.p.tolerance[*a])
+                            .total_cmp(&(self.p.free_deflection[*b].abs() / self.p.tolerance[*b]))
                     })
                     .unwrap_or(0),
                 u: vec![],
@@ -881,7 +886,7 @@ impl<'a> Search<'a> {
         // The site at (or nearest) the worst node goes first (§4.3), then
         // the rest by the total violation they leave.
         if let Some(e) = &here {
-            let nodes_xy = &self.p.xy;
+            let nodes_xy = &self.p.positions;
             let w = nodes_xy.get(e.worst_node).copied().unwrap_or([0.0, 0.0]);
             if let Some(pos) = (0..kids.len()).min_by(|a, b| {
                 let d = |k: usize| {
@@ -919,7 +924,11 @@ impl<'a> Search<'a> {
 /// the first valid fixture in lexicographic order of each size, or `None`.
 pub fn exhaustive(p: &Phase2, max: usize) -> Option<Vec<usize>> {
     let m = p.sites.len();
-    if p.u0.iter().zip(p.tol.iter()).all(|(u, t)| u.abs() <= *t) {
+    if p.free_deflection
+        .iter()
+        .zip(p.tolerance.iter())
+        .all(|(u, t)| u.abs() <= *t)
+    {
         return Some(vec![]);
     }
     for k in 1..=max.min(m) {
@@ -1005,7 +1014,7 @@ pub fn plan(
             let e = p2.evaluate_or_bare(&set);
             let e = if set.is_empty() {
                 Eval {
-                    u: p2.u0.clone(),
+                    u: p2.free_deflection.clone(),
                     ..e
                 }
             } else {
@@ -1083,13 +1092,13 @@ fn finish(
 ) -> Fixture {
     let nodes = &mesh.nodes;
     let u = if e.u.is_empty() {
-        p2.u0.clone()
+        p2.free_deflection.clone()
     } else {
         e.u.clone()
     };
     let max_deflection = u.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     let (mut ratio, mut at) = (0.0f64, sheet.tolerance);
-    for (w, t) in u.iter().zip(p2.tol.iter()) {
+    for (w, t) in u.iter().zip(p2.tolerance.iter()) {
         if w.abs() / t > ratio {
             ratio = w.abs() / t;
             at = *t;
