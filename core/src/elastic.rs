@@ -99,6 +99,10 @@ pub struct Elastic<T, const W: usize> {
     margin_forces: [T; W],
 }
 
+/// Terms of [`Envelope::capacity`] within this many units of rounding
+/// (`T::eps()`) of the least one are tied: the limit named is the first.
+pub const TIE: f64 = 256.0;
+
 /// Why a load stops being allowed along a direction (see [`Envelope::capacity`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Limit {
@@ -848,8 +852,11 @@ impl<T: Real, const W: usize> Envelope<'_, T, W> {
     /// t*(u) = min_i { λ0_i / max(0, −(Au)_i), (λ̄_i − λ0_i) / max(0, (Au)_i) },
     ///
     /// (x/0 = ∞), and with an accuracy bound also ε_e / √(d(u)ᵀE d(u)).
-    /// [`Capacity::Unbounded`] when every term is infinite (see there). Ties
-    /// go to the lowest wrench index, wrenches before accuracy.
+    /// [`Capacity::Unbounded`] when every term is infinite (see there). The
+    /// scale is the least term; the limit named is the first term (lowest
+    /// wrench index, wrenches before accuracy) within [`TIE`] of it, so
+    /// that limits tied by symmetry do not swap with the last bits of the
+    /// arithmetic.
     pub fn capacity(&self, u: &[T]) -> Result<Capacity<T>, Error> {
         let e = self.elastic;
         let ur = e.reduce(u)?;
@@ -857,36 +864,37 @@ impl<T: Real, const W: usize> Envelope<'_, T, W> {
             return Err(Error::Parameter("load direction must be nonzero"));
         }
         let au = e.apply(&ur);
-        let mut best: Option<(T, Limit)> = None;
-        let mut consider = |t: T, limit: Limit| {
-            if t.finite() && best.is_none_or(|(b, _)| t < b) {
-                best = Some((t, limit));
-            }
-        };
-        for (i, ((a, l0), lim)) in au
-            .iter()
-            .zip(self.lambda0.iter())
-            .zip(self.limit.iter())
-            .take(e.len)
-            .enumerate()
-        {
-            if *a < T::zero() {
-                consider(*l0 / -*a, Limit::LiftOff { index: i });
-            } else if *a > T::zero() {
-                consider((*lim - *l0) / *a, Limit::ForceLimit { index: i });
-            }
-        }
-        if let Some(acc) = &self.accuracy {
+        let accuracy = self.accuracy.as_ref().and_then(|acc| {
             let d = e.basis.lift(e.dim, &mat_vec(e.rank(), &e.compliance, &ur));
             let q = quad(e.dim, &acc.weight, &d);
-            if q > T::zero() {
-                consider(acc.bound / q.sqrt(), Limit::Accuracy);
-            }
-        }
-        Ok(match best {
-            None => Capacity::Unbounded,
-            Some((scale, limit)) => Capacity::Limited { scale, limit },
-        })
+            (q > T::zero()).then(|| acc.bound / q.sqrt())
+        });
+        let terms = || {
+            au.iter()
+                .zip(self.lambda0.iter())
+                .zip(self.limit.iter())
+                .take(e.len)
+                .enumerate()
+                .filter_map(|(i, ((a, l0), lim))| {
+                    if *a < T::zero() {
+                        Some((*l0 / -*a, Limit::LiftOff { index: i }))
+                    } else if *a > T::zero() {
+                        Some(((*lim - *l0) / *a, Limit::ForceLimit { index: i }))
+                    } else {
+                        None
+                    }
+                })
+                .chain(accuracy.map(|t| (t, Limit::Accuracy)))
+                .filter(|(t, _)| t.finite())
+        };
+        let Some(scale) = terms().map(|(t, _)| t).reduce(|a, b| a.min(b)) else {
+            return Ok(Capacity::Unbounded);
+        };
+        let tied = scale + scale.abs() * T::eps() * T::c(TIE);
+        let limit = terms()
+            .find(|(t, _)| *t <= tied)
+            .map_or(Limit::Accuracy, |(_, l)| l);
+        Ok(Capacity::Limited { scale, limit })
     }
 
     /// Radius of the largest ball of loads about w = 0 inside F0 ∩ F1 (the

@@ -2,7 +2,7 @@
 //! slices) checked by hand, by Monte Carlo, by a second formula (clipping,
 //! vol F = det Ks · vol D), the §4.5 cylinder, and the `fixel elastic` CLI.
 
-use fixel_host::elastic::analysis::{ElasticIn, analyse};
+use fixel_host::elastic::analysis::{ElasticIn, PerWrench, analyse};
 use fixel_host::elastic::polytope::{Polytope, clip, shoelace};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -600,4 +600,40 @@ fn the_list_of_known_keys_is_the_list_of_fields() {
     fields.sort_unstable();
     keys.sort_unstable();
     assert_eq!(fields, keys);
+}
+
+/// What limits the load capacity of a symmetric grasp must not depend on
+/// the last bits of the arithmetic: the cylinder grasp's contacts lift off
+/// or reach their limit together along several axes, and the limit named
+/// for each is the same when every stiffness is changed by a few units of
+/// rounding (which leaves the mathematical ties in place).
+#[test]
+fn tied_capacity_limits_do_not_depend_on_rounding() {
+    let names = |e: &ElasticIn| {
+        let r = analyse(e, true).unwrap();
+        r.load_capacity
+            .iter()
+            .map(|c| (c.limiting_wrench, c.limit, c.scale))
+            .collect::<Vec<_>>()
+    };
+    for file in ["cylinder_auto.json", "cylinder_g2.json"] {
+        let base = example(file);
+        let want = names(&base);
+        for f in [
+            1.0 + 2f64.powi(-52),
+            1.0 - 2f64.powi(-52),
+            1.0 + 3.0 * 2f64.powi(-50),
+        ] {
+            let mut e = base.clone();
+            e.stiffness = match &e.stiffness {
+                PerWrench::All(k) => PerWrench::All(k * f),
+                PerWrench::Each(v) => PerWrench::Each(v.iter().map(|k| k * f).collect()),
+            };
+            for (a, b) in want.iter().zip(names(&e)) {
+                assert_eq!((a.0, a.1), (b.0, b.1), "{file}, stiffness × {f}");
+                let (sa, sb) = (a.2.unwrap_or(0.0), b.2.unwrap_or(0.0));
+                assert!(close(sa, sb, 1e-13), "{file}: scale {sa} vs {sb}");
+            }
+        }
+    }
 }

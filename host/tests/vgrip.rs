@@ -312,3 +312,39 @@ fn dxf_outline_with_lines_and_circle_is_read_as_polygon_with_holes() {
     );
     assert!(fixel_host::io::dxf::outline_from_str(&open, None).is_err());
 }
+
+/// The ranking of v-grips tied by a symmetry of the part (the two holes of
+/// the plate, the star's rotations) does not depend on where the part is
+/// drawn or in what units: the grips are listed in the same order, by
+/// their vertices, at every scale and offset.
+#[test]
+fn tied_grips_keep_their_order_under_scaling_and_translation() {
+    for file in ["vgrip_two_holes.json", "vgrip_star.toml"] {
+        let path = format!("{}/../examples/parts/{file}", env!("CARGO_MANIFEST_DIR"));
+        let (poly, r) = fixel_host::io::part_file::load_polygon(path.as_ref(), None).unwrap();
+        let r = r.unwrap_or(0.0);
+        let order = |s: f64, t: [f64; 2]| {
+            let map = |ring: &Vec<[f64; 2]>| -> Vec<[f64; 2]> {
+                ring.iter()
+                    .map(|p| [s * p[0] + t[0], s * p[1] + t[1]])
+                    .collect()
+            };
+            let moved = Polygon::new(map(&poly.outer), poly.holes.iter().map(map).collect());
+            let cv = concave_vertices(&moved, s * r);
+            all_grips(&cv, Method::Brute)
+                .iter()
+                .map(|g| (g.a, g.b))
+                .collect::<Vec<_>>()
+        };
+        let want = order(1.0, [0.0, 0.0]);
+        assert!(want.len() >= 2, "{file}: {want:?}");
+        for (s, t) in [
+            (25.4, [0.0, 0.0]),
+            (1e3, [0.0, 0.0]),
+            (1.0, [0.1, 0.3]),
+            (0.7, [1e3, -2e3]),
+        ] {
+            assert_eq!(order(s, t), want, "{file} scaled {s}, moved {t:?}");
+        }
+    }
+}

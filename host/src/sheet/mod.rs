@@ -35,7 +35,7 @@ use crate::geom::outline::ARC_SAGITTA;
 use crate::geom::{Loop, Outline, P2, PolygonError, point_in_polygon};
 use crate::io::svg::{Canvas, Frame};
 use crate::part::{Material, PartError};
-use crate::vgrip::{Concave, concave_vertices};
+use crate::vgrip::{Concave, concave_vertices, sort_by_quality};
 use fixel_core::combination::next_combination;
 use fixel_core::vgrip::{Groove, Kind, sensitivity_3d, test};
 use serde::{Deserialize, Serialize};
@@ -451,7 +451,7 @@ pub fn primaries(sheet: &SheetFile) -> Result<(Vec<Concave>, Vec<Primary>), Shee
             });
         }
     }
-    out.sort_by(|x, y| x.quality.total_cmp(&y.quality));
+    sort_by_quality(&mut out, |p| p.quality);
     Ok((cv, out))
 }
 

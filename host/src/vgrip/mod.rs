@@ -439,11 +439,27 @@ pub fn all_grips(cv: &[Concave], method: Method) -> Vec<Grip> {
             margin,
         });
     }
-    grips.sort_by(|x, y| {
-        x.quality
-            .total_cmp(&y.quality)
-            .then(x.a.cmp(&y.a))
-            .then(x.b.cmp(&y.b))
-    });
+    grips.sort_by(|x, y| x.a.cmp(&y.a).then(x.b.cmp(&y.b)));
+    sort_by_quality(&mut grips, |g| g.quality);
     grips
+}
+
+/// Sorts `items` by quality, lowest first (a stable sort). Qualities equal
+/// up to rounding (within 1e-12 of the largest finite one: grips related by
+/// a symmetry of the part) are one tier and keep their given order, so the
+/// ranking does not depend on the last bits of the arithmetic.
+pub fn sort_by_quality<T>(items: &mut [T], quality: impl Fn(&T) -> f64) {
+    let scale = items
+        .iter()
+        .map(|x| quality(x).abs())
+        .filter(|q| q.is_finite())
+        .fold(0.0, f64::max);
+    let tier = |q: f64| {
+        if scale > 0.0 && q.is_finite() {
+            (q / scale * 1e12).round()
+        } else {
+            q
+        }
+    };
+    items.sort_by(|x, y| tier(quality(x)).total_cmp(&tier(quality(y))));
 }
