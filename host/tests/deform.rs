@@ -561,6 +561,42 @@ fn gmsh_import() {
     }
 }
 
+/// Gmsh files that would lose part of the part, or whose sections
+/// contradict their headers, are errors naming the line (issue 15.6): a
+/// quadrangle is not skipped, a count must match, versions are named.
+#[test]
+fn gmsh_files_that_lose_elements_are_refused() {
+    let v2 = |elements: &str| {
+        format!(
+            "$MeshFormat\n2.2 0 8\n$EndMeshFormat\n$Nodes\n4\n1 0 0 0\n2 1 0 0\n3 1 1 0\n4 0 1 0\n$EndNodes\n$Elements\n{elements}$EndElements\n"
+        )
+    };
+    let err = |text: &str| {
+        fixel_host::io::gmsh::parse_msh(text)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string()
+    };
+    // a mixed mesh: one triangle and one quadrangle
+    let e = err(&v2("2\n1 2 2 0 1 1 2 3\n2 3 2 0 1 1 2 3 4\n"));
+    assert!(e.contains("line 14") && e.contains("quadrangle"), "{e}");
+    // the header counts 3 elements, 2 follow
+    let e = err(&v2("3\n1 2 2 0 1 1 2 3\n2 2 2 0 1 1 3 4\n"));
+    assert!(e.contains("$EndElements"), "{e}");
+    // the header counts 1 element, 2 follow
+    let e = err(&v2("1\n1 2 2 0 1 1 2 3\n2 2 2 0 1 1 3 4\n"));
+    assert!(e.contains("expected `$EndElements`"), "{e}");
+    let e = err("$MeshFormat\n4 0 8\n$EndMeshFormat\n");
+    assert!(e.contains("version 4 is not supported"), "{e}");
+    let e = err("$MeshFormat\n4.1 1 8\n$EndMeshFormat\n");
+    assert!(e.contains("binary"), "{e}");
+    let e = err(&v2("1\n1 2 2 0 1 1 2 -3\n"));
+    assert!(e.contains("not a non-negative integer: `-3`"), "{e}");
+    let v4 = "$MeshFormat\n4.1 0 8\n$EndMeshFormat\n$Nodes\n1 5 1 4\n2 1 0 4\n1\n2\n3\n4\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n$EndNodes\n";
+    let e = err(v4);
+    assert!(e.contains("counts 5 nodes") && e.contains("hold 4"), "{e}");
+}
+
 /// ALGORITHMS.md §6.8 mesh sensitivity [VER]: on the 32 × 16 refinement of the
 /// 20 × 10 rectangle, k01 = 0.18314 and the largest strain per unit
 /// compression is 0.22062 (point jaws at mid-left and mid-right).
