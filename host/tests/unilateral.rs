@@ -119,7 +119,38 @@ fn phase_one_lists_only_lp_confirmed_3d_grips_ranked_by_q() {
             .unwrap();
         assert_eq!(closure(&w).unwrap().verdict, Verdict::Form);
     }
-    assert!(prim.windows(2).all(|w| w[0].quality <= w[1].quality));
+    // ranked by Q; equal Q up to rounding (1e-12 of the largest) is one tier
+    let top = prim.iter().map(|p| p.quality).fold(0.0, f64::max);
+    assert!(
+        prim.windows(2)
+            .all(|w| w[0].quality <= w[1].quality + 1e-12 * top)
+    );
+}
+
+/// Primary jaw pairs tied in Q (the door panel's holes sit on a grid, so
+/// many pairs are congruent) are ranked by geometry, the wider pair first,
+/// not by the last bits of Q: the chosen primary is the widest of the best.
+#[test]
+fn tied_primaries_are_ranked_widest_first() {
+    let sheet: SheetFile = load(&examples().join("sheet_door_panel.json")).unwrap();
+    let (_, prim) = primaries(&sheet).unwrap();
+    let top = prim.iter().map(|p| p.quality).fold(0.0, f64::max);
+    let spread = |p: &fixel_host::sheet::Primary| (p.a[0] - p.b[0]).hypot(p.a[1] - p.b[1]);
+    let mut tied_pairs = 0;
+    for w in prim.windows(2) {
+        if (w[0].quality - w[1].quality).abs() <= 1e-12 * top {
+            tied_pairs += 1;
+            assert!(spread(&w[0]) >= spread(&w[1]) * (1.0 - 1e-12));
+        }
+    }
+    assert!(tied_pairs > 0, "the door panel has tied primaries");
+    let best = prim[0].quality;
+    let widest = prim
+        .iter()
+        .filter(|p| (p.quality - best).abs() <= 1e-12 * top)
+        .map(spread)
+        .fold(0.0, f64::max);
+    assert_eq!(spread(&prim[0]), widest);
 }
 
 fn small_phase2(sheet: &SheetFile) -> Phase2 {

@@ -451,7 +451,11 @@ pub fn primaries(sheet: &SheetFile) -> Result<(Vec<Concave>, Vec<Primary>), Shee
             });
         }
     }
-    sort_by_quality(&mut out, |p| p.quality);
+    sort_by_quality(
+        &mut out,
+        |p| p.quality,
+        |p| (p.a[0] - p.b[0]).hypot(p.a[1] - p.b[1]),
+    );
     Ok((cv, out))
 }
 

@@ -440,15 +440,21 @@ pub fn all_grips(cv: &[Concave], method: Method) -> Vec<Grip> {
         });
     }
     grips.sort_by(|x, y| x.a.cmp(&y.a).then(x.b.cmp(&y.b)));
-    sort_by_quality(&mut grips, |g| g.quality);
+    sort_by_quality(&mut grips, |g| g.quality, |g| g.distance);
     grips
 }
 
-/// Sorts `items` by quality, lowest first (a stable sort). Qualities equal
-/// up to rounding (within 1e-12 of the largest finite one: grips related by
-/// a symmetry of the part) are one tier and keep their given order, so the
-/// ranking does not depend on the last bits of the arithmetic.
-pub fn sort_by_quality<T>(items: &mut [T], quality: impl Fn(&T) -> f64) {
+/// Sorts `items` by quality, lowest first. Qualities equal up to rounding
+/// (within 1e-12 of the largest finite one: grips related by a symmetry of
+/// the part) are one tier, ordered by geometry: the wider jaw separation
+/// `spread` first (it resists rotation better), then their given order
+/// (a stable sort). So the ranking never depends on the last bits of the
+/// arithmetic.
+pub fn sort_by_quality<T>(
+    items: &mut [T],
+    quality: impl Fn(&T) -> f64,
+    spread: impl Fn(&T) -> f64,
+) {
     let scale = items
         .iter()
         .map(|x| quality(x).abs())
@@ -461,5 +467,21 @@ pub fn sort_by_quality<T>(items: &mut [T], quality: impl Fn(&T) -> f64) {
             q
         }
     };
-    items.sort_by(|x, y| tier(quality(x)).total_cmp(&tier(quality(y))));
+    let width = items
+        .iter()
+        .map(|x| spread(x).abs())
+        .filter(|d| d.is_finite())
+        .fold(0.0, f64::max);
+    let wide = |d: f64| {
+        if width > 0.0 && d.is_finite() {
+            (d / width * 1e12).round()
+        } else {
+            d
+        }
+    };
+    items.sort_by(|x, y| {
+        tier(quality(x))
+            .total_cmp(&tier(quality(y)))
+            .then(wide(spread(y)).total_cmp(&wide(spread(x))))
+    });
 }
