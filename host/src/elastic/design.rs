@@ -352,6 +352,107 @@ pub fn design(p: &Problem) -> Result<Design, String> {
     ))
 }
 
+/// The candidate support that stiffens the fixture most (its gain, index,
+/// updated grasp and forces under the task loads), or, when none may be
+/// added, why each candidate was rejected.
+#[allow(clippy::type_complexity)]
+fn best_support(
+    p: &Problem,
+    e: &HostElastic,
+    loc: &[usize],
+    pool: &[usize],
+    preload: &[f64],
+) -> Result<(f64, usize, HostElastic, Vec<f64>), Vec<(usize, String)>> {
+    let g = &p.wrenches;
+    let n = g.dim();
+    let mut best: Option<(f64, usize, HostElastic, Vec<f64>)> = None;
+    let mut reasons: Vec<(usize, String)> = Vec::new();
+    for &c in pool {
+        let col = &g.columns()[c][..n];
+        let mut acc = loc.to_vec();
+        acc.push(c);
+        if closure(&sub(g, &acc)).is_ok_and(|cl| cl.verdict == Verdict::Form) {
+            reasons.push((c, "locators plus this support are form closed: the part could not be put in (int R*[G_a] = ∅)".into()));
+            continue;
+        }
+        let Ok(ep) = e.with_support(col, p.stiffness[c]) else {
+            reasons.push((c, "the rank-1 update failed".into()));
+            continue;
+        };
+        let forces = match support_forces(p, &ep, preload) {
+            Ok(f) => f,
+            Err(r) => {
+                reasons.push((c, r));
+                continue;
+            }
+        };
+        let gain = if p.loads.is_empty() {
+            trace(e) - trace(&ep)
+        } else {
+            p.loads
+                .iter()
+                .map(|w| motion_norm(e, w) - motion_norm(&ep, w))
+                .sum()
+        };
+        if best.as_ref().is_none_or(|b| gain > b.0) {
+            best = Some((gain, c, ep, forces));
+        }
+    }
+    best.ok_or(reasons)
+}
+
+/// The force of the new support (the last contact of `ep`) under each task
+/// load, or why it may not be added: it would pull, or another contact
+/// would lift off.
+fn support_forces(p: &Problem, ep: &HostElastic, preload: &[f64]) -> Result<Vec<f64>, String> {
+    let m1 = ep.len();
+    let mut forces = Vec::new();
+    for (wi, w) in p.loads.iter().enumerate() {
+        let Ok(ls) = ep.effective_forces(w) else {
+            return Err(format!("task load {wi} is outside span G"));
+        };
+        let fa = ls[m1 - 1];
+        forces.push(fa);
+        if fa < 0.0 {
+            return Err(format!(
+                "it would pull under task load {wi} (force {fa:.4e}): unilateral supports only push"
+            ));
+        }
+        if let Some(j) = (0..m1 - 1).find(|&j| preload[j] + ls[j] < 0.0) {
+            return Err(format!(
+                "fixture contact {j} would lift off under task load {wi}"
+            ));
+        }
+    }
+    Ok(forces)
+}
+
+/// The contact forces (preload + load) and motions of the final fixture
+/// under each task load.
+fn load_outcomes(
+    loads: &[Vec<f64>],
+    base: &HostElastic,
+    e: &HostElastic,
+    preload: &[f64],
+) -> Vec<LoadOut> {
+    loads
+        .iter()
+        .map(|w| {
+            let ls = e
+                .effective_forces(w)
+                .map(|l| l[..e.len()].to_vec())
+                .unwrap_or_default();
+            let total: Vec<f64> = ls.iter().zip(preload).map(|(a, b)| a + b).collect();
+            LoadOut {
+                wrench: w.clone(),
+                all_contacts_push: total.iter().all(|x| *x >= 0.0),
+                total_forces: total,
+                motion_norm: [motion_norm(base, w), motion_norm(e, w)],
+            }
+        })
+        .collect()
+}
+
 #[allow(clippy::too_many_arguments)]
 fn finish(
     p: &Problem,
@@ -381,68 +482,19 @@ fn finish(
         .filter(|i| !fixture.contains(i) && matches!(p.roles[*i], Role::Any | Role::Support))
         .collect();
     for _ in 0..p.max_supports {
-        let mut best: Option<(f64, usize, HostElastic, Vec<f64>)> = None;
-        let mut reasons: Vec<(usize, String)> = Vec::new();
-        for &c in &pool {
-            let col = &g.columns()[c][..n];
-            let mut acc = loc.clone();
-            acc.push(c);
-            if closure(&sub(g, &acc)).is_ok_and(|cl| cl.verdict == Verdict::Form) {
-                reasons.push((c, "locators plus this support are form closed: the part could not be put in (int R*[G_a] = ∅)".into()));
-                continue;
-            }
-            let Ok(ep) = e.with_support(col, p.stiffness[c]) else {
-                reasons.push((c, "the rank-1 update failed".into()));
-                continue;
-            };
-            let m1 = ep.len();
-            let mut forces = Vec::new();
-            let mut why = None;
-            for (wi, w) in p.loads.iter().enumerate() {
-                let Ok(ls) = ep.effective_forces(w) else {
-                    why = Some(format!("task load {wi} is outside span G"));
-                    break;
-                };
-                let fa = ls[m1 - 1];
-                forces.push(fa);
-                if fa < 0.0 {
-                    why = Some(format!(
-                        "it would pull under task load {wi} (force {fa:.4e}): unilateral supports only push"
-                    ));
-                    break;
+        let best = best_support(p, &e, &loc, &pool, &preload);
+        let (gain, c, ep, forces) = match best {
+            Ok(b) => b,
+            Err(reasons) => {
+                for (c, r) in reasons {
+                    rejected.push(Rejected {
+                        index: c,
+                        reason: r,
+                    });
                 }
-                if let Some(j) = (0..m1 - 1).find(|&j| preload[j] + ls[j] < 0.0) {
-                    why = Some(format!(
-                        "fixture contact {j} would lift off under task load {wi}"
-                    ));
-                    break;
-                }
+                pool.clear();
+                break;
             }
-            if let Some(r) = why {
-                reasons.push((c, r));
-                continue;
-            }
-            let gain = if p.loads.is_empty() {
-                trace(&e) - trace(&ep)
-            } else {
-                p.loads
-                    .iter()
-                    .map(|w| motion_norm(&e, w) - motion_norm(&ep, w))
-                    .sum()
-            };
-            if best.as_ref().is_none_or(|b| gain > b.0) {
-                best = Some((gain, c, ep, forces));
-            }
-        }
-        let Some((gain, c, ep, forces)) = best else {
-            for (c, r) in reasons {
-                rejected.push(Rejected {
-                    index: c,
-                    reason: r,
-                });
-            }
-            pool.clear();
-            break;
         };
         if !(gain > 0.0) {
             break;
@@ -488,23 +540,7 @@ fn finish(
     e.check_preload(&preload)
         .map_err(|er| format!("internal: preload check failed: {er}"))?;
     let ks = e.stiffness();
-    let loads = p
-        .loads
-        .iter()
-        .map(|w| {
-            let ls = e
-                .effective_forces(w)
-                .map(|l| l[..e.len()].to_vec())
-                .unwrap_or_default();
-            let total: Vec<f64> = ls.iter().zip(&preload).map(|(a, b)| a + b).collect();
-            LoadOut {
-                wrench: w.clone(),
-                all_contacts_push: total.iter().all(|x| *x >= 0.0),
-                total_forces: total,
-                motion_norm: [motion_norm(&base, w), motion_norm(&e, w)],
-            }
-        })
-        .collect();
+    let loads = load_outcomes(&p.loads, &base, &e, &preload);
     Ok(Design {
         dim: n,
         locators: loc,
