@@ -304,6 +304,137 @@ pub struct Factor {
     values: Vec<f64>,
 }
 
+fn assembly_error(what: &str, e: &dyn std::fmt::Debug) -> FemError {
+    FemError::Assembly(format!("{what} failed: {e:?}"))
+}
+
+/// The reduced index of every DOF (`usize::MAX` for the removed ones) and
+/// the number of free DOFs.
+fn free_map(ndof: usize, removed: &[usize]) -> (Vec<usize>, usize) {
+    let mut map = vec![0usize; ndof];
+    for &d in removed {
+        if d < ndof {
+            map[d] = usize::MAX;
+        }
+    }
+    let mut nfree = 0;
+    for m in map.iter_mut() {
+        if *m != usize::MAX {
+            *m = nfree;
+            nfree += 1;
+        }
+    }
+    (map, nfree)
+}
+
+/// The lower triangle of the free-DOF stiffness, summed from the element matrices.
+fn lower_triangle<const N: usize>(
+    map: &[usize],
+    nfree: usize,
+    elements: impl Iterator<Item = Result<([usize; N], [[f64; N]; N]), FemError>>,
+) -> Result<SparseColMat<usize, f64>, FemError> {
+    let mut trips = Vec::new();
+    for el in elements {
+        let (d, k) = el?;
+        for r in 0..N {
+            let rr = map[d[r]];
+            if rr == usize::MAX {
+                continue;
+            }
+            for c in 0..N {
+                let cc = map[d[c]];
+                if cc == usize::MAX || rr < cc {
+                    continue;
+                }
+                trips.push(Triplet::new(rr, cc, k[r][c]));
+            }
+        }
+    }
+    SparseColMat::<usize, f64>::try_new_from_triplets(nfree, nfree, &trips)
+        .map_err(|e| assembly_error("sparse assembly", &e))
+}
+
+/// The symbolic Cholesky factor: AMD order, with the `tail` DOFs (reduced
+/// ids) moved to the end so that their block can be read from the supernodes.
+fn symbolic_with_tail(
+    kff: &SparseColMat<usize, f64>,
+    in_tail: &[bool],
+    tail_red: &[usize],
+) -> Result<SymbolicCholesky<usize>, FemError> {
+    let nfree = kff.nrows();
+    let params = CholeskySymbolicParams {
+        supernodal_flop_ratio_threshold: if tail_red.is_empty() {
+            SupernodalThreshold::AUTO
+        } else {
+            SupernodalThreshold::FORCE_SUPERNODAL
+        },
+        ..Default::default()
+    };
+    if tail_red.is_empty() {
+        return factorize_symbolic_cholesky(
+            kff.symbolic(),
+            Side::Lower,
+            SymmetricOrdering::Amd,
+            params,
+        )
+        .map_err(|e| assembly_error("symbolic Cholesky", &e));
+    }
+    let nnz = kff.compute_nnz();
+    let mut fwd = vec![0usize; nfree];
+    let mut inv = vec![0usize; nfree];
+    let mut buf = MemBuffer::try_new(amd::order_maybe_unsorted_scratch::<usize>(nfree, nnz))
+        .map_err(|e| assembly_error("ordering workspace", &e))?;
+    amd::order_maybe_unsorted(
+        &mut fwd,
+        &mut inv,
+        kff.symbolic(),
+        amd::Control::default(),
+        MemStack::new(&mut buf),
+    )
+    .map_err(|e| assembly_error("AMD ordering", &e))?;
+    let mut order: Vec<usize> = fwd.iter().copied().filter(|&r| !in_tail[r]).collect();
+    order.extend_from_slice(tail_red);
+    for (k, &r) in order.iter().enumerate() {
+        inv[r] = k;
+    }
+    let perm = PermRef::new_checked(&order, &inv, nfree);
+    factorize_symbolic_cholesky(
+        kff.symbolic(),
+        Side::Lower,
+        SymmetricOrdering::Custom(perm),
+        params,
+    )
+    .map_err(|e| assembly_error("symbolic Cholesky", &e))
+}
+
+/// The numeric LLᵀ values of `kff` on its symbolic factor (an error when
+/// the matrix is not positive definite: an unconstrained or bad mesh).
+fn numeric_llt(
+    symbolic: &SymbolicCholesky<usize>,
+    kff: &SparseColMat<usize, f64>,
+) -> Result<Vec<f64>, FemError> {
+    let mut values = vec![0.0; symbolic.len_val()];
+    let par = Par::Seq;
+    let mut buf =
+        MemBuffer::try_new(symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()))
+            .map_err(|e| assembly_error("factorization workspace", &e))?;
+    symbolic
+        .factorize_numeric_llt(
+            &mut values,
+            kff.as_ref(),
+            Side::Lower,
+            Default::default(),
+            par,
+            MemStack::new(&mut buf),
+            Default::default(),
+        )
+        .map_err(|e| FemError::NotPositive {
+            model: Model::PlaneStress,
+            detail: format!("{e:?}"),
+        })?;
+    Ok(values)
+}
+
 impl Factor {
     /// Assembles Σ_e K_e over the DOFs not in `removed` (lower triangle; `N`
     /// DOFs per element) and factors it, with `tail` (full DOF ids) last.
@@ -313,42 +444,8 @@ impl Factor {
         elements: impl Iterator<Item = Result<([usize; N], [[f64; N]; N]), FemError>>,
         tail: &[usize],
     ) -> Result<Factor, FemError> {
-        let other = |what: &str, e: &dyn std::fmt::Debug| {
-            FemError::Assembly(format!("{what} failed: {e:?}"))
-        };
-        let mut map = vec![0usize; ndof];
-        for &d in removed {
-            if d < ndof {
-                map[d] = usize::MAX;
-            }
-        }
-        let mut nfree = 0;
-        for m in map.iter_mut() {
-            if *m != usize::MAX {
-                *m = nfree;
-                nfree += 1;
-            }
-        }
-        let mut trips = Vec::new();
-        for el in elements {
-            let (d, k) = el?;
-            for r in 0..N {
-                let rr = map[d[r]];
-                if rr == usize::MAX {
-                    continue;
-                }
-                for c in 0..N {
-                    let cc = map[d[c]];
-                    if cc == usize::MAX || rr < cc {
-                        continue;
-                    }
-                    trips.push(Triplet::new(rr, cc, k[r][c]));
-                }
-            }
-        }
-        let kff = SparseColMat::<usize, f64>::try_new_from_triplets(nfree, nfree, &trips)
-            .map_err(|e| other("sparse assembly", &e))?;
-        drop(trips);
+        let (map, nfree) = free_map(ndof, removed);
+        let kff = lower_triangle(&map, nfree, elements)?;
         // tail: reduced ids in order, each once
         let mut in_tail = vec![false; nfree];
         let mut tail_red = Vec::with_capacity(tail.len());
@@ -363,68 +460,8 @@ impl Factor {
                 tail_full.push(d);
             }
         }
-        let params = CholeskySymbolicParams {
-            supernodal_flop_ratio_threshold: if tail_red.is_empty() {
-                SupernodalThreshold::AUTO
-            } else {
-                // the tail block is read from the supernodes
-                SupernodalThreshold::FORCE_SUPERNODAL
-            },
-            ..Default::default()
-        };
-        let symbolic = if tail_red.is_empty() {
-            factorize_symbolic_cholesky(kff.symbolic(), Side::Lower, SymmetricOrdering::Amd, params)
-                .map_err(|e| other("symbolic Cholesky", &e))?
-        } else {
-            // AMD on the whole matrix, then the tail moved to the end
-            let nnz = kff.compute_nnz();
-            let mut fwd = vec![0usize; nfree];
-            let mut inv = vec![0usize; nfree];
-            let mut buf =
-                MemBuffer::try_new(amd::order_maybe_unsorted_scratch::<usize>(nfree, nnz))
-                    .map_err(|e| other("ordering workspace", &e))?;
-            amd::order_maybe_unsorted(
-                &mut fwd,
-                &mut inv,
-                kff.symbolic(),
-                amd::Control::default(),
-                MemStack::new(&mut buf),
-            )
-            .map_err(|e| other("AMD ordering", &e))?;
-            let mut order: Vec<usize> = fwd.iter().copied().filter(|&r| !in_tail[r]).collect();
-            order.extend_from_slice(&tail_red);
-            for (k, &r) in order.iter().enumerate() {
-                inv[r] = k;
-            }
-            let perm = PermRef::new_checked(&order, &inv, nfree);
-            factorize_symbolic_cholesky(
-                kff.symbolic(),
-                Side::Lower,
-                SymmetricOrdering::Custom(perm),
-                params,
-            )
-            .map_err(|e| other("symbolic Cholesky", &e))?
-        };
-        let mut values = vec![0.0; symbolic.len_val()];
-        let par = Par::Seq;
-        let mut buf = MemBuffer::try_new(
-            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
-        )
-        .map_err(|e| other("factorization workspace", &e))?;
-        symbolic
-            .factorize_numeric_llt(
-                &mut values,
-                kff.as_ref(),
-                Side::Lower,
-                Default::default(),
-                par,
-                MemStack::new(&mut buf),
-                Default::default(),
-            )
-            .map_err(|e| FemError::NotPositive {
-                model: Model::PlaneStress,
-                detail: format!("{e:?}"),
-            })?;
+        let symbolic = symbolic_with_tail(&kff, &in_tail, &tail_red)?;
+        let values = numeric_llt(&symbolic, &kff)?;
         Ok(Factor {
             map,
             nfree,
