@@ -183,6 +183,18 @@ pub struct TreeStats {
     pub primaries_tried: usize,
 }
 
+impl TreeStats {
+    /// Adds one primary pair's search: counts summed, the last depth and
+    /// exhaustiveness kept, a node-limit hit remembered.
+    fn absorb(&mut self, s: &TreeStats) {
+        self.nodes_visited += s.nodes_visited;
+        self.children_scored += s.children_scored;
+        self.depth = s.depth;
+        self.node_limit_hit |= s.node_limit_hit;
+        self.exhaustive = s.exhaustive;
+    }
+}
+
 /// The result of the search.
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct Fixture {
@@ -967,27 +979,7 @@ pub fn plan(
     let mut fallback: Option<(Primary, Eval, Vec<usize>, usize, Phase2)> = None;
     let load_points: Vec<P2> = sheet.loads.iter().map(|l| l.p).collect();
     if prim.is_empty() {
-        return Ok(Fixture {
-            primary: None,
-            primaries: prim,
-            supports: vec![],
-            reactions: vec![],
-            max_deflection: 0.0,
-            max_ratio: f64::INFINITY,
-            tolerance_at_max: sheet.tolerance,
-            tolerance_met: false,
-            tree: stats,
-            message: Some(
-                "Phase I found no expanding grooved-jaw pair between hole corners: no unilateral fixture with these jaws"
-                    .into(),
-            ),
-            mesh: [mesh.nodes.len(), mesh.tris.len()],
-            sites: 0,
-            seconds: t0.elapsed().as_secs_f64(),
-            deflection: vec![],
-            mesh_data: mesh,
-            load_points,
-        });
+        return Ok(no_primary(sheet, mesh, load_points, t0));
     }
     let mut sites_n = 0;
     for pr in prim.iter().take(sheet.search.max_primaries.max(1)) {
@@ -1008,11 +1000,7 @@ pub fn plan(
         progress("Phase II: depth-first search of the fixture tree");
         let mut search = Search::new(&p2, sheet.search, tick);
         let found = search.run();
-        stats.nodes_visited += search.stats.nodes_visited;
-        stats.children_scored += search.stats.children_scored;
-        stats.depth = search.stats.depth;
-        stats.node_limit_hit |= search.stats.node_limit_hit;
-        stats.exhaustive = search.stats.exhaustive;
+        stats.absorb(&search.stats);
         if let Some(set) = found {
             let set = prune(&p2, &set);
             let e = p2.evaluate_or_bare(&set);
@@ -1046,22 +1034,7 @@ pub fn plan(
             fallback = Some((pr.clone(), e, best, 0, p2));
         }
     }
-    let why = if stats.node_limit_hit {
-        format!(
-            "no fixture found before the search bound ({} nodes or {} s); raise search.max_nodes / search.max_seconds",
-            sheet.search.max_nodes, sheet.search.max_seconds
-        )
-    } else if stats.exhaustive {
-        format!(
-            "proved: no set of at most {} supports on the {} candidate sites meets the tolerances (exhaustive within bounds)",
-            sheet.search.max_supports, sites_n
-        )
-    } else {
-        format!(
-            "no fixture in the greedy tree (at most {} supports, {} children per node, {} primary pairs); this is not a proof for larger branching",
-            sheet.search.max_supports, sheet.search.branching, stats.primaries_tried
-        )
-    };
+    let why = failure_reason(sheet, &stats, sites_n);
     let Some((pr, e, set, _, p2)) = fallback else {
         return Err(SheetError::NoPrimaryModelled);
     };
@@ -1078,6 +1051,53 @@ pub fn plan(
         t0,
         load_points,
     ))
+}
+
+/// The report when Phase I finds no primary jaw pair.
+fn no_primary(sheet: &SheetFile, mesh: Mesh, load_points: Vec<P2>, t0: Instant) -> Fixture {
+    Fixture {
+        primary: None,
+        primaries: vec![],
+        supports: vec![],
+        reactions: vec![],
+        max_deflection: 0.0,
+        max_ratio: f64::INFINITY,
+        tolerance_at_max: sheet.tolerance,
+        tolerance_met: false,
+        tree: TreeStats::default(),
+        message: Some(
+            "Phase I found no expanding grooved-jaw pair between hole corners: no unilateral fixture with these jaws"
+                .into(),
+        ),
+        mesh: [mesh.nodes.len(), mesh.tris.len()],
+        sites: 0,
+        seconds: t0.elapsed().as_secs_f64(),
+        deflection: vec![],
+        mesh_data: mesh,
+        load_points,
+    }
+}
+
+/// Why no fixture was found: a search bound, a proof within the bounds, or
+/// the greedy tree's limits.
+fn failure_reason(sheet: &SheetFile, stats: &TreeStats, sites: usize) -> String {
+    let o = &sheet.search;
+    if stats.node_limit_hit {
+        format!(
+            "no fixture found before the search bound ({} nodes or {} s); raise search.max_nodes / search.max_seconds",
+            o.max_nodes, o.max_seconds
+        )
+    } else if stats.exhaustive {
+        format!(
+            "proved: no set of at most {} supports on the {sites} candidate sites meets the tolerances (exhaustive within bounds)",
+            o.max_supports
+        )
+    } else {
+        format!(
+            "no fixture in the greedy tree (at most {} supports, {} children per node, {} primary pairs); this is not a proof for larger branching",
+            o.max_supports, o.branching, stats.primaries_tried
+        )
+    }
 }
 
 #[allow(clippy::too_many_arguments)]
