@@ -283,24 +283,21 @@ fn udp_variant(
     Ok(percentiles(&mut v))
 }
 
-fn bench(args: &Args, domain: &str, scenario: &Path) -> Result<(), CliError> {
-    let load_at_start = loadavg();
-    let n = args.requests.max(10);
-    let nw = (n, n / 10);
-    let spin = Poll::SpinThenYield(args.spin);
-    let polls = [Wait::Poll(Poll::Yield), Wait::Poll(spin)];
-    let mut buf = [0u8; MAX_FRAME];
-    let req = wire::encode(
-        &Frame {
-            request_id: 1,
-            msg: Message::Request(Request::PlanPart { part_id: 7 }),
-        },
-        &mut buf,
-    )
-    .map_err(internal)?
-    .to_vec();
+/// Round-trip percentiles per wait mode over one transport.
+struct Trips {
+    ipc: Map<String, Value>,
+    pair: Map<String, Value>,
+    udp: Map<String, Value>,
+}
 
-    // Bare round trips: the link alone.
+/// Bare round trips: the link alone (iceoryx2 request-response, a
+/// publish-subscribe pair, UDP loopback), each against a spawned echo server.
+fn bare_round_trips(
+    domain: &str,
+    req: &[u8],
+    nw: (usize, usize),
+    polls: &[Wait; 2],
+) -> Result<Trips, CliError> {
     let mut bare_ipc = Map::new();
     for w in polls.iter().chain(&[Wait::Event]) {
         let mut cmd = me()?;
@@ -313,13 +310,13 @@ fn bench(args: &Args, domain: &str, scenario: &Path) -> Result<(), CliError> {
         ]);
         let peer = Peer::spawn(cmd)?;
         let c = bare::Client::connect(domain, *w)?;
-        let mut v = measure(nw.0, nw.1, || c.round_trip(&req))?;
+        let mut v = measure(nw.0, nw.1, || c.round_trip(req))?;
         drop(c);
         peer.finish()?;
         bare_ipc.insert(w.to_string(), percentiles(&mut v));
     }
     let mut bare_pair = Map::new();
-    for w in &polls {
+    for w in polls {
         let Wait::Poll(p) = *w else { continue };
         let mut cmd = me()?;
         cmd.args([
@@ -332,24 +329,49 @@ fn bench(args: &Args, domain: &str, scenario: &Path) -> Result<(), CliError> {
         ]);
         let peer = Peer::spawn(cmd)?;
         let c = bare::PairClient::connect(domain, p)?;
-        let mut v = measure(nw.0, nw.1, || c.round_trip(&req))?;
+        let mut v = measure(nw.0, nw.1, || c.round_trip(req))?;
         drop(c);
         peer.finish()?;
         bare_pair.insert(w.to_string(), percentiles(&mut v));
     }
     let echoed = |a: &[u8]| {
-        if a == req.as_slice() {
+        if a == req {
             Ok(())
         } else {
             Err(internal("bad UDP echo"))
         }
     };
     let mut bare_udp = Map::new();
-    for w in [Wait::Block].iter().chain(&polls) {
-        bare_udp.insert(w.to_string(), udp_variant(*w, true, &req, nw, echoed)?);
+    for w in [Wait::Block].iter().chain(polls) {
+        bare_udp.insert(w.to_string(), udp_variant(*w, true, req, nw, echoed)?);
     }
 
-    // Cached-plan round trips: the link plus the planner.
+    Ok(Trips {
+        ipc: bare_ipc,
+        pair: bare_pair,
+        udp: bare_udp,
+    })
+}
+
+/// Cached-plan round trips through a spawned planner, with its telemetry
+/// count and statistics.
+struct PlanTrips {
+    ipc: Map<String, Value>,
+    udp: Map<String, Value>,
+    planner_stats: Map<String, Value>,
+    telemetry: Value,
+}
+
+/// Cached-plan round trips: the link plus the planner (`fixel serve` on
+/// `scenario`), over iceoryx2 and UDP loopback.
+fn plan_round_trips(
+    args: &Args,
+    domain: &str,
+    scenario: &Path,
+    req: &[u8],
+    nw: (usize, usize),
+    polls: &[Wait; 2],
+) -> Result<PlanTrips, CliError> {
     let config = domain_config(Some(domain))?;
     let node = NodeBuilder::new()
         .config(&config)
@@ -359,7 +381,7 @@ fn bench(args: &Args, domain: &str, scenario: &Path) -> Result<(), CliError> {
     let mut plan_ipc = Map::new();
     let mut planner_stats = Map::new();
     let mut telemetry = Value::Null;
-    for w in &polls {
+    for w in polls {
         let Wait::Poll(p) = *w else { continue };
         let mut cmd = me()?;
         cmd.arg("serve").arg("--catalog").arg(scenario).args([
@@ -375,7 +397,7 @@ fn bench(args: &Args, domain: &str, scenario: &Path) -> Result<(), CliError> {
             let pending = client
                 .loan_slice_uninit(req.len())
                 .map_err(internal)?
-                .write_from_slice(&req)
+                .write_from_slice(req)
                 .send()
                 .map_err(internal)?;
             let resp = wait::poll_until(p, || pending.receive())
@@ -410,16 +432,41 @@ fn bench(args: &Args, domain: &str, scenario: &Path) -> Result<(), CliError> {
     drop(service);
     drop(node);
     let mut plan_udp = Map::new();
-    for w in [Wait::Block].iter().chain(&polls) {
-        plan_udp.insert(
-            w.to_string(),
-            udp_variant(*w, false, &req, nw, expect_plan)?,
-        );
+    for w in [Wait::Block].iter().chain(polls) {
+        plan_udp.insert(w.to_string(), udp_variant(*w, false, req, nw, expect_plan)?);
     }
 
+    Ok(PlanTrips {
+        ipc: plan_ipc,
+        udp: plan_udp,
+        planner_stats,
+        telemetry,
+    })
+}
+
+fn bench(args: &Args, domain: &str, scenario: &Path) -> Result<(), CliError> {
+    let load_at_start = loadavg();
+    let n = args.requests.max(10);
+    let nw = (n, n / 10);
+    let spin = Poll::SpinThenYield(args.spin);
+    let polls = [Wait::Poll(Poll::Yield), Wait::Poll(spin)];
+    let mut buf = [0u8; MAX_FRAME];
+    let req = wire::encode(
+        &Frame {
+            request_id: 1,
+            msg: Message::Request(Request::PlanPart { part_id: 7 }),
+        },
+        &mut buf,
+    )
+    .map_err(internal)?
+    .to_vec();
+
+    let bare = bare_round_trips(domain, &req, nw, &polls)?;
+    let plan = plan_round_trips(args, domain, scenario, &req, nw, &polls)?;
+    let (telemetry, planner_stats) = (plan.telemetry, plan.planner_stats);
     let bare =
-        json!({"iceoryx2": bare_ipc, "iceoryx2_pubsub_pair": bare_pair, "udp_loopback": bare_udp});
-    let plan = json!({"iceoryx2": plan_ipc, "udp_loopback": plan_udp});
+        json!({"iceoryx2": bare.ipc, "iceoryx2_pubsub_pair": bare.pair, "udp_loopback": bare.udp});
+    let plan = json!({"iceoryx2": plan.ipc, "udp_loopback": plan.udp});
     let out = json!({
         "load_average": {"start": load_at_start, "end": loadavg()},
         "spin_polls": args.spin,
