@@ -302,13 +302,7 @@ impl Model {
             let Some(step) = self.sweep_step(v0, t, true, &mut ws) else {
                 // caged until the next vertex is released: U_A = ∞, Q = U_L,
                 // largest at the end of the stretch
-                let mut tn = hi;
-                for v in 0..self.valid.len() {
-                    let s = self.s0(v);
-                    if self.valid[v] && s > t + scale && s < tn {
-                        tn = s;
-                    }
-                }
+                let tn = self.next_release(t, hi, scale);
                 let ul = self.u_l_t(d, tn);
                 if ul > best.quality {
                     best = Optimum {
@@ -323,54 +317,7 @@ impl Model {
                 continue;
             };
             let (a, b) = step.line;
-            let cross_after = |w: usize, rising: bool| -> Option<f64> {
-                // when does line w cross the critical line after t, in the bad direction?
-                let bw = self.stiffness[w].sqrt();
-                let aw = bw * self.s0(w);
-                let db = bw - b;
-                if rising && db >= 0.0 || !rising && db <= 0.0 {
-                    return None;
-                }
-                let x = (aw - a) / db;
-                (x > t + scale).then_some(x)
-            };
-            let mut tn = hi;
-            for &w in &step.path {
-                if w != step.critical
-                    && let Some(x) = cross_after(w, true)
-                {
-                    tn = tn.min(x);
-                }
-            }
-            for &w in &step.boundary {
-                if w != step.critical
-                    && let Some(x) = cross_after(w, false)
-                {
-                    tn = tn.min(x);
-                }
-            }
-            for &w in &step.cset {
-                let s = self.s0(w);
-                if s > t + scale {
-                    tn = tn.min(s);
-                }
-            }
-            for &w in &nbr {
-                // local-minimum status of v0 changes where a neighbour crosses line 0
-                let bw = self.stiffness[w].sqrt();
-                let aw = bw * self.s0(w);
-                if (bw - b0).abs() > 0.0 {
-                    let x = (aw - a0) / (bw - b0);
-                    if x > t + scale {
-                        tn = tn.min(x);
-                    }
-                }
-                let s = self.s0(w);
-                if s > t + scale {
-                    tn = tn.min(s);
-                }
-            }
-            let tn = tn.min(hi).max(t + scale);
+            let tn = self.piece_end(&step, &nbr, (a0, b0), t, hi, scale);
             let mid = 0.5 * (t + tn);
             let local = self.strict_local_min_t(v0, mid);
             // candidates on [t, tn]
@@ -400,5 +347,81 @@ impl Model {
         }
         best.evaluations = pieces;
         best
+    }
+    /// The first separation parameter after `t` (by more than `scale`) where
+    /// a valid vertex is released, or `hi`.
+    fn next_release(&self, t: f64, hi: f64, scale: f64) -> f64 {
+        let mut tn = hi;
+        for v in 0..self.valid.len() {
+            let s = self.s0(v);
+            if self.valid[v] && s > t + scale && s < tn {
+                tn = s;
+            }
+        }
+        tn
+    }
+
+    /// Where the sweep's current piece ends: the first t after `t` where a
+    /// path or boundary line crosses the critical line in the bad
+    /// direction, a vertex of the cut set or a neighbour is released, or a
+    /// neighbour's line crosses line 0 (`line0` = (a0, b0)); at most `hi`.
+    fn piece_end(
+        &self,
+        step: &Step,
+        nbr: &[usize],
+        (a0, b0): (f64, f64),
+        t: f64,
+        hi: f64,
+        scale: f64,
+    ) -> f64 {
+        let (a, b) = step.line;
+        let cross_after = |w: usize, rising: bool| -> Option<f64> {
+            // when does line w cross the critical line after t, in the bad direction?
+            let bw = self.stiffness[w].sqrt();
+            let aw = bw * self.s0(w);
+            let db = bw - b;
+            if rising && db >= 0.0 || !rising && db <= 0.0 {
+                return None;
+            }
+            let x = (aw - a) / db;
+            (x > t + scale).then_some(x)
+        };
+        let mut tn = hi;
+        for &w in &step.path {
+            if w != step.critical
+                && let Some(x) = cross_after(w, true)
+            {
+                tn = tn.min(x);
+            }
+        }
+        for &w in &step.boundary {
+            if w != step.critical
+                && let Some(x) = cross_after(w, false)
+            {
+                tn = tn.min(x);
+            }
+        }
+        for &w in &step.cset {
+            let s = self.s0(w);
+            if s > t + scale {
+                tn = tn.min(s);
+            }
+        }
+        for &w in nbr {
+            // local-minimum status of v0 changes where a neighbour crosses line 0
+            let bw = self.stiffness[w].sqrt();
+            let aw = bw * self.s0(w);
+            if (bw - b0).abs() > 0.0 {
+                let x = (aw - a0) / (bw - b0);
+                if x > t + scale {
+                    tn = tn.min(x);
+                }
+            }
+            let s = self.s0(w);
+            if s > t + scale {
+                tn = tn.min(s);
+            }
+        }
+        tn.min(hi).max(t + scale)
     }
 }
