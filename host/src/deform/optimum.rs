@@ -60,42 +60,13 @@ impl Model {
                 if s > 0.0 { e_l / s } else { f64::INFINITY }
             })
             .collect();
-        let mut t_lo = f64::INFINITY;
-        let mut t_hi = f64::NEG_INFINITY;
-        for (x, &v) in cands.iter().enumerate() {
-            let s0 = self.s0(v);
-            let mut lo = s0 - c_ub[x];
-            if self.opts.kind == Kind::Contracting {
-                lo = lo.max(0.0);
-            }
-            t_lo = t_lo.min(lo);
-            t_hi = t_hi.max(s0);
-        }
         let n = samples.max(2);
-        let mut ub = vec![0.0f64; cands.len()];
-        if cands.is_empty() || !t_lo.is_finite() {
+        if cands.is_empty() {
             return AllPairs::default();
         }
-        let delta = (t_hi - t_lo) / n as f64;
-        for s in 0..n {
-            progress("bounds", s, n);
-            let (ta, tb) = (t_lo + s as f64 * delta, t_lo + (s + 1) as f64 * delta);
-            let b = self.bottleneck_all_t(ta);
-            for (x, &v) in cands.iter().enumerate() {
-                let s0 = self.s0(v);
-                let dlo = s0 - c_ub[x];
-                if tb < dlo || ta >= s0 || !self.may_be_local_min(v, ta.max(dlo), tb.min(s0)) {
-                    continue;
-                }
-                let ua = b[v] - self.energy_t(v, tb);
-                let c = s0 - tb.min(s0);
-                let ul = 0.5 * self.stiffness[v] * (c_ub[x] * c_ub[x] - c * c);
-                let h = ua.min(ul);
-                if h > ub[x] {
-                    ub[x] = h;
-                }
-            }
-        }
+        let Some(ub) = self.sampled_bounds(&cands, &c_ub, n, &mut progress) else {
+            return AllPairs::default();
+        };
         let mut order: Vec<usize> = (0..cands.len()).collect();
         order.sort_by(|&a, &b| {
             ub[b]
@@ -154,6 +125,52 @@ impl Model {
         out.certified = certified;
         out.next_bound = out.next_bound.max(swept_bound);
         out
+    }
+
+    /// Upper bounds of Q for every candidate pair from `n` samples of the
+    /// bottleneck energy over the common σ range (`c_ub`: upper bounds of
+    /// the compression at the elastic limit); `None` when the range is not
+    /// finite.
+    fn sampled_bounds(
+        &self,
+        cands: &[usize],
+        c_ub: &[f64],
+        n: usize,
+        progress: &mut impl FnMut(&str, usize, usize),
+    ) -> Option<Vec<f64>> {
+        let mut t_lo = f64::INFINITY;
+        let mut t_hi = f64::NEG_INFINITY;
+        for (x, &v) in cands.iter().enumerate() {
+            let s0 = self.s0(v);
+            let mut lo = s0 - c_ub[x];
+            if self.opts.kind == Kind::Contracting {
+                lo = lo.max(0.0);
+            }
+            t_lo = t_lo.min(lo);
+            t_hi = t_hi.max(s0);
+        }
+        if !t_lo.is_finite() {
+            return None;
+        }
+        let mut ub = vec![0.0f64; cands.len()];
+        let delta = (t_hi - t_lo) / n as f64;
+        for s in 0..n {
+            progress("bounds", s, n);
+            let (ta, tb) = (t_lo + s as f64 * delta, t_lo + (s + 1) as f64 * delta);
+            let b = self.bottleneck_all_t(ta);
+            for (x, &v) in cands.iter().enumerate() {
+                let s0 = self.s0(v);
+                let dlo = s0 - c_ub[x];
+                if tb < dlo || ta >= s0 || !self.may_be_local_min(v, ta.max(dlo), tb.min(s0)) {
+                    continue;
+                }
+                let ua = b[v] - self.energy_t(v, tb);
+                let c = s0 - tb.min(s0);
+                let ul = 0.5 * self.stiffness[v] * (c_ub[x] * c_ub[x] - c * c);
+                ub[x] = ub[x].max(ua.min(ul));
+            }
+        }
+        Some(ub)
     }
 
     /// Whether v can be a strict local minimum of U somewhere in [a, b]
