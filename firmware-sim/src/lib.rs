@@ -357,6 +357,105 @@ fn core_model(m: Model) -> ContactModel<f32> {
     }
 }
 
+/// The least region slack (radius − distance) over the sensed contacts, and
+/// the first contact outside its region (too far, or its normal turned
+/// past the region's cone).
+fn region_slack(plan: &Plan, sensed: &[Contact]) -> (f32, Option<u8>) {
+    let mut slack = f32::INFINITY;
+    let mut outside = None;
+    for (i, (s, pc)) in sensed.iter().zip(plan.contacts.iter()).enumerate() {
+        let d2: f32 =
+            s.p.iter()
+                .zip(pc.at.p.iter())
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum();
+        let cos: f32 = s.n.iter().zip(pc.at.n.iter()).map(|(a, b)| a * b).sum();
+        let sl = pc.radius - d2.sqrt();
+        slack = slack.min(sl);
+        if !(sl >= 0.0 && cos >= pc.min_cos) && outside.is_none() {
+            outside = Some(i.min(255) as u8);
+        }
+    }
+    (slack, outside)
+}
+
+/// The wrenches of the sensed contacts in f32 (planar or spatial as the plan says).
+fn sensed_wrenches(
+    plan: &Plan,
+    sensed: &[Contact],
+) -> Result<Wrenches<f32, WRENCHES>, fixel_core::Error> {
+    let frame = Frame {
+        reference: [0.0; 3],
+        torque_scale: plan.torque_scale,
+    };
+    let model = core_model(plan.model);
+    if plan.dim == 2 {
+        let mut cs = [Contact2 {
+            p: [0.0f32; 2],
+            n: [1.0, 0.0],
+        }; MAX_CONTACTS];
+        let mut k = 0;
+        for (dst, s) in cs.iter_mut().zip(sensed) {
+            *dst = Contact2 {
+                p: [s.p[0], s.p[1]],
+                n: [s.n[0], s.n[1]],
+            };
+            k += 1;
+        }
+        Wrenches::from_planar(cs.get(..k).unwrap_or(&[]), model, frame)
+    } else {
+        let mut cs = [Contact3 {
+            p: [0.0f32; 3],
+            n: [1.0, 0.0, 0.0],
+        }; MAX_CONTACTS];
+        let mut k = 0;
+        for (dst, s) in cs.iter_mut().zip(sensed) {
+            *dst = Contact3 { p: s.p, n: s.n };
+            k += 1;
+        }
+        Wrenches::from_spatial(cs.get(..k).unwrap_or(&[]), model, frame)
+    }
+}
+
+/// Closure, margin t* and σ_min(G) of the sensed contacts into `ck`, and
+/// the first of them that fails the plan.
+fn closure_checks(ck: &mut Checks, plan: &Plan, sensed: &[Contact]) -> Option<SafeReason> {
+    let g = sensed_wrenches(plan, sensed);
+    let (c, sv) =
+        match g.and_then(|g| Ok((fixel_core::closure(&g)?, fixel_core::singular_values(&g)?))) {
+            Ok(x) => x,
+            Err(_) => return Some(SafeReason::CheckError),
+        };
+    ck.verdict = match c.verdict {
+        CoreVerdict::Form => Verdict::Form,
+        CoreVerdict::Relative { rank } => Verdict::Relative {
+            rank: rank.clamp(1, 6) as u8,
+        },
+        CoreVerdict::NotClosed => Verdict::NotClosed,
+    };
+    let m = c.margin.unwrap_or(0.0);
+    ck.margin = if m.is_finite() {
+        m.clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    ck.margin_slack = ck.margin - plan.min_margin;
+    ck.sigma_min = if sv.min.is_finite() {
+        sv.min.clamp(0.0, 1.0e6)
+    } else {
+        0.0
+    };
+    if !c.is_form_closed() {
+        Some(SafeReason::ClosureLost)
+    } else if ck.margin < plan.min_margin {
+        Some(SafeReason::MarginLow)
+    } else if ck.sigma_min < plan.min_sigma {
+        Some(SafeReason::SigmaLow)
+    } else {
+        None
+    }
+}
+
 /// The per-tick grasp checks, all by fixel-core in f32: region membership of
 /// every sensed contact, closure and margin t* against the plan, σ_min(G),
 /// and (when `holding`) the clamp force and jaw bands. Returns the checks and
@@ -385,94 +484,17 @@ pub fn check_grasp(
     if sensed.len() < plan.contacts.len() {
         set(&mut fail, SafeReason::ContactLost);
     }
-    // Regions.
-    let mut slack = f32::INFINITY;
-    for (i, (s, pc)) in sensed.iter().zip(plan.contacts.iter()).enumerate() {
-        let d2: f32 =
-            s.p.iter()
-                .zip(pc.at.p.iter())
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum();
-        let d = d2.sqrt();
-        let cos: f32 = s.n.iter().zip(pc.at.n.iter()).map(|(a, b)| a * b).sum();
-        let sl = pc.radius - d;
-        slack = slack.min(sl);
-        if !(sl >= 0.0 && cos >= pc.min_cos) {
-            set(
-                &mut fail,
-                SafeReason::OutOfRegion {
-                    contact: i.min(255) as u8,
-                },
-            );
-        }
+    let (slack, outside) = region_slack(plan, sensed);
+    if let Some(contact) = outside {
+        set(&mut fail, SafeReason::OutOfRegion { contact });
     }
     ck.region_slack = if slack.is_finite() {
         slack.clamp(-1.0e6, 1.0e6)
     } else {
         0.0
     };
-    // Closure and quality of the sensed contacts.
-    let frame = Frame {
-        reference: [0.0; 3],
-        torque_scale: plan.torque_scale,
-    };
-    let model = core_model(plan.model);
-    let g = if plan.dim == 2 {
-        let mut cs = [Contact2 {
-            p: [0.0f32; 2],
-            n: [1.0, 0.0],
-        }; MAX_CONTACTS];
-        let mut k = 0;
-        for (dst, s) in cs.iter_mut().zip(sensed) {
-            *dst = Contact2 {
-                p: [s.p[0], s.p[1]],
-                n: [s.n[0], s.n[1]],
-            };
-            k += 1;
-        }
-        Wrenches::<f32, WRENCHES>::from_planar(cs.get(..k).unwrap_or(&[]), model, frame)
-    } else {
-        let mut cs = [Contact3 {
-            p: [0.0f32; 3],
-            n: [1.0, 0.0, 0.0],
-        }; MAX_CONTACTS];
-        let mut k = 0;
-        for (dst, s) in cs.iter_mut().zip(sensed) {
-            *dst = Contact3 { p: s.p, n: s.n };
-            k += 1;
-        }
-        Wrenches::<f32, WRENCHES>::from_spatial(cs.get(..k).unwrap_or(&[]), model, frame)
-    };
-    match g.and_then(|g| Ok((fixel_core::closure(&g)?, fixel_core::singular_values(&g)?))) {
-        Ok((c, sv)) => {
-            ck.verdict = match c.verdict {
-                CoreVerdict::Form => Verdict::Form,
-                CoreVerdict::Relative { rank } => Verdict::Relative {
-                    rank: rank.clamp(1, 6) as u8,
-                },
-                CoreVerdict::NotClosed => Verdict::NotClosed,
-            };
-            let m = c.margin.unwrap_or(0.0);
-            ck.margin = if m.is_finite() {
-                m.clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            ck.margin_slack = ck.margin - plan.min_margin;
-            ck.sigma_min = if sv.min.is_finite() {
-                sv.min.clamp(0.0, 1.0e6)
-            } else {
-                0.0
-            };
-            if !c.is_form_closed() {
-                set(&mut fail, SafeReason::ClosureLost);
-            } else if ck.margin < plan.min_margin {
-                set(&mut fail, SafeReason::MarginLow);
-            } else if ck.sigma_min < plan.min_sigma {
-                set(&mut fail, SafeReason::SigmaLow);
-            }
-        }
-        Err(_) => set(&mut fail, SafeReason::CheckError),
+    if let Some(r) = closure_checks(&mut ck, plan, sensed) {
+        set(&mut fail, r);
     }
     if holding {
         if !plan.clamp_force.contains(force) {
