@@ -182,6 +182,49 @@ pub struct Report {
     pub points: Option<Four<[[f64; 2]; 2]>>,
 }
 
+/// The start (h, k) when none is given: among the FC cells with
+/// 0 < θ_k − θ_h < π (the 24 widest), the centre whose construction gives
+/// the widest mid-point intervals (and cell).
+fn auto_start(bd: &Boundary, hk: &regions::HkSpace) -> Result<(f64, f64), RegionsError> {
+    let mut cands: Vec<&regions::Cell> = hk
+        .fc_cells()
+        .filter(|c| {
+            let (a, b) = (
+                bd.normal(0.5 * (c.h[0] + c.h[1])),
+                bd.normal(0.5 * (c.k[0] + c.k[1])),
+            );
+            a[0] * b[1] - a[1] * b[0] > 0.0
+        })
+        .collect();
+    let side = |c: &regions::Cell| (c.h[1] - c.h[0]).min(c.k[1] - c.k[0]);
+    cands.sort_by(|a, b| side(b).total_cmp(&side(a)));
+    cands.truncate(24);
+    let mut best: Option<((f64, f64), f64)> = None;
+    for c in cands {
+        let (h, k) = (0.5 * (c.h[0] + c.h[1]), 0.5 * (c.k[0] + c.k[1]));
+        let Ok(con) = regions::construct(bd, h, k) else {
+            continue;
+        };
+        if !con.fc {
+            continue;
+        }
+        let mut seq = vec![con.lower];
+        seq.extend(con.critical.iter().copied());
+        seq.push(con.upper);
+        let gap = seq
+            .windows(2)
+            .map(|w| (w[1] - w[0]).abs())
+            .filter(|g| *g > 0.0)
+            .fold(f64::INFINITY, f64::min)
+            .min(2.0 * (con.start[2] - con.lower).abs());
+        let score = side(c).min(gap);
+        if best.is_none_or(|b| score > b.1) {
+            best = Some(((h, k), score));
+        }
+    }
+    best.map(|b| b.0).ok_or(RegionsError::NoStartCell)
+}
+
 /// The independent regions of a curved part (Cornellà–Suárez), with the
 /// hk-space and the boxes they came from (for pictures). `shape` names the
 /// curve form in the report.
@@ -194,47 +237,7 @@ pub fn curve_report(
     let fc_cells: Vec<[[f64; 2]; 2]> = hk.fc_cells().map(|c| [c.h, c.k]).collect();
     let start = match opts.start {
         Some(s) => s,
-        None => {
-            // Among the FC cells with 0 < θ_k − θ_h < π, the centre whose
-            // construction gives the widest mid-point intervals (and cell).
-            let mut cands: Vec<&regions::Cell> = hk
-                .fc_cells()
-                .filter(|c| {
-                    let (a, b) = (
-                        bd.normal(0.5 * (c.h[0] + c.h[1])),
-                        bd.normal(0.5 * (c.k[0] + c.k[1])),
-                    );
-                    a[0] * b[1] - a[1] * b[0] > 0.0
-                })
-                .collect();
-            let side = |c: &regions::Cell| (c.h[1] - c.h[0]).min(c.k[1] - c.k[0]);
-            cands.sort_by(|a, b| side(b).total_cmp(&side(a)));
-            cands.truncate(24);
-            let mut best: Option<((f64, f64), f64)> = None;
-            for c in cands {
-                let (h, k) = (0.5 * (c.h[0] + c.h[1]), 0.5 * (c.k[0] + c.k[1]));
-                let Ok(con) = regions::construct(bd, h, k) else {
-                    continue;
-                };
-                if !con.fc {
-                    continue;
-                }
-                let mut seq = vec![con.lower];
-                seq.extend(con.critical.iter().copied());
-                seq.push(con.upper);
-                let gap = seq
-                    .windows(2)
-                    .map(|w| (w[1] - w[0]).abs())
-                    .filter(|g| *g > 0.0)
-                    .fold(f64::INFINITY, f64::min)
-                    .min(2.0 * (con.start[2] - con.lower).abs());
-                let score = side(c).min(gap);
-                if best.is_none_or(|b| score > b.1) {
-                    best = Some(((h, k), score));
-                }
-            }
-            best.map(|b| b.0).ok_or(RegionsError::NoStartCell)?
-        }
+        None => auto_start(bd, &hk)?,
     };
     let c = regions::construct(bd, start.0, start.1).map_err(RegionsError::Start)?;
     let w = opts.half_width.unwrap_or(0.2);
