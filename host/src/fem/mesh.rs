@@ -164,17 +164,36 @@ impl Mesh {
         {
             return Err(invalid(format!("mesh: node {i} is not a finite point")));
         }
-        let mut lo = [f64::INFINITY; 2];
-        let mut hi = [f64::NEG_INFINITY; 2];
-        for p in &self.nodes {
-            for d in 0..2 {
-                lo[d] = lo[d].min(p[d]);
-                hi[d] = hi[d].max(p[d]);
-            }
-        }
+        let (lo, hi) = crate::geom::bounds(self.nodes.iter().copied());
         let diag = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
-        let tol = 1e-12 * diag * diag;
-        let mut neg = 0usize;
+        let clockwise = self.check_triangles(1e-12 * diag * diag)?;
+        if clockwise == self.tris.len() {
+            for t in &mut self.tris {
+                t.swap(1, 2);
+            }
+        } else if clockwise > 0 {
+            let t = self
+                .tris
+                .iter()
+                .position(|tri| {
+                    cross3(self.nodes[tri[0]], self.nodes[tri[1]], self.nodes[tri[2]]) < 0.0
+                })
+                .unwrap_or(0);
+            return Err(invalid(format!(
+                "mesh: triangle {t} {:?} is inverted (clockwise while the others are counter-clockwise)",
+                self.tris[t]
+            )));
+        }
+        self.check_used()?;
+        self.check_edges()?;
+        self.check_connected()
+    }
+
+    /// Node indices in range, three distinct nodes, twice the area above
+    /// `tol` in size; returns how many triangles are clockwise.
+    fn check_triangles(&self, tol: f64) -> Result<usize, MeshError> {
+        let n = self.nodes.len();
+        let mut clockwise = 0usize;
         for (t, tri) in self.tris.iter().enumerate() {
             if let Some(&a) = tri.iter().find(|&&a| a >= n) {
                 return Err(invalid(format!(
@@ -193,38 +212,30 @@ impl Mesh {
                 )));
             }
             if a2 < 0.0 {
-                neg += 1;
+                clockwise += 1;
             }
         }
-        if neg == self.tris.len() {
-            for t in &mut self.tris {
-                t.swap(1, 2);
-            }
-        } else if neg > 0 {
-            let t = self
-                .tris
-                .iter()
-                .position(|tri| {
-                    cross3(self.nodes[tri[0]], self.nodes[tri[1]], self.nodes[tri[2]]) < 0.0
-                })
-                .unwrap_or(0);
-            return Err(invalid(format!(
-                "mesh: triangle {t} {:?} is inverted (clockwise while the others are counter-clockwise)",
-                self.tris[t]
-            )));
-        }
-        let mut used = vec![false; n];
+        Ok(clockwise)
+    }
+
+    /// Every node is used by a triangle.
+    fn check_used(&self) -> Result<(), MeshError> {
+        let mut used = vec![false; self.nodes.len()];
         for tri in &self.tris {
             for &a in tri {
                 used[a] = true;
             }
         }
-        if let Some(i) = used.iter().position(|u| !u) {
-            return Err(invalid(format!(
+        match used.iter().position(|u| !u) {
+            Some(i) => Err(invalid(format!(
                 "mesh: node {i} is not used by any triangle"
-            )));
+            ))),
+            None => Ok(()),
         }
-        // directed edges: each may appear once (else overlapping / inverted triangles)
+    }
+
+    /// Each directed edge appears once (else triangles overlap or one is inverted).
+    fn check_edges(&self) -> Result<(), MeshError> {
         let mut dir: HashMap<(usize, usize), usize> = HashMap::with_capacity(3 * self.tris.len());
         for (t, tri) in self.tris.iter().enumerate() {
             for k in 0..3 {
@@ -237,7 +248,12 @@ impl Mesh {
                 }
             }
         }
-        // connectivity (union-find over triangles' nodes)
+        Ok(())
+    }
+
+    /// The triangles form one connected piece (union-find over their nodes).
+    fn check_connected(&self) -> Result<(), MeshError> {
+        let n = self.nodes.len();
         let mut uf: Vec<usize> = (0..n).collect();
         fn find(uf: &mut [usize], mut a: usize) -> usize {
             while uf[a] != a {
@@ -253,12 +269,12 @@ impl Mesh {
             }
         }
         let r0 = find(&mut uf, 0);
-        if let Some(i) = (0..n).find(|&i| find(&mut uf, i) != r0) {
-            return Err(invalid(format!(
+        match (0..n).find(|&i| find(&mut uf, i) != r0) {
+            Some(i) => Err(invalid(format!(
                 "mesh: not connected (node {i} is not connected to node 0)"
-            )));
+            ))),
+            None => Ok(()),
         }
-        Ok(())
     }
 
     /// Boundary loops (node indices), each ordered with the part on its left:
