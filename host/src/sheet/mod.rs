@@ -647,17 +647,23 @@ impl Phase2 {
     /// system is singular, the part on its primary jaws alone (deflection
     /// u0, no reactions) so that the report still has a deflection map.
     fn evaluate_or_bare(&self, set: &[usize]) -> Eval {
-        self.evaluate(set, true).unwrap_or_else(|| Eval {
+        self.evaluate(set, true)
+            .unwrap_or_else(|| self.unsupported())
+    }
+
+    /// The sheet on its primary jaws alone (no support): the base
+    /// deflection u0, its worst ratio to the tolerance and where.
+    fn unsupported(&self) -> Eval {
+        let ratio = |i: usize| self.free_deflection[i].abs() / self.tolerance[i];
+        Eval {
             reactions: vec![],
-            ratio: self
-                .free_deflection
-                .iter()
-                .zip(self.tolerance.iter())
-                .fold(0.0, |m, (u, t)| m.max(u.abs() / t)),
+            ratio: (0..self.free_deflection.len()).fold(0.0f64, |m, i| m.max(ratio(i))),
             excess: 0.0,
-            worst_node: 0,
+            worst_node: (0..self.free_deflection.len())
+                .max_by(|a, b| ratio(*a).total_cmp(&ratio(*b)))
+                .unwrap_or(0),
             u: self.free_deflection.clone(),
-        })
+        }
     }
 
     /// The support reactions r of a non-empty set: C_SS r = −u0_S by faer's
@@ -826,51 +832,11 @@ impl<'a> Search<'a> {
         self.dfs(&mut Vec::new())
     }
 
-    fn dfs(&mut self, set: &mut Vec<usize>) -> Option<Vec<usize>> {
-        if self.stats.nodes_visited >= self.opts.max_nodes
-            || self.start.elapsed().as_secs_f64() > self.opts.max_seconds
-        {
-            self.stats.node_limit_hit = true;
-            return None;
-        }
-        self.stats.nodes_visited += 1;
-        self.stats.depth = self.stats.depth.max(set.len());
-        if self.stats.nodes_visited % 64 == 0 {
-            (self.tick)(self.stats.nodes_visited);
-        }
-        let here = if set.is_empty() {
-            Some(Eval {
-                reactions: vec![],
-                ratio: self
-                    .p
-                    .free_deflection
-                    .iter()
-                    .zip(self.p.tolerance.iter())
-                    .fold(0.0f64, |m, (u, t)| m.max(u.abs() / t)),
-                excess: 0.0,
-                worst_node: (0..self.p.free_deflection.len())
-                    .max_by(|a, b| {
-                        (self.p.free_deflection[*a].abs() / self.p.tolerance[*a])
-                            .total_cmp(&(self.p.free_deflection[*b].abs() / self.p.tolerance[*b]))
-                    })
-                    .unwrap_or(0),
-                u: vec![],
-            })
-        } else {
-            self.p.evaluate(set, false)
-        };
-        if let Some(e) = &here {
-            if !set.is_empty() && e.pushes() && self.best.as_ref().is_none_or(|b| e.excess < b.0) {
-                self.best = Some((e.excess, set.clone()));
-            }
-            if e.ok() {
-                return Some(set.clone());
-            }
-        }
-        if set.len() >= self.opts.max_supports {
-            return None;
-        }
-        // Score the children.
+    /// The children of `set` not seen yet, scored and ordered for the
+    /// search: the site at (or nearest) the worst node of `here` first
+    /// (§4.3), then by the total violation they leave and the worst ratio
+    /// (pulling supports last).
+    fn children(&mut self, set: &mut Vec<usize>, here: Option<&Eval>) -> Vec<(f64, f64, usize)> {
         let mut kids: Vec<(f64, f64, usize)> = Vec::new();
         for s in 0..self.p.sites.len() {
             if set.contains(&s) {
@@ -901,7 +867,7 @@ impl<'a> Search<'a> {
         });
         // The site at (or nearest) the worst node goes first (§4.3), then
         // the rest by the total violation they leave.
-        if let Some(e) = &here {
+        if let Some(e) = here {
             let nodes_xy = &self.p.positions;
             let w = nodes_xy.get(e.worst_node).copied().unwrap_or([0.0, 0.0]);
             if let Some(pos) = (0..kids.len()).min_by(|a, b| {
@@ -915,6 +881,38 @@ impl<'a> Search<'a> {
                 kids.insert(0, k);
             }
         }
+        kids
+    }
+
+    fn dfs(&mut self, set: &mut Vec<usize>) -> Option<Vec<usize>> {
+        if self.stats.nodes_visited >= self.opts.max_nodes
+            || self.start.elapsed().as_secs_f64() > self.opts.max_seconds
+        {
+            self.stats.node_limit_hit = true;
+            return None;
+        }
+        self.stats.nodes_visited += 1;
+        self.stats.depth = self.stats.depth.max(set.len());
+        if self.stats.nodes_visited % 64 == 0 {
+            (self.tick)(self.stats.nodes_visited);
+        }
+        let here = if set.is_empty() {
+            Some(self.p.unsupported())
+        } else {
+            self.p.evaluate(set, false)
+        };
+        if let Some(e) = &here {
+            if !set.is_empty() && e.pushes() && self.best.as_ref().is_none_or(|b| e.excess < b.0) {
+                self.best = Some((e.excess, set.clone()));
+            }
+            if e.ok() {
+                return Some(set.clone());
+            }
+        }
+        if set.len() >= self.opts.max_supports {
+            return None;
+        }
+        let kids = self.children(set, here.as_ref());
         for &(_, _, s) in kids.iter().take(self.opts.branching) {
             let mut key = set.clone();
             key.push(s);
