@@ -171,24 +171,7 @@ impl Model {
                 (a - b * t, -b)
             }
         };
-        let lt = |x: (f64, f64), y: (f64, f64)| x.0 < y.0 || (x.0 == y.0 && x.1 < y.1);
-        let kmax = |x: (f64, f64), y: (f64, f64)| if lt(x, y) { y } else { x };
-        // heap key: lexicographic (g, −√k, vertex); keys are never NaN
-        #[derive(PartialEq)]
-        struct K(f64, f64, u32);
-        impl Eq for K {}
-        impl PartialOrd for K {
-            fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-                Some(self.cmp(o))
-            }
-        }
-        impl Ord for K {
-            fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-                (self.0, self.1, self.2)
-                    .partial_cmp(&(o.0, o.1, o.2))
-                    .unwrap_or(std::cmp::Ordering::Equal)
-            }
-        }
+        let kmax = |x: (f64, f64), y: (f64, f64)| if key_lt(x, y) { y } else { x };
         let mut heap = BinaryHeap::new();
         ws.set(v0, key(v0), v0 as u32, u32::MAX);
         heap.push(Reverse(K(ws.best[v0].0, ws.best[v0].1, v0 as u32)));
@@ -200,50 +183,7 @@ impl Model {
             }
             ws.done[v] = true;
             if self.s0(v) <= t && v != v0 {
-                // reached release: path = parents from v
-                let c = ws.crit[v] as usize;
-                let mut path = Vec::new();
-                let mut x = ws.parent[v];
-                while x != u32::MAX {
-                    path.push(x as usize);
-                    x = ws.parent[x as usize];
-                }
-                let (cset, boundary) = if want_sets {
-                    let bkey = ws.best[v];
-                    let cset: Vec<usize> = ws
-                        .popped
-                        .iter()
-                        .copied()
-                        .filter(|&u| lt(ws.best[u], bkey))
-                        .collect();
-                    // mark: 1 = in C, 2 = already in ∂C
-                    for &u in &cset {
-                        ws.mark[u] = 1;
-                    }
-                    let mut bd = Vec::new();
-                    for &u in &cset {
-                        self.neighbours(u, &mut nb);
-                        for &w in &nb {
-                            if ws.mark[w] == 0 {
-                                ws.mark[w] = 2;
-                                bd.push(w);
-                            }
-                        }
-                    }
-                    for &u in cset.iter().chain(&bd) {
-                        ws.mark[u] = 0;
-                    }
-                    (cset, bd)
-                } else {
-                    (Vec::new(), Vec::new())
-                };
-                return Some(Step {
-                    line: line(c),
-                    critical: c,
-                    path,
-                    cset,
-                    boundary,
-                });
+                return Some(self.release_step(v, want_sets, ws, &mut nb));
             }
             ws.popped.push(v);
             self.neighbours(v, &mut nb);
@@ -253,8 +193,8 @@ impl Model {
                 }
                 let kw = key(w);
                 let cw = kmax(ws.best[v], kw);
-                if lt(cw, ws.best[w]) {
-                    let cr = if lt(ws.best[v], kw) {
+                if key_lt(cw, ws.best[w]) {
+                    let cr = if key_lt(ws.best[v], kw) {
                         w as u32
                     } else {
                         ws.crit[v]
@@ -265,5 +205,84 @@ impl Model {
             }
         }
         None
+    }
+
+    /// The step of a search that reached the released vertex `v`: its
+    /// critical line, the path back to the start and (with `want_sets`)
+    /// the strictly-below set C and its boundary ∂C.
+    fn release_step(
+        &self,
+        v: usize,
+        want_sets: bool,
+        ws: &mut SweepWork,
+        nb: &mut Vec<usize>,
+    ) -> Step {
+        let c = ws.crit[v] as usize;
+        let mut path = Vec::new();
+        let mut x = ws.parent[v];
+        while x != u32::MAX {
+            path.push(x as usize);
+            x = ws.parent[x as usize];
+        }
+        let (cset, boundary) = if want_sets {
+            let bkey = ws.best[v];
+            let cset: Vec<usize> = ws
+                .popped
+                .iter()
+                .copied()
+                .filter(|&u| key_lt(ws.best[u], bkey))
+                .collect();
+            // mark: 1 = in C, 2 = already in ∂C
+            for &u in &cset {
+                ws.mark[u] = 1;
+            }
+            let mut bd = Vec::new();
+            for &u in &cset {
+                self.neighbours(u, nb);
+                for &w in nb.iter() {
+                    if ws.mark[w] == 0 {
+                        ws.mark[w] = 2;
+                        bd.push(w);
+                    }
+                }
+            }
+            for &u in cset.iter().chain(&bd) {
+                ws.mark[u] = 0;
+            }
+            (cset, bd)
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        let b = self.stiffness[c].sqrt();
+        Step {
+            line: (b * self.s0(c), b),
+            critical: c,
+            path,
+            cset,
+            boundary,
+        }
+    }
+}
+
+/// Lexicographic order of the search keys (g, −√k).
+fn key_lt(x: (f64, f64), y: (f64, f64)) -> bool {
+    x.0 < y.0 || (x.0 == y.0 && x.1 < y.1)
+}
+
+/// A heap entry of the bottleneck search: lexicographic (g, −√k, vertex);
+/// keys are never NaN.
+#[derive(PartialEq)]
+struct K(f64, f64, u32);
+impl Eq for K {}
+impl PartialOrd for K {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for K {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        (self.0, self.1, self.2)
+            .partial_cmp(&(o.0, o.1, o.2))
+            .unwrap_or(std::cmp::Ordering::Equal)
     }
 }
