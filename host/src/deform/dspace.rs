@@ -215,23 +215,13 @@ pub struct DeformClosure {
     pub energy: f64,
 }
 
-/// Tests a configuration q against fixed polygonal jaws: see the module docs.
-/// `tol` is the touching distance.
-pub fn deform_closure(
-    fem: &Fem,
-    mesh: &Mesh,
-    q: &[P2],
-    jaws: &[Vec<P2>],
-    tol: f64,
-) -> DeformClosure {
-    let in_free = in_free(mesh, q, jaws).map_err(|v| v.to_string());
-    let x = displacement(mesh, q);
-    let f = fem.apply(&x);
-    let energy = 0.5 * f.iter().zip(&x).map(|(a, b)| a * b).sum::<f64>();
-    let fmax = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+/// The contacts of the deformed boundary `q` with the jaw bodies: every
+/// boundary node within `tol` of a jaw, with the normal into the part
+/// (the part's own normal where it touches a jaw vertex) and the normal
+/// force λ = f · n from the nodal forces `f`.
+fn touches(mesh: &Mesh, q: &[P2], jaws: &[Vec<P2>], f: &[f64], tol: f64) -> Vec<Touch> {
     let loops = mesh.boundary_loops().unwrap_or_default();
     let mut contacts = Vec::new();
-    let mut is_contact = vec![false; mesh.nodes.len()];
     for l in &loops {
         let n = l.len();
         for k in 0..n {
@@ -278,10 +268,54 @@ pub fn deform_closure(
                     n: nrm,
                     lambda,
                 });
-                is_contact[node] = true;
             }
         }
     }
+    contacts
+}
+
+/// Whether frictionless contacts at the touches form-close the part
+/// (reference at the centroid of `q`, torque scale its radius).
+fn form_closed(contacts: &[Touch], q: &[P2]) -> bool {
+    let cs: Vec<Contact2<f64>> = contacts
+        .iter()
+        .map(|c| Contact2 { p: c.p, n: c.n })
+        .collect();
+    let cen = q.iter().fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]]);
+    let cen = [cen[0] / q.len() as f64, cen[1] / q.len() as f64];
+    let scale = q
+        .iter()
+        .fold(0.0f64, |m, p| m.max((p[0] - cen[0]).hypot(p[1] - cen[1])))
+        .max(1e-300);
+    let frame = Frame {
+        reference: [cen[0], cen[1], 0.0],
+        torque_scale: scale,
+    };
+    match Wrenches::<f64, { crate::rigid::grasp::CAPACITY }>::from_planar(
+        &cs,
+        ContactModel::Frictionless,
+        frame,
+    ) {
+        Ok(g) => closure(&g).is_ok_and(|c| c.is_form_closed()),
+        Err(_) => false,
+    }
+}
+
+/// Tests a configuration q against fixed polygonal jaws: see the module docs.
+/// `tol` is the touching distance.
+pub fn deform_closure(
+    fem: &Fem,
+    mesh: &Mesh,
+    q: &[P2],
+    jaws: &[Vec<P2>],
+    tol: f64,
+) -> DeformClosure {
+    let in_free = in_free(mesh, q, jaws).map_err(|v| v.to_string());
+    let x = displacement(mesh, q);
+    let f = fem.apply(&x);
+    let energy = 0.5 * f.iter().zip(&x).map(|(a, b)| a * b).sum::<f64>();
+    let fmax = f.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let contacts = touches(mesh, q, jaws, &f, tol);
     // residual: f minus the normal parts at contacts
     let mut res = f.clone();
     let mut neg = false;
@@ -295,32 +329,7 @@ pub fn deform_closure(
     let rmax = res.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let residual = if fmax > 0.0 { rmax / fmax } else { rmax };
     let equilibrium = !neg && (fmax == 0.0 || residual <= 1e-6);
-    let strict = if contacts.is_empty() {
-        false
-    } else {
-        let cs: Vec<Contact2<f64>> = contacts
-            .iter()
-            .map(|c| Contact2 { p: c.p, n: c.n })
-            .collect();
-        let cen = q.iter().fold([0.0, 0.0], |s, p| [s[0] + p[0], s[1] + p[1]]);
-        let cen = [cen[0] / q.len() as f64, cen[1] / q.len() as f64];
-        let scale = q
-            .iter()
-            .fold(0.0f64, |m, p| m.max((p[0] - cen[0]).hypot(p[1] - cen[1])))
-            .max(1e-300);
-        let frame = Frame {
-            reference: [cen[0], cen[1], 0.0],
-            torque_scale: scale,
-        };
-        match Wrenches::<f64, { crate::rigid::grasp::CAPACITY }>::from_planar(
-            &cs,
-            ContactModel::Frictionless,
-            frame,
-        ) {
-            Ok(g) => closure(&g).is_ok_and(|c| c.is_form_closed()),
-            Err(_) => false,
-        }
-    };
+    let strict = !contacts.is_empty() && form_closed(&contacts, q);
     let closed = in_free.is_ok() && equilibrium && strict;
     DeformClosure {
         in_free,
