@@ -99,6 +99,40 @@ fn is_art(j: usize) -> bool {
 }
 
 impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
+    /// Replaces the artificials left in the basis after phase 1 by
+    /// structural columns where one has a nonzero entry in their row (the
+    /// largest, above the tolerance); the others stay, at zero, on
+    /// redundant rows.
+    fn drive_out_artificials(&mut self) {
+        for p in 0..self.rows {
+            if !self.basis.get(p).is_some_and(|j| is_art(*j)) {
+                continue;
+            }
+            let row = self.binv.get(p).copied().unwrap_or([T::zero(); MAX_ROWS]);
+            let mut found = None;
+            let mut best = self.tol;
+            for j in 0..self.a.cols() {
+                if self.in_basis(j) {
+                    continue;
+                }
+                let c = self.column(j);
+                let v = row
+                    .iter()
+                    .zip(c.iter())
+                    .take(self.rows)
+                    .fold(T::zero(), |acc, (a, b)| acc + *a * *b);
+                if v.abs() > best {
+                    best = v.abs();
+                    found = Some(j);
+                }
+            }
+            if let Some(q) = found {
+                let alpha = self.ftran(&self.column(q));
+                self.pivot(p, q, &alpha);
+            }
+        }
+    }
+
     fn column(&self, j: usize) -> [T; MAX_ROWS] {
         let mut out = [T::zero(); MAX_ROWS];
         if is_art(j) {
@@ -322,18 +356,10 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
     }
 }
 
-/// Solves `min cᵀx s.t. A x = b, x ≥ 0`. Rows with negative `b` are negated
-/// internally (the duals returned refer to the rows as given).
-pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Error> {
+/// The largest |entry| of A and b (1 when all are zero), which scales the
+/// tolerances; an error naming the first column with a non-finite entry.
+fn data_scale<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<T, Error> {
     let rows = a.rows();
-    if rows == 0 || rows > MAX_ROWS || b.len() != rows {
-        return Err(Error::Dimension {
-            index: 0,
-            expected: MAX_ROWS,
-            found: rows,
-        });
-    }
-    // Scale of the data, for the tolerances.
     let mut scale = T::zero();
     let mut col = [T::zero(); MAX_ROWS];
     for j in 0..a.cols() {
@@ -348,7 +374,21 @@ pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Er
     for x in b {
         scale = scale.max(x.abs());
     }
-    let scale = if scale > T::zero() { scale } else { T::one() };
+    Ok(if scale > T::zero() { scale } else { T::one() })
+}
+
+/// Solves `min cᵀx s.t. A x = b, x ≥ 0`. Rows with negative `b` are negated
+/// internally (the duals returned refer to the rows as given).
+pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Error> {
+    let rows = a.rows();
+    if rows == 0 || rows > MAX_ROWS || b.len() != rows {
+        return Err(Error::Dimension {
+            index: 0,
+            expected: MAX_ROWS,
+            found: rows,
+        });
+    }
+    let scale = data_scale(a, b)?;
     let mut sign = [T::one(); MAX_ROWS];
     let mut bb = [T::zero(); MAX_ROWS];
     for ((s, bi), x) in sign.iter_mut().zip(bb.iter_mut()).zip(b.iter()) {
@@ -399,34 +439,7 @@ pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Er
         });
         return Ok(Outcome::Infeasible { farkas });
     }
-    // Drive artificials out of the basis where a structural column can replace them.
-    for p in 0..rows {
-        if !s.basis.get(p).is_some_and(|j| is_art(*j)) {
-            continue;
-        }
-        let row = s.binv.get(p).copied().unwrap_or([T::zero(); MAX_ROWS]);
-        let mut found = None;
-        let mut best = s.tol;
-        for j in 0..signed.cols() {
-            if s.in_basis(j) {
-                continue;
-            }
-            let c = s.column(j);
-            let v = row
-                .iter()
-                .zip(c.iter())
-                .take(rows)
-                .fold(T::zero(), |acc, (a, b)| acc + *a * *b);
-            if v.abs() > best {
-                best = v.abs();
-                found = Some(j);
-            }
-        }
-        if let Some(q) = found {
-            let alpha = s.ftran(&s.column(q));
-            s.pivot(p, q, &alpha);
-        }
-    }
+    s.drive_out_artificials();
     s.refactor()?;
     // Phase 2 (remaining artificials stay at zero: their rows are redundant).
     if !s.run(false)? {
