@@ -24,7 +24,7 @@
 
 use crate::inner::{SimplexFacets, SimplexGrasp};
 use crate::linalg::{Qr, Span, dot};
-use crate::lp::{Columns, MAX_ROWS, Outcome, minimize};
+use crate::lp::{Basis, Columns, MAX_ROWS, Outcome, minimize};
 use crate::real::Tol;
 use crate::wrench::{MAX_DIM, Wrenches};
 use crate::{Error, Real};
@@ -105,6 +105,52 @@ struct MarginLp<'a, T> {
     r: usize,
     row_scale: [T; MAX_DIM],
     sum: [T; MAX_DIM],
+}
+
+impl<'a, T: Real> MarginLp<'a, T> {
+    /// The LP of the projected wrenches `gr` (rank r), each row scaled by
+    /// the inverse of its largest entry.
+    fn new(gr: &'a [[T; MAX_DIM]], r: usize) -> Self {
+        let mut row_scale = [T::one(); MAX_DIM];
+        let mut sum = [T::zero(); MAX_DIM];
+        for (k, rs) in row_scale.iter_mut().enumerate().take(r) {
+            let mut mx = T::zero();
+            for c in gr {
+                let v = c.get(k).copied().unwrap_or(T::zero());
+                mx = mx.max(v.abs());
+                if let Some(sk) = sum.get_mut(k) {
+                    *sk += v;
+                }
+            }
+            if mx > T::zero() {
+                *rs = T::one() / mx;
+            }
+        }
+        MarginLp {
+            gr,
+            r,
+            row_scale,
+            sum,
+        }
+    }
+}
+
+/// The margin t (≥ 0) and the forces λ = μ + t·1 of an optimal margin LP
+/// basis over m wrenches, normalized to Σλ = 1 (t is clamped at 0 for an
+/// optimum within tolerance below it, and so are basic values).
+fn margin_forces<T: Real, const W: usize>(basis: &Basis<T>, m: usize) -> (T, [T; W]) {
+    let t = basis.value(m).max(T::zero());
+    let mut forces = [T::zero(); W];
+    for (i, f) in forces.iter_mut().enumerate().take(m) {
+        *f = basis.value(i) + t;
+    }
+    let total = forces.iter().take(m).fold(T::zero(), |a, f| a + *f);
+    if total > T::zero() {
+        for f in forces.iter_mut().take(m) {
+            *f /= total;
+        }
+    }
+    (t, forces)
 }
 
 impl<T: Real> Columns<T> for MarginLp<'_, T> {
@@ -214,27 +260,8 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
     let basis = s.span();
     let gr_all = projected(g, &basis);
     let gr = gr_all.get(..m).ok_or(Error::Numerical)?;
-    let mut row_scale = [T::one(); MAX_DIM];
-    let mut sum = [T::zero(); MAX_DIM];
-    for (k, rs) in row_scale.iter_mut().enumerate().take(r) {
-        let mut mx = T::zero();
-        for c in gr {
-            let v = c.get(k).copied().unwrap_or(T::zero());
-            mx = mx.max(v.abs());
-            if let Some(sk) = sum.get_mut(k) {
-                *sk += v;
-            }
-        }
-        if mx > T::zero() {
-            *rs = T::one() / mx;
-        }
-    }
-    let lp = MarginLp {
-        gr,
-        r,
-        row_scale,
-        sum,
-    };
+    let lp = MarginLp::new(gr, r);
+    let row_scale = lp.row_scale;
     let mut b = [T::zero(); MAX_ROWS];
     if let Some(x) = b.get_mut(r) {
         *x = T::one();
@@ -249,19 +276,7 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
     };
     match minimize(&lp, b.get(..=r).ok_or(Error::Numerical)?)? {
         Outcome::Optimal { basis, duals, .. } => {
-            let t = basis.value(m).max(T::zero());
-            let mut forces = [T::zero(); W];
-            for (i, f) in forces.iter_mut().enumerate().take(m) {
-                *f = basis.value(i) + t;
-            }
-            // t is clamped at 0 (an optimum within tolerance below 0 on the
-            // boundary), and basic values at 0: renormalize so that Σλ = 1 holds.
-            let total = forces.iter().take(m).fold(T::zero(), |a, f| a + *f);
-            if total > T::zero() {
-                for f in forces.iter_mut().take(m) {
-                    *f /= total;
-                }
-            }
+            let (t, forces) = margin_forces::<T, W>(&basis, m);
             verify_equilibrium(g, &forces, tol_res)?;
             out.margin = Some(t);
             out.forces = Some(forces);
