@@ -245,10 +245,83 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
         self.basis.iter().take(self.rows).any(|b| *b == j)
     }
 
+    /// Pricing: the column with the most negative reduced cost below
+    /// −tol (in Bland mode the first one), skipping basic columns and the
+    /// one that just left.
+    #[inline]
+    fn entering(
+        &self,
+        phase1: bool,
+        y: &[T; MAX_ROWS],
+        just_left: usize,
+        bland: bool,
+    ) -> Option<usize> {
+        let mut entering = None;
+        let mut best = -self.tol;
+        for j in 0..self.a.cols() {
+            if self.in_basis(j) || j == just_left {
+                continue;
+            }
+            let col = self.column(j);
+            let d = self.phase_cost(j, phase1)
+                - y.iter()
+                    .zip(col.iter())
+                    .take(self.rows)
+                    .fold(T::zero(), |s, (a, b)| s + *a * *b);
+            if d < best {
+                entering = Some(j);
+                if bland {
+                    break;
+                }
+                best = d;
+            }
+        }
+        entering
+    }
+
+    /// Ratio test in Harris' two passes: the step may take each basic
+    /// value `relax` below zero; within that bound the largest pivot leaves
+    /// (in Bland mode the smallest basic column index, so that it cannot
+    /// cycle). A tiny pivot, from a column nearly parallel to a basic one
+    /// (near-duplicate wrenches), is then never taken while a larger one
+    /// is eligible: it would make the basis nearly singular. Returns the
+    /// leaving row and its pivot, or `None` (unbounded).
+    #[inline]
+    fn leaving(&self, alpha: &[T; MAX_ROWS], relax: T, bland: bool) -> Option<(usize, T)> {
+        let xb_of = |i: usize| self.xb.get(i).copied().unwrap_or(T::zero()).max(T::zero());
+        let mut bound: Option<T> = None;
+        for i in 0..self.rows {
+            let ai = alpha.get(i).copied().unwrap_or(T::zero());
+            if ai > self.tol {
+                let r = (xb_of(i) + relax) / ai;
+                bound = Some(bound.map_or(r, |b| b.min(r)));
+            }
+        }
+        let mut leave: Option<(usize, T)> = None;
+        for i in 0..self.rows {
+            let ai = alpha.get(i).copied().unwrap_or(T::zero());
+            if ai > self.tol && bound.is_some_and(|b| xb_of(i) / ai <= b) {
+                let better = match leave {
+                    None => true,
+                    Some((p, ap)) => {
+                        if bland {
+                            self.basis.get(i) < self.basis.get(p)
+                        } else {
+                            ai > ap
+                        }
+                    }
+                };
+                if better {
+                    leave = Some((i, ai));
+                }
+            }
+        }
+        leave
+    }
+
     /// Runs simplex iterations on the current phase until optimal or unbounded.
     /// Returns `Ok(true)` when optimal, `Ok(false)` when unbounded.
     fn run(&mut self, phase1: bool) -> Result<bool, Error> {
-        let ncols = self.a.cols();
         let mut degenerate_streak = 0usize;
         let mut since_refactor = 0usize;
         // The column that left at the last pivot has reduced cost −d_q/α_p > 0:
@@ -270,27 +343,7 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
             }
             let y = self.duals(phase1);
             let bland = degenerate_streak > 2 * self.rows + 2;
-            // pricing
-            let mut entering = None;
-            let mut best = -self.tol;
-            for j in 0..ncols {
-                if self.in_basis(j) || j == just_left {
-                    continue;
-                }
-                let col = self.column(j);
-                let d = self.phase_cost(j, phase1)
-                    - y.iter()
-                        .zip(col.iter())
-                        .take(self.rows)
-                        .fold(T::zero(), |s, (a, b)| s + *a * *b);
-                if d < best {
-                    entering = Some(j);
-                    if bland {
-                        break;
-                    }
-                    best = d;
-                }
-            }
+            let entering = self.entering(phase1, &y, just_left, bland);
             let Some(q) = entering else {
                 // Verify optimality on a fresh factorization before answering.
                 if since_refactor == 0 {
@@ -301,44 +354,11 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
                 continue;
             };
             let alpha = self.ftran(&self.column(q));
-            // Ratio test in Harris' two passes: the step may take each basic
-            // value `relax` below zero; within that bound the largest pivot leaves
-            // (in Bland mode the smallest basic column index, so that it cannot
-            // cycle). A tiny pivot, from a column nearly parallel to a basic one
-            // (near-duplicate wrenches), is then never taken while a larger one
-            // is eligible: it would make the basis nearly singular.
-            let xb_of = |i: usize| self.xb.get(i).copied().unwrap_or(T::zero()).max(T::zero());
-            let mut bound: Option<T> = None;
-            for i in 0..self.rows {
-                let ai = alpha.get(i).copied().unwrap_or(T::zero());
-                if ai > self.tol {
-                    let r = (xb_of(i) + relax) / ai;
-                    bound = Some(bound.map_or(r, |b| b.min(r)));
-                }
-            }
-            let mut leave: Option<(usize, T)> = None;
-            for i in 0..self.rows {
-                let ai = alpha.get(i).copied().unwrap_or(T::zero());
-                if ai > self.tol && bound.is_some_and(|b| xb_of(i) / ai <= b) {
-                    let better = match leave {
-                        None => true,
-                        Some((p, ap)) => {
-                            if bland {
-                                self.basis.get(i) < self.basis.get(p)
-                            } else {
-                                ai > ap
-                            }
-                        }
-                    };
-                    if better {
-                        leave = Some((i, ai));
-                    }
-                }
-            }
+            let leave = self.leaving(&alpha, relax, bland);
             let Some((p, ap)) = leave else {
                 return Ok(false);
             };
-            let ratio = xb_of(p) / ap;
+            let ratio = self.xb.get(p).copied().unwrap_or(T::zero()).max(T::zero()) / ap;
             if ratio <= self.tol {
                 degenerate_streak += 1;
             } else {
