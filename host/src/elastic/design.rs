@@ -427,6 +427,19 @@ fn support_forces(p: &Problem, ep: &HostElastic, preload: &[f64]) -> Result<Vec<
     Ok(forces)
 }
 
+/// The largest entry of the difference of two grasps' n × n compliances
+/// (the rank-1 update against a fresh factorization).
+fn compliance_gap(a: &HostElastic, b: &HostElastic, n: usize) -> f64 {
+    let (ca, cb) = (a.compliance(), b.compliance());
+    let mut res = 0.0f64;
+    for i in 0..n {
+        for j in 0..n {
+            res = res.max((ca[i][j] - cb[i][j]).abs());
+        }
+    }
+    res
+}
+
 /// The contact forces (preload + load) and motions of the final fixture
 /// under each task load.
 fn load_outcomes(
@@ -505,18 +518,11 @@ fn finish(
             &fixture.iter().map(|&i| p.stiffness[i]).collect::<Vec<_>>(),
         )
         .map_err(|er| format!("recomputation failed: {er}"))?;
-        let (ca, cb) = (ep.compliance(), full.compliance());
-        let mut res = 0.0f64;
-        for a in 0..n {
-            for b in 0..n {
-                res = res.max((ca[a][b] - cb[a][b]).abs());
-            }
-        }
         supports.push(SupportOut {
             index: c,
             gain,
             forces,
-            update_residual: res,
+            update_residual: compliance_gap(&ep, &full, n),
         });
         preload.push(0.0);
         e = ep;

@@ -114,6 +114,24 @@ fn cross(a: [f64; 2], b: [f64; 2]) -> f64 {
     a[0] * b[1] - a[1] * b[0]
 }
 
+/// The torque reference of a cofactor: where the normal lines of the
+/// contacts at parameters `a` and `b` meet (their torques are then small),
+/// or their midpoint when the lines are parallel or meet far away.
+fn torque_reference(bd: &Boundary, a: f64, b: f64) -> [f64; 2] {
+    let (pa, pb) = (bd.point(a), bd.point(b));
+    let (fa, fb) = (bd.normal_raw(a), bd.normal_raw(b));
+    let d = cross(fa, fb);
+    let centroid = [0.5 * (pa[0] + pb[0]), 0.5 * (pa[1] + pb[1])];
+    if d.abs() > 1e-9 * (fa[0].hypot(fa[1]) * fb[0].hypot(fb[1])) {
+        let s = cross([pb[0] - pa[0], pb[1] - pa[1]], fb) / d;
+        let q = [pa[0] + s * fa[0], pa[1] + s * fa[1]];
+        if q[0].hypot(q[1]) < 1e3 * bd.size.max(1e-300) {
+            return q;
+        }
+    }
+    centroid
+}
+
 /// Proves that every grasp in `boxes` (order h, k, i, j) is form closed.
 /// `budget` bounds the boxes examined per condition.
 pub fn certify(bd: &Boundary, boxes: &Boxes, budget: usize) -> Certificate {
@@ -142,23 +160,7 @@ pub fn certify(bd: &Boundary, boxes: &Boxes, budget: usize) -> Certificate {
     let mut first_sign = 0.0;
     for (m, t) in TRIPLES.iter().enumerate() {
         let alt = if m % 2 == 0 { 1.0 } else { -1.0 };
-        // Torque reference: where the lines of the first two contacts of the
-        // triple meet at the box centre (their torques are then small).
-        let (pa, pb) = (bd.point(mid[t[0]]), bd.point(mid[t[1]]));
-        let (fa, fb) = (nr(mid[t[0]]), nr(mid[t[1]]));
-        let d = cross(fa, fb);
-        let centroid = [0.5 * (pa[0] + pb[0]), 0.5 * (pa[1] + pb[1])];
-        let c = if d.abs() > 1e-9 * (fa[0].hypot(fa[1]) * fb[0].hypot(fb[1])) {
-            let s = cross([pb[0] - pa[0], pb[1] - pa[1]], fb) / d;
-            let q = [pa[0] + s * fa[0], pa[1] + s * fa[1]];
-            if q[0].hypot(q[1]) < 1e3 * bd.size.max(1e-300) {
-                q
-            } else {
-                centroid
-            }
-        } else {
-            centroid
-        };
+        let c = torque_reference(bd, mid[t[0]], mid[t[1]]);
         let det_point = |x: &[f64; 3]| {
             let w = x.map(|u| {
                 let (p, n) = (bd.point(u), nr(u));
