@@ -90,24 +90,20 @@ impl<'a, I: Iterator<Item = (usize, &'a str)>> Reader<'a, I> {
     }
     /// The next line as numbers.
     fn floats(&mut self) -> Result<(usize, Vec<f64>), CliError> {
-        let (l, s) = self.next()?;
-        let v = s
-            .split_whitespace()
-            .map(|w| {
-                w.parse::<f64>()
-                    .map_err(|_| bad(l, &format!("not a number: `{w}`")))
-            })
-            .collect::<Result<_, _>>()?;
-        Ok((l, v))
+        self.parsed("a number")
     }
     /// The next line as non-negative integers (tags, counts, types).
     fn ints(&mut self) -> Result<(usize, Vec<usize>), CliError> {
+        self.parsed("a non-negative integer")
+    }
+    /// The next line as words of type `T` (`what` names it in the error).
+    fn parsed<T: std::str::FromStr>(&mut self, what: &str) -> Result<(usize, Vec<T>), CliError> {
         let (l, s) = self.next()?;
         let v = s
             .split_whitespace()
             .map(|w| {
-                w.parse::<usize>()
-                    .map_err(|_| bad(l, &format!("not a non-negative integer: `{w}`")))
+                w.parse::<T>()
+                    .map_err(|_| bad(l, &format!("not {what}: `{w}`")))
             })
             .collect::<Result<_, _>>()?;
         Ok((l, v))

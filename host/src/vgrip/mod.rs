@@ -455,33 +455,32 @@ pub fn sort_by_quality<T>(
     quality: impl Fn(&T) -> f64,
     spread: impl Fn(&T) -> f64,
 ) {
-    let scale = items
-        .iter()
-        .map(|x| quality(x).abs())
-        .filter(|q| q.is_finite())
-        .fold(0.0, f64::max);
-    let tier = |q: f64| {
-        if scale > 0.0 && q.is_finite() {
-            (q / scale * 1e12).round()
-        } else {
-            q
-        }
-    };
-    let width = items
-        .iter()
-        .map(|x| spread(x).abs())
-        .filter(|d| d.is_finite())
-        .fold(0.0, f64::max);
-    let wide = |d: f64| {
-        if width > 0.0 && d.is_finite() {
-            (d / width * 1e12).round()
-        } else {
-            d
-        }
-    };
+    let tier = grid(largest(items.iter().map(&quality)));
+    let wide = grid(largest(items.iter().map(&spread)));
     items.sort_by(|x, y| {
         tier(quality(x))
             .total_cmp(&tier(quality(y)))
             .then(wide(spread(y)).total_cmp(&wide(spread(x))))
     });
+}
+
+/// The largest finite |value| (0 when there is none).
+fn largest(values: impl Iterator<Item = f64>) -> f64 {
+    values
+        .map(f64::abs)
+        .filter(|v| v.is_finite())
+        .fold(0.0, f64::max)
+}
+
+/// Rounds values to a grid of 1e-12 of `scale`, so that values equal up to
+/// rounding compare equal (non-finite values, and all when `scale` is 0,
+/// are kept as they are).
+fn grid(scale: f64) -> impl Fn(f64) -> f64 {
+    move |v: f64| {
+        if scale > 0.0 && v.is_finite() {
+            (v / scale * 1e12).round()
+        } else {
+            v
+        }
+    }
 }
