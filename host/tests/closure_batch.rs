@@ -270,3 +270,24 @@ fn a_misspelt_key_in_a_grasp_file_is_an_error_naming_it() {
         let _ = std::fs::remove_file(p);
     }
 }
+
+/// A run of more than 16 MiB without a newline (not a JSON-lines file) is
+/// refused with exit 2 and the line it starts on, instead of being read
+/// into memory whole (issue 15.7); the lines before it are still answered.
+#[test]
+fn a_line_longer_than_the_bound_is_refused_by_number() {
+    let mut text = format!("{}\n", GOOD[0]);
+    text.push_str(&" ".repeat((1 << 24) + 10));
+    let batch = temp("long.jsonl", &text);
+    let o = fixel(&["closure", "--batch", batch.to_str().unwrap(), "--json"]);
+    let _ = std::fs::remove_file(&batch);
+    assert_eq!(o.status.code(), Some(2));
+    let stderr = String::from_utf8(o.stderr).unwrap();
+    assert!(
+        stderr.contains("long.jsonl:2: a line longer than 16 MiB"),
+        "{stderr}"
+    );
+    let out = String::from_utf8(o.stdout).unwrap();
+    assert_eq!(out.lines().count(), 1, "{out}");
+    assert!(out.contains("\"form\""), "{out}");
+}

@@ -39,6 +39,12 @@ const FIRST_LINES: usize = 16;
 /// nothing else runs beside, bring in and copy 256 KiB to use 16 lines.
 const FIRST_LINE_BYTES: usize = 1 << 10;
 
+/// The longest a batch line may be: 16 MiB, a hundred times a grasp of the
+/// largest wrench capacity written with every digit. A longer run of bytes
+/// without a newline (a file that is not JSON lines) is refused instead of
+/// read into memory whole.
+pub const MAX_LINE_BYTES: usize = 1 << 24;
+
 /// Work a block should hold: a worker asks for as many lines as take
 /// this long at the mean cost of the lines it has analysed (within
 /// [`BLOCK_BYTES`], and at most twice its last block), so that the workers
@@ -327,9 +333,11 @@ impl Feed {
             match self.reader.by_ref().take(want as u64).read_to_end(buf) {
                 Ok(got) if got < want => {
                     self.eof = true;
+                    self.refuse_long_line(buf);
                     return;
                 }
                 Ok(_) if memchr::memrchr(b'\n', buf).is_some() => return,
+                Ok(_) if self.refuse_long_line(buf) => return,
                 Ok(_) => {} // one line longer than the block so far: read on
                 Err(e) => {
                     self.failed = Some(input_err(format!("{}: cannot read: {e}", self.place)));
@@ -339,6 +347,22 @@ impl Feed {
                 }
             }
         }
+    }
+    /// When `buf` holds more than [`MAX_LINE_BYTES`] with no newline, stops
+    /// the input with an error naming the line, clears `buf` and says so.
+    fn refuse_long_line(&mut self, buf: &mut Vec<u8>) -> bool {
+        if buf.len() <= MAX_LINE_BYTES || memchr::memchr(b'\n', buf).is_some() {
+            return false;
+        }
+        self.failed = Some(input_err(format!(
+            "{}:{}: a line longer than {} MiB (a batch holds one JSON grasp per line)",
+            self.place,
+            self.lines + 1,
+            MAX_LINE_BYTES >> 20
+        )));
+        self.stop();
+        buf.clear();
+        true
     }
 }
 
