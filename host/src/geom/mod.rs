@@ -96,6 +96,10 @@ fn ring_name(k: usize) -> String {
 /// Validates a polygon with holes: enough vertices, finite, non-zero area, no
 /// self-intersection, holes strictly inside the outer boundary and disjoint.
 pub fn validate_polygon(outer: &[P2], holes: &[Vec<P2>]) -> Result<(), PolygonError> {
+    let edges = outer.len() + holes.iter().map(Vec::len).sum::<usize>();
+    if edges > PAIRWISE_EDGES {
+        return validate_swept(outer, holes);
+    }
     let mut rings: Vec<&[P2]> = vec![outer];
     rings.extend(holes.iter().map(|h| h.as_slice()));
     let diag = bbox_diag(outer).max(1e-300);
@@ -174,6 +178,147 @@ pub fn validate_polygon(outer: &[P2], holes: &[Vec<P2>]) -> Result<(), PolygonEr
         }
     }
     Ok(())
+}
+
+/// Up to this many edges in all, [`validate_polygon`] tests every pair of
+/// edges (at most 2 million segment tests, a few milliseconds); above it, a
+/// sweep over x tests only edges whose x ranges overlap
+/// ([`validate_swept`]), so that a drawing of 10^6 points is validated in
+/// about n log n instead of hours.
+pub const PAIRWISE_EDGES: usize = 2048;
+
+/// [`validate_polygon`] for large polygons: the same checks and errors,
+/// with every edge crossing (within a ring or between rings) found by one
+/// sweep, and containment tested on one vertex per hole (enough once no
+/// edges cross). Which error is named when several apply may differ from
+/// the pairwise order.
+pub fn validate_swept(outer: &[P2], holes: &[Vec<P2>]) -> Result<(), PolygonError> {
+    let mut rings: Vec<&[P2]> = vec![outer];
+    rings.extend(holes.iter().map(|h| h.as_slice()));
+    let diag = bbox_diag(outer).max(1e-300);
+    for (k, r) in rings.iter().enumerate() {
+        let name = ring_name(k);
+        if r.len() < 3 {
+            return Err(PolygonError::TooFewVertices {
+                ring: name,
+                got: r.len(),
+            });
+        }
+        if let Some(i) = r
+            .iter()
+            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+        {
+            return Err(PolygonError::NotFinite {
+                ring: name,
+                vertex: i,
+            });
+        }
+        let n = r.len();
+        if let Some(i) = (0..n).find(|&i| {
+            let (a, b) = (r[i], r[(i + 1) % n]);
+            (a[0] - b[0]).hypot(a[1] - b[1]) <= 1e-14 * diag
+        }) {
+            return Err(PolygonError::ZeroLengthEdge {
+                ring: name,
+                vertex: i,
+                next: (i + 1) % n,
+            });
+        }
+    }
+    if let Some(((ka, ia), (kb, ib))) = first_crossing(&rings) {
+        let n = rings[ka].len();
+        return Err(if ka == kb {
+            let (i, j) = (ia.min(ib), ia.max(ib));
+            PolygonError::SelfIntersecting {
+                ring: ring_name(ka),
+                edges: [(i, (i + 1) % n), (j, (j + 1) % rings[kb].len())],
+            }
+        } else {
+            let (hole, other) = if kb > 0 { (kb, ka) } else { (ka, kb) };
+            PolygonError::HoleCrosses {
+                hole: ring_name(hole),
+                other: ring_name(other),
+            }
+        });
+    }
+    for (k, r) in rings.iter().enumerate() {
+        if polygon_area(r).abs() <= 1e-14 * diag * diag {
+            return Err(PolygonError::ZeroArea { ring: ring_name(k) });
+        }
+    }
+    let boxes: Vec<(P2, P2)> = rings.iter().map(|r| bounds(r.iter().copied())).collect();
+    let in_box = |p: P2, (lo, hi): (P2, P2)| {
+        p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1]
+    };
+    for (h, hole) in holes.iter().enumerate() {
+        if !point_in_polygon(hole[0], outer) {
+            return Err(PolygonError::HoleOutside {
+                hole: ring_name(h + 1),
+                vertex: 0,
+            });
+        }
+        for (k, other) in rings.iter().enumerate().skip(1) {
+            if k != h + 1 && in_box(hole[0], boxes[k]) && point_in_polygon(hole[0], other) {
+                return Err(PolygonError::NestedHole {
+                    hole: ring_name(h + 1),
+                    other: ring_name(k),
+                });
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The first pair of crossing edges, as (ring, edge) twice, among all the
+/// rings' edges except the two neighbours of an edge in its own ring: a
+/// sweep in x that tests each edge against the earlier edges whose x range
+/// still overlaps it (and whose y range does).
+fn first_crossing(rings: &[&[P2]]) -> Option<((usize, usize), (usize, usize))> {
+    struct E {
+        lo: P2,
+        hi: P2,
+        ring: usize,
+        i: usize,
+    }
+    let mut edges: Vec<E> = Vec::new();
+    for (k, r) in rings.iter().enumerate() {
+        let n = r.len();
+        for i in 0..n {
+            let (lo, hi) = bounds([r[i], r[(i + 1) % n]]);
+            edges.push(E { lo, hi, ring: k, i });
+        }
+    }
+    edges.sort_by(|a, b| {
+        a.lo[0]
+            .total_cmp(&b.lo[0])
+            .then(a.ring.cmp(&b.ring))
+            .then(a.i.cmp(&b.i))
+    });
+    let seg = |e: &E| {
+        let r = rings[e.ring];
+        (r[e.i], r[(e.i + 1) % r.len()])
+    };
+    let adjacent = |a: &E, b: &E| {
+        let n = rings[a.ring].len();
+        a.ring == b.ring && (a.i.abs_diff(b.i) == 1 || a.i.abs_diff(b.i) == n - 1)
+    };
+    let mut active: Vec<usize> = Vec::new();
+    for (x, e) in edges.iter().enumerate() {
+        active.retain(|&y| edges[y].hi[0] >= e.lo[0]);
+        let (a, b) = seg(e);
+        for &y in &active {
+            let f = &edges[y];
+            if f.hi[1] < e.lo[1] || f.lo[1] > e.hi[1] || adjacent(e, f) {
+                continue;
+            }
+            let (c, d) = seg(f);
+            if segments_intersect(a, b, c, d) {
+                return Some(((f.ring, f.i), (e.ring, e.i)));
+            }
+        }
+        active.push(x);
+    }
+    None
 }
 
 fn rings_cross(a: &[P2], b: &[P2]) -> bool {
