@@ -177,3 +177,58 @@ fn threads_are_bounded() {
         assert!(err.contains("--threads"), "{err}");
     }
 }
+
+/// A modulus or thickness whose stiffness would overflow (E = 1e308 made
+/// the Cholesky factorization fail: exit 1, "internal error") is bad input
+/// naming the field, exit 2; 1e100 and 1e-100 still solve, with the
+/// stiffness scaling as E (issue 15.8).
+#[test]
+fn extreme_moduli_are_bad_input_naming_the_field() {
+    let dir = std::env::temp_dir().join(format!("fixel-moduli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let part = |e: &str, t: &str| {
+        let p = dir.join(format!("e{e}-t{t}.json"));
+        std::fs::write(
+            &p,
+            format!(
+                r#"{{"outer": [[0,0],[10,0],[10,5],[0,5]], "mesh": {{"size": 1}},
+                   "material": {{"youngs_modulus": {e}, "poisson_ratio": 0.3, "thickness": {t},
+                                 "elastic_limit_strain": 0.01}}}}"#
+            ),
+        )
+        .unwrap();
+        p
+    };
+    let run = |p: &Path| {
+        fixel()
+            .args([
+                "deform",
+                p.to_str().unwrap(),
+                "--pair",
+                "0,2.5,10,2.5",
+                "--no-refine",
+                "--json",
+            ])
+            .output()
+            .unwrap()
+    };
+    for (e, t, field) in [
+        ("1e308", "1", "youngs_modulus"),
+        ("1", "1e200", "thickness"),
+    ] {
+        let o = run(&part(e, t));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "E {e} t {t}: {err}");
+        assert!(err.contains(&format!("field `material.{field}`")), "{err}");
+    }
+    let k = |e: &str| {
+        let o = run(&part(e, "1"));
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["stiffness"].as_f64().unwrap()
+    };
+    let (k1, hi, lo) = (k("1"), k("1e100"), k("1e-100"));
+    assert!((hi / k1 / 1e100 - 1.0).abs() < 1e-12, "{hi} vs {k1}");
+    assert!((lo / k1 / 1e-100 - 1.0).abs() < 1e-12, "{lo} vs {k1}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -58,6 +58,13 @@ impl From<PolygonError> for PartError {
     }
 }
 
+/// The Young's moduli a material may have (any unit system's real ones lie
+/// far inside): outside it the FEM's products over- or underflow.
+pub const MODULUS_RANGE: (f64, f64) = (1e-100, 1e100);
+
+/// The thicknesses a material may have (E·t³ stays inside 1e±190).
+pub const THICKNESS_RANGE: (f64, f64) = (1e-30, 1e30);
+
 /// The area of the equilateral triangle of edge `size`: the largest
 /// triangle area of a mesh of element size `size`.
 pub fn size_area(size: f64) -> f64 {
@@ -257,6 +264,29 @@ impl Material {
         let positive = |x: f64| x.is_finite() && x > 0.0;
         if !positive(self.youngs_modulus) {
             return bad("youngs_modulus", "must be a positive number");
+        }
+        // Stiffness entries are E·t (plane stress) or E·t³ (plates) times
+        // factors of order one in any drawing unit: these ranges keep every
+        // product of the FEM and its factorization finite and normal.
+        if !(MODULUS_RANGE.0..=MODULUS_RANGE.1).contains(&self.youngs_modulus) {
+            return bad(
+                "youngs_modulus",
+                &format!(
+                    "{:e} is outside {:e}..{:e}, where the stiffness over- or underflows: state it in other units",
+                    self.youngs_modulus, MODULUS_RANGE.0, MODULUS_RANGE.1
+                ),
+            );
+        }
+        if let Some(t) = self.thickness.filter(|t| positive(*t))
+            && !(THICKNESS_RANGE.0..=THICKNESS_RANGE.1).contains(&t)
+        {
+            return bad(
+                "thickness",
+                &format!(
+                    "{t:e} is outside {:e}..{:e}, where the stiffness over- or underflows: state it in other units",
+                    THICKNESS_RANGE.0, THICKNESS_RANGE.1
+                ),
+            );
         }
         if !(self.poisson_ratio > -1.0 && self.poisson_ratio < 0.5) {
             return bad("poisson_ratio", "must lie in (-1, 0.5)");
