@@ -232,3 +232,21 @@ fn extreme_moduli_are_bad_input_naming_the_field() {
     assert!((lo / k1 / 1e-100 - 1.0).abs() < 1e-12, "{lo} vs {k1}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `fixel demo` with a scenario the planner would refuse says why, exit 2;
+/// it used to start the planner and report "internal error: the planner
+/// exited before it was ready", exit 1 (issue 15.8).
+#[test]
+fn demo_with_a_bad_scenario_is_bad_input() {
+    let p = std::env::temp_dir().join(format!("fixel-demo-bad-{}.json", std::process::id()));
+    std::fs::write(&p, r#"{"name": "no part"}"#).unwrap();
+    let o = fixel()
+        .args(["demo", "--scenario", p.to_str().unwrap()])
+        .output()
+        .unwrap();
+    std::fs::remove_file(&p).unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("no `part` or `parts` field"), "{err}");
+    assert!(!err.contains("internal error"), "{err}");
+}

@@ -69,6 +69,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
 }
 
 fn run_with(args: &Args, scenario: &PathBuf) -> Result<(), CliError> {
+    // A scenario the planner would refuse is bad input here too (exit 2),
+    // not a planner that "exited before it was ready".
+    crate::io::load_catalog(scenario)?;
     let firmware = args
         .firmware
         .clone()
