@@ -250,3 +250,35 @@ fn demo_with_a_bad_scenario_is_bad_input() {
     assert!(err.contains("no `part` or `parts` field"), "{err}");
     assert!(!err.contains("internal error"), "{err}");
 }
+
+/// A controller that never finishes is stopped at the demo's deadline
+/// (twice the run plus 10 s) with an error, instead of hanging the demo
+/// forever (issue 15.9).
+#[cfg(unix)]
+#[test]
+fn demo_stops_a_hung_controller() {
+    use std::os::unix::fs::PermissionsExt;
+    let fw = std::env::temp_dir().join(format!("fixel-hung-fw-{}.sh", std::process::id()));
+    std::fs::write(&fw, "#!/bin/sh\nexec sleep 600\n").unwrap();
+    std::fs::set_permissions(&fw, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let t0 = std::time::Instant::now();
+    let o = fixel()
+        .args([
+            "demo",
+            "--run-ms",
+            "100",
+            "--firmware",
+            fw.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    let secs = t0.elapsed().as_secs_f64();
+    std::fs::remove_file(&fw).unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("the controller did not finish in 10 s"),
+        "{err}"
+    );
+    assert!(secs < 60.0, "{secs} s");
+}

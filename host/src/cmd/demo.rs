@@ -125,11 +125,8 @@ fn run_with(args: &Args, scenario: &PathBuf) -> Result<(), CliError> {
     if let Some(ms) = args.run_ms {
         cmd.args(["--run-ms", &ms.to_string()]);
     }
-    let fw = cmd
-        .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
-        .output()
-        .map_err(|e| internal(format!("cannot run {}: {e}", firmware.display())))?;
+    let run_ms = args.run_ms.unwrap_or_else(|| scenario_run_ms(scenario));
+    let fw = run_controller(cmd, &firmware, controller_deadline(run_ms))?;
     let text = String::from_utf8_lossy(&fw.stdout);
     let mut summary: Option<Value> = None;
     let mut events = Vec::new();
@@ -163,6 +160,70 @@ fn run_with(args: &Args, scenario: &PathBuf) -> Result<(), CliError> {
         return report(args, summary, events, planner_stats, fw.status.code());
     }
     Err(internal("planner vanished"))
+}
+
+/// How long the controller may take: twice its run plus 10 s for start-up
+/// and the link; past it the demo stops it and says so.
+fn controller_deadline(run_ms: u64) -> Duration {
+    Duration::from_millis(run_ms.saturating_mul(2)).saturating_add(Duration::from_secs(10))
+}
+
+/// The scenario's `run_ms` (the controller's default when it does
+/// not say: the firmware itself checks the field).
+fn scenario_run_ms(scenario: &PathBuf) -> u64 {
+    std::fs::read_to_string(scenario)
+        .ok()
+        .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+        .and_then(|v| v.get("run_ms").and_then(Value::as_u64))
+        .unwrap_or(2000)
+}
+
+/// Runs the controller to its end, or stops it at `deadline` (a hung
+/// controller must not hang the demo): its output, or an internal error.
+fn run_controller(
+    mut cmd: Command,
+    firmware: &std::path::Path,
+    deadline: Duration,
+) -> Result<std::process::Output, CliError> {
+    let child = cmd
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .map_err(|e| internal(format!("cannot run {}: {e}", firmware.display())))?;
+    let mut fw = Reaper(Some(child));
+    // Read its output as it comes, so that a full pipe cannot stall it.
+    let mut out =
+        fw.0.as_mut()
+            .and_then(|c| c.stdout.take())
+            .ok_or_else(|| internal("controller stdout"))?;
+    let reader = std::thread::spawn(move || {
+        let mut v = Vec::new();
+        let _ = std::io::Read::read_to_end(&mut out, &mut v);
+        v
+    });
+    let t0 = Instant::now();
+    let status = loop {
+        let c = fw.0.as_mut().ok_or_else(|| internal("controller"))?;
+        if let Some(status) = c.try_wait().map_err(internal)? {
+            fw.0 = None;
+            break status;
+        }
+        if t0.elapsed() > deadline {
+            return Err(internal(format!(
+                "the controller did not finish in {:.0} s (stopped)",
+                deadline.as_secs_f64()
+            )));
+        }
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let stdout = reader
+        .join()
+        .map_err(|_| internal("reading the controller's output"))?;
+    Ok(std::process::Output {
+        status,
+        stdout,
+        stderr: Vec::new(),
+    })
 }
 
 fn report(
