@@ -663,18 +663,32 @@ fn valid_band(b: &Band, lo: f32, hi: f32, what: &'static str) -> Result<(), Wire
     )
 }
 
+/// The fields a contact set and a plan share: dimension 2 or 3, a model
+/// valid in it, a torque scale in (0, MAX_COORD], at least one contact.
+fn valid_grasp(
+    dim: u8,
+    model: &Model,
+    torque_scale: f32,
+    contacts: usize,
+) -> Result<(), WireError> {
+    check(dim == 2 || dim == 3, "dim")?;
+    valid_model(model, dim)?;
+    check(
+        torque_scale.is_finite() && torque_scale > 0.0 && torque_scale <= MAX_COORD,
+        "torque_scale",
+    )?;
+    check(contacts > 0, "contacts")
+}
+
 impl ContactSet {
     /// Checks every field (see [`decode`]).
     pub fn validate(&self) -> Result<(), WireError> {
-        check(self.dim == 2 || self.dim == 3, "dim")?;
-        valid_model(&self.model, self.dim)?;
-        check(
-            self.torque_scale.is_finite()
-                && self.torque_scale > 0.0
-                && self.torque_scale <= MAX_COORD,
-            "torque_scale",
+        valid_grasp(
+            self.dim,
+            &self.model,
+            self.torque_scale,
+            self.contacts.len(),
         )?;
-        check(!self.contacts.is_empty(), "contacts")?;
         self.contacts
             .iter()
             .try_for_each(|c| valid_contact(c, self.dim))
@@ -684,15 +698,12 @@ impl ContactSet {
 impl Plan {
     /// Checks every field (see [`decode`]).
     pub fn validate(&self) -> Result<(), WireError> {
-        check(self.dim == 2 || self.dim == 3, "dim")?;
-        valid_model(&self.model, self.dim)?;
-        check(
-            self.torque_scale.is_finite()
-                && self.torque_scale > 0.0
-                && self.torque_scale <= MAX_COORD,
-            "torque_scale",
+        valid_grasp(
+            self.dim,
+            &self.model,
+            self.torque_scale,
+            self.contacts.len(),
         )?;
-        check(!self.contacts.is_empty(), "contacts")?;
         for c in &self.contacts {
             valid_contact(&c.at, self.dim)?;
             check(
