@@ -58,7 +58,8 @@ impl From<crate::rigid::grasp::GraspError> for CliError {
 impl From<crate::service::ServiceError> for CliError {
     fn from(e: crate::service::ServiceError) -> Self {
         match e {
-            crate::service::ServiceError::Domain(_) => CliError::Input(e.to_string()),
+            crate::service::ServiceError::Domain(_)
+            | crate::service::ServiceError::AlreadyServing(_) => CliError::Input(e.to_string()),
             crate::service::ServiceError::Ipc(_) => CliError::Internal(e.to_string()),
         }
     }

@@ -182,3 +182,33 @@ fn ipc_contact_drifting_out_of_its_region_goes_safe() {
     planner.finish(T);
     assert_eq!(d.wait_clean(), Vec::<std::path::PathBuf>::new());
 }
+
+/// One planner per domain (issue 15.9): a second `fixel serve` on a domain
+/// a planner already serves refuses to start (exit 2, naming the domain),
+/// since both would answer every request; the first keeps serving.
+#[test]
+fn ipc_second_planner_on_a_domain_is_refused() {
+    let d = Domain::new("twoplan");
+    let sc = d.scenario("s.json", |_| {});
+    let planner = Proc::planner(&d, &sc);
+    let second = std::process::Command::new(fixel_tests::ipc::binary("fixel"))
+        .arg("serve")
+        .arg("--catalog")
+        .arg(&sc)
+        // stdin at EOF: were it not refused, it would stop at once
+        .args(["--domain", &d.name, "--until-stdin-eof"])
+        .stdin(std::process::Stdio::null())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&second.stderr);
+    assert_eq!(second.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("already serving") && err.contains(&d.name),
+        "{err}"
+    );
+    let (code, lines) = Proc::controller(&d, &sc, 500).finish(T);
+    assert_eq!(code, Some(0), "{}", summary(&lines));
+    let (pcode, _) = planner.finish(T);
+    assert_eq!(pcode, Some(0));
+    assert_eq!(d.wait_clean(), Vec::<std::path::PathBuf>::new());
+}

@@ -353,6 +353,9 @@ pub enum ServiceError {
     Domain(String),
     /// iceoryx2 failed to create a node, service or port.
     Ipc(String),
+    /// A planner is already serving this domain: two would both answer
+    /// every request, and a wrong catalog could answer a controller.
+    AlreadyServing(String),
 }
 
 impl std::fmt::Display for ServiceError {
@@ -360,6 +363,10 @@ impl std::fmt::Display for ServiceError {
         match self {
             ServiceError::Domain(m) => write!(f, "--domain: {m}"),
             ServiceError::Ipc(m) => write!(f, "iceoryx2: {m}"),
+            ServiceError::AlreadyServing(d) => write!(
+                f,
+                "a planner is already serving the iceoryx2 domain `{d}`: stop it, or give this one another --domain"
+            ),
         }
     }
 }
@@ -508,9 +515,33 @@ pub struct ServeOptions {
     pub poll: Poll,
 }
 
+/// Whether a live planner node is in the domain of `config` (dead ones, of
+/// killed processes, do not count: they are cleaned up on start).
+fn planner_alive(config: &Config) -> bool {
+    use iceoryx2::node::{NodeState, NodeView};
+    let mut alive = false;
+    let _ = Node::<ipc::Service>::list(config, |state| {
+        if let NodeState::Alive(v) = &state
+            && v.details()
+                .as_ref()
+                .is_some_and(|d| d.name().as_str() == PLANNER_NODE)
+        {
+            alive = true;
+            return CallbackProgression::Stop;
+        }
+        CallbackProgression::Continue
+    });
+    alive
+}
+
 /// Runs the planner server until SIGINT / SIGTERM or `stop`. Returns its counters.
 pub fn serve(planner: &mut Planner, opts: ServeOptions) -> Result<Stats, ServiceError> {
     let config = domain_config(opts.domain.as_deref())?;
+    if planner_alive(&config) {
+        return Err(ServiceError::AlreadyServing(
+            opts.domain.clone().unwrap_or_default(),
+        ));
+    }
     let node = NodeBuilder::new()
         .name(&NodeName::new(PLANNER_NODE).map_err(ipc_err)?)
         .config(&config)
