@@ -202,3 +202,35 @@ fn bad_input_exits_2_naming_file_and_field() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A spline through points drawn as a figure eight crosses itself: not a
+/// part's boundary, so bad input naming the field and where it crosses
+/// (issue 15.8; it used to pass and get regions). Fourier curves are
+/// checked the same way (one 4096-point sampling of every curve).
+#[test]
+fn a_self_intersecting_curve_is_refused() {
+    let dir = std::env::temp_dir().join(format!("fixel-regions-eight-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, curve) in [
+        (
+            "spline",
+            r#"{"spline": {"points": [[0,0],[3,3],[3,0],[0,1]]}}"#,
+        ),
+        // x = cos u, y = sin 2u + 0.3 sin u: a figure eight with unequal lobes
+        (
+            "fourier",
+            r#"{"fourier": {"x0": 0, "y0": 0, "x_cos": [1], "x_sin": [], "y_cos": [], "y_sin": [0.3, 1]}}"#,
+        ),
+    ] {
+        let f = dir.join(format!("{name}.json"));
+        std::fs::write(&f, format!(r#"{{"curve": {curve}}}"#)).unwrap();
+        let out = fixel().arg("regions").arg(&f).output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert!(
+            err.contains(&format!("field `curve.{name}`")) && err.contains("crosses itself"),
+            "{err}"
+        );
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

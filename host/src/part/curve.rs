@@ -551,6 +551,16 @@ impl Boundary {
             let (p, q) = (pts[i], pts[(i + 1) % n]);
             a2 += p[0] * q[1] - p[1] * q[0];
         }
+        if let Err(crate::geom::PolygonError::SelfIntersecting { edges, .. }) =
+            crate::geom::validate_polygon(&pts, &[])
+        {
+            let u = |k: usize| TAU * k as f64 / n as f64;
+            return Err(format!(
+                "the curve crosses itself between u = {:.6} and u = {:.6} (a part's boundary is a simple closed curve)",
+                u(edges[0].0),
+                u(edges[1].0)
+            ));
+        }
         let size = pts.iter().map(|p| p[0].hypot(p[1])).fold(0.0, f64::max);
         let area = 0.5 * a2;
         if !(area.abs() > 1e-9 * size * size) {
