@@ -95,54 +95,43 @@ fn ring_name(k: usize) -> String {
 
 /// Validates a polygon with holes: enough vertices, finite, non-zero area, no
 /// self-intersection, holes strictly inside the outer boundary and disjoint.
+/// Up to [`PAIRWISE_EDGES`] edges every pair of edges is tested; above, a
+/// sweep ([`validate_swept`]).
 pub fn validate_polygon(outer: &[P2], holes: &[Vec<P2>]) -> Result<(), PolygonError> {
     let edges = outer.len() + holes.iter().map(Vec::len).sum::<usize>();
-    if edges > PAIRWISE_EDGES {
-        return validate_swept(outer, holes);
-    }
+    validate(outer, holes, edges > PAIRWISE_EDGES)
+}
+
+/// Up to this many edges in all, [`validate_polygon`] tests every pair of
+/// edges (at most 2 million segment tests, a few milliseconds); above it, a
+/// sweep over x tests only edges whose x ranges overlap
+/// ([`validate_swept`]), so that a drawing of 10^6 points is validated in
+/// about n log n instead of hours.
+pub const PAIRWISE_EDGES: usize = 2048;
+
+/// [`validate_polygon`] with the sweep at any size: every edge crossing
+/// (within a ring or between rings) found by one sweep, containment tested
+/// on one vertex per hole (enough once no edges cross), nesting behind a
+/// bounding-box test. Which error is named when several apply may differ
+/// from the pairwise order.
+pub fn validate_swept(outer: &[P2], holes: &[Vec<P2>]) -> Result<(), PolygonError> {
+    validate(outer, holes, true)
+}
+
+fn validate(outer: &[P2], holes: &[Vec<P2>], swept: bool) -> Result<(), PolygonError> {
     let mut rings: Vec<&[P2]> = vec![outer];
     rings.extend(holes.iter().map(|h| h.as_slice()));
     let diag = bbox_diag(outer).max(1e-300);
     for (k, r) in rings.iter().enumerate() {
-        let name = ring_name(k);
-        if r.len() < 3 {
-            return Err(PolygonError::TooFewVertices {
-                ring: name,
-                got: r.len(),
-            });
+        check_ring(k, r, diag)?;
+    }
+    if swept {
+        if let Some(c) = first_crossing(&rings) {
+            return Err(crossing_error(&rings, c));
         }
-        if let Some(i) = r
-            .iter()
-            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
-        {
-            return Err(PolygonError::NotFinite {
-                ring: name,
-                vertex: i,
-            });
-        }
-        let n = r.len();
-        for i in 0..n {
-            let (a, b) = (r[i], r[(i + 1) % n]);
-            if (a[0] - b[0]).hypot(a[1] - b[1]) <= 1e-14 * diag {
-                return Err(PolygonError::ZeroLengthEdge {
-                    ring: name,
-                    vertex: i,
-                    next: (i + 1) % n,
-                });
-            }
-            for j in i + 1..n {
-                // skip adjacent edges (they share a vertex)
-                if j == i + 1 || (i == 0 && j == n - 1) {
-                    continue;
-                }
-                let (c, d) = (r[j], r[(j + 1) % n]);
-                if segments_intersect(a, b, c, d) {
-                    return Err(PolygonError::SelfIntersecting {
-                        ring: name,
-                        edges: [(i, (i + 1) % n), (j, (j + 1) % n)],
-                    });
-                }
-            }
+    } else {
+        for (k, r) in rings.iter().enumerate() {
+            self_crossing(k, r)?;
         }
     }
     for (k, r) in rings.iter().enumerate() {
@@ -151,9 +140,15 @@ pub fn validate_polygon(outer: &[P2], holes: &[Vec<P2>]) -> Result<(), PolygonEr
         }
     }
     // holes inside outer, not crossing it or each other, not nested
+    let boxes: Vec<(P2, P2)> = rings.iter().map(|r| bounds(r.iter().copied())).collect();
+    let in_box = |p: P2, (lo, hi): (P2, P2)| {
+        p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1]
+    };
     for (h, hole) in holes.iter().enumerate() {
-        let name = format!("holes[{h}]");
-        if let Some(i) = hole.iter().position(|p| !point_in_polygon(*p, outer)) {
+        let name = ring_name(h + 1);
+        // once no edges cross, one vertex inside means the whole hole is
+        let tested = if swept { &hole[..1] } else { &hole[..] };
+        if let Some(i) = tested.iter().position(|p| !point_in_polygon(*p, outer)) {
             return Err(PolygonError::HoleOutside {
                 hole: name,
                 vertex: i,
@@ -163,13 +158,13 @@ pub fn validate_polygon(outer: &[P2], holes: &[Vec<P2>]) -> Result<(), PolygonEr
             if k == h + 1 {
                 continue;
             }
-            if rings_cross(hole, other) {
+            if !swept && rings_cross(hole, other) {
                 return Err(PolygonError::HoleCrosses {
                     hole: name,
                     other: ring_name(k),
                 });
             }
-            if k > 0 && point_in_polygon(hole[0], other) {
+            if k > 0 && in_box(hole[0], boxes[k]) && point_in_polygon(hole[0], other) {
                 return Err(PolygonError::NestedHole {
                     hole: name,
                     other: ring_name(k),
@@ -180,93 +175,78 @@ pub fn validate_polygon(outer: &[P2], holes: &[Vec<P2>]) -> Result<(), PolygonEr
     Ok(())
 }
 
-/// Up to this many edges in all, [`validate_polygon`] tests every pair of
-/// edges (at most 2 million segment tests, a few milliseconds); above it, a
-/// sweep over x tests only edges whose x ranges overlap
-/// ([`validate_swept`]), so that a drawing of 10^6 points is validated in
-/// about n log n instead of hours.
-pub const PAIRWISE_EDGES: usize = 2048;
-
-/// [`validate_polygon`] for large polygons: the same checks and errors,
-/// with every edge crossing (within a ring or between rings) found by one
-/// sweep, and containment tested on one vertex per hole (enough once no
-/// edges cross). Which error is named when several apply may differ from
-/// the pairwise order.
-pub fn validate_swept(outer: &[P2], holes: &[Vec<P2>]) -> Result<(), PolygonError> {
-    let mut rings: Vec<&[P2]> = vec![outer];
-    rings.extend(holes.iter().map(|h| h.as_slice()));
-    let diag = bbox_diag(outer).max(1e-300);
-    for (k, r) in rings.iter().enumerate() {
-        let name = ring_name(k);
-        if r.len() < 3 {
-            return Err(PolygonError::TooFewVertices {
-                ring: name,
-                got: r.len(),
-            });
-        }
-        if let Some(i) = r
-            .iter()
-            .position(|p| !(p[0].is_finite() && p[1].is_finite()))
-        {
-            return Err(PolygonError::NotFinite {
-                ring: name,
-                vertex: i,
-            });
-        }
-        let n = r.len();
-        if let Some(i) = (0..n).find(|&i| {
-            let (a, b) = (r[i], r[(i + 1) % n]);
-            (a[0] - b[0]).hypot(a[1] - b[1]) <= 1e-14 * diag
-        }) {
-            return Err(PolygonError::ZeroLengthEdge {
-                ring: name,
-                vertex: i,
-                next: (i + 1) % n,
-            });
-        }
-    }
-    if let Some(((ka, ia), (kb, ib))) = first_crossing(&rings) {
-        let n = rings[ka].len();
-        return Err(if ka == kb {
-            let (i, j) = (ia.min(ib), ia.max(ib));
-            PolygonError::SelfIntersecting {
-                ring: ring_name(ka),
-                edges: [(i, (i + 1) % n), (j, (j + 1) % rings[kb].len())],
-            }
-        } else {
-            let (hole, other) = if kb > 0 { (kb, ka) } else { (ka, kb) };
-            PolygonError::HoleCrosses {
-                hole: ring_name(hole),
-                other: ring_name(other),
-            }
+/// Ring `k` has at least three finite vertices and no edge shorter than
+/// 1e-14 of the outline's diagonal.
+fn check_ring(k: usize, r: &[P2], diag: f64) -> Result<(), PolygonError> {
+    let name = ring_name(k);
+    if r.len() < 3 {
+        return Err(PolygonError::TooFewVertices {
+            ring: name,
+            got: r.len(),
         });
     }
-    for (k, r) in rings.iter().enumerate() {
-        if polygon_area(r).abs() <= 1e-14 * diag * diag {
-            return Err(PolygonError::ZeroArea { ring: ring_name(k) });
-        }
+    if let Some(i) = r
+        .iter()
+        .position(|p| !(p[0].is_finite() && p[1].is_finite()))
+    {
+        return Err(PolygonError::NotFinite {
+            ring: name,
+            vertex: i,
+        });
     }
-    let boxes: Vec<(P2, P2)> = rings.iter().map(|r| bounds(r.iter().copied())).collect();
-    let in_box = |p: P2, (lo, hi): (P2, P2)| {
-        p[0] >= lo[0] && p[0] <= hi[0] && p[1] >= lo[1] && p[1] <= hi[1]
-    };
-    for (h, hole) in holes.iter().enumerate() {
-        if !point_in_polygon(hole[0], outer) {
-            return Err(PolygonError::HoleOutside {
-                hole: ring_name(h + 1),
-                vertex: 0,
-            });
-        }
-        for (k, other) in rings.iter().enumerate().skip(1) {
-            if k != h + 1 && in_box(hole[0], boxes[k]) && point_in_polygon(hole[0], other) {
-                return Err(PolygonError::NestedHole {
-                    hole: ring_name(h + 1),
-                    other: ring_name(k),
+    let n = r.len();
+    if let Some(i) = (0..n).find(|&i| {
+        let (a, b) = (r[i], r[(i + 1) % n]);
+        (a[0] - b[0]).hypot(a[1] - b[1]) <= 1e-14 * diag
+    }) {
+        return Err(PolygonError::ZeroLengthEdge {
+            ring: name,
+            vertex: i,
+            next: (i + 1) % n,
+        });
+    }
+    Ok(())
+}
+
+/// Ring `k` does not cross itself (every pair of non-adjacent edges).
+fn self_crossing(k: usize, r: &[P2]) -> Result<(), PolygonError> {
+    let n = r.len();
+    for i in 0..n {
+        let (a, b) = (r[i], r[(i + 1) % n]);
+        for j in i + 2..n {
+            if i == 0 && j == n - 1 {
+                continue;
+            }
+            if segments_intersect(a, b, r[j], r[(j + 1) % n]) {
+                return Err(PolygonError::SelfIntersecting {
+                    ring: ring_name(k),
+                    edges: [(i, (i + 1) % n), (j, (j + 1) % n)],
                 });
             }
         }
     }
     Ok(())
+}
+
+/// The error for crossing edges (ring, edge) `a` and `b`.
+fn crossing_error(
+    rings: &[&[P2]],
+    ((ka, ia), (kb, ib)): ((usize, usize), (usize, usize)),
+) -> PolygonError {
+    if ka == kb {
+        let n = rings[ka].len();
+        let (i, j) = (ia.min(ib), ia.max(ib));
+        PolygonError::SelfIntersecting {
+            ring: ring_name(ka),
+            edges: [(i, (i + 1) % n), (j, (j + 1) % n)],
+        }
+    } else {
+        let (hole, other) = if kb > 0 { (kb, ka) } else { (ka, kb) };
+        PolygonError::HoleCrosses {
+            hole: ring_name(hole),
+            other: ring_name(other),
+        }
+    }
 }
 
 /// The first pair of crossing edges, as (ring, edge) twice, among all the
