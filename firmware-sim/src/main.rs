@@ -12,11 +12,9 @@
 //! the link cannot be set up.
 
 use fixel_core::wire::{
-    self, CONTROLLER_NODE, Frame, MAX_FRAME, Message, PLANNER_NODE, ReplanReason, Request,
-    SafeReason, State,
+    self, CONTROLLER_NODE, Frame, MAX_FRAME, Message, ReplanReason, Request, SafeReason, State,
 };
 use fixel_firmware_sim::{Controller, Histogram, LinkView, Scenario, Sensors, state_seconds};
-use iceoryx2::node::NodeView;
 use iceoryx2::prelude::*;
 use std::io::Write;
 use std::time::{Duration, Instant};
@@ -99,26 +97,11 @@ fn reason_json(r: SafeReason) -> String {
 
 /// Is a planner node alive in this domain? Cleans up dead nodes on the way.
 fn planner_alive(node: &Node<ipc::Service>, config: &Config) -> bool {
-    let mut alive = false;
-    let mut dead = false;
-    let _ = Node::<ipc::Service>::list(config, |state| {
-        match &state {
-            NodeState::Alive(v)
-                if v.details()
-                    .as_ref()
-                    .is_some_and(|d| d.name().as_str() == PLANNER_NODE) =>
-            {
-                alive = true;
-            }
-            NodeState::Dead(_) => dead = true,
-            _ => {}
-        }
-        CallbackProgression::Continue
-    });
-    if dead {
+    let nodes = fixel_link::planner_nodes(config);
+    if nodes.dead {
         let _ = node.try_cleanup_dead_nodes();
     }
-    alive
+    nodes.alive
 }
 
 fn send(client: &Client, frame: &Frame, buf: &mut [u8; MAX_FRAME]) -> Option<Pending> {

@@ -8,7 +8,7 @@
 //! apart. The names are [`SERVICE_PLAN`] and [`SERVICE_TELEMETRY`]; each
 //! domain (a file-name prefix of every shared resource) is a separate link.
 
-use fixel_core::wire::{MAX_FRAME, SERVICE_PLAN, SERVICE_TELEMETRY, limits};
+use fixel_core::wire::{MAX_FRAME, PLANNER_NODE, SERVICE_PLAN, SERVICE_TELEMETRY, limits};
 use iceoryx2::prelude::*;
 use iceoryx2::service::port_factory::{publish_subscribe, request_response};
 
@@ -126,4 +126,36 @@ mod tests {
         assert!(domain_config(Some("fixel_ok")).is_ok());
         assert!(domain_config(None).is_ok());
     }
+}
+
+/// Who is in a domain, as far as the planner goes ([`planner_nodes`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct PlannerNodes {
+    /// A live node named [`PLANNER_NODE`] is there.
+    pub alive: bool,
+    /// Some node of a process that died is there (to be cleaned up).
+    pub dead: bool,
+}
+
+/// Lists the nodes of the domain of `config`: is a planner alive, are dead
+/// nodes left? The planner asks before it serves (one planner per domain),
+/// the controller when the planner misses its deadline.
+pub fn planner_nodes(config: &Config) -> PlannerNodes {
+    use iceoryx2::node::{NodeState, NodeView};
+    let mut out = PlannerNodes::default();
+    let _ = Node::<ipc::Service>::list(config, |state| {
+        match &state {
+            NodeState::Alive(v)
+                if v.details()
+                    .as_ref()
+                    .is_some_and(|d| d.name().as_str() == PLANNER_NODE) =>
+            {
+                out.alive = true;
+            }
+            NodeState::Dead(_) => out.dead = true,
+            _ => {}
+        }
+        CallbackProgression::Continue
+    });
+    out
 }

@@ -515,29 +515,11 @@ pub struct ServeOptions {
     pub poll: Poll,
 }
 
-/// Whether a live planner node is in the domain of `config` (dead ones, of
-/// killed processes, do not count: they are cleaned up on start).
-fn planner_alive(config: &Config) -> bool {
-    use iceoryx2::node::{NodeState, NodeView};
-    let mut alive = false;
-    let _ = Node::<ipc::Service>::list(config, |state| {
-        if let NodeState::Alive(v) = &state
-            && v.details()
-                .as_ref()
-                .is_some_and(|d| d.name().as_str() == PLANNER_NODE)
-        {
-            alive = true;
-            return CallbackProgression::Stop;
-        }
-        CallbackProgression::Continue
-    });
-    alive
-}
-
 /// Runs the planner server until SIGINT / SIGTERM or `stop`. Returns its counters.
 pub fn serve(planner: &mut Planner, opts: ServeOptions) -> Result<Stats, ServiceError> {
     let config = domain_config(opts.domain.as_deref())?;
-    if planner_alive(&config) {
+    // dead nodes of killed planners do not count (they are cleaned up below)
+    if fixel_link::planner_nodes(&config).alive {
         return Err(ServiceError::AlreadyServing(
             opts.domain.clone().unwrap_or_default(),
         ));
