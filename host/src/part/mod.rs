@@ -71,6 +71,12 @@ pub fn size_area(size: f64) -> f64 {
     3f64.sqrt() / 4.0 * size * size
 }
 
+/// The element size of a mesh of largest triangle area `max_area` (the
+/// inverse of [`size_area`]).
+pub fn area_size(max_area: f64) -> f64 {
+    (max_area * 4.0 / 3f64.sqrt()).sqrt()
+}
+
 fn invalid(msg: impl Into<String>) -> PartError {
     PartError::Invalid(msg.into())
 }
@@ -438,7 +444,7 @@ impl PartFile {
     pub fn element_size(&self) -> Option<f64> {
         match &self.mesh {
             Some(MeshSpec::Size { size, .. }) => Some(*size),
-            Some(MeshSpec::MaxArea { max_area, .. }) => Some((max_area * 4.0 / 3f64.sqrt()).sqrt()),
+            Some(MeshSpec::MaxArea { max_area, .. }) => Some(area_size(*max_area)),
             None => self.outline().ok().map(|o| o.diagonal() / 20.0),
             Some(MeshSpec::Inline { .. } | MeshSpec::File { .. }) => None,
         }
@@ -458,7 +464,7 @@ impl PartFile {
         let outline = self.outline().map_err(|_| {
             MeshError::Invalid("field `outer`: missing (needed to mesh the part)".into())
         })?;
-        let h = (max_area * 4.0 / 3f64.sqrt()).sqrt();
+        let h = area_size(max_area);
         let mut poly = outline.polygon_at(ARC_SAGITTA * outline.diagonal(), h)?;
         let tol = 1e-6 * crate::geom::bbox_diag(&poly.outer);
         for &q in pins {

@@ -419,7 +419,7 @@ impl SheetFile {
     /// their points marked smooth (no jaw seats there); validated.
     pub fn polygon(&self) -> Result<Polygon, SheetError> {
         let o = self.outline();
-        let h = (self.max_area() * 4.0 / 3f64.sqrt()).sqrt();
+        let h = crate::part::area_size(self.max_area());
         Ok(o.polygon_at(ARC_SAGITTA * o.diagonal(), h)?)
     }
 }
