@@ -1,7 +1,7 @@
 //! `fixel design`: choose locators, a clamp and supports from candidate
 //! fixel sites (Xiong, Ding & Wang §5; see [`crate::elastic::design`]).
 
-use crate::cmd::{GraspOpts, emit, write_output};
+use crate::cmd::{GraspOpts, check_outputs, emit, write_output};
 use crate::elastic::design::{Design, DesignIn, Report, analyse};
 use crate::error::CliError;
 use crate::geom::bounds;
@@ -74,6 +74,7 @@ pub fn svg(input: &DesignIn, d: &Design) -> String {
 
 /// Runs `fixel design`.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    check_outputs(&[("--svg", args.svg.as_deref())])?;
     let place = args.file.display().to_string();
     let input: DesignIn = load(&args.file)?;
     let r = analyse(&input, args.opts.normalize).map_err(|e| CliError::from(e).at(&place))?;

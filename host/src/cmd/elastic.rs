@@ -3,7 +3,7 @@
 //! ALGORITHMS.md §2.6–2.8). Sign convention: an external load w is balanced
 //! by Gλ = −w (see [`fixel_core::elastic`]).
 
-use crate::cmd::{GraspOpts, emit, write_output};
+use crate::cmd::{GraspOpts, check_outputs, emit, write_output};
 use crate::elastic::analysis::{ElasticIn, KEYS, Report, analyse};
 use crate::elastic::slice_svg;
 use crate::error::{CliError, input_err};
@@ -47,6 +47,7 @@ pub fn load_input(path: &Path) -> Result<ElasticIn, CliError> {
 
 /// Runs `fixel elastic`.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    check_outputs(&[("--svg", args.svg.as_deref())])?;
     let place = args.file.display().to_string();
     let input = load_input(&args.file)?;
     let r = analyse(&input, args.opts.normalize).map_err(|e| CliError::from(e).at(&place))?;

@@ -51,8 +51,36 @@ pub fn emit<T: Serialize>(
     out.flush().map_err(io)
 }
 
-/// Writes an output file (an SVG picture); failure names the file.
+/// Writes an output file (a picture or a mesh); failure names the file and
+/// is the user's to fix (exit 2), like a bad input path.
 pub fn write_output(path: &Path, text: &str) -> Result<(), CliError> {
     std::fs::write(path, text)
-        .map_err(|e| CliError::Internal(format!("{}: cannot write: {e}", path.display())))
+        .map_err(|e| CliError::Input(format!("{}: cannot write: {e}", path.display())))
+}
+
+/// Checks, before any work, that each output file named by an option can
+/// be written where it is: its directory exists and it is not a directory.
+/// A run of minutes is not lost to a typo in `--svg`.
+pub fn check_outputs(outputs: &[(&str, Option<&Path>)]) -> Result<(), CliError> {
+    for (option, path) in outputs {
+        let Some(path) = path else { continue };
+        let dir = match path.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        let problem = if path.is_dir() {
+            Some("is a directory")
+        } else if !dir.is_dir() {
+            Some("its directory does not exist")
+        } else {
+            None
+        };
+        if let Some(problem) = problem {
+            return Err(CliError::Input(format!(
+                "{option} {}: cannot write: {problem}",
+                path.display()
+            )));
+        }
+    }
+    Ok(())
 }

@@ -1,7 +1,7 @@
 //! `fixel regions`: independent contact regions for four frictionless
 //! contacts (Cornellà & Suárez), on a smooth closed curve or a polygon.
 
-use crate::cmd::{emit, write_output};
+use crate::cmd::{check_outputs, emit, write_output};
 use crate::error::{CliError, input_err};
 use crate::geom::Polygon;
 use crate::geom::bounds;
@@ -62,6 +62,21 @@ fn parse_list(s: &str, n: usize, what: &str) -> Result<Vec<f64>, CliError> {
 /// The library's options for these arguments; `edges` is the polygon's edge
 /// count (for the range check of `--edges`), `None` for curves.
 fn options(args: &Args, edges: Option<usize>) -> Result<Options, CliError> {
+    // An option that does not apply to this kind of part is refused, not
+    // ignored: the user asked for something they would not get.
+    match (&args.start, &args.edges, edges) {
+        (Some(_), _, Some(_)) => {
+            return Err(input_err(
+                "--start: a start (u_h0, u_k0) is for curved parts; this part is a polygon (use --edges)",
+            ));
+        }
+        (_, Some(_), None) => {
+            return Err(input_err(
+                "--edges: edge indices are for polygons; this part is a curve (use --start)",
+            ));
+        }
+        _ => {}
+    }
     let start = match (&args.start, edges) {
         (Some(s), None) => {
             let v = parse_list(s, 2, "start")?;
@@ -97,6 +112,10 @@ fn options(args: &Args, edges: Option<usize>) -> Result<Options, CliError> {
 
 /// Runs `fixel regions`.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    check_outputs(&[
+        ("--svg", args.svg.as_deref()),
+        ("--hk-svg", args.hk_svg.as_deref()),
+    ])?;
     let name = args.part.display().to_string();
     let pf: PartFile = load(&args.part)?;
     let shape = pf.shape().map_err(|e| CliError::from(e).at(&name))?;

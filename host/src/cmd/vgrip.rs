@@ -1,6 +1,6 @@
 //! `fixel vgrip`: every v-grip of a polygonal part, ranked by orientation sensitivity.
 
-use crate::cmd::{emit, write_output};
+use crate::cmd::{check_outputs, emit, write_output};
 use crate::error::{CliError, input_err};
 use crate::geom::P2;
 use crate::geom::Polygon;
@@ -43,6 +43,7 @@ pub struct Args {
 
 /// Runs `fixel vgrip`.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    check_outputs(&[("--svg", args.svg.as_deref())])?;
     let (poly, file_r) = load_polygon(&args.part, args.layer.as_deref())?;
     if let Some(x) = args.jaw_radius.filter(|x| !valid_radius(*x)) {
         return Err(input_err(format!(
