@@ -1,6 +1,7 @@
 //! `fixel deform`: optimal jaw separation for a two-jaw deform-closure grasp
 //! of a planar elastic part (Gopalakrishnan & Goldberg; ALGORITHMS.md §6, §8.1).
 
+use crate::cmd::{check_outputs, emit, write_output};
 use crate::deform::grasp::{Checked, Jaws, Refined, Solved, Verdict, grasp_checked};
 use crate::deform::{AtSigma, Graph, Kind, Model, Options, PairData, SetupTimes};
 use crate::error::{CliError, input_err};
@@ -14,9 +15,20 @@ use crate::io::vtu::{Field, Values, unstructured_grid};
 use crate::part::{Material, PartFile};
 use serde::Serialize;
 use std::fmt::Write as _;
-use std::io::Write;
 use std::path::PathBuf;
 use std::time::Instant;
+
+/// The most samples `--curve` and `--samples` may ask for.
+const MAX_SAMPLES: i64 = 1_000_000;
+/// The most mesh halvings `--converge` may ask for (4^12 times the bytes).
+const MAX_LEVELS: i64 = 12;
+
+/// A count option bounded to `range` (clap names the option and the range).
+fn count(
+    range: std::ops::RangeInclusive<i64>,
+) -> impl clap::builder::TypedValueParser<Value = usize> {
+    clap::builder::TypedValueParser::map(clap::value_parser!(u32).range(range), |n| n as usize)
+}
 
 /// Arguments of `fixel deform`.
 #[derive(clap::Args, Debug, Clone)]
@@ -38,7 +50,8 @@ pub struct Args {
     #[arg(long, value_name = "s1,s2,...", allow_hyphen_values = true)]
     pub at: Option<String>,
     /// Number of samples of the σ curve to report.
-    #[arg(long, value_name = "N", default_value_t = 50)]
+    #[arg(long, value_name = "N", default_value_t = 50,
+          value_parser = count(0..=MAX_SAMPLES))]
     pub curve: usize,
     /// Jaw pad width (arc length): the load is spread over the nodes under the pad.
     #[arg(long, value_name = "WIDTH", allow_negative_numbers = true)]
@@ -67,7 +80,8 @@ pub struct Args {
     #[arg(long, value_name = "H", allow_negative_numbers = true)]
     pub size: Option<f64>,
     /// Samples of the uniform σ grid (sampled optimum and all-pairs bounds).
-    #[arg(long, value_name = "N", default_value_t = 64)]
+    #[arg(long, value_name = "N", default_value_t = 64,
+          value_parser = count(0..=MAX_SAMPLES))]
     pub samples: usize,
     /// Largest number of pairs solved exactly in --all-pairs.
     #[arg(long, value_name = "N", default_value_t = 200)]
@@ -76,7 +90,8 @@ pub struct Args {
     #[arg(long)]
     pub per_pair: bool,
     /// Mesh-convergence report: solve at LEVELS successive halvings of the element size.
-    #[arg(long, value_name = "LEVELS")]
+    #[arg(long, value_name = "LEVELS",
+          value_parser = count(1..=MAX_LEVELS))]
     pub converge: Option<usize>,
     /// Print one JSON object instead of a report.
     #[arg(long)]
@@ -365,6 +380,11 @@ fn jaw_pins(args: &Args) -> Result<Option<[P2; 2]>, CliError> {
 /// Runs `fixel deform`.
 pub fn run(args: &Args) -> Result<(), CliError> {
     let total = Instant::now();
+    check_outputs(&[
+        ("--svg", args.svg.as_deref()),
+        ("--plot", args.plot.as_deref()),
+        ("--vtu", args.vtu.as_deref()),
+    ])?;
     let name = args.part.display().to_string();
     if let Some(g) = args.max_memory.filter(|g| !(g.is_finite() && *g > 0.0)) {
         return Err(input_err(format!(
@@ -384,6 +404,9 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         mesh,
     } = load_mesh(&args.part, args.size, &pin_pts)?;
     let mesh_secs = t_mesh.elapsed().as_secs_f64();
+    if let Some(levels) = args.converge {
+        converge_fits(&mesh, levels, options(args).memory_limit).map_err(|e| e.at(&name))?;
+    }
     let base_size = args.size.or(part.element_size());
     let refine_on = base_size.filter(|_| !args.no_refine).map(|h| (&part, h));
     let quiet = args.json || !std::io::IsTerminal::is_terminal(&std::io::stderr());
@@ -391,13 +414,13 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let per_pair = args.per_pair.then(|| per_pair(&c.solved));
     let jaws = pins.unwrap_or(c.solved.jaw_points());
     let convergence = match args.converge {
-        Some(levels) if levels >= 1 => {
+        Some(levels) => {
             let h0 = base_size.ok_or_else(|| {
                 input_err("--converge needs a mesh size (part file `mesh.size` or --size)")
             })?;
             Some(converge(args, material, h0, levels, &pin_pts, jaws)?)
         }
-        _ => None,
+        None => None,
     };
     let mut r = report(args, &c, &at_list);
     r.per_pair = per_pair;
@@ -459,6 +482,25 @@ fn per_pair(s: &Solved) -> PerPairOut {
         solves,
         max_rel_diff: worst,
     }
+}
+
+/// Refuses `--converge LEVELS` before any work when its finest mesh (h0 /
+/// 2^(LEVELS-1): twice the perimeter nodes a level, four times the bytes)
+/// would go over the memory limit.
+fn converge_fits(mesh: &Mesh, levels: usize, limit: u64) -> Result<(), CliError> {
+    let (need, perimeter) = crate::deform::mesh_bytes(mesh)?;
+    let grow = 4u64.saturating_pow(levels.saturating_sub(1) as u32);
+    let need = need.saturating_mul(grow);
+    if need > limit {
+        return Err(input_err(format!(
+            "--converge {levels}: its finest mesh ({} perimeter nodes) needs about {:.3} GB; \
+             the limit is {:.3} GB, set by --max-memory (or ask for fewer levels)",
+            perimeter.saturating_mul(1 << (levels - 1).min(60)),
+            need as f64 / 1e9,
+            limit as f64 / 1e9
+        )));
+    }
+    Ok(())
 }
 
 /// `--converge L`: the same jaw points re-solved at element sizes h0 / 2^l.
@@ -575,26 +617,17 @@ fn report(args: &Args, c: &Checked, at_list: &[f64]) -> Report {
 /// Writes the pictures asked for and the report (JSON or text) to stdout.
 fn write_outputs(args: &Args, s: &Solved, r: &Report, name: &str) -> Result<(), CliError> {
     let (m, d) = (&s.model, &s.data);
-    let io = |e: std::io::Error| CliError::Internal(e.to_string());
     if let Some(f) = &args.svg {
-        std::fs::write(f, mesh_svg(m, d, s.exact.sigma)).map_err(io)?;
+        write_output(f, &mesh_svg(m, d, s.exact.sigma))?;
     }
     if let Some(f) = &args.plot {
         let c = m.curve(d, args.curve.max(200));
-        std::fs::write(f, plot_svg(&c, s.exact.sigma, d.rest_separation)).map_err(io)?;
+        write_output(f, &plot_svg(&c, s.exact.sigma, d.rest_separation))?;
     }
     if let Some(f) = &args.vtu {
-        std::fs::write(f, vtu(m, d, s.exact.sigma)).map_err(io)?;
+        write_output(f, &vtu(m, d, s.exact.sigma))?;
     }
-    let out = std::io::stdout();
-    let mut out = out.lock();
-    if args.json {
-        serde_json::to_writer(&mut out, r).map_err(|e| CliError::Internal(e.to_string()))?;
-        writeln!(out).map_err(io)?;
-    } else {
-        write!(out, "{}", human(r, name)).map_err(io)?;
-    }
-    Ok(())
+    emit(args.json, r, || human(r, name))
 }
 
 /// The human-readable report.

@@ -83,8 +83,9 @@ pub struct Options {
     pub memory_limit: u64,
 }
 
-/// The default [`Options::memory_limit`]: 4 GiB.
-pub const MEMORY_LIMIT: u64 = 4 << 30;
+/// The default [`Options::memory_limit`]: the FEM models' 4 GiB.
+pub use crate::fem::MEMORY_LIMIT;
+use crate::fem::gigabytes;
 
 impl Default for Options {
     fn default() -> Self {
@@ -768,10 +769,6 @@ impl Model {
 }
 
 /// Bytes as GB with three significant digits.
-fn gigabytes(b: u64) -> String {
-    format!("{:.3} GB", b as f64 / 1e9)
-}
-
 /// The bytes a model takes, for p perimeter nodes and t trailing DOFs: the
 /// dense parts (the trailing block of the factor and its inverse, 2·8t²; the
 /// perimeter compliance, 8·(2p)²; the ring strains, about 2p ring elements ×

@@ -135,7 +135,15 @@ impl Model {
                 ]
             })
             .collect();
-        let cell = |p: P2| ((p[0] / r).floor() as i64, (p[1] / r).floor() as i64);
+        // Cells of side r from the first centroid, but never finer than a
+        // millionth of the part: a tiny radius (1e-320) would give cell
+        // indices that overflow.
+        let side = r.max(1e-6 * crate::geom::bbox_diag(&cen));
+        let o = cen.first().copied().unwrap_or([0.0, 0.0]);
+        let cell = |p: P2| {
+            let c = |k: usize| ((p[k] - o[k]) / side).floor() as i64;
+            (c(0), c(1))
+        };
         let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> =
             std::collections::HashMap::new();
         for (e, c) in cen.iter().enumerate() {

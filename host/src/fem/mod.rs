@@ -15,6 +15,15 @@
 pub mod mesh;
 pub mod plate;
 
+/// The default memory limit of a FEM model (4 GiB; `--max-memory`): a model
+/// estimated to need more is refused with the figure before it is built.
+pub const MEMORY_LIMIT: u64 = 4 << 30;
+
+/// Bytes as GB with three decimals, the unit of `--max-memory`.
+pub fn gigabytes(b: u64) -> String {
+    format!("{:.3} GB", b as f64 / 1e9)
+}
+
 use crate::fem::mesh::Mesh;
 use crate::geom::{P2, cross3};
 use crate::part::Material;
