@@ -324,6 +324,31 @@ fn poly(
     }
 }
 
+/// The stiffnesses the analysis takes: beyond these, G K Gᵀ and its inverse
+/// leave the f64 range (1e308 gave an overflowed, failed certificate).
+pub const STIFFNESS_RANGE: (f64, f64) = (1e-100, 1e100);
+
+/// The automatic preload's force bound `limit` it takes: the preload is
+/// solved at unit scale and multiplied by it, and 1e308 or 5e-324 made the
+/// equilibrium check of the product overflow or vanish.
+pub const FORCE_RANGE: (f64, f64) = (1e-100, 1e100);
+
+/// Refuses a stiffness outside [`STIFFNESS_RANGE`] by its index (the
+/// non-positive and non-finite ones are fixel-core's to name).
+fn check_stiffness_range(k: &[f64]) -> Result<(), ElasticError> {
+    let (lo, hi) = STIFFNESS_RANGE;
+    match k
+        .iter()
+        .position(|x| x.is_finite() && *x > 0.0 && !(lo..=hi).contains(x))
+    {
+        Some(i) => Err(invalid(format!(
+            "field `stiffness[{i}]`: {} is outside {lo:e}..{hi:e} (change the force or length unit)",
+            k[i]
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// Analyses an elastic grasp input.
 pub fn analyse(input: &ElasticIn, normalize: bool) -> Result<Report, ElasticError> {
     let g: HostWrenches = input.grasp.wrenches(normalize)?;
@@ -331,6 +356,7 @@ pub fn analyse(input: &ElasticIn, normalize: bool) -> Result<Report, ElasticErro
     let from_contacts = input.grasp.contacts.is_some();
     let axes = axis_names(n, from_contacts);
     let k = input.stiffness.expand(m, "stiffness", "wrench")?;
+    check_stiffness_range(&k)?;
     let e: HostElastic = Elastic::new(&g, &k).map_err(|e| elastic_error(e, m))?;
     let mut warnings = Vec::new();
     let limit = force_limits(input, m)?;
@@ -441,8 +467,11 @@ fn preload(
         _ => {}
     }
     let lim = input.limit.unwrap_or(1.0);
-    if !(lim.is_finite() && lim > 0.0) {
-        return Err(invalid("field `limit`: must be a finite number > 0"));
+    let (lo, hi) = FORCE_RANGE;
+    if !(lo..=hi).contains(&lim) {
+        return Err(invalid(format!(
+            "field `limit`: must be a number in {lo:e}..{hi:e}, got {lim} (change the force unit)"
+        )));
     }
     if input.preload.is_none() {
         warnings.push(format!(
