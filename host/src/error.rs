@@ -84,7 +84,9 @@ impl From<crate::sheet::SheetError> for CliError {
     fn from(e: crate::sheet::SheetError) -> Self {
         use crate::sheet::SheetError as E;
         match e {
-            E::Invalid { .. } | E::Polygon(_) | E::Material(_) => CliError::Input(e.to_string()),
+            E::Invalid { .. } | E::Polygon(_) | E::Material(_) | E::TooLarge { .. } => {
+                CliError::Input(e.to_string())
+            }
             E::Mesh(m) => m.into(),
             E::Fem(f) => f.into(),
             E::NoPrimaryModelled => CliError::Internal(e.to_string()),

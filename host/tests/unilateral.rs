@@ -233,6 +233,7 @@ fn dfs_with_full_branching_agrees_with_exhaustive_search() {
                 max_sites: 12,
                 max_primaries: 1,
                 max_seconds: 1e9,
+                ..SearchOpts::default()
             };
             let mut s = Search::new(&p, opts, &|_| {});
             let dfs = s.run();
@@ -414,4 +415,40 @@ fn cli_unilateral_rejects_unknown_keys_and_nan_with_exit_2() {
         "{e}"
     );
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A sheet meshed too finely for memory is refused before meshing, with the
+/// estimate and the option that raises the limit (2M triangles of the small
+/// bracket went past 8.5 GB and two minutes before this check).
+#[test]
+fn a_mesh_too_fine_for_memory_is_refused_before_meshing() {
+    let src = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../examples/parts/sheet_small_bracket.json");
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(src).unwrap()).unwrap();
+    v["max_area"] = serde_json::json!(0.01);
+    let f = std::env::temp_dir().join(format!("fixel-fine-sheet-{}.json", std::process::id()));
+    std::fs::write(&f, v.to_string()).unwrap();
+    let t = std::time::Instant::now();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_fixel"))
+        .args(["unilateral", f.to_str().unwrap(), "--quiet", "--json"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("max_area") && err.contains("--max-memory"),
+        "{err}"
+    );
+    assert!(err.contains("2080000 triangles"), "{err}");
+    // the refusal is an estimate, not a build that failed
+    assert!(t.elapsed().as_secs_f64() < 5.0);
+    // a limit that allows it is taken (the estimate, 12.48 GB, is under 20)
+    let sheet: fixel_host::sheet::SheetFile = serde_json::from_value(v).unwrap();
+    let poly = sheet.polygon().unwrap();
+    let mut roomy = sheet.clone();
+    roomy.search.max_memory = 20.0;
+    assert!(fixel_host::sheet::check_size(&roomy, &poly).is_ok());
+    assert!(fixel_host::sheet::check_size(&sheet, &poly).is_err());
+    std::fs::remove_file(&f).ok();
 }

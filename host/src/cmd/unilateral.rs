@@ -1,8 +1,8 @@
 //! `fixel unilateral`: a unilateral fixture for a sheet-metal part
 //! (primary grooved jaws in holes + pushing secondary supports).
 
-use crate::cmd::{emit, write_output};
-use crate::error::CliError;
+use crate::cmd::{check_outputs, emit, write_output};
+use crate::error::{CliError, input_err};
 use crate::io::load;
 use crate::sheet::{Fixture, SheetFile, plan, svg};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -29,6 +29,10 @@ pub struct Args {
     /// Override `search.max_nodes`.
     #[arg(long)]
     pub max_nodes: Option<usize>,
+    /// Override `search.max_memory` (GB): the most memory the plate model
+    /// may take; a finer mesh is refused with its estimate before meshing.
+    #[arg(long, value_name = "GB", allow_negative_numbers = true)]
+    pub max_memory: Option<f64>,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -36,6 +40,7 @@ pub struct Args {
 
 /// Runs `fixel unilateral`.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    check_outputs(&[("--svg", args.svg.as_deref())])?;
     let mut sheet: SheetFile = load(&args.sheet)?;
     if let Some(m) = args.max_supports {
         sheet.search.max_supports = m;
@@ -45,6 +50,14 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
     if let Some(n) = args.max_nodes {
         sheet.search.max_nodes = n;
+    }
+    if let Some(g) = args.max_memory {
+        if !(g.is_finite() && g > 0.0) {
+            return Err(input_err(format!(
+                "--max-memory: must be a positive number of GB, got {g}"
+            )));
+        }
+        sheet.search.max_memory = g;
     }
     let pb = if args.quiet {
         ProgressBar::hidden()

@@ -89,6 +89,9 @@ pub struct SearchOpts {
     pub max_primaries: usize,
     /// Wall-time bound of the search in seconds (counts as the node limit).
     pub max_seconds: f64,
+    /// The most memory the plate model may take, in GB (default 4 GiB): a
+    /// finer mesh is refused with its estimate before it is built.
+    pub max_memory: f64,
 }
 
 impl Default for SearchOpts {
@@ -100,6 +103,7 @@ impl Default for SearchOpts {
             max_sites: 400,
             max_primaries: 3,
             max_seconds: 50.0,
+            max_memory: crate::fem::MEMORY_LIMIT as f64 / 1e9,
         }
     }
 }
@@ -255,6 +259,16 @@ pub enum SheetError {
     Fem(FemError),
     /// Phase I found primary pairs, but none could be modelled on the plate.
     NoPrimaryModelled,
+    /// The plate model of this mesh would need more memory than
+    /// `search.max_memory` (bad input: coarsen `max_area`).
+    TooLarge {
+        /// Triangles the mesh is expected to have (area / `max_area`).
+        triangles: u64,
+        /// Its estimated size (bytes).
+        need: u64,
+        /// The limit (bytes).
+        limit: u64,
+    },
 }
 
 impl fmt::Display for SheetError {
@@ -266,6 +280,16 @@ impl fmt::Display for SheetError {
             SheetError::Mesh(e) => write!(f, "{e}"),
             SheetError::Fem(e) => write!(f, "{e}"),
             SheetError::NoPrimaryModelled => f.write_str("no primary pair could be modelled"),
+            SheetError::TooLarge {
+                triangles,
+                need,
+                limit,
+            } => write!(
+                f,
+                "field `max_area`: the plate mesh (about {triangles} triangles) needs about {} for the plate model; the limit is {}, set by --max-memory or `search.max_memory` (or coarsen the mesh with a larger `max_area`)",
+                crate::fem::gigabytes(*need),
+                crate::fem::gigabytes(*limit)
+            ),
         }
     }
 }
@@ -390,6 +414,9 @@ impl SheetFile {
         if !(o.max_seconds > 0.0) {
             return Err(bad("search.max_seconds", "must be > 0"));
         }
+        if !(o.max_memory.is_finite() && o.max_memory > 0.0) {
+            return Err(bad("search.max_memory", "must be a positive number of GB"));
+        }
         Ok(())
     }
 
@@ -500,12 +527,34 @@ fn nearest_node(nodes: &[P2], p: P2) -> usize {
     best.0
 }
 
+/// Bytes the plate model takes per mesh triangle: peak RSS of `fixel
+/// unilateral` on the small bracket was 4.3 KB a triangle at 42k and at 416k
+/// triangles (180 MB, 1.8 GB); this is that with a 1.4 margin.
+pub const PLATE_BYTES_PER_TRIANGLE: f64 = 6000.0;
+
+/// Refuses, before meshing, a sheet whose plate model would go over
+/// `search.max_memory` (2M triangles took over 8.5 GB and minutes).
+pub fn check_size(sheet: &SheetFile, poly: &Polygon) -> Result<(), SheetError> {
+    let triangles = poly.area() / sheet.max_area();
+    let need = triangles * PLATE_BYTES_PER_TRIANGLE;
+    let limit = sheet.search.max_memory * 1e9;
+    if need > limit {
+        return Err(SheetError::TooLarge {
+            triangles: triangles.min(u64::MAX as f64) as u64,
+            need: need.min(u64::MAX as f64) as u64,
+            limit: limit as u64,
+        });
+    }
+    Ok(())
+}
+
 /// Meshes the sheet. The groove contact points of every seatable hole-corner
 /// jaw are inserted into the hole outlines first, so that the primary jaws
 /// constrain mesh nodes exactly at their contacts (two distinct nodes per
 /// jaw, which is what grounds the plate's rotation about the jaw line).
 pub fn sheet_mesh(sheet: &SheetFile) -> Result<Mesh, SheetError> {
     let poly = sheet.polygon()?;
+    check_size(sheet, &poly)?;
     let area = poly.area();
     let max_area = sheet.max_area();
     let cv = concave_vertices(&poly, sheet.jaw_radius);
