@@ -282,3 +282,79 @@ fn demo_stops_a_hung_controller() {
     );
     assert!(secs < 60.0, "{secs} s");
 }
+
+/// What the bad-input corpus (tests/bad_input_corpus.rs) found, one case
+/// each: every one used to panic, abort, hang or exit 1 (issue 15.10).
+#[test]
+fn what_the_corpus_found_is_bad_input() {
+    let dir = std::env::temp_dir().join(format!("fixel-found-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let elastic = std::fs::read_to_string(example("elastic/cylinder_auto.json")).unwrap();
+    let mut cases: Vec<(Vec<String>, &str)> = vec![];
+    for (field, value, names) in [
+        ("stiffness", "1e308", "stiffness[0]"),
+        ("limit", "1e308", "field `limit`"),
+        ("limit", "5e-324", "field `limit`"),
+    ] {
+        let mut v: serde_json::Value = serde_json::from_str(&elastic).unwrap();
+        v[field] = serde_json::from_str(value).unwrap();
+        let f = dir.join(format!("{field}-{value}.json"));
+        std::fs::write(&f, v.to_string()).unwrap();
+        cases.push((vec!["elastic".into(), f.display().to_string()], names));
+    }
+    let foam = example("parts/foam_block.json").display().to_string();
+    let deform = |extra: &[&str]| {
+        let mut a: Vec<String> = [
+            "deform",
+            &foam,
+            "--pair",
+            "2,5,12,5",
+            "--size",
+            "1",
+            "--no-refine",
+        ]
+        .map(String::from)
+        .to_vec();
+        a.extend(extra.iter().map(|s| s.to_string()));
+        a
+    };
+    // --converge 12 needs 4^11 times this mesh's bytes: refused up front
+    cases.push((deform(&["--converge", "12"]), "--converge 12"));
+    cases.push((deform(&["--converge", "13"]), "--converge"));
+    cases.push((deform(&["--curve", "18446744073709551615"]), "--curve"));
+    cases.push((deform(&["--samples", "18446744073709551615"]), "--samples"));
+    cases.push((
+        deform(&["--svg", "/nonexistent-dir/a.svg"]),
+        "--svg /nonexistent-dir/a.svg",
+    ));
+    cases.push((deform(&["--vtu", "/"]), "--vtu /"));
+    let ellipse = example("parts/ellipse.json").display().to_string();
+    cases.push((
+        ["regions", &ellipse, "--edges", "nan,0,1,1"]
+            .map(String::from)
+            .to_vec(),
+        "--edges",
+    ));
+    let hexagon = example("parts/hexagon.json").display().to_string();
+    cases.push((
+        ["regions", &hexagon, "--start", "0.1,0.2"]
+            .map(String::from)
+            .to_vec(),
+        "--start",
+    ));
+    for (args, names) in &cases {
+        let t = std::time::Instant::now();
+        let o = fixel().args(args).arg("--json").output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.contains(names), "{args:?}: {err}");
+        assert!(t.elapsed().as_secs_f64() < 10.0, "{args:?}");
+    }
+    // a strain radius of 1e-320 is element strain, not an overflow
+    let o = fixel()
+        .args(deform(&["--strain-radius", "1e-320", "--json"]))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
