@@ -9,6 +9,8 @@ pub enum CliError {
     Input(String),
     /// fixel itself failed (numerical failure, I/O on output). Exit code 1.
     Internal(String),
+    /// Stopped by SIGINT, SIGTERM or SIGHUP after cleaning up. Exit code 130.
+    Interrupted(String),
 }
 
 impl CliError {
@@ -17,6 +19,7 @@ impl CliError {
         match self {
             CliError::Input(_) => 2,
             CliError::Internal(_) => 1,
+            CliError::Interrupted(_) => 130,
         }
     }
     /// Prefixes the message with a location (file, line).
@@ -24,6 +27,7 @@ impl CliError {
         match self {
             CliError::Input(m) => CliError::Input(format!("{place}: {m}")),
             CliError::Internal(m) => CliError::Internal(format!("{place}: {m}")),
+            CliError::Interrupted(m) => CliError::Interrupted(format!("{place}: {m}")),
         }
     }
 }
@@ -33,6 +37,7 @@ impl fmt::Display for CliError {
         match self {
             CliError::Input(m) => write!(f, "bad input: {m}"),
             CliError::Internal(m) => write!(f, "internal error: {m}"),
+            CliError::Interrupted(m) => write!(f, "interrupted: {m}"),
         }
     }
 }

@@ -212,3 +212,88 @@ fn ipc_second_planner_on_a_domain_is_refused() {
     assert_eq!(pcode, Some(0));
     assert_eq!(d.wait_clean(), Vec::<std::path::PathBuf>::new());
 }
+
+/// The shared memory, iceoryx2 files and scenario file of the demo whose
+/// process id is `pid` (its fresh domain is `fixel_demo_<pid>_`).
+fn demo_files(pid: u32) -> Vec<std::path::PathBuf> {
+    let d = Domain {
+        name: format!("fixel_demo_{pid}_"),
+        dir: std::env::temp_dir().join(format!("fixel-test-demo-{pid}-none")),
+    };
+    let mut l = d.leftovers();
+    let scenario = std::env::temp_dir().join(format!("fixel-demo-{pid}.json"));
+    if scenario.exists() {
+        l.push(scenario);
+    }
+    // `d` is dropped here: on a failure, the test leaves nothing either
+    l
+}
+
+/// Starts `fixel demo` on the bundled scenario and waits until its planner
+/// and controller are up (the domain's shared memory exists).
+fn start_demo(run_ms: u64) -> std::process::Child {
+    let child = std::process::Command::new(fixel_tests::ipc::binary("fixel"))
+        .args(["demo", "--json", "--run-ms", &run_ms.to_string()])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let t = Instant::now();
+    while demo_files(child.id()).len() < 10 && t.elapsed() < T {
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    child
+}
+
+/// Sends a signal with the shell's `kill` (a builtin: no procps needed).
+fn signal(pid: u32, sig: &str) {
+    let ok = std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!("kill {sig} {pid}"))
+        .status()
+        .unwrap();
+    assert!(ok.success());
+}
+
+/// `fixel demo` leaves nothing behind (issue 15.9): on SIGTERM or SIGINT it
+/// stops its planner and controller and removes their files, exit 130; a
+/// demo killed by SIGKILL runs no code, and the next demo removes its files.
+#[test]
+fn demo_leaves_nothing_when_interrupted_or_killed() {
+    for sig in ["-TERM", "-INT"] {
+        let mut demo = start_demo(20_000);
+        let pid = demo.id();
+        assert!(!demo_files(pid).is_empty(), "the demo did not start");
+        signal(pid, sig);
+        let t = Instant::now();
+        let code = demo.wait().unwrap().code();
+        assert_eq!(code, Some(130), "{sig}");
+        assert!(
+            t.elapsed() < Duration::from_secs(5),
+            "{sig}: {:?}",
+            t.elapsed()
+        );
+        assert_eq!(demo_files(pid), Vec::<std::path::PathBuf>::new(), "{sig}");
+    }
+    let mut demo = start_demo(1000);
+    let pid = demo.id();
+    signal(pid, "-KILL");
+    demo.wait().unwrap();
+    // its planner leaves at the end of its stdin, its controller at the end
+    // of its run (planner gone: safe state)
+    std::thread::sleep(Duration::from_millis(2500));
+    assert!(
+        !demo_files(pid).is_empty(),
+        "SIGKILL left nothing to clean?"
+    );
+    let next = std::process::Command::new(fixel_tests::ipc::binary("fixel"))
+        .args(["demo", "--json", "--run-ms", "200"])
+        .output()
+        .unwrap();
+    assert!(
+        next.status.success(),
+        "{}",
+        String::from_utf8_lossy(&next.stderr)
+    );
+    assert_eq!(demo_files(pid), Vec::<std::path::PathBuf>::new());
+}

@@ -6,6 +6,7 @@ use serde_json::{Value, json};
 use std::io::{BufRead, BufReader, Write};
 use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// Arguments of `fixel demo`.
@@ -51,24 +52,110 @@ impl Drop for Reaper {
     }
 }
 
+/// Set by SIGINT, SIGTERM or SIGHUP: the demo stops its controller and
+/// planner and removes its files instead of dying with them left behind.
+static INTERRUPTED: AtomicBool = AtomicBool::new(false);
+
+/// The files a demo makes: the bundled scenario written out and its fresh
+/// domain's shared memory. Dropped last in [`run`], so they go on every path
+/// that runs code (done, failed, interrupted); a demo killed by SIGKILL
+/// runs none, and the next demo removes what it left ([`remove_stale`]).
+struct Leftovers {
+    scenario: Option<PathBuf>,
+    domain: Option<String>,
+}
+
+impl Drop for Leftovers {
+    fn drop(&mut self) {
+        if let Some(p) = &self.scenario {
+            let _ = std::fs::remove_file(p);
+        }
+        if let Some(d) = &self.domain {
+            crate::service::clean_domain(d);
+        }
+    }
+}
+
+/// The bundled scenario's file and the fresh domain of the demo with this
+/// process id.
+fn demo_names(pid: u32) -> (PathBuf, String) {
+    (
+        std::env::temp_dir().join(format!("fixel-demo-{pid}.json")),
+        format!("fixel_demo_{pid}_"),
+    )
+}
+
+/// Removes what demos killed by SIGKILL left: the scenario file and domain
+/// of every demo whose process is gone (Linux: no `/proc/PID`; elsewhere
+/// nothing is removed, as liveness is not known).
+fn remove_stale() {
+    if !std::path::Path::new("/proc/self").exists() {
+        return;
+    }
+    let names = |dir: &std::path::Path| -> Vec<String> {
+        std::fs::read_dir(dir).map_or(vec![], |rd| {
+            rd.flatten()
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .collect()
+        })
+    };
+    let pid_after = |name: &str, prefix: &str, end: char| {
+        let rest = name.strip_prefix(prefix)?;
+        rest[..rest.find(end)?].parse::<u32>().ok()
+    };
+    let mut pids: Vec<u32> = names(&std::env::temp_dir())
+        .iter()
+        .filter_map(|n| pid_after(n, "fixel-demo-", '.'))
+        .chain(
+            names(std::path::Path::new("/dev/shm"))
+                .iter()
+                .filter_map(|n| pid_after(n, "fixel_demo_", '_')),
+        )
+        .collect();
+    pids.sort_unstable();
+    pids.dedup();
+    for pid in pids {
+        if !std::path::Path::new(&format!("/proc/{pid}")).exists() {
+            let (scenario, domain) = demo_names(pid);
+            drop(Leftovers {
+                scenario: Some(scenario),
+                domain: Some(domain),
+            });
+        }
+    }
+}
+
 /// Runs `fixel demo`.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    remove_stale();
+    // Only the first handler of a process is taken (a library caller may
+    // have its own); without one a signal kills the demo as before.
+    let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
+    let (bundled, fresh) = demo_names(std::process::id());
+    let mut files = Leftovers {
+        scenario: None,
+        domain: args.domain.is_none().then(|| fresh.clone()),
+    };
     let scenario_path = match &args.scenario {
         Some(p) => p.clone(),
         None => {
-            let p = std::env::temp_dir().join(format!("fixel-demo-{}.json", std::process::id()));
-            std::fs::write(&p, BUNDLED_SCENARIO).map_err(internal)?;
-            p
+            files.scenario = Some(bundled.clone());
+            std::fs::write(&bundled, BUNDLED_SCENARIO).map_err(internal)?;
+            bundled
         }
     };
-    let result = run_with(args, &scenario_path);
-    if args.scenario.is_none() {
-        let _ = std::fs::remove_file(&scenario_path);
+    let domain = args.domain.clone().unwrap_or(fresh);
+    match run_with(args, &scenario_path, &domain) {
+        // A signal to the whole process group (Ctrl-C) stops the children
+        // too, and what fails next is their doing.
+        Err(e) if INTERRUPTED.load(Ordering::SeqCst) => Err(CliError::Interrupted(format!(
+            "the demo stopped and removed its files ({e})"
+        ))),
+        r => r,
     }
-    result
 }
 
-fn run_with(args: &Args, scenario: &PathBuf) -> Result<(), CliError> {
+fn run_with(args: &Args, scenario: &PathBuf, domain: &str) -> Result<(), CliError> {
     // A scenario the planner would refuse is bad input here too (exit 2),
     // not a planner that "exited before it was ready".
     crate::io::load_catalog(scenario)?;
@@ -80,11 +167,6 @@ fn run_with(args: &Args, scenario: &PathBuf) -> Result<(), CliError> {
         .ok_or_else(|| {
             internal("cannot find the fixel-firmware-sim binary next to fixel (build the workspace: cargo build --workspace) or pass --firmware")
         })?;
-    let fresh_domain = args.domain.is_none();
-    let domain = args
-        .domain
-        .clone()
-        .unwrap_or_else(|| format!("fixel_demo_{}_", std::process::id()));
     let me = std::env::current_exe().map_err(internal)?;
 
     // The planner: wait for its ready line.
@@ -93,7 +175,7 @@ fn run_with(args: &Args, scenario: &PathBuf) -> Result<(), CliError> {
             .arg("serve")
             .arg("--catalog")
             .arg(scenario)
-            .args(["--domain", &domain, "--until-stdin-eof"])
+            .args(["--domain", domain, "--until-stdin-eof"])
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::inherit())
@@ -121,7 +203,7 @@ fn run_with(args: &Args, scenario: &PathBuf) -> Result<(), CliError> {
 
     // The controller: run it to the end, keep its summary.
     let mut cmd = Command::new(&firmware);
-    cmd.arg(scenario).args(["--domain", &domain]);
+    cmd.arg(scenario).args(["--domain", domain]);
     if let Some(ms) = args.run_ms {
         cmd.args(["--run-ms", &ms.to_string()]);
     }
@@ -154,9 +236,6 @@ fn run_with(args: &Args, scenario: &PathBuf) -> Result<(), CliError> {
             rest.clear();
         }
         let _ = c.wait();
-        if fresh_domain {
-            crate::service::remove_domain_counter(&domain);
-        }
         return report(args, summary, events, planner_stats, fw.status.code());
     }
     Err(internal("planner vanished"))
@@ -207,6 +286,11 @@ fn run_controller(
         if let Some(status) = c.try_wait().map_err(internal)? {
             fw.0 = None;
             break status;
+        }
+        if INTERRUPTED.load(Ordering::SeqCst) {
+            return Err(CliError::Interrupted(
+                "the controller and the planner were stopped and the demo's files removed".into(),
+            ));
         }
         if t0.elapsed() > deadline {
             return Err(internal(format!(

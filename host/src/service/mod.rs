@@ -378,14 +378,59 @@ pub fn domain_config(domain: Option<&str>) -> Result<Config, ServiceError> {
     fixel_link::domain_config(domain).map_err(|e| ServiceError::Domain(e.0))
 }
 
-/// Removes a finished domain's one persistent file, iceoryx2's per-domain node
-/// counter (`/dev/shm/<prefix>…node….global_mgmt`), which iceoryx2 keeps by
-/// design. Call only when no process uses the domain any more.
-pub fn remove_domain_counter(domain: &str) {
+/// Cleans a domain of one's own that no process uses any more: iceoryx2's
+/// dead-node cleanup removes the node and service files of the processes
+/// killed in it; what a process killed while it was still creating its node
+/// left (files iceoryx2 cannot tell as a dead node's) goes by the domain's
+/// prefix, and then [`remove_domain_files`] its shared memory.
+pub fn clean_domain(domain: &str) {
+    if domain.is_empty() {
+        return;
+    }
+    // iceoryx2 would warn on stderr that it uses its default configuration
+    set_log_level_from_env_or(LogLevel::Error);
+    if let Ok(config) = domain_config(Some(domain)) {
+        if let Ok(node) = NodeBuilder::new().config(&config).create::<ipc::Service>() {
+            let _ = node.try_cleanup_dead_nodes();
+        }
+        let root = config.global.root_path().to_string();
+        let _ = remove_prefixed(std::path::Path::new(&root), domain, 2);
+    }
+    remove_domain_files(domain);
+}
+
+/// Removes the files named `prefix…` under `dir`, `depth` levels down,
+/// and the directories that this empties (a node's directory is named by
+/// its id, not the domain); says whether it removed anything.
+fn remove_prefixed(dir: &std::path::Path, prefix: &str, depth: usize) -> bool {
+    let Ok(rd) = std::fs::read_dir(dir) else {
+        return false;
+    };
+    let mut removed = false;
+    for e in rd.flatten() {
+        let path = e.path();
+        if e.file_type().is_ok_and(|t| t.is_dir()) {
+            if depth > 0 && remove_prefixed(&path, prefix, depth - 1) && depth == 1 {
+                let _ = std::fs::remove_dir(&path); // fails unless empty
+            }
+        } else if e.file_name().to_string_lossy().starts_with(prefix) {
+            removed |= std::fs::remove_file(&path).is_ok();
+        }
+    }
+    removed
+}
+
+/// Removes every shared-memory file of a domain (`/dev/shm/<prefix>…`):
+/// iceoryx2's per-domain node counter, which it keeps by design, and the
+/// segments of a process that was killed. Call only for a domain of one's
+/// own that no process uses any more (a finished demo's or benchmark's).
+pub fn remove_domain_files(domain: &str) {
+    if domain.is_empty() {
+        return;
+    }
     if let Ok(rd) = std::fs::read_dir("/dev/shm") {
         for e in rd.flatten() {
-            let n = e.file_name().to_string_lossy().to_string();
-            if n.starts_with(domain) && n.ends_with(".global_mgmt") {
+            if e.file_name().to_string_lossy().starts_with(domain) {
                 let _ = std::fs::remove_file(e.path());
             }
         }

@@ -229,7 +229,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let domain = format!("fixel_bench_{}_", std::process::id());
     let scenario = ScenarioFile::new("serve")?;
     let r = bench(args, &domain, &scenario.0);
-    crate::service::remove_domain_counter(&domain);
+    crate::service::remove_domain_files(&domain);
     r
 }
 
