@@ -343,3 +343,203 @@ fn binary_dxf_is_refused_by_name() {
     assert!(e.contains("binary DXF") && e.contains("part.dxf"), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// DXF text of `entities` (already group-code text) with `blocks`, each
+/// (name, base point, entity text).
+fn dxf_with_blocks(blocks: &[(&str, P2, String)], entities: &str) -> String {
+    let mut d = String::from("0\nSECTION\n2\nBLOCKS\n");
+    for (name, base, body) in blocks {
+        d += &format!(
+            "0\nBLOCK\n8\n0\n2\n{name}\n70\n0\n10\n{}\n20\n{}\n{body}0\nENDBLK\n8\n0\n",
+            base[0], base[1]
+        );
+    }
+    d += "0\nENDSEC\n0\nSECTION\n2\nENTITIES\n";
+    d += entities;
+    d += "0\nENDSEC\n0\nEOF\n";
+    d
+}
+
+/// A closed LWPOLYLINE on `layer` (x, y, bulge per vertex).
+fn lwpoly(pts: &[(f64, f64, f64)], layer: &str) -> String {
+    let mut e = format!("0\nLWPOLYLINE\n8\n{layer}\n90\n{}\n70\n1\n", pts.len());
+    for (x, y, b) in pts {
+        e += &format!("10\n{x}\n20\n{y}\n42\n{b}\n");
+    }
+    e
+}
+
+fn insert(block: &str, layer: &str, at: P2, extra: &str) -> String {
+    format!(
+        "0\nINSERT\n8\n{layer}\n2\n{block}\n10\n{}\n20\n{}\n{extra}",
+        at[0], at[1]
+    )
+}
+
+fn bbox(l: &Loop) -> [f64; 4] {
+    let xs = l.points.iter().map(|p| p[0]);
+    let ys = l.points.iter().map(|p| p[1]);
+    [
+        xs.clone().fold(f64::INFINITY, f64::min),
+        ys.clone().fold(f64::INFINITY, f64::min),
+        xs.fold(f64::NEG_INFINITY, f64::max),
+        ys.fold(f64::NEG_INFINITY, f64::max),
+    ]
+}
+
+/// Block references (issue 15.6): a part drawn as a block, with its round
+/// hole a nested block, placed by an INSERT with base point, scale,
+/// rotation and mirror, reads as the same part placed there; arrays,
+/// layer-0 inheritance and the bounds on nesting and size.
+#[test]
+fn block_references_are_placed_as_cad_places_them() {
+    // 40 × 20 plate with a slot end (bulge) and a hole of radius 3 at (10, 10)
+    let plate = lwpoly(
+        &[
+            (0., 0., 0.),
+            (40., 0., 0.),
+            (40., 20., 1.),
+            (40., 10., 0.),
+            (0., 20., 0.),
+        ],
+        "0",
+    );
+    let hole = "0\nCIRCLE\n8\n0\n10\n0\n20\n0\n40\n3\n".to_string();
+    let blocks = [
+        ("HOLE", [0.0, 0.0], hole.clone()),
+        (
+            "PLATE",
+            [20.0, 10.0],
+            plate.clone() + &insert("HOLE", "0", [10.0, 10.0], ""),
+        ),
+    ];
+    let direct = outline_from_str(
+        &dxf_with_blocks(
+            &[],
+            &(plate.clone() + &hole.replace("10\n0\n20\n0\n", "10\n10\n20\n10\n")),
+        ),
+        None,
+    )
+    .unwrap();
+    // plain, scaled 2 and turned 90°, mirrored by a negative scale, and
+    // mirrored by a −z extrusion
+    for (extra, scale) in [
+        ("", 1.0),
+        ("41\n2\n42\n2\n50\n90\n", 2.0),
+        ("41\n-0.5\n42\n0.5\n50\n30\n", 0.5),
+        ("41\n1\n42\n1\n210\n0\n220\n0\n230\n-1\n", 1.0),
+    ] {
+        let d = dxf_with_blocks(&blocks, &insert("PLATE", "PART", [100.0, 50.0], extra));
+        let o = outline_from_str(&d, None).unwrap_or_else(|e| panic!("{extra:?}: {e}"));
+        assert_eq!(o.holes.len(), 1, "{extra:?}");
+        let (a, a0) = (o.outer.area(), direct.outer.area());
+        // area scales with s², and a mirror keeps the outline's orientation
+        // as drawn reversed: |area| is what must agree
+        assert!(
+            (a.abs() - scale * scale * a0.abs()).abs() < 1e-9 * a0.abs(),
+            "{extra:?}: {a} vs {a0}"
+        );
+        let h = o.holes[0].area().abs();
+        assert!(
+            (h - scale * scale * PI * 9.0).abs() < 1e-9 * h,
+            "{extra:?}: hole {h}"
+        );
+    }
+    // no rotation, no scale: the base point (20, 10) goes to (100, 50)
+    // (vertex boxes: the slot's arc bulges past them)
+    let d = dxf_with_blocks(&blocks, &insert("PLATE", "PART", [100.0, 50.0], ""));
+    let o = outline_from_str(&d, None).unwrap();
+    let b = bbox(&o.outer);
+    assert!(
+        close(
+            &[[b[0], b[1]], [b[2], b[3]]],
+            &[[80.0, 40.0], [120.0, 60.0]],
+            1e-9
+        ),
+        "{b:?}"
+    );
+    // rotated by 90°: x ↦ −y about the insertion point
+    let d = dxf_with_blocks(&blocks, &insert("PLATE", "PART", [0.0, 0.0], "50\n90\n"));
+    let o = outline_from_str(&d, None).unwrap();
+    let b = bbox(&o.outer);
+    assert!(
+        close(
+            &[[b[0], b[1]], [b[2], b[3]]],
+            &[[-10.0, -20.0], [10.0, 20.0]],
+            1e-9
+        ),
+        "{b:?}"
+    );
+
+    // an array of 3 × 2 holes, 10 apart, in a 50 × 40 plate
+    let big = lwpoly(
+        &[(0., 0., 0.), (50., 0., 0.), (50., 40., 0.), (0., 40., 0.)],
+        "PART",
+    );
+    let arr = insert(
+        "HOLE",
+        "PART",
+        [10.0, 10.0],
+        "70\n3\n71\n2\n44\n15\n45\n20\n",
+    );
+    let o = outline_from_str(&dxf_with_blocks(&blocks, &(big.clone() + &arr)), None).unwrap();
+    assert_eq!(o.holes.len(), 6);
+    // a frame block inserted on a BORDER layer: its layer-0 lines are the
+    // border's, left out by default
+    let frame = lwpoly(
+        &[
+            (-10., -10., 0.),
+            (60., -10., 0.),
+            (60., 50., 0.),
+            (-10., 50., 0.),
+        ],
+        "0",
+    );
+    let with_frame = dxf_with_blocks(
+        &[("FRAME", [0.0, 0.0], frame)],
+        &(big.clone() + &insert("FRAME", "BORDER", [0.0, 0.0], "")),
+    );
+    let o = outline_from_str(&with_frame, None).unwrap();
+    assert!((o.outer.area().abs() - 2000.0).abs() < 1e-9);
+    assert!(o.holes.is_empty());
+    // errors, each naming the block
+    let err = |blocks: &[(&str, P2, String)], ents: &str| {
+        outline_from_str(&dxf_with_blocks(blocks, ents), None)
+            .unwrap_err()
+            .to_string()
+    };
+    let e = err(
+        &blocks,
+        &insert("PLATE", "PART", [0.0, 0.0], "41\n2\n42\n1\n"),
+    );
+    assert!(e.contains("`PLATE`") && e.contains("ellipses"), "{e}");
+    let e = err(&blocks, &insert("NOPE", "PART", [0.0, 0.0], ""));
+    assert!(e.contains("`NOPE`") && e.contains("no such block"), "{e}");
+    let selfish = [("LOOP", [0.0, 0.0], insert("LOOP", "0", [1.0, 0.0], ""))];
+    let e = err(&selfish, &insert("LOOP", "PART", [0.0, 0.0], ""));
+    assert!(e.contains("nest deeper"), "{e}");
+    let e = err(
+        &blocks,
+        &insert("HOLE", "PART", [0.0, 0.0], "70\n100000\n71\n100000\n"),
+    );
+    assert!(e.contains("more than 1000000"), "{e}");
+    // nested arrays multiply: 1000 × (1000 copies) is refused before it is made
+    let row = [
+        ("HOLE", [0.0, 0.0], hole.clone()),
+        (
+            "ROW",
+            [0.0, 0.0],
+            insert("HOLE", "0", [0.0, 0.0], "70\n1000\n44\n7\n"),
+        ),
+    ];
+    let e = err(
+        &row,
+        &insert("ROW", "PART", [0.0, 0.0], "71\n1001\n45\n7\n"),
+    );
+    assert!(e.contains("more than 1000000"), "{e}");
+    let e = err(&blocks, &insert("HOLE", "PART", [0.0, 0.0], "41\nnan\n"));
+    assert!(
+        e.contains("`HOLE`") && e.contains("not a finite number"),
+        "{e}"
+    );
+}

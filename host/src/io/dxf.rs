@@ -15,7 +15,10 @@
 //! outer boundary; every other loop is a hole. Entities on another layer
 //! than `layer`, or by default on an annotation layer or in a centre,
 //! hidden or dashed line type (centre lines, border frames, notes), are
-//! left out. Binary DXF and block references (`INSERT`) are not read.
+//! left out. Block references (`INSERT`, nested, arrays of columns and
+//! rows) are expanded from the `BLOCKS` section: entities on layer `0`
+//! inside a block take the layer of the reference, as in CAD. Binary DXF is
+//! refused by name.
 
 use crate::error::{CliError, input_err};
 use crate::geom::{Loop, Outline, P2};
@@ -85,10 +88,18 @@ impl Entity {
             .find(|(c, _)| *c == code)
             .map_or("", |(_, v)| v.as_str())
     }
+    /// The entity's layer; one on layer `0` (or none) inside a block takes
+    /// `inherit`, the layer of the reference that inserts the block.
+    fn layer<'a>(&'a self, inherit: Option<&'a str>) -> &'a str {
+        match (self.text(8), inherit) {
+            ("0" | "", Some(l)) => l,
+            (own, _) => own,
+        }
+    }
     /// Whether the entity belongs to the part: on `layer` when one is
     /// named, else not on an annotation layer or line type.
-    fn selected(&self, layer: Option<&str>) -> bool {
-        let name = self.text(8);
+    fn selected(&self, layer: Option<&str>, inherit: Option<&str>) -> bool {
+        let name = self.layer(inherit);
         if let Some(l) = layer {
             return name.eq_ignore_ascii_case(l);
         }
@@ -111,8 +122,30 @@ impl Entity {
     }
 }
 
-/// Splits the ENTITIES section of ASCII DXF text into entities.
-fn entities(text: &str) -> Result<Vec<Entity>, CliError> {
+/// A block of the BLOCKS section: its base point and entities.
+#[derive(Clone, Debug, Default)]
+struct Block {
+    base: P2,
+    entities: Vec<Entity>,
+}
+
+/// The drawing: the ENTITIES section and the blocks its `INSERT`s use.
+#[derive(Debug, Default)]
+struct Drawing {
+    entities: Vec<Entity>,
+    blocks: std::collections::HashMap<String, Block>,
+}
+
+/// Block references nest at most this deep (a block that inserts itself
+/// would otherwise recurse forever).
+const MAX_BLOCK_DEPTH: usize = 16;
+
+/// At most this many pieces come out of the block references (an array
+/// INSERT of 1e5 × 1e5 copies is refused, not expanded).
+const MAX_PIECES: usize = 1_000_000;
+
+/// Group-code / value pairs of ASCII DXF text.
+fn pairs(text: &str) -> Result<Vec<(i32, String)>, CliError> {
     let mut lines = text.lines();
     let mut pairs = Vec::new();
     while let Some(code) = lines.next() {
@@ -125,43 +158,75 @@ fn entities(text: &str) -> Result<Vec<Entity>, CliError> {
         })?;
         pairs.push((code, value.trim().to_string()));
     }
-    let mut out = Vec::new();
-    let mut in_entities = false;
+    Ok(pairs)
+}
+
+/// Splits ASCII DXF text into the entities of its ENTITIES section and of
+/// the blocks of its BLOCKS section.
+fn drawing(text: &str) -> Result<Drawing, CliError> {
+    let mut d = Drawing::default();
+    let mut section = String::new();
+    // The entity being read, and the block (name, base) it belongs to.
     let mut cur: Option<Entity> = None;
+    let mut block: Option<(String, Block)> = None;
+    let pairs = pairs(text)?;
     let mut i = 0;
     while i < pairs.len() {
         let (c, v) = &pairs[i];
-        if *c == 0 && v == "SECTION" {
-            in_entities = pairs
-                .get(i + 1)
-                .is_some_and(|(c2, v2)| *c2 == 2 && v2 == "ENTITIES");
-            i += 1;
-            continue;
-        }
-        if *c == 0 && (v == "ENDSEC" || v == "EOF") {
-            if let Some(e) = cur.take() {
-                out.push(e);
+        i += 1;
+        if *c != 0 {
+            if let Some(e) = cur.as_mut() {
+                e.codes.push((*c, v.clone()));
             }
-            in_entities = false;
-            i += 1;
             continue;
         }
-        if in_entities {
-            if *c == 0 {
-                if let Some(e) = cur.take() {
-                    out.push(e);
+        // A new entity (or section marker) ends the one being read.
+        if let Some(e) = cur.take() {
+            match block.as_mut() {
+                Some((_, b)) if e.kind != "BLOCK" => b.entities.push(e),
+                Some((name, b)) => {
+                    *name = e.text(2).to_string();
+                    b.base = [e.f(10).unwrap_or(0.0), e.f(20).unwrap_or(0.0)];
                 }
+                None if section == "ENTITIES" => d.entities.push(e),
+                None => {}
+            }
+        }
+        match v.as_str() {
+            "SECTION" => {
+                section = match pairs.get(i) {
+                    Some((2, name)) => name.clone(),
+                    _ => String::new(),
+                };
+            }
+            "ENDSEC" | "EOF" => section.clear(),
+            "BLOCK" if section == "BLOCKS" => {
+                block = Some((String::new(), Block::default()));
                 cur = Some(Entity {
                     kind: v.clone(),
                     codes: Vec::new(),
                 });
-            } else if let Some(e) = cur.as_mut() {
-                e.codes.push((*c, v.clone()));
             }
+            "ENDBLK" => {
+                if let Some((name, b)) = block.take() {
+                    d.blocks.insert(name, b);
+                }
+            }
+            _ if section == "ENTITIES" || block.is_some() => {
+                cur = Some(Entity {
+                    kind: v.clone(),
+                    codes: Vec::new(),
+                });
+            }
+            _ => {}
         }
-        i += 1;
     }
-    Ok(out)
+    if let Some(e) = cur.take() {
+        if section == "ENTITIES" && block.is_none() {
+            d.entities.push(e);
+        }
+    }
+    Ok(d)
 }
 
 /// A number of a group code, or an error naming the entity and the code.
@@ -271,53 +336,207 @@ fn centre_radius(e: &Entity) -> Result<(P2, f64), CliError> {
     Ok((c, r))
 }
 
-/// The pieces of the selected entities; R12 `POLYLINE`s gather the
-/// `VERTEX` entities that follow them up to `SEQEND`.
-fn pieces(ents: &[Entity], layer: Option<&str>) -> Result<Vec<Piece>, CliError> {
-    let mut out = Vec::new();
-    let mut k = 0;
-    while k < ents.len() {
-        let e = &ents[k];
-        k += 1;
-        if e.kind == "POLYLINE" {
-            let mut verts = Vec::new();
-            while k < ents.len() && ents[k].kind == "VERTEX" {
-                let v = &ents[k];
-                verts.push((v.num(10, "x")?, v.num(20, "y")?, v.f(42).unwrap_or(0.0)));
-                k += 1;
+/// Reads the pieces of the selected entities of a drawing, expanding its
+/// block references, within [`MAX_BLOCK_DEPTH`] and [`MAX_PIECES`].
+struct Reader<'a> {
+    drawing: &'a Drawing,
+    layer: Option<&'a str>,
+    count: usize,
+}
+
+impl Reader<'_> {
+    /// The pieces of `ents` (inside a block: `inherit` is the inserting
+    /// reference's layer); R12 `POLYLINE`s gather the `VERTEX` entities
+    /// that follow them up to `SEQEND`.
+    fn pieces(
+        &mut self,
+        ents: &[Entity],
+        inherit: Option<&str>,
+        depth: usize,
+    ) -> Result<Vec<Piece>, CliError> {
+        let mut out = Vec::new();
+        let mut k = 0;
+        while k < ents.len() {
+            let e = &ents[k];
+            k += 1;
+            if e.kind == "POLYLINE" {
+                let mut verts = Vec::new();
+                while k < ents.len() && ents[k].kind == "VERTEX" {
+                    let v = &ents[k];
+                    verts.push((v.num(10, "x")?, v.num(20, "y")?, v.f(42).unwrap_or(0.0)));
+                    k += 1;
+                }
+                if e.selected(self.layer, inherit) && verts.len() >= 2 {
+                    let closed = (e.f(70).unwrap_or(0.0) as i64 & 1) == 1;
+                    out.push(polyline_piece(&verts, closed, e.mirrored()));
+                }
+                continue;
             }
-            if e.selected(layer) && verts.len() >= 2 {
-                let closed = (e.f(70).unwrap_or(0.0) as i64 & 1) == 1;
-                out.push(polyline_piece(&verts, closed, e.mirrored()));
+            if e.kind == "INSERT" {
+                out.extend(self.insert(e, inherit, depth)?);
+                continue;
             }
-            continue;
+            if !e.selected(self.layer, inherit) {
+                continue;
+            }
+            match e.kind.as_str() {
+                "LWPOLYLINE" => {
+                    let (vs, closed) = lwpolyline(e)?;
+                    if vs.len() >= 2 {
+                        out.push(polyline_piece(&vs, closed, e.mirrored()));
+                    }
+                }
+                "LINE" => out.push(Piece {
+                    path: Loop::polygon(vec![
+                        [e.num(10, "x1")?, e.num(20, "y1")?],
+                        [e.num(11, "x2")?, e.num(21, "y2")?],
+                    ]),
+                    closed: false,
+                }),
+                "ARC" => out.push(arc_piece(e)?),
+                "CIRCLE" => {
+                    let (c, r) = centre_radius(e)?;
+                    out.push(circle_piece(c, r, if e.mirrored() { -1.0 } else { 1.0 }));
+                }
+                _ => {}
+            }
+            self.count += 1;
+            if self.count > MAX_PIECES {
+                return Err(input_err(format!(
+                    "more than {MAX_PIECES} outline pieces (block references expand to too many)"
+                )));
+            }
         }
-        if !e.selected(layer) {
-            continue;
+        Ok(out)
+    }
+
+    /// An `INSERT`: the block's pieces placed by the reference (base point
+    /// to insertion point, scale, rotation, an array of columns and rows).
+    fn insert(
+        &mut self,
+        e: &Entity,
+        inherit: Option<&str>,
+        depth: usize,
+    ) -> Result<Vec<Piece>, CliError> {
+        let name = e.text(2);
+        let bad = |what: String| input_err(format!("INSERT of block `{name}`: {what}"));
+        if depth >= MAX_BLOCK_DEPTH {
+            return Err(bad(format!(
+                "block references nest deeper than {MAX_BLOCK_DEPTH} (a block that inserts itself?)"
+            )));
         }
-        match e.kind.as_str() {
-            "LWPOLYLINE" => {
-                let (vs, closed) = lwpolyline(e)?;
-                if vs.len() >= 2 {
-                    out.push(polyline_piece(&vs, closed, e.mirrored()));
+        let block = self
+            .drawing
+            .blocks
+            .get(name)
+            .ok_or_else(|| bad("no such block in the BLOCKS section".into()))?;
+        let place = Placement::of(e).map_err(bad)?;
+        let layer = e.layer(inherit).to_string();
+        let inner = self.pieces(&block.entities, Some(&layer), depth + 1)?;
+        // Counted before the copies are made: nested arrays multiply.
+        let copies = place.cols.saturating_mul(place.rows);
+        self.count = self
+            .count
+            .saturating_add(inner.len().saturating_mul(copies));
+        if self.count > MAX_PIECES {
+            return Err(bad(format!(
+                "{} × {} copies of {} pieces: the drawing expands to more than {MAX_PIECES}",
+                place.cols,
+                place.rows,
+                inner.len()
+            )));
+        }
+        let mut out = Vec::with_capacity(inner.len() * copies);
+        for row in 0..place.rows {
+            for col in 0..place.cols {
+                for p in &inner {
+                    out.push(place.apply(p, block.base, col, row).map_err(bad)?);
                 }
             }
-            "LINE" => out.push(Piece {
-                path: Loop::polygon(vec![
-                    [e.num(10, "x1")?, e.num(20, "y1")?],
-                    [e.num(11, "x2")?, e.num(21, "y2")?],
-                ]),
-                closed: false,
-            }),
-            "ARC" => out.push(arc_piece(e)?),
-            "CIRCLE" => {
-                let (c, r) = centre_radius(e)?;
-                out.push(circle_piece(c, r, if e.mirrored() { -1.0 } else { 1.0 }));
-            }
-            _ => {}
         }
+        Ok(out)
     }
-    Ok(out)
+}
+
+/// Where an `INSERT` puts its block: p ↦ at + R(rotation)·(S·(p − base) +
+/// (col·col_step, row·row_step)), then mirrored back for a −z extrusion.
+struct Placement {
+    at: P2,
+    scale: [f64; 2],
+    rotation: f64,
+    cols: usize,
+    rows: usize,
+    step: [f64; 2],
+    mirrored: bool,
+}
+
+impl Placement {
+    fn of(e: &Entity) -> Result<Placement, String> {
+        let num = |code: i32, default: f64| match e.codes.iter().find(|(c, _)| *c == code) {
+            None => Ok(default),
+            Some((_, v)) => v
+                .trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or(format!("group code {code}: `{v}` is not a finite number")),
+        };
+        let count = |code: i32| -> Result<usize, String> {
+            let n = num(code, 1.0)?;
+            if n >= 1.0 && n.fract() == 0.0 && n <= MAX_PIECES as f64 {
+                Ok(n as usize)
+            } else {
+                Err(format!("group code {code}: {n} is not a count of copies"))
+            }
+        };
+        let scale = [num(41, 1.0)?, num(42, 1.0)?];
+        if scale.contains(&0.0) {
+            return Err("a scale factor is zero".into());
+        }
+        Ok(Placement {
+            at: [num(10, 0.0)?, num(20, 0.0)?],
+            scale,
+            rotation: num(50, 0.0)?.to_radians(),
+            cols: count(70)?,
+            rows: count(71)?,
+            step: [num(44, 0.0)?, num(45, 0.0)?],
+            mirrored: e.mirrored(),
+        })
+    }
+
+    /// A block piece placed as copy (`col`, `row`). Arcs stay arcs under
+    /// rotation, translation and uniform scale; a mirror (negative scale or
+    /// −z extrusion) turns them the other way. A non-uniform scale would
+    /// make them ellipses, which an outline cannot hold: refused.
+    fn apply(&self, p: &Piece, base: P2, col: usize, row: usize) -> Result<Piece, String> {
+        let [sx, sy] = self.scale;
+        let uniform = (sx.abs() - sy.abs()).abs() <= 1e-9 * sx.abs().max(sy.abs());
+        if !uniform && p.path.bulges.iter().any(|b| *b != 0.0) {
+            return Err(format!(
+                "scales x by {sx} and y by {sy}: its arcs would be ellipses (scale it uniformly)"
+            ));
+        }
+        let (sin, cos) = self.rotation.sin_cos();
+        let off = [col as f64 * self.step[0], row as f64 * self.step[1]];
+        let m = if self.mirrored { -1.0 } else { 1.0 };
+        let map = |q: &P2| {
+            let l = [
+                sx * (q[0] - base[0]) + off[0],
+                sy * (q[1] - base[1]) + off[1],
+            ];
+            let x = self.at[0] + cos * l[0] - sin * l[1];
+            let y = self.at[1] + sin * l[0] + cos * l[1];
+            [m * x, y]
+        };
+        let turn = (sx * sy).signum() * m;
+        Ok(Piece {
+            path: Loop {
+                points: p.path.points.iter().map(map).collect(),
+                bulges: p.path.bulges.iter().map(|b| turn * b).collect(),
+            },
+            closed: p.closed,
+        })
+    }
 }
 
 /// Reads a DXF file into an outline with holes (arcs kept) from the
@@ -337,8 +556,14 @@ pub fn load_outline(path: &Path, layer: Option<&str>) -> Result<Outline, CliErro
 
 /// Parses ASCII DXF text into an outline with holes (arcs kept).
 pub fn outline_from_str(text: &str, layer: Option<&str>) -> Result<Outline, CliError> {
-    let ents = entities(text)?;
-    let pieces = pieces(&ents, layer)?;
+    let d = drawing(text)?;
+    let ents = &d.entities;
+    let mut reader = Reader {
+        drawing: &d,
+        layer,
+        count: 0,
+    };
+    let pieces = reader.pieces(ents, None, 0)?;
     let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
     for p in pieces.iter().flat_map(|p| p.path.points.iter()) {
         for d in 0..2 {
@@ -348,7 +573,7 @@ pub fn outline_from_str(text: &str, layer: Option<&str>) -> Result<Outline, CliE
     }
     let diag = (hi[0] - lo[0]).hypot(hi[1] - lo[1]);
     if !(diag.is_finite() && diag > 0.0) {
-        let layers = layer_names(&ents);
+        let layers = layer_names(ents);
         return Err(input_err(match layer {
             Some(l) => format!("no outline entities on layer `{l}` (layers: {layers})"),
             None => format!(
