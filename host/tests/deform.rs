@@ -797,3 +797,67 @@ fn unit_compression_moves_the_jaws_the_right_way() {
         );
     }
 }
+
+/// The all-pairs search looks past optima whose barrier is the mesh's:
+/// on the plate with a hole, its best pairs on parallel outer faces
+/// collapse when the element size is halved (ratio 0) and used to be the
+/// reported answer (`mesh_dependent`); the search now skips their pair of
+/// boundary runs and finds a pair whose barrier persists. Every rejected
+/// pair's refinement ratio is below PERSISTS and the chosen pair is re-checked
+/// independently here on the finer mesh with `refine`.
+#[test]
+fn all_pairs_finds_a_barrier_that_persists() {
+    use fixel_host::deform::grasp::{Jaws, MAX_TRIES, PERSISTS, Verdict, grasp_checked, refine};
+    use fixel_host::io::part_file::load_mesh;
+    use fixel_host::part::size_area;
+    let file = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../examples/parts/plate_with_hole.json"
+    );
+    let h = 1.0;
+    let coarse = load_mesh(std::path::Path::new(file), Some(h), &[]).unwrap();
+    let jaws = Jaws::AllPairs {
+        samples: 64,
+        max_exact: 200,
+    };
+    let c = grasp_checked(
+        coarse.mesh.clone(),
+        coarse.material,
+        Options::default(),
+        jaws,
+        Some((&coarse.part, h)),
+        |_, _, _| {},
+    )
+    .unwrap();
+    assert_eq!(c.verdict, Verdict::Closure);
+    assert!(!c.rejected.is_empty() && c.rejected.len() < MAX_TRIES);
+    for r in &c.rejected {
+        assert!(r.refinement.ratio < PERSISTS, "{r:?}");
+        // they were better on this mesh: that is why they were tried first
+        assert!(r.quality >= c.solved.exact.quality, "{r:?}");
+    }
+    let fine = coarse
+        .part
+        .mesh_outline(size_area(0.5 * h), &c.solved.jaw_points())
+        .unwrap();
+    let again = refine(&c.solved, fine, Some(0.5 * h)).unwrap();
+    assert_eq!(Some(again), c.refinement);
+    assert!(again.ratio >= PERSISTS, "{again:?}");
+    // without the refinement check there is nothing to look past
+    let unchecked = grasp_checked(
+        coarse.mesh,
+        coarse.material,
+        Options::default(),
+        jaws,
+        None,
+        |_, _, _| {},
+    )
+    .unwrap();
+    assert!(unchecked.rejected.is_empty());
+    assert_eq!(unchecked.verdict, Verdict::Unrefined);
+    assert_eq!(
+        unchecked.solved.jaw_points(),
+        c.rejected[0].points,
+        "the first rejected pair is the plain all-pairs optimum"
+    );
+}

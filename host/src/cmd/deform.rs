@@ -2,7 +2,7 @@
 //! of a planar elastic part (Gopalakrishnan & Goldberg; ALGORITHMS.md §6, §8.1).
 
 use crate::cmd::{check_outputs, emit, write_output};
-use crate::deform::grasp::{Checked, Jaws, Refined, Solved, Verdict, grasp_checked};
+use crate::deform::grasp::{Checked, Jaws, Refined, Rejected, Solved, Verdict, grasp_checked};
 use crate::deform::{AtSigma, Graph, Kind, Model, Options, PairData, SetupTimes};
 use crate::error::{CliError, input_err};
 use crate::fem::max_abs_principal;
@@ -155,6 +155,10 @@ pub struct Report {
     pub graph: &'static str,
     /// U_A at σ* on a mesh of half the element size (null when not checked).
     pub refinement: Option<Refined>,
+    /// All-pairs optima whose barrier collapsed on the finer mesh, in the
+    /// order tried (up to 4 are tried before the best is reported as
+    /// mesh-dependent): `points`, `quality`, `refinement`.
+    pub rejected: Vec<Rejected>,
     /// Undeformed jaw distance σ0.
     pub sigma0: f64,
     /// Effective stiffness k of the pair.
@@ -559,6 +563,7 @@ fn report(args: &Args, c: &Checked, at_list: &[f64]) -> Report {
             GraphArg::Four => "four",
         },
         refinement: c.refinement,
+        rejected: c.rejected.clone(),
         sigma0: d.rest_separation,
         stiffness: d.stiffness,
         sigma_opt: s.exact.sigma,
@@ -645,6 +650,17 @@ pub fn human(r: &Report, name: &str) -> String {
         s += &format!(
             "  refined: {} nodes, U_A {:.6} at sigma* ({:.3} of this mesh's)\n",
             f.nodes, f.u_a, f.ratio
+        );
+    }
+    for x in &r.rejected {
+        s += &format!(
+            "  rejected: jaws ({:.4}, {:.4}) ({:.4}, {:.4}), Q {:.6}: its barrier keeps {:.3} when refined\n",
+            x.points[0][0],
+            x.points[0][1],
+            x.points[1][0],
+            x.points[1][1],
+            x.quality,
+            x.refinement.ratio
         );
     }
     s += &format!(

@@ -172,7 +172,25 @@ pub struct Checked {
     pub refinement: Option<Refined>,
     /// Whether the part is held.
     pub verdict: Verdict,
+    /// All-pairs optima whose barrier did not persist, in the order tried
+    /// (the search then looked past their pair of boundary runs).
+    pub rejected: Vec<Rejected>,
 }
+
+/// An all-pairs optimum whose barrier collapsed on the finer mesh.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Rejected {
+    /// Its jaw points.
+    pub points: [P2; 2],
+    /// Its quality Q on the given mesh.
+    pub quality: f64,
+    /// Its refinement check.
+    pub refinement: Refined,
+}
+
+/// Optima the all-pairs search tries in turn for one whose barrier persists:
+/// each try costs one solve on the mesh of half the element size.
+pub const MAX_TRIES: usize = 4;
 
 /// Solves the grasp on `mesh` ([`grasp`]) and gives its [`Verdict`]. With
 /// `refine_on` = (the part, the element size of `mesh`), the barrier is
@@ -199,17 +217,82 @@ pub fn grasp_checked(
             });
         }
     }
-    let solved = grasp(mesh, material, opts, jaws, progress)?;
-    let refinement = match refine_on {
-        Some((part, h)) if solved.exact.quality > 0.0 => {
-            let fine = part.mesh_outline(size_area(0.5 * h), &solved.jaw_points())?;
-            Some(refine(&solved, fine, Some(0.5 * h))?)
+    let mut progress = progress;
+    let mut solved = grasp(mesh, material, opts, jaws, &mut progress)?;
+    let Some((part, h)) = refine_on.filter(|_| solved.exact.quality > 0.0) else {
+        return Ok(Checked {
+            verdict: verdict(&solved, None),
+            solved,
+            refinement: None,
+            rejected: vec![],
+        });
+    };
+    let check = |s: &Solved| -> Result<Refined, DeformError> {
+        let fine = part.mesh_outline(size_area(0.5 * h), &s.jaw_points())?;
+        refine(s, fine, Some(0.5 * h))
+    };
+    let refinement = check(&solved)?;
+    let (refinement, rejected) = match jaws {
+        Jaws::AllPairs { samples, max_exact } => {
+            let search = |m: &Model, skip: &dyn Fn(usize) -> bool| {
+                m.optimum_all_pairs_except(samples, max_exact, skip, &mut progress)
+            };
+            look_past(&mut solved, refinement, search, check)?
         }
-        _ => None,
+        Jaws::Pair(_) => (refinement, vec![]),
     };
     Ok(Checked {
-        verdict: verdict(&solved, refinement.as_ref()),
+        verdict: verdict(&solved, Some(&refinement)),
         solved,
-        refinement,
+        refinement: Some(refinement),
+        rejected,
     })
+}
+
+/// While the all-pairs optimum's barrier is the mesh's, searches again
+/// (`search`) with the pairs of boundary runs of every rejected optimum
+/// skipped, up to [`MAX_TRIES`] optima, and re-`check`s the new one. When
+/// none persists, `solved` is put back to the first (the best on this
+/// mesh) and every optimum tried is in the list.
+fn look_past(
+    solved: &mut Solved,
+    first: Refined,
+    mut search: impl FnMut(&Model, &dyn Fn(usize) -> bool) -> AllPairs,
+    check: impl Fn(&Solved) -> Result<Refined, DeformError>,
+) -> Result<(Refined, Vec<Rejected>), DeformError> {
+    let first_try = (solved.data.clone(), solved.exact, solved.all.clone());
+    let runs = solved.model.runs();
+    let p = solved.model.p();
+    let mut rejected: Vec<Rejected> = vec![];
+    let mut refinement = first;
+    while verdict(solved, Some(&refinement)) == Verdict::MeshDependent {
+        rejected.push(Rejected {
+            points: solved.jaw_points(),
+            quality: solved.exact.quality,
+            refinement,
+        });
+        if rejected.len() == MAX_TRIES {
+            break;
+        }
+        let families: Vec<(usize, usize)> = rejected
+            .iter()
+            .map(|r| r.points.map(|q| runs[solved.model.nearest_perimeter(q)]))
+            .map(|[a, b]| (a, b))
+            .collect();
+        let skip = |v: usize| {
+            let (a, b) = (runs[v / p], runs[v % p]);
+            families.iter().any(|&f| f == (a, b) || f == (b, a))
+        };
+        let all = search(&solved.model, &skip);
+        let Some((d, o)) = all.best.clone().filter(|(_, o)| o.quality > 0.0) else {
+            break;
+        };
+        (solved.data, solved.exact, solved.all) = (d, o, Some(all));
+        refinement = check(solved)?;
+    }
+    if verdict(solved, Some(&refinement)) == Verdict::Closure {
+        return Ok((refinement, rejected));
+    }
+    (solved.data, solved.exact, solved.all) = first_try;
+    Ok((first, rejected))
 }

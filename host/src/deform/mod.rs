@@ -446,6 +446,35 @@ impl Model {
         self.mesh.nodes[self.perim[a]]
     }
 
+    /// The straight run of boundary each perimeter node lies on: runs end
+    /// at corners (a turn of more than 1e-6 rad); on a curve, drawn as
+    /// chords, every node is a corner and its own run. Two jaws on the same
+    /// pair of runs can slide together along them.
+    pub fn runs(&self) -> Vec<usize> {
+        let p = self.p();
+        let corner = |i: usize| {
+            let (a, b, c) = (self.pos(self.prev[i]), self.pos(i), self.pos(self.next[i]));
+            let (u, w) = ([b[0] - a[0], b[1] - a[1]], [c[0] - b[0], c[1] - b[1]]);
+            let cross = u[0] * w[1] - u[1] * w[0];
+            let dot = u[0] * w[0] + u[1] * w[1];
+            !(cross.abs() <= 1e-6 * dot.max(0.0))
+        };
+        let mut run = vec![usize::MAX; p];
+        let mut next_id = 0;
+        for l in &self.loops {
+            // start at a corner, so that a run is not split at the loop's start
+            let start = l.iter().position(|&i| corner(i)).unwrap_or(0);
+            for k in 0..l.len() {
+                let i = l[(start + k) % l.len()];
+                if k == 0 || corner(i) {
+                    next_id += 1;
+                }
+                run[i] = next_id;
+            }
+        }
+        run
+    }
+
     fn make_pads(&self, pad: Option<f64>) -> Result<Vec<Vec<(usize, f64)>>, DeformError> {
         let p = self.p();
         let Some(w) = pad else {

@@ -46,12 +46,25 @@ impl Model {
         &self,
         samples: usize,
         max_exact: usize,
+        progress: impl FnMut(&str, usize, usize),
+    ) -> AllPairs {
+        self.optimum_all_pairs_except(samples, max_exact, &|_| false, progress)
+    }
+
+    /// [`Model::optimum_all_pairs`] over the admissible pairs `v` with
+    /// `skip(v)` false. The skipped pairs are still D-space nodes: escape
+    /// paths go through them; they are only not candidates for the optimum.
+    pub fn optimum_all_pairs_except(
+        &self,
+        samples: usize,
+        max_exact: usize,
+        skip: &dyn Fn(usize) -> bool,
         mut progress: impl FnMut(&str, usize, usize),
     ) -> AllPairs {
         let p = self.p();
         let e_l = self.elastic_limit;
         let cands: Vec<usize> = (0..p * p)
-            .filter(|&v| self.valid[v] && v / p < v % p)
+            .filter(|&v| self.valid[v] && v / p < v % p && !skip(v))
             .collect();
         let c_ub: Vec<f64> = cands
             .iter()
