@@ -452,3 +452,87 @@ fn a_mesh_too_fine_for_memory_is_refused_before_meshing() {
     assert!(fixel_host::sheet::check_size(&sheet, &poly).is_err());
     std::fs::remove_file(&f).ok();
 }
+
+/// Issue 21.1: loads act, and are checked, where the sheet file writes
+/// them. Each load point is a node of the plate mesh (it used to go to the
+/// nearest node, up to half an element away), its tolerance circle has
+/// nodes on it, `loads` reports every written load at its written point,
+/// and a load outside the sheet or in a hole is an error, not moved.
+#[test]
+fn loads_act_and_are_checked_where_they_are_written() {
+    let mut sheet = small_sheet();
+    // points no mesh would have by chance, one on the free edge
+    sheet.loads[0].p = [12.3456, 12.789];
+    sheet.loads[1].p = [187.654, 107.321];
+    let mut edge = sheet.loads[0].clone();
+    edge.p = [101.234, 0.0];
+    edge.tolerance = None;
+    edge.radius = None;
+    sheet.loads.push(edge);
+    let mesh = sheet_mesh(&sheet).unwrap();
+    let dist = |p: [f64; 2], q: [f64; 2]| (p[0] - q[0]).hypot(p[1] - q[1]);
+    for l in &sheet.loads {
+        let d = mesh
+            .nodes
+            .iter()
+            .map(|&n| dist(n, l.p))
+            .fold(f64::INFINITY, f64::min);
+        assert!(d <= 1e-9, "no node at {:?}: nearest {d}", l.p);
+        if let Some(r) = l.radius {
+            let on_circle = mesh
+                .nodes
+                .iter()
+                .filter(|&&n| (dist(n, l.p) - r).abs() <= 1e-9 * r)
+                .count();
+            assert!(
+                on_circle >= 4,
+                "{on_circle} nodes on the zone circle of {:?}",
+                l.p
+            );
+        }
+    }
+    let fx = plan(&sheet, &|_| {}, &|_| {}).unwrap();
+    assert_eq!(fx.loads.len(), sheet.loads.len());
+    for (c, l) in fx.loads.iter().zip(&sheet.loads) {
+        assert_eq!(c.at.point, l.p);
+        assert!(
+            (c.at.ratio - c.at.deflection / c.at.tolerance).abs() <= 1e-12 * c.at.ratio.max(1.0)
+        );
+        if let Some(z) = &c.zone_worst {
+            assert!(z.ratio >= c.at.ratio);
+            assert!(dist(z.point, l.p) <= l.radius.unwrap() * (1.0 + 1e-12));
+        }
+        if fx.tolerance_met {
+            assert!(
+                c.at.ratio <= 1.0 && c.zone_worst.is_none_or(|z| z.ratio <= 1.0),
+                "{c:?}"
+            );
+        }
+    }
+    // the JSON names them as issue 21 asks
+    let v = serde_json::to_value(&fx).unwrap();
+    for k in [
+        "point",
+        "deflection",
+        "tolerance",
+        "ratio",
+        "zone_worst",
+        "kind",
+    ] {
+        assert!(
+            v["loads"][1].get(k).is_some(),
+            "loads[1].{k}: {}",
+            v["loads"][1]
+        );
+    }
+    // outside the sheet, and inside a hole (40..80 × 40..80): errors
+    for p in [[-5.0, 50.0], [60.0, 60.0]] {
+        let mut bad = small_sheet();
+        bad.loads[0].p = p;
+        let e = plan(&bad, &|_| {}, &|_| {}).unwrap_err().to_string();
+        assert!(
+            e.contains("loads[0].p") && e.contains("outside the sheet"),
+            "{e}"
+        );
+    }
+}

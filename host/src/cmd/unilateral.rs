@@ -104,6 +104,25 @@ pub fn human(fx: &Fixture, name: &str) -> String {
     for (q, r) in fx.supports.iter().zip(fx.reactions.iter()) {
         s += &format!("support at ({:.2}, {:.2}), reaction {:.1}\n", q[0], q[1], r);
     }
+    for l in &fx.loads {
+        let a = &l.at;
+        s += &format!(
+            "load {} at ({:.2}, {:.2}): |w| {:.4} / tol {:.4} = {:.3}",
+            l.kind.as_deref().unwrap_or(""),
+            a.point[0],
+            a.point[1],
+            a.deflection,
+            a.tolerance,
+            a.ratio
+        );
+        if let Some(z) = &l.zone_worst {
+            s += &format!(
+                "; its zone's worst ({:.2}, {:.2}): {:.3}",
+                z.point[0], z.point[1], z.ratio
+            );
+        }
+        s.push('\n');
+    }
     s += &format!(
         "max |w| = {:.4}, max |w|/tol = {:.3} ({}), tree: {} nodes visited, depth {}, {:.2} s\n",
         fx.max_deflection,

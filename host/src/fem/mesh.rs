@@ -75,6 +75,19 @@ pub fn mesh_polygon(
     max_area: f64,
     min_angle_deg: f64,
 ) -> Result<Mesh, MeshError> {
+    mesh_polygon_with(outer, holes, &[], max_area, min_angle_deg)
+}
+
+/// [`mesh_polygon`] with `points` inside the part as nodes of the mesh
+/// (where loads are applied and tolerances checked). The caller keeps them
+/// inside: a point outside the outline or in a hole is no node of the mesh.
+pub fn mesh_polygon_with(
+    outer: &[P2],
+    holes: &[Vec<P2>],
+    points: &[P2],
+    max_area: f64,
+    min_angle_deg: f64,
+) -> Result<Mesh, MeshError> {
     use spade::{
         AngleLimit, ConstrainedDelaunayTriangulation, Point2, RefinementParameters, Triangulation,
     };
@@ -112,6 +125,13 @@ pub fn mesh_polygon(
         return Err(invalid(
             "field `outer`/`holes`: boundaries touch or overlap (duplicate vertices or crossing edges)",
         ));
+    }
+    for p in points {
+        if !(p[0].is_finite() && p[1].is_finite()) {
+            return Err(invalid("a point to mesh is not finite"));
+        }
+        cdt.insert(Point2::new(p[0], p[1]))
+            .map_err(|e| invalid(format!("cannot insert the point {p:?}: {e:?}")))?;
     }
     let angle = min_angle_deg.clamp(0.0, 30.0);
     let max_extra = ((expect * 4.0) as usize).max(10 * nv).max(1000);

@@ -27,12 +27,12 @@
 //! those sites.
 
 use crate::fem::FemError;
-use crate::fem::mesh::{Mesh, MeshError, mesh_polygon};
+use crate::fem::mesh::{Mesh, MeshError, mesh_polygon_with};
 use crate::fem::plate::{Plate, PlateFactor};
 use crate::geom::Polygon;
 use crate::geom::bounds;
 use crate::geom::outline::ARC_SAGITTA;
-use crate::geom::{Loop, Outline, P2, PolygonError, point_in_polygon};
+use crate::geom::{Loop, Outline, P2, PolygonError, point_in_polygon, segment_distance};
 use crate::io::svg::{Canvas, Frame};
 use crate::part::{Material, PartError};
 use crate::vgrip::{Concave, concave_vertices, sort_by_quality};
@@ -48,7 +48,8 @@ use std::time::Instant;
 #[derive(Deserialize, Serialize, Debug, Clone, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct Load {
-    /// Where (snapped to the nearest mesh node).
+    /// Where it acts: a node of the plate mesh (inside the sheet or on
+    /// its edge; anywhere else is an error).
     pub p: P2,
     /// Force along +z (negative pushes the sheet down, toward the supports).
     pub force: f64,
@@ -237,6 +238,35 @@ pub struct Fixture {
     /// Load points.
     #[serde(skip)]
     pub load_points: Vec<P2>,
+    /// Each written load: its deflection and tolerance where it is written,
+    /// and the worst point of its tolerance zone.
+    pub loads: Vec<LoadCheck>,
+}
+
+/// The deflection at a point of the sheet against its tolerance.
+#[derive(Serialize, Debug, Clone, Copy, PartialEq)]
+pub struct PointCheck {
+    /// The point (a mesh node).
+    pub point: P2,
+    /// |w| there.
+    pub deflection: f64,
+    /// Its tolerance (the least that applies there).
+    pub tolerance: f64,
+    /// deflection / tolerance (≤ 1 where it is met).
+    pub ratio: f64,
+}
+
+/// A written load checked where it is written ([`Fixture::loads`]).
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct LoadCheck {
+    /// The load's `kind`, as written.
+    pub kind: Option<String>,
+    /// At the load point as written (`point` is the sheet file's `p`).
+    #[serde(flatten)]
+    pub at: PointCheck,
+    /// The worst node within the load's tolerance zone (`radius`, the
+    /// load point included; null without a zone of its own).
+    pub zone_worst: Option<PointCheck>,
 }
 
 /// Why a sheet cannot be fixtured as asked.
@@ -565,8 +595,84 @@ pub fn sheet_mesh(sheet: &SheetFile) -> Result<Mesh, SheetError> {
             pinned.insert_on_edge(t.p, 1e-9 * scale, 1e-6 * scale);
         }
     }
-    Ok(mesh_polygon(&pinned.outer, &pinned.holes, max_area, 25.0)?)
+    let (on_edge, inside) = written_points(sheet, &poly, 1e-9 * scale)?;
+    for q in on_edge {
+        pinned.insert_on_edge(q, 1e-9 * scale, 1e-6 * scale);
+    }
+    Ok(mesh_polygon_with(
+        &pinned.outer,
+        &pinned.holes,
+        &inside,
+        max_area,
+        25.0,
+    )?)
 }
+
+/// Where a written point lies on the sheet's polygon.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Place {
+    /// Within `on` of an edge.
+    Boundary,
+    /// Inside the outline and outside every hole.
+    Inside,
+    /// Outside the outline or in a hole.
+    Outside,
+}
+
+fn place(poly: &Polygon, p: P2, on: f64) -> Place {
+    let d = std::iter::once(&poly.outer)
+        .chain(poly.holes.iter())
+        .flat_map(|r| (0..r.len()).map(move |i| segment_distance(p, r[i], r[(i + 1) % r.len()]).0))
+        .fold(f64::INFINITY, f64::min);
+    if d <= on {
+        Place::Boundary
+    } else if point_in_polygon(p, &poly.outer) && !poly.holes.iter().any(|h| point_in_polygon(p, h))
+    {
+        Place::Inside
+    } else {
+        Place::Outside
+    }
+}
+
+/// The points the plate mesh has as nodes so that loads act and
+/// tolerances are checked where the sheet file writes them (the nearest
+/// node of a mesh can be far from a load, and a tolerance zone can hold no
+/// node at all): every load point, and 8 points on the circle of each
+/// load's own tolerance zone (`radius`) that lie inside the sheet. Returns
+/// (points on the boundary, points inside); a load outside the sheet or in
+/// a hole is an error, never moved.
+fn written_points(
+    sheet: &SheetFile,
+    poly: &Polygon,
+    on: f64,
+) -> Result<(Vec<P2>, Vec<P2>), SheetError> {
+    let (mut edge, mut inside) = (vec![], vec![]);
+    for (i, l) in sheet.loads.iter().enumerate() {
+        match place(poly, l.p, on) {
+            Place::Boundary => edge.push(l.p),
+            Place::Inside => inside.push(l.p),
+            Place::Outside => {
+                return Err(SheetError::Invalid {
+                    field: format!("loads[{i}].p"),
+                    problem: "lies outside the sheet or inside a hole (a load acts where it is written, never at the nearest node)",
+                });
+            }
+        }
+        if let (Some(_), Some(r)) = (l.tolerance, l.radius) {
+            for k in 0..ZONE_POINTS {
+                let a = k as f64 * std::f64::consts::TAU / ZONE_POINTS as f64;
+                let q = [l.p[0] + r * a.cos(), l.p[1] + r * a.sin()];
+                if place(poly, q, 0.05 * r) == Place::Inside {
+                    inside.push(q);
+                }
+            }
+        }
+    }
+    Ok((edge, inside))
+}
+
+/// Points of a load's tolerance circle made mesh nodes ([`written_points`]).
+pub const ZONE_POINTS: usize = 8;
 
 /// Drops supports that a valid fixture does not need (largest set first
 /// removed greedily while the fixture stays valid).
@@ -1122,6 +1228,7 @@ fn no_primary(sheet: &SheetFile, mesh: Mesh, load_points: Vec<P2>, t0: Instant) 
         deflection: vec![],
         mesh_data: mesh,
         load_points,
+        loads: vec![],
     }
 }
 
@@ -1175,7 +1282,9 @@ fn finish(
             at = *t;
         }
     }
+    let loads = load_checks(sheet, nodes, &u, &p2.tolerance);
     Fixture {
+        loads,
         primary: Some(pr),
         primaries: prim,
         supports: set.iter().map(|&s| nodes[p2.sites[s]]).collect(),
@@ -1193,6 +1302,38 @@ fn finish(
         mesh_data: mesh,
         load_points,
     }
+}
+
+/// The written loads checked on the nodal deflection `u` with the nodal
+/// tolerances `tol` (the load points are mesh nodes: see [`sheet_mesh`]).
+fn load_checks(sheet: &SheetFile, nodes: &[P2], u: &[f64], tol: &[f64]) -> Vec<LoadCheck> {
+    let check = |k: usize| PointCheck {
+        point: nodes[k],
+        deflection: u[k].abs(),
+        tolerance: tol[k],
+        ratio: u[k].abs() / tol[k],
+    };
+    sheet
+        .loads
+        .iter()
+        .map(|l| {
+            let k = nearest_node(nodes, l.p);
+            let zone_worst = l.tolerance.and(l.radius).map(|r| {
+                (0..nodes.len())
+                    .filter(|&i| (nodes[i][0] - l.p[0]).hypot(nodes[i][1] - l.p[1]) <= r)
+                    .map(check)
+                    .fold(check(k), |w, c| if c.ratio > w.ratio { c } else { w })
+            });
+            LoadCheck {
+                kind: l.kind.clone(),
+                at: PointCheck {
+                    point: l.p,
+                    ..check(k)
+                },
+                zone_worst,
+            }
+        })
+        .collect()
 }
 
 /// SVG of the sheet: the deflection map (|w|/tol colour per triangle), the
