@@ -8,7 +8,8 @@ use fixel_host::fem::mesh::structured_rectangle;
 use fixel_host::fem::plate::{Plate, navier_point, navier_uniform_centre};
 use fixel_host::io::load;
 use fixel_host::sheet::{
-    Phase2, Search, SearchOpts, SheetFile, TolRegion, exhaustive, plan, primaries, sheet_mesh,
+    Phase2, Search, SearchOpts, SheetFile, TolRegion, exhaustive, plan, primaries, prune,
+    sheet_mesh,
 };
 use std::path::Path;
 use std::process::Command;
@@ -535,4 +536,77 @@ fn loads_act_and_are_checked_where_they_are_written() {
             "{e}"
         );
     }
+}
+
+/// Issue 21.3: pruning ends with a set from which no single support can be
+/// removed. Pushing-only supports are not monotone (removing one can free
+/// another), so the old single pass could leave a removable support: on
+/// random valid supersets of the small bracket's sites it did (counted
+/// here with that pass written out), and `prune` never does.
+#[test]
+fn pruned_support_sets_are_minimal() {
+    use rand::seq::IndexedRandom;
+    use rand::{Rng, SeedableRng};
+    let sheet = small_sheet();
+    let p2 = small_phase2(&sheet);
+    let r0 = p2
+        .free_deflection
+        .iter()
+        .zip(p2.tolerance.iter())
+        .fold(0.0f64, |m, (u, t)| m.max(u.abs() / t));
+    let (mut tried, mut old_left_removable) = (0, 0);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(21);
+    for scale in [0.1, 0.2, 0.4, 0.8] {
+        let p = Phase2 {
+            tolerance: p2.tolerance.iter().map(|t| t * scale * r0).collect(),
+            sites: p2.sites.clone(),
+            free_deflection: p2.free_deflection.clone(),
+            compliance: p2.compliance.clone(),
+            jaw_nodes: p2.jaw_nodes.clone(),
+            positions: p2.positions.clone(),
+        };
+        let valid = |s: &[usize]| !s.is_empty() && p.evaluate(s, false).is_some_and(|e| e.ok());
+        let one_pass = |set: &[usize]| {
+            let mut cur = set.to_vec();
+            let mut k = 0;
+            while k < cur.len() {
+                let mut t = cur.clone();
+                t.remove(k);
+                if valid(&t) {
+                    cur = t;
+                } else {
+                    k += 1;
+                }
+            }
+            cur
+        };
+        let removable = |s: &[usize]| {
+            (0..s.len()).any(|k| {
+                let mut t = s.to_vec();
+                t.remove(k);
+                valid(&t)
+            })
+        };
+        let all: Vec<usize> = (0..p.sites.len()).collect();
+        for _ in 0..200 {
+            let n = rng.random_range(3..=16);
+            let set: Vec<usize> = all.choose_multiple(&mut rng, n).copied().collect();
+            if !valid(&set) {
+                continue;
+            }
+            tried += 1;
+            let pruned = prune(&p, &set);
+            assert!(valid(&pruned), "{set:?} -> {pruned:?}");
+            assert!(
+                !removable(&pruned),
+                "{set:?} -> {pruned:?}: a support can go"
+            );
+            assert_eq!(prune(&p, &pruned), pruned);
+            old_left_removable += usize::from(removable(&one_pass(&set)));
+        }
+    }
+    eprintln!("{tried} valid sets; one pass left a removable support in {old_left_removable}");
+    assert!(tried >= 10, "{tried}");
+    // seeded: the single pass fails on some of these sets
+    assert!(old_left_removable > 0);
 }

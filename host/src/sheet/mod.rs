@@ -219,6 +219,9 @@ pub struct Fixture {
     pub tolerance_at_max: f64,
     /// Whether every node is within tolerance.
     pub tolerance_met: bool,
+    /// Whether no single support can be removed with the tolerances still
+    /// met ([`prune`] ran to its end); false when no fixture was found.
+    pub minimal: bool,
     /// Search statistics.
     pub tree: TreeStats,
     /// Why no fixture was found, or notes.
@@ -674,29 +677,39 @@ fn written_points(
 /// Points of a load's tolerance circle made mesh nodes ([`written_points`]).
 pub const ZONE_POINTS: usize = 8;
 
-/// Drops supports that a valid fixture does not need (largest set first
-/// removed greedily while the fixture stays valid).
+/// Drops supports that a valid fixture does not need, one at a time while
+/// the fixture stays valid, pass after pass until a whole pass removes
+/// none: then no single support of the set can be removed (pushing-only
+/// supports are not monotone, so one pass was not enough: removing one
+/// can free another). At most `set.len()` passes.
 pub fn prune(p: &Phase2, set: &[usize]) -> Vec<usize> {
-    let mut cur = set.to_vec();
-    let mut k = 0;
-    while k < cur.len() {
-        let mut trial = cur.clone();
-        trial.remove(k);
-        let ok = if trial.is_empty() {
+    let valid = |s: &[usize]| {
+        if s.is_empty() {
             p.free_deflection
                 .iter()
                 .zip(p.tolerance.iter())
                 .all(|(u, t)| u.abs() <= *t)
         } else {
-            p.evaluate(&trial, false).is_some_and(|e| e.ok())
-        };
-        if ok {
-            cur = trial;
-        } else {
-            k += 1;
+            p.evaluate(s, false).is_some_and(|e| e.ok())
+        }
+    };
+    let mut cur = set.to_vec();
+    loop {
+        let before = cur.len();
+        let mut k = 0;
+        while k < cur.len() {
+            let mut trial = cur.clone();
+            trial.remove(k);
+            if valid(&trial) {
+                cur = trial;
+            } else {
+                k += 1;
+            }
+        }
+        if cur.len() == before {
+            return cur;
         }
     }
-    cur
 }
 
 impl Phase2 {
@@ -1217,6 +1230,7 @@ fn no_primary(sheet: &SheetFile, mesh: Mesh, load_points: Vec<P2>, t0: Instant) 
         max_ratio: f64::INFINITY,
         tolerance_at_max: sheet.tolerance,
         tolerance_met: false,
+        minimal: false,
         tree: TreeStats::default(),
         message: Some(
             "Phase I found no expanding grooved-jaw pair between hole corners: no unilateral fixture with these jaws"
@@ -1293,6 +1307,7 @@ fn finish(
         max_ratio: ratio,
         tolerance_at_max: at,
         tolerance_met: message.is_none() && ratio <= 1.0,
+        minimal: message.is_none() && ratio <= 1.0,
         tree: stats,
         message,
         mesh: [mesh.nodes.len(), mesh.tris.len()],
