@@ -712,8 +712,71 @@ pub fn prune(p: &Phase2, set: &[usize]) -> Vec<usize> {
     }
 }
 
+/// The mesh nodes of the primary jaws' contacts, sorted, once each.
+fn jaw_nodes(nodes: &[P2], jaw_points: &[P2]) -> Vec<usize> {
+    let mut j: Vec<usize> = jaw_points.iter().map(|p| nearest_node(nodes, *p)).collect();
+    j.sort_unstable();
+    j.dedup();
+    j
+}
+
+/// The tolerance at every node: the sheet's, or the least of the regions
+/// and load zones it lies in (a load's own node included).
+fn tolerances(sheet: &SheetFile, plate: &Plate) -> Vec<f64> {
+    let nodes = &plate.mesh.nodes;
+    let h = (sheet.outline().outer.area().abs() / plate.mesh.tris.len().max(1) as f64 * 2.0).sqrt();
+    let mut tol = vec![sheet.tolerance; nodes.len()];
+    for (i, p) in nodes.iter().enumerate() {
+        for r in &sheet.tolerance_regions {
+            if point_in_polygon(*p, &r.polygon) {
+                tol[i] = tol[i].min(r.tolerance);
+            }
+        }
+        for l in &sheet.loads {
+            if let Some(t) = l.tolerance {
+                let rad = l.radius.unwrap_or(h);
+                if (p[0] - l.p[0]).hypot(p[1] - l.p[1]) <= rad {
+                    tol[i] = tol[i].min(t);
+                }
+            }
+        }
+    }
+    for l in &sheet.loads {
+        if let Some(t) = l.tolerance {
+            let k = nearest_node(nodes, l.p);
+            tol[k] = tol[k].min(t);
+        }
+    }
+    tol
+}
+
+/// Candidate support sites: the allowed nodes (not a jaw's, inside
+/// `stay_in`, outside `stay_out`) thinned on a grid to `search.max_sites`,
+/// plus the allowed nodes under the loads (a backing support under a weld
+/// spot or a clamp).
+fn candidate_sites(sheet: &SheetFile, nodes: &[P2], jaw_nodes: &[usize]) -> Vec<usize> {
+    let allowed: Vec<usize> = (0..nodes.len())
+        .filter(|i| !jaw_nodes.contains(i))
+        .filter(|&i| {
+            let p = nodes[i];
+            (sheet.stay_in.is_empty() || sheet.stay_in.iter().any(|r| point_in_polygon(p, r)))
+                && !sheet.stay_out.iter().any(|r| point_in_polygon(p, r))
+        })
+        .collect();
+    let mut sites = thin(nodes, &allowed, sheet.search.max_sites);
+    for l in &sheet.loads {
+        let k = nearest_node(nodes, l.p);
+        if allowed.binary_search(&k).is_ok() && !sites.contains(&k) {
+            sites.push(k);
+        }
+    }
+    sites
+}
+
 impl Phase2 {
-    /// Sets up the plate for a primary pair: jaws at `jaw_points`.
+    /// Sets up the plate for a primary pair: jaws at `jaw_points`, the
+    /// candidate sites the allowed nodes thinned to `search.max_sites`
+    /// (with the nodes under the loads).
     pub fn new(
         sheet: &SheetFile,
         plate: &Plate,
@@ -721,14 +784,25 @@ impl Phase2 {
         progress: &dyn Fn(&str),
     ) -> Result<(Phase2, PlateFactor), SheetError> {
         let nodes = &plate.mesh.nodes;
+        let jaw_nodes = jaw_nodes(nodes, jaw_points);
+        let sites = candidate_sites(sheet, nodes, &jaw_nodes);
+        Phase2::at_sites(sheet, plate, jaw_nodes, sites, progress)
+    }
+
+    /// The plate for a primary pair with these site nodes: the loads'
+    /// free deflection, the nodal tolerances and the sites' unit-load
+    /// compliance block.
+    pub fn at_sites(
+        sheet: &SheetFile,
+        plate: &Plate,
+        jaw_nodes: Vec<usize>,
+        sites: Vec<usize>,
+        progress: &dyn Fn(&str),
+    ) -> Result<(Phase2, PlateFactor), SheetError> {
+        let nodes = &plate.mesh.nodes;
         let n = nodes.len();
-        let mut jaw_nodes: Vec<usize> =
-            jaw_points.iter().map(|p| nearest_node(nodes, *p)).collect();
-        jaw_nodes.sort_unstable();
-        jaw_nodes.dedup();
         progress("factoring the plate stiffness");
         let factor = plate.factor(&jaw_nodes)?;
-        // Loads.
         let ndof = plate.ndof();
         let mut f = if sheet.pressure != 0.0 {
             plate.uniform_load(sheet.pressure)?
@@ -738,52 +812,7 @@ impl Phase2 {
         for l in &sheet.loads {
             f[nearest_node(nodes, l.p)] += l.force;
         }
-        let u = factor.solve(&f);
-        let u0: Vec<f64> = u[..n].to_vec();
-        // Tolerances.
-        let h =
-            (sheet.outline().outer.area().abs() / plate.mesh.tris.len().max(1) as f64 * 2.0).sqrt();
-        let mut tol = vec![sheet.tolerance; n];
-        for (i, p) in nodes.iter().enumerate() {
-            for r in &sheet.tolerance_regions {
-                if point_in_polygon(*p, &r.polygon) {
-                    tol[i] = tol[i].min(r.tolerance);
-                }
-            }
-            for l in &sheet.loads {
-                if let Some(t) = l.tolerance {
-                    let rad = l.radius.unwrap_or(h);
-                    if (p[0] - l.p[0]).hypot(p[1] - l.p[1]) <= rad {
-                        tol[i] = tol[i].min(t);
-                    }
-                }
-            }
-        }
-        // The load nodes themselves take their tolerance even if no node is within the radius.
-        for l in &sheet.loads {
-            if let Some(t) = l.tolerance {
-                let k = nearest_node(nodes, l.p);
-                tol[k] = tol[k].min(t);
-            }
-        }
-        // Candidate sites: allowed nodes, thinned on a grid to max_sites.
-        let allowed: Vec<usize> = (0..n)
-            .filter(|i| !jaw_nodes.contains(i))
-            .filter(|&i| {
-                let p = nodes[i];
-                (sheet.stay_in.is_empty() || sheet.stay_in.iter().any(|r| point_in_polygon(p, r)))
-                    && !sheet.stay_out.iter().any(|r| point_in_polygon(p, r))
-            })
-            .collect();
-        let mut sites = thin(nodes, &allowed, sheet.search.max_sites);
-        // The nodes under the loads are always candidates when allowed (a
-        // backing support under a weld spot or clamp).
-        for l in &sheet.loads {
-            let k = nearest_node(nodes, l.p);
-            if allowed.binary_search(&k).is_ok() && !sites.contains(&k) {
-                sites.push(k);
-            }
-        }
+        let u0: Vec<f64> = factor.solve(&f)[..n].to_vec();
         progress("solving the unit loads of the candidate sites");
         let m = sites.len();
         let mut rhs = vec![0.0; ndof * m];
@@ -803,7 +832,7 @@ impl Phase2 {
                 sites,
                 free_deflection: u0,
                 compliance: cm,
-                tolerance: tol,
+                tolerance: tolerances(sheet, plate),
                 jaw_nodes,
                 positions: nodes.clone(),
             },
