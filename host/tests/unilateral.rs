@@ -610,3 +610,41 @@ fn pruned_support_sets_are_minimal() {
     // seeded: the single pass fails on some of these sets
     assert!(old_left_removable > 0);
 }
+
+/// Issue 21.2 (part): a fixture found on the plan's mesh is re-solved on a
+/// mesh of half the element size with its supports as nodes, and
+/// `tolerance_met` needs both. On the door panel both meshes agree; the
+/// re-check also says "not met" for the same supports less one (which
+/// the minimal set cannot spare on the plan's mesh either).
+#[test]
+fn fixtures_are_rechecked_on_a_finer_mesh() {
+    let sheet: SheetFile = load(&examples().join("sheet_door_panel.json")).unwrap();
+    let fx = plan(&sheet, &|_| {}, &|_| {}).unwrap();
+    assert!(fx.tolerance_met && fx.minimal, "{:?}", fx.message);
+    let r = fx.refinement.as_ref().expect("re-checked");
+    assert!(r.tolerance_met && r.max_ratio <= 1.0, "{r:?}");
+    assert_eq!(r.max_area, sheet.max_area() / 4.0);
+    assert!(r.mesh[0] > fx.mesh[0] && r.mesh[1] > fx.mesh[1]);
+    assert_eq!(r.loads.len(), sheet.loads.len());
+    for (c, l) in r.loads.iter().zip(&sheet.loads) {
+        assert_eq!(c.at.point, l.p);
+        assert!(c.at.ratio <= 1.0 && c.zone_worst.is_none_or(|z| z.ratio <= 1.0));
+    }
+    let pr = fx.primary.as_ref().unwrap();
+    let again = fixel_host::sheet::recheck(&sheet, pr, &fx.supports)
+        .unwrap()
+        .unwrap();
+    assert_eq!(&again, r);
+    for k in 0..fx.supports.len() {
+        let mut less = fx.supports.clone();
+        less.remove(k);
+        let r = fixel_host::sheet::recheck(&sheet, pr, &less)
+            .unwrap()
+            .unwrap();
+        assert!(
+            !r.tolerance_met,
+            "support {k} of {} can go on the finer mesh",
+            fx.supports.len()
+        );
+    }
+}

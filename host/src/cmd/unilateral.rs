@@ -136,6 +136,16 @@ pub fn human(fx: &Fixture, name: &str) -> String {
         fx.tree.depth,
         fx.seconds
     );
+    if let Some(r) = &fx.refinement {
+        s += &format!(
+            "re-checked on a mesh of {} nodes / {} triangles (max_area {}): max |w|/tol = {:.3} ({})\n",
+            r.mesh[0],
+            r.mesh[1],
+            r.max_area,
+            r.max_ratio,
+            if r.tolerance_met { "met" } else { "not met" }
+        );
+    }
     if let Some(m) = &fx.message {
         s += &format!("{m}\n");
     }

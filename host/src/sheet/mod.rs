@@ -244,6 +244,25 @@ pub struct Fixture {
     /// Each written load: its deflection and tolerance where it is written,
     /// and the worst point of its tolerance zone.
     pub loads: Vec<LoadCheck>,
+    /// The fixture re-solved on a mesh of half the element size (null
+    /// when no fixture was found, or the finer mesh would go over
+    /// `search.max_memory`); `tolerance_met` needs both meshes.
+    pub refinement: Option<Recheck>,
+}
+
+/// A fixture re-solved on a finer mesh of the same sheet ([`recheck`]).
+#[derive(Serialize, Debug, Clone, PartialEq)]
+pub struct Recheck {
+    /// The finer mesh's largest triangle area (a quarter of the plan's).
+    pub max_area: f64,
+    /// Its nodes and triangles.
+    pub mesh: [usize; 2],
+    /// Largest |w_i| / tol_i on it.
+    pub max_ratio: f64,
+    /// Every node within tolerance and every support pushing, on it.
+    pub tolerance_met: bool,
+    /// The written loads checked on it.
+    pub loads: Vec<LoadCheck>,
 }
 
 /// The deflection at a point of the sheet against its tolerance.
@@ -586,6 +605,12 @@ pub fn check_size(sheet: &SheetFile, poly: &Polygon) -> Result<(), SheetError> {
 /// constrain mesh nodes exactly at their contacts (two distinct nodes per
 /// jaw, which is what grounds the plate's rotation about the jaw line).
 pub fn sheet_mesh(sheet: &SheetFile) -> Result<Mesh, SheetError> {
+    sheet_mesh_with(sheet, &[])
+}
+
+/// [`sheet_mesh`] with `extra` points of the sheet as nodes too (the
+/// supports of a fixture re-checked on a finer mesh).
+pub fn sheet_mesh_with(sheet: &SheetFile, extra: &[P2]) -> Result<Mesh, SheetError> {
     let poly = sheet.polygon()?;
     check_size(sheet, &poly)?;
     let area = poly.area();
@@ -598,7 +623,14 @@ pub fn sheet_mesh(sheet: &SheetFile) -> Result<Mesh, SheetError> {
             pinned.insert_on_edge(t.p, 1e-9 * scale, 1e-6 * scale);
         }
     }
-    let (on_edge, inside) = written_points(sheet, &poly, 1e-9 * scale)?;
+    let (mut on_edge, mut inside) = written_points(sheet, &poly, 1e-9 * scale)?;
+    for &q in extra {
+        match place(&poly, q, 1e-9 * scale) {
+            Place::Boundary => on_edge.push(q),
+            Place::Inside => inside.push(q),
+            Place::Outside => {}
+        }
+    }
     for q in on_edge {
         pinned.insert_on_edge(q, 1e-9 * scale, 1e-6 * scale);
     }
@@ -1208,7 +1240,7 @@ pub fn plan(
                 e
             };
             stats.depth = set.len();
-            return Ok(finish(
+            let fx = finish(
                 sheet,
                 pr.clone(),
                 prim.clone(),
@@ -1220,7 +1252,8 @@ pub fn plan(
                 mesh,
                 t0,
                 load_points,
-            ));
+            );
+            return checked_on_finer_mesh(sheet, fx, progress);
         }
         if fallback.is_none() {
             // Keep the least-violating support set seen for the report.
@@ -1248,6 +1281,39 @@ pub fn plan(
     ))
 }
 
+/// A found fixture re-checked with [`recheck`]: where it fails on the finer
+/// mesh its tolerances are not met (the answer was the mesh's), and where
+/// that mesh is too large the message says it was not re-checked.
+fn checked_on_finer_mesh(
+    sheet: &SheetFile,
+    mut fx: Fixture,
+    progress: &dyn Fn(&str),
+) -> Result<Fixture, SheetError> {
+    let Some(pr) = fx.primary.clone().filter(|_| fx.tolerance_met) else {
+        return Ok(fx);
+    };
+    progress("re-checking the fixture on a mesh of half the element size");
+    fx.refinement = recheck(sheet, &pr, &fx.supports)?;
+    match &fx.refinement {
+        None => {
+            fx.message = Some(
+                "not re-checked on a mesh of half the element size: it would go over search.max_memory"
+                    .into(),
+            );
+        }
+        Some(r) if !r.tolerance_met => {
+            fx.tolerance_met = false;
+            fx.minimal = false;
+            fx.message = Some(format!(
+                "the fixture meets its tolerances on this mesh (max |w|/tol {:.3}) but not on one of half the element size ({:.3}): the answer depends on the mesh; make max_area smaller",
+                fx.max_ratio, r.max_ratio
+            ));
+        }
+        Some(_) => {}
+    }
+    Ok(fx)
+}
+
 /// The report when Phase I finds no primary jaw pair.
 fn no_primary(sheet: &SheetFile, mesh: Mesh, load_points: Vec<P2>, t0: Instant) -> Fixture {
     Fixture {
@@ -1272,7 +1338,46 @@ fn no_primary(sheet: &SheetFile, mesh: Mesh, load_points: Vec<P2>, t0: Instant) 
         mesh_data: mesh,
         load_points,
         loads: vec![],
+        refinement: None,
     }
+}
+
+/// Re-solves a fixture (the primary's contacts, the supports) on the
+/// sheet meshed at a quarter of the triangle area (half the element size)
+/// with the supports as nodes: the deflections that decided the verdict
+/// on the plan's mesh, checked on a finer one. `None` when that mesh would
+/// go over `search.max_memory`.
+pub fn recheck(
+    sheet: &SheetFile,
+    primary: &Primary,
+    supports: &[P2],
+) -> Result<Option<Recheck>, SheetError> {
+    let mut fine = sheet.clone();
+    fine.max_area = Some(sheet.max_area() / 4.0);
+    if check_size(&fine, &fine.polygon()?).is_err() {
+        return Ok(None);
+    }
+    let mesh = sheet_mesh_with(&fine, supports)?;
+    let m = &sheet.material;
+    let plate = Plate::new(&mesh, m.youngs_modulus, m.poisson_ratio, sheet.thickness());
+    let nodes = &plate.mesh.nodes;
+    let jaws = jaw_nodes(nodes, &primary.contacts);
+    let sites: Vec<usize> = supports.iter().map(|p| nearest_node(nodes, *p)).collect();
+    let (p2, _) = Phase2::at_sites(&fine, &plate, jaws, sites, &|_| {})?;
+    let all: Vec<usize> = (0..supports.len()).collect();
+    let e = p2.evaluate_or_bare(&all);
+    let u = if e.u.is_empty() {
+        p2.free_deflection.clone()
+    } else {
+        e.u.clone()
+    };
+    Ok(Some(Recheck {
+        max_area: fine.max_area(),
+        mesh: [mesh.nodes.len(), mesh.tris.len()],
+        max_ratio: e.ratio,
+        tolerance_met: e.ok(),
+        loads: load_checks(&fine, nodes, &u, &p2.tolerance),
+    }))
 }
 
 /// Why no fixture was found: a search bound, a proof within the bounds, or
@@ -1328,6 +1433,7 @@ fn finish(
     let loads = load_checks(sheet, nodes, &u, &p2.tolerance);
     Fixture {
         loads,
+        refinement: None,
         primary: Some(pr),
         primaries: prim,
         supports: set.iter().map(|&s| nodes[p2.sites[s]]).collect(),
