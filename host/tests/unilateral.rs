@@ -611,40 +611,109 @@ fn pruned_support_sets_are_minimal() {
     assert!(old_left_removable > 0);
 }
 
-/// Issue 21.2 (part): a fixture found on the plan's mesh is re-solved on a
-/// mesh of half the element size with its supports as nodes, and
-/// `tolerance_met` needs both. On the door panel both meshes agree; the
-/// re-check also says "not met" for the same supports less one (which
-/// the minimal set cannot spare on the plan's mesh either).
+/// Issue 21.2 (part): a fixture found on the plan's mesh is re-solved on
+/// two finer meshes (element size halved once and twice) with its supports
+/// as nodes, and `tolerance_met` needs all three. On the door panel the
+/// three agree, every written load and zone within tolerance; the re-check
+/// also says "not met" for the supports less any one (which the minimal
+/// set cannot spare on the plan's mesh either).
 #[test]
 fn fixtures_are_rechecked_on_a_finer_mesh() {
     let sheet: SheetFile = load(&examples().join("sheet_door_panel.json")).unwrap();
     let fx = plan(&sheet, &|_| {}, &|_| {}).unwrap();
     assert!(fx.tolerance_met && fx.minimal, "{:?}", fx.message);
-    let r = fx.refinement.as_ref().expect("re-checked");
-    assert!(r.tolerance_met && r.max_ratio <= 1.0, "{r:?}");
-    assert_eq!(r.max_area, sheet.max_area() / 4.0);
-    assert!(r.mesh[0] > fx.mesh[0] && r.mesh[1] > fx.mesh[1]);
-    assert_eq!(r.loads.len(), sheet.loads.len());
-    for (c, l) in r.loads.iter().zip(&sheet.loads) {
-        assert_eq!(c.at.point, l.p);
-        assert!(c.at.ratio <= 1.0 && c.zone_worst.is_none_or(|z| z.ratio <= 1.0));
+    // the verdict on the default mesh and on two finer ones: the same
+    assert_eq!(fx.refinement.len(), 2);
+    let mut prev = fx.mesh;
+    for (level, r) in fx.refinement.iter().enumerate() {
+        assert!(r.tolerance_met && r.max_ratio <= 1.0, "{r:?}");
+        assert_eq!(r.max_area, sheet.max_area() / 4f64.powi(level as i32 + 1));
+        assert!(r.mesh[0] > prev[0] && r.mesh[1] > prev[1]);
+        prev = r.mesh;
+        assert_eq!(r.loads.len(), sheet.loads.len());
+        for (c, l) in r.loads.iter().zip(&sheet.loads) {
+            assert_eq!(c.at.point, l.p);
+            assert!(c.at.ratio <= 1.0 && c.zone_worst.is_none_or(|z| z.ratio <= 1.0));
+        }
     }
     let pr = fx.primary.as_ref().unwrap();
-    let again = fixel_host::sheet::recheck(&sheet, pr, &fx.supports)
-        .unwrap()
-        .unwrap();
-    assert_eq!(&again, r);
+    let recheck = |s: &[[f64; 2]]| {
+        fixel_host::sheet::recheck(&sheet, pr, s, 1)
+            .unwrap()
+            .unwrap()
+    };
+    assert_eq!(recheck(&fx.supports), fx.refinement[0]);
     for k in 0..fx.supports.len() {
         let mut less = fx.supports.clone();
         less.remove(k);
-        let r = fixel_host::sheet::recheck(&sheet, pr, &less)
-            .unwrap()
-            .unwrap();
         assert!(
-            !r.tolerance_met,
+            !recheck(&less).tolerance_met,
             "support {k} of {} can go on the finer mesh",
             fx.supports.len()
         );
     }
+}
+
+/// Issue 21.2: the search breaks ties by where the sites are, never by
+/// their order: the same sites listed in reverse give the same fixture, at
+/// several tolerances (a symmetric plate makes exact ties).
+#[test]
+fn the_search_does_not_depend_on_the_order_of_the_sites() {
+    let mut sheet = small_sheet();
+    sheet.search.max_sites = 16;
+    let p2 = small_phase2(&sheet);
+    let m = p2.sites.len();
+    let n = p2.free_deflection.len();
+    let r0 = p2
+        .free_deflection
+        .iter()
+        .zip(p2.tolerance.iter())
+        .fold(0.0f64, |a, (u, t)| a.max(u.abs() / t));
+    let reversed = |p: &Phase2| {
+        let mut cm = vec![0.0; n * m];
+        for i in 0..n {
+            for c in 0..m {
+                cm[i * m + c] = p.compliance[i * m + (m - 1 - c)];
+            }
+        }
+        Phase2 {
+            sites: p.sites.iter().rev().copied().collect(),
+            free_deflection: p.free_deflection.clone(),
+            compliance: cm,
+            tolerance: p.tolerance.clone(),
+            jaw_nodes: p.jaw_nodes.clone(),
+            positions: p.positions.clone(),
+        }
+    };
+    let mut found = 0;
+    for scale in [0.05, 0.1, 0.2, 0.5] {
+        let p = Phase2 {
+            sites: p2.sites.clone(),
+            free_deflection: p2.free_deflection.clone(),
+            compliance: p2.compliance.clone(),
+            tolerance: p2.tolerance.iter().map(|t| t * scale * r0).collect(),
+            jaw_nodes: p2.jaw_nodes.clone(),
+            positions: p2.positions.clone(),
+        };
+        let q = reversed(&p);
+        let opts = SearchOpts {
+            max_supports: 4,
+            branching: 3,
+            max_nodes: 100_000,
+            max_seconds: 1e9,
+            ..SearchOpts::default()
+        };
+        let places = |p: &Phase2| {
+            let mut s = Search::new(p, opts, &|_| {});
+            s.run().map(|set| {
+                let mut xy: Vec<[f64; 2]> = set.iter().map(|&k| p.positions[p.sites[k]]).collect();
+                xy.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+                xy
+            })
+        };
+        let (a, b) = (places(&p), places(&q));
+        assert_eq!(a, b, "tolerance scale {scale}");
+        found += usize::from(a.is_some());
+    }
+    assert!(found >= 2, "{found}");
 }

@@ -136,7 +136,7 @@ pub fn human(fx: &Fixture, name: &str) -> String {
         fx.tree.depth,
         fx.seconds
     );
-    if let Some(r) = &fx.refinement {
+    for r in &fx.refinement {
         s += &format!(
             "re-checked on a mesh of {} nodes / {} triangles (max_area {}): max |w|/tol = {:.3} ({})\n",
             r.mesh[0],

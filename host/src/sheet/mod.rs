@@ -244,10 +244,11 @@ pub struct Fixture {
     /// Each written load: its deflection and tolerance where it is written,
     /// and the worst point of its tolerance zone.
     pub loads: Vec<LoadCheck>,
-    /// The fixture re-solved on a mesh of half the element size (null
-    /// when no fixture was found, or the finer mesh would go over
-    /// `search.max_memory`); `tolerance_met` needs both meshes.
-    pub refinement: Option<Recheck>,
+    /// The fixture re-solved on [`RECHECKS`] finer meshes, each of half
+    /// the element size of the one before (empty when no fixture was
+    /// found; it stops before a mesh over `search.max_memory`);
+    /// `tolerance_met` needs every one.
+    pub refinement: Vec<Recheck>,
 }
 
 /// A fixture re-solved on a finer mesh of the same sheet ([`recheck`]).
@@ -706,7 +707,7 @@ fn written_points(
     Ok((edge, inside))
 }
 
-/// Points of a load's tolerance circle made mesh nodes ([`written_points`]).
+/// Points of a load's tolerance circle made mesh nodes (by [`sheet_mesh`]).
 pub const ZONE_POINTS: usize = 8;
 
 /// Drops supports that a valid fixture does not need, one at a time while
@@ -1039,6 +1040,11 @@ pub struct Search<'a> {
     pub tick: &'a dyn Fn(usize),
 }
 
+/// Added to the greedy key of a child whose supports pull, so that it goes
+/// after every pushing one (it is not pruned: a later support may turn its
+/// reaction around).
+const PULLING: f64 = 1e12;
+
 impl<'a> Search<'a> {
     /// A search over `p` with the given bounds.
     pub fn new(p: &'a Phase2, opts: SearchOpts, tick: &'a dyn Fn(usize)) -> Search<'a> {
@@ -1085,14 +1091,25 @@ impl<'a> Search<'a> {
                 // Greedy key: the total violation left, then the worst ratio.
                 // Pulling supports go last but are not pruned (a later
                 // support may turn their reaction around).
-                let pen = if e.pushes() { 0.0 } else { 1e12 };
+                let pen = if e.pushes() { 0.0 } else { PULLING };
                 kids.push((e.excess + pen, e.ratio, s));
             }
         }
+        // Ties (to 1e-12 of the largest key: rounding) are broken by the
+        // site's place, x then y, never by node order: a mesh numbered
+        // otherwise gives the same search.
+        let pulls = |k: &(f64, f64, usize)| k.0 >= PULLING;
+        let own = |k: &(f64, f64, usize)| if pulls(k) { k.0 - PULLING } else { k.0 };
+        let scale = kids.iter().fold(1e-300f64, |m, k| m.max(own(k)).max(k.1));
+        let tier = |x: f64| (x / scale * 1e12).round();
+        let xy = |s: usize| self.p.positions[self.p.sites[s]];
         kids.sort_by(|a, b| {
-            a.0.total_cmp(&b.0)
-                .then(a.1.total_cmp(&b.1))
-                .then(a.2.cmp(&b.2))
+            pulls(a)
+                .cmp(&pulls(b))
+                .then(tier(own(a)).total_cmp(&tier(own(b))))
+                .then(tier(a.1).total_cmp(&tier(b.1)))
+                .then(xy(a.2)[0].total_cmp(&xy(b.2)[0]))
+                .then(xy(a.2)[1].total_cmp(&xy(b.2)[1]))
         });
         // The site at (or nearest) the worst node goes first (§4.3), then
         // the rest by the total violation they leave.
@@ -1281,9 +1298,10 @@ pub fn plan(
     ))
 }
 
-/// A found fixture re-checked with [`recheck`]: where it fails on the finer
-/// mesh its tolerances are not met (the answer was the mesh's), and where
-/// that mesh is too large the message says it was not re-checked.
+/// A found fixture re-checked with [`recheck`] on [`RECHECKS`] finer
+/// meshes: where it fails on one its tolerances are not met (the answer
+/// was the mesh's), and where a mesh is too large the message says it was
+/// not re-checked there.
 fn checked_on_finer_mesh(
     sheet: &SheetFile,
     mut fx: Fixture,
@@ -1292,24 +1310,27 @@ fn checked_on_finer_mesh(
     let Some(pr) = fx.primary.clone().filter(|_| fx.tolerance_met) else {
         return Ok(fx);
     };
-    progress("re-checking the fixture on a mesh of half the element size");
-    fx.refinement = recheck(sheet, &pr, &fx.supports)?;
-    match &fx.refinement {
-        None => {
-            fx.message = Some(
-                "not re-checked on a mesh of half the element size: it would go over search.max_memory"
-                    .into(),
-            );
-        }
-        Some(r) if !r.tolerance_met => {
+    for level in 1..=RECHECKS {
+        progress("re-checking the fixture on finer meshes");
+        let Some(r) = recheck(sheet, &pr, &fx.supports, level)? else {
+            fx.message = Some(format!(
+                "re-checked on {} finer mesh(es) of {RECHECKS}: the next would go over search.max_memory",
+                level - 1
+            ));
+            break;
+        };
+        let failed = !r.tolerance_met;
+        let ratio = r.max_ratio;
+        fx.refinement.push(r);
+        if failed {
             fx.tolerance_met = false;
             fx.minimal = false;
             fx.message = Some(format!(
-                "the fixture meets its tolerances on this mesh (max |w|/tol {:.3}) but not on one of half the element size ({:.3}): the answer depends on the mesh; make max_area smaller",
-                fx.max_ratio, r.max_ratio
+                "the fixture meets its tolerances on this mesh (max |w|/tol {:.3}) but not with the element size halved {level} time(s) ({ratio:.3}): the answer depends on the mesh; make max_area smaller",
+                fx.max_ratio
             ));
+            break;
         }
-        Some(_) => {}
     }
     Ok(fx)
 }
@@ -1338,22 +1359,26 @@ fn no_primary(sheet: &SheetFile, mesh: Mesh, load_points: Vec<P2>, t0: Instant) 
         mesh_data: mesh,
         load_points,
         loads: vec![],
-        refinement: None,
+        refinement: vec![],
     }
 }
 
+/// Finer meshes a found fixture is re-solved on ([`recheck`]).
+pub const RECHECKS: u32 = 2;
+
 /// Re-solves a fixture (the primary's contacts, the supports) on the
-/// sheet meshed at a quarter of the triangle area (half the element size)
-/// with the supports as nodes: the deflections that decided the verdict
-/// on the plan's mesh, checked on a finer one. `None` when that mesh would
-/// go over `search.max_memory`.
+/// sheet meshed at 4^-`level` of the triangle area (the element size
+/// halved `level` times) with the supports as nodes: the deflections that
+/// decided the verdict on the plan's mesh, checked on a finer one. `None`
+/// when that mesh would go over `search.max_memory`.
 pub fn recheck(
     sheet: &SheetFile,
     primary: &Primary,
     supports: &[P2],
+    level: u32,
 ) -> Result<Option<Recheck>, SheetError> {
     let mut fine = sheet.clone();
-    fine.max_area = Some(sheet.max_area() / 4.0);
+    fine.max_area = Some(sheet.max_area() / 4f64.powi(level as i32));
     if check_size(&fine, &fine.polygon()?).is_err() {
         return Ok(None);
     }
@@ -1433,7 +1458,7 @@ fn finish(
     let loads = load_checks(sheet, nodes, &u, &p2.tolerance);
     Fixture {
         loads,
-        refinement: None,
+        refinement: vec![],
         primary: Some(pr),
         primaries: prim,
         supports: set.iter().map(|&s| nodes[p2.sites[s]]).collect(),
