@@ -4,7 +4,7 @@
 
 use fixel_core::vgrip::{Groove, Notch, contacts_3d};
 use fixel_core::{ContactModel, Frame, Verdict, Wrenches, closure};
-use fixel_host::fem::mesh::structured_rectangle;
+use fixel_host::fem::mesh::{mesh_polygon_with, structured_rectangle};
 use fixel_host::fem::plate::{Plate, navier_point, navier_uniform_centre};
 use fixel_host::io::load;
 use fixel_host::sheet::{
@@ -716,4 +716,38 @@ fn the_search_does_not_depend_on_the_order_of_the_sites() {
         found += usize::from(a.is_some());
     }
     assert!(found >= 2, "{found}");
+}
+
+/// Issue 21.5: a point load and a point support at written points (no
+/// grid's nodes) on a simply supported square plate, against the Navier
+/// series: the support's reaction R makes w(s) = 0, so w(p) = P G(p, p) +
+/// R G(p, s) with R = −P G(s, p) / G(s, s). The mesh has both points as
+/// nodes (mesh_polygon_with, as the sheet's loads are); stated bound: < 3 %
+/// on the finest of three meshes, the error falling.
+#[test]
+fn written_point_load_and_support_match_navier() {
+    let (e, nu, t, load) = (1.0e4, 0.3, 0.1, 1.0);
+    let d = e * t * t * t / (12.0 * (1.0 - nu * nu));
+    let (p, s) = ([0.3137, 0.6421], [0.7102, 0.2893]);
+    let g = |x: [f64; 2], y: [f64; 2]| navier_point(1.0, 1.0, 1.0, d, x, y, 301);
+    let r = -load * g(s, p) / g(s, s);
+    let exact = load * g(p, p) + r * g(p, s);
+    let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+    let mut errs = Vec::new();
+    for max_area in [4e-3, 1e-3, 2.5e-4] {
+        let mesh = mesh_polygon_with(&square, &[], &[p, s], max_area, 25.0).unwrap();
+        let node = |q: [f64; 2]| mesh.nodes.iter().position(|&n| n == q).expect("a node");
+        let (kp, ks) = (node(p), node(s));
+        let plate = Plate::new(&mesh, e, nu, t);
+        let mut f = vec![0.0; plate.ndof()];
+        f[kp] = load;
+        let mut fixed = plate.boundary_nodes();
+        fixed.push(ks);
+        let u = plate.factor(&fixed).unwrap().solve(&f);
+        assert_eq!(u[ks], 0.0);
+        errs.push(((u[kp] - exact) / exact).abs());
+    }
+    eprintln!("point load + point support at written points: relative errors {errs:?}");
+    assert!(errs[2] < 0.03, "{errs:?}");
+    assert!(errs[2] < errs[0], "{errs:?}");
 }
