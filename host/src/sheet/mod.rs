@@ -1314,7 +1314,7 @@ fn checked_on_finer_mesh(
         progress("re-checking the fixture on finer meshes");
         let Some(r) = recheck(sheet, &pr, &fx.supports, level)? else {
             fx.message = Some(format!(
-                "re-checked on {} finer mesh(es) of {RECHECKS}: the next would go over search.max_memory",
+                "re-checked on {} finer mesh(es) of {RECHECKS}: the next would go over search.max_memory or {RECHECK_TRIANGLES} triangles",
                 level - 1
             ));
             break;
@@ -1366,11 +1366,17 @@ fn no_primary(sheet: &SheetFile, mesh: Mesh, load_points: Vec<P2>, t0: Instant) 
 /// Finer meshes a found fixture is re-solved on ([`recheck`]).
 pub const RECHECKS: u32 = 2;
 
+/// The largest mesh a re-check builds (triangles expected): past it the
+/// re-check costs more than the plan (the small bracket at max_area 0.5,
+/// 42k triangles, took 30-42 s with its 666k-triangle second re-check).
+pub const RECHECK_TRIANGLES: f64 = 2.5e5;
+
 /// Re-solves a fixture (the primary's contacts, the supports) on the
 /// sheet meshed at 4^-`level` of the triangle area (the element size
 /// halved `level` times) with the supports as nodes: the deflections that
 /// decided the verdict on the plan's mesh, checked on a finer one. `None`
-/// when that mesh would go over `search.max_memory`.
+/// when that mesh would go over `search.max_memory` or
+/// [`RECHECK_TRIANGLES`].
 pub fn recheck(
     sheet: &SheetFile,
     primary: &Primary,
@@ -1379,7 +1385,8 @@ pub fn recheck(
 ) -> Result<Option<Recheck>, SheetError> {
     let mut fine = sheet.clone();
     fine.max_area = Some(sheet.max_area() / 4f64.powi(level as i32));
-    if check_size(&fine, &fine.polygon()?).is_err() {
+    let poly = fine.polygon()?;
+    if check_size(&fine, &poly).is_err() || poly.area() / fine.max_area() > RECHECK_TRIANGLES {
         return Ok(None);
     }
     let mesh = sheet_mesh_with(&fine, supports)?;
