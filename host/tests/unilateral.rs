@@ -622,8 +622,19 @@ fn fixtures_are_rechecked_on_a_finer_mesh() {
     let sheet: SheetFile = load(&examples().join("sheet_door_panel.json")).unwrap();
     let fx = plan(&sheet, &|_| {}, &|_| {}).unwrap();
     assert!(fx.tolerance_met && fx.minimal, "{:?}", fx.message);
-    // the verdict on the default mesh and on two finer ones: the same
-    assert_eq!(fx.refinement.len(), 2);
+    // the verdict on the default mesh and on at least two finer ones: the
+    // same; and max |w|/tol settled to 5 % between the last two
+    assert!(fx.refinement.len() >= 2 && fx.converged, "{:?}", fx.message);
+    let n = fx.refinement.len();
+    let (a, b) = (
+        if n > 1 {
+            fx.refinement[n - 2].max_ratio
+        } else {
+            fx.max_ratio
+        },
+        fx.refinement[n - 1].max_ratio,
+    );
+    assert!((a - b).abs() <= fixel_host::sheet::CONVERGED * b, "{a} {b}");
     let mut prev = fx.mesh;
     for (level, r) in fx.refinement.iter().enumerate() {
         assert!(r.tolerance_met && r.max_ratio <= 1.0, "{r:?}");

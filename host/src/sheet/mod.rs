@@ -244,11 +244,14 @@ pub struct Fixture {
     /// Each written load: its deflection and tolerance where it is written,
     /// and the worst point of its tolerance zone.
     pub loads: Vec<LoadCheck>,
-    /// The fixture re-solved on [`RECHECKS`] finer meshes, each of half
-    /// the element size of the one before (empty when no fixture was
-    /// found; it stops before a mesh over `search.max_memory`);
+    /// The fixture re-solved on finer meshes, each of half the element
+    /// size of the one before (empty when no fixture was found; it stops
+    /// before a mesh over `search.max_memory` or [`RECHECK_TRIANGLES`]);
     /// `tolerance_met` needs every one.
     pub refinement: Vec<Recheck>,
+    /// Whether max |w|/tol changed by at most [`CONVERGED`] between the
+    /// last two meshes.
+    pub converged: bool,
 }
 
 /// A fixture re-solved on a finer mesh of the same sheet ([`recheck`]).
@@ -1298,10 +1301,12 @@ pub fn plan(
     ))
 }
 
-/// A found fixture re-checked with [`recheck`] on [`RECHECKS`] finer
-/// meshes: where it fails on one its tolerances are not met (the answer
-/// was the mesh's), and where a mesh is too large the message says it was
-/// not re-checked there.
+/// A found fixture re-checked with [`recheck`] on finer and finer meshes
+/// (the element size halved each time), at least [`RECHECKS`] and at most
+/// [`MAX_RECHECKS`] of them, until max |w|/tol changes by at most
+/// [`CONVERGED`] between the last two meshes: where it fails on one, its
+/// tolerances are not met (the answer was the mesh's); where the next mesh
+/// is too large, or the ratio has not settled, the message says so.
 fn checked_on_finer_mesh(
     sheet: &SheetFile,
     mut fx: Fixture,
@@ -1310,17 +1315,18 @@ fn checked_on_finer_mesh(
     let Some(pr) = fx.primary.clone().filter(|_| fx.tolerance_met) else {
         return Ok(fx);
     };
-    for level in 1..=RECHECKS {
+    let mut last = fx.max_ratio;
+    for level in 1..=MAX_RECHECKS {
         progress("re-checking the fixture on finer meshes");
         let Some(r) = recheck(sheet, &pr, &fx.supports, level)? else {
             fx.message = Some(format!(
-                "re-checked on {} finer mesh(es) of {RECHECKS}: the next would go over search.max_memory or {RECHECK_TRIANGLES} triangles",
-                level - 1
+                "re-checked on {} finer mesh(es): the next would go over search.max_memory or {RECHECK_TRIANGLES} triangles; {}",
+                level - 1,
+                settling(&fx)
             ));
-            break;
+            return Ok(fx);
         };
-        let failed = !r.tolerance_met;
-        let ratio = r.max_ratio;
+        let (failed, ratio) = (!r.tolerance_met, r.max_ratio);
         fx.refinement.push(r);
         if failed {
             fx.tolerance_met = false;
@@ -1329,10 +1335,31 @@ fn checked_on_finer_mesh(
                 "the fixture meets its tolerances on this mesh (max |w|/tol {:.3}) but not with the element size halved {level} time(s) ({ratio:.3}): the answer depends on the mesh; make max_area smaller",
                 fx.max_ratio
             ));
-            break;
+            return Ok(fx);
+        }
+        fx.converged = (ratio - last).abs() <= CONVERGED * ratio;
+        last = ratio;
+        if fx.converged && level >= RECHECKS {
+            return Ok(fx);
         }
     }
+    fx.message = Some(settling(&fx));
     Ok(fx)
+}
+
+/// How max |w|/tol moved over the last two meshes, for the message of a
+/// re-check that stopped before it settled.
+fn settling(fx: &Fixture) -> String {
+    let mut r: Vec<f64> = vec![fx.max_ratio];
+    r.extend(fx.refinement.iter().map(|x| x.max_ratio));
+    match r.as_slice() {
+        [.., a, b] if !fx.converged => format!(
+            "max |w|/tol moved {:.1} % between the last two meshes ({a:.3} to {b:.3}): not settled to {:.0} %",
+            100.0 * (b - a).abs() / b.abs().max(1e-300),
+            100.0 * CONVERGED
+        ),
+        _ => "max |w|/tol settled".into(),
+    }
 }
 
 /// The report when Phase I finds no primary jaw pair.
@@ -1360,11 +1387,19 @@ fn no_primary(sheet: &SheetFile, mesh: Mesh, load_points: Vec<P2>, t0: Instant) 
         load_points,
         loads: vec![],
         refinement: vec![],
+        converged: false,
     }
 }
 
-/// Finer meshes a found fixture is re-solved on ([`recheck`]).
+/// Finer meshes a found fixture is re-solved on at least ([`recheck`]).
 pub const RECHECKS: u32 = 2;
+
+/// Finer meshes a found fixture is re-solved on at most.
+pub const MAX_RECHECKS: u32 = 4;
+
+/// The re-checks stop when max |w|/tol changes by at most this fraction
+/// between the last two meshes ([`Fixture::converged`]).
+pub const CONVERGED: f64 = 0.05;
 
 /// The largest mesh a re-check builds (triangles expected): past it the
 /// re-check costs more than the plan (the small bracket at max_area 0.5,
@@ -1466,6 +1501,7 @@ fn finish(
     Fixture {
         loads,
         refinement: vec![],
+        converged: false,
         primary: Some(pr),
         primaries: prim,
         supports: set.iter().map(|&s| nodes[p2.sites[s]]).collect(),
