@@ -762,3 +762,23 @@ fn written_point_load_and_support_match_navier() {
     assert!(errs[2] < 0.03, "{errs:?}");
     assert!(errs[2] < errs[0], "{errs:?}");
 }
+
+/// A load a hair from the sheet's edge (1e-5 and 1.5e-4 mm on a 200 mm
+/// bracket) is put onto the edge (a move under 1e-4 of the part's size)
+/// instead of making sliver triangles that the mesh check refused.
+#[test]
+fn a_load_a_hair_from_the_edge_is_on_the_edge() {
+    for y in [1e-5, 1.5e-4, 1e-3] {
+        let mut sheet = small_sheet();
+        sheet.loads[0].p = [100.0, y];
+        let mesh = sheet_mesh(&sheet).unwrap_or_else(|e| panic!("{y}: {e}"));
+        let d = mesh
+            .nodes
+            .iter()
+            .map(|n| (n[0] - 100.0).hypot(n[1] - y))
+            .fold(f64::INFINITY, f64::min);
+        assert!(d <= y, "{y}: nearest node {d} away");
+        let fx = plan(&sheet, &|_| {}, &|_| {}).unwrap();
+        assert_eq!(fx.loads[0].at.point, [100.0, y]);
+    }
+}

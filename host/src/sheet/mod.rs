@@ -627,16 +627,22 @@ pub fn sheet_mesh_with(sheet: &SheetFile, extra: &[P2]) -> Result<Mesh, SheetErr
             pinned.insert_on_edge(t.p, 1e-9 * scale, 1e-6 * scale);
         }
     }
-    let (mut on_edge, mut inside) = written_points(sheet, &poly, 1e-9 * scale)?;
+    // A point this close to an edge is on it (put onto it, a move of at
+    // most 1e-4 of the part's size): kept inside, it makes sliver
+    // triangles of its distance's size, which the mesh check refuses
+    // below about 1e-6 of the size (loads 1e-5 and 1.5e-4 mm from the
+    // bracket's edge were refused as degenerate meshes).
+    let on = 1e-4 * crate::geom::bbox_diag(&poly.outer);
+    let (mut on_edge, mut inside) = written_points(sheet, &poly, on)?;
     for &q in extra {
-        match place(&poly, q, 1e-9 * scale) {
+        match place(&poly, q, on) {
             Place::Boundary => on_edge.push(q),
             Place::Inside => inside.push(q),
             Place::Outside => {}
         }
     }
     for q in on_edge {
-        pinned.insert_on_edge(q, 1e-9 * scale, 1e-6 * scale);
+        pinned.insert_on_edge(q, on, 1e-6 * scale);
     }
     Ok(mesh_polygon_with(
         &pinned.outer,
