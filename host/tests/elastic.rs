@@ -424,10 +424,26 @@ fn fixel(args: &[&str]) -> (i32, String, String) {
     )
 }
 
-fn write_tmp(name: &str, text: &str) -> String {
+/// A temporary input file, removed when dropped (after the run that read it).
+struct Tmp(String);
+
+impl std::ops::Deref for Tmp {
+    type Target = str;
+    fn deref(&self) -> &str {
+        &self.0
+    }
+}
+
+impl Drop for Tmp {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_file(&self.0);
+    }
+}
+
+fn write_tmp(name: &str, text: &str) -> Tmp {
     let p = std::env::temp_dir().join(format!("fixel-elastic-{}-{name}", std::process::id()));
     std::fs::write(&p, text).unwrap();
-    p.display().to_string()
+    Tmp(p.display().to_string())
 }
 
 #[test]
@@ -578,7 +594,7 @@ fn cli_errors_name_the_field_inside_the_grasp_and_reject_unknown_keys() {
         let f = write_tmp(name, text);
         let (code, out, err) = fixel(&["elastic", &f, "--json"]);
         assert_eq!(code, 2, "{name}: {err}");
-        assert!(err.contains(&f) && err.contains(want), "{name}: {err}");
+        assert!(err.contains(&*f) && err.contains(want), "{name}: {err}");
         assert!(out.is_empty(), "{name}: {out}");
     }
     // `description` is a field (free text).

@@ -283,7 +283,7 @@ fn small_sheet_plan_meets_tolerances_with_pushing_supports() {
 #[test]
 fn cli_unilateral_door_panel() {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
-    let svg = std::env::temp_dir().join("fixel-door.svg");
+    let svg = std::env::temp_dir().join(format!("fixel-door-{}.svg", std::process::id()));
     let out = Command::new(env!("CARGO_BIN_EXE_fixel"))
         .args([
             "unilateral",
@@ -324,6 +324,7 @@ fn cli_unilateral_door_panel() {
     );
     assert_eq!(v["tolerance_met"], true, "{}", v["message"]);
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg"));
+    std::fs::remove_file(&svg).unwrap();
 }
 
 #[test]
