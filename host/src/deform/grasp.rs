@@ -196,8 +196,11 @@ pub const MAX_TRIES: usize = 4;
 /// `refine_on` = (the part, the element size of `mesh`), the barrier is
 /// re-solved ([`refine`]) on the part meshed at half that size with the jaw
 /// points as nodes; without it the verdict is at most
-/// [`Verdict::Unrefined`]. A finer mesh over `opts.memory_limit` (four times
-/// the bytes of this one: twice the perimeter) is refused before any work.
+/// [`Verdict::Unrefined`]. For [`Jaws::AllPairs`], an optimum whose barrier
+/// collapses is rejected and the search looks past it, up to [`MAX_TRIES`]
+/// optima ([`Checked::rejected`]). A finer mesh over `opts.memory_limit`
+/// (four times the bytes of this one: twice the perimeter) is refused
+/// before any work.
 pub fn grasp_checked(
     mesh: Mesh,
     material: Material,

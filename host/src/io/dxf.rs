@@ -430,7 +430,7 @@ impl Reader<'_> {
             .blocks
             .get(name)
             .ok_or_else(|| bad("no such block in the BLOCKS section".into()))?;
-        let place = Placement::of(e).map_err(bad)?;
+        let place = Placement::of(e).map_err(|er| er.at(&format!("INSERT of block `{name}`")))?;
         let layer = e.layer(inherit).to_string();
         let inner = self.pieces(&block.entities, Some(&layer), depth + 1)?;
         // Counted before the copies are made: nested arrays multiply.
@@ -471,27 +471,26 @@ struct Placement {
 }
 
 impl Placement {
-    fn of(e: &Entity) -> Result<Placement, String> {
-        let num = |code: i32, default: f64| match e.codes.iter().find(|(c, _)| *c == code) {
-            None => Ok(default),
-            Some((_, v)) => v
-                .trim()
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .ok_or(format!("group code {code}: `{v}` is not a finite number")),
+    fn of(e: &Entity) -> Result<Placement, CliError> {
+        let num = |code: i32, default: f64| {
+            e.codes
+                .iter()
+                .find(|(c, _)| *c == code)
+                .map_or(Ok(default), |(_, v)| number(&e.kind, code, v))
         };
-        let count = |code: i32| -> Result<usize, String> {
+        let count = |code: i32| -> Result<usize, CliError> {
             let n = num(code, 1.0)?;
             if n >= 1.0 && n.fract() == 0.0 && n <= MAX_PIECES as f64 {
                 Ok(n as usize)
             } else {
-                Err(format!("group code {code}: {n} is not a count of copies"))
+                Err(input_err(format!(
+                    "group code {code}: {n} is not a count of copies"
+                )))
             }
         };
         let scale = [num(41, 1.0)?, num(42, 1.0)?];
         if scale.contains(&0.0) {
-            return Err("a scale factor is zero".into());
+            return Err(input_err("a scale factor is zero"));
         }
         Ok(Placement {
             at: [num(10, 0.0)?, num(20, 0.0)?],

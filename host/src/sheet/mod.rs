@@ -257,7 +257,7 @@ pub struct Fixture {
 /// A fixture re-solved on a finer mesh of the same sheet ([`recheck`]).
 #[derive(Serialize, Debug, Clone, PartialEq)]
 pub struct Recheck {
-    /// The finer mesh's largest triangle area (a quarter of the plan's).
+    /// The finer mesh's largest triangle area (4^-level of the plan's).
     pub max_area: f64,
     /// Its nodes and triangles.
     pub mesh: [usize; 2],
@@ -727,10 +727,7 @@ pub const ZONE_POINTS: usize = 8;
 pub fn prune(p: &Phase2, set: &[usize]) -> Vec<usize> {
     let valid = |s: &[usize]| {
         if s.is_empty() {
-            p.free_deflection
-                .iter()
-                .zip(p.tolerance.iter())
-                .all(|(u, t)| u.abs() <= *t)
+            p.unsupported().ok()
         } else {
             p.evaluate(s, false).is_some_and(|e| e.ok())
         }
@@ -1359,6 +1356,7 @@ fn settling(fx: &Fixture) -> String {
     let mut r: Vec<f64> = vec![fx.max_ratio];
     r.extend(fx.refinement.iter().map(|x| x.max_ratio));
     match r.as_slice() {
+        [_] => "no finer mesh was solved: the verdict is this mesh's alone".into(),
         [.., a, b] if !fx.converged => format!(
             "max |w|/tol moved {:.1} % between the last two meshes ({a:.3} to {b:.3}): not settled to {:.0} %",
             100.0 * (b - a).abs() / b.abs().max(1e-300),
