@@ -8,7 +8,7 @@ use fixel_host::fem::mesh::{mesh_polygon_with, structured_rectangle};
 use fixel_host::fem::plate::{Plate, navier_point, navier_uniform_centre};
 use fixel_host::io::load;
 use fixel_host::sheet::{
-    Phase2, Search, SearchOpts, SheetFile, TolRegion, exhaustive, plan, primaries, prune,
+    Phase2, Search, SearchOpts, SheetFile, TolRegion, exhaustive, plan, primaries, prune, recheck,
     sheet_mesh,
 };
 use std::path::Path;
@@ -781,5 +781,96 @@ fn a_load_a_hair_from_the_edge_is_on_the_edge() {
         assert!(d <= y, "{y}: nearest node {d} away");
         let fx = plan(&sheet, &|_| {}, &|_| {}).unwrap();
         assert_eq!(fx.loads[0].at.point, [100.0, y]);
+    }
+}
+
+/// Issue 21.5: a load between the nodes of the mesh the sheet would have
+/// without it. Resolved where it is written, the plan puts a support under
+/// it and meets the tolerance on every finer mesh; the same supports with
+/// the load snapped to the nearest node of that mesh (what fixel did
+/// before, up to half an element away) do not meet it, so the verdict
+/// really comes from the written point.
+#[test]
+fn a_load_between_nodes_is_held_only_where_it_is_written() {
+    let mut sheet = small_sheet();
+    let mut bare = sheet.clone();
+    bare.loads.truncate(1);
+    let coarse = sheet_mesh(&bare).unwrap();
+    let near = |q: [f64; 2]| {
+        coarse
+            .nodes
+            .iter()
+            .copied()
+            .min_by(|a, b| {
+                let d = |n: [f64; 2]| (n[0] - q[0]).hypot(n[1] - q[1]);
+                d(*a).total_cmp(&d(*b))
+            })
+            .unwrap()
+    };
+    // the centroid of the triangle nearest (150, 100)
+    let t = coarse
+        .tris
+        .iter()
+        .map(|t| {
+            t.iter().fold([0.0, 0.0], |s, &i| {
+                [
+                    s[0] + coarse.nodes[i][0] / 3.0,
+                    s[1] + coarse.nodes[i][1] / 3.0,
+                ]
+            })
+        })
+        .min_by(|a, b| {
+            let d = |n: [f64; 2]| (n[0] - 150.0).hypot(n[1] - 100.0);
+            d(*a).total_cmp(&d(*b))
+        })
+        .unwrap();
+    let q = near(t);
+    let gap = (t[0] - q[0]).hypot(t[1] - q[1]);
+    assert!(gap > 3.0, "{t:?} is {gap} from a node");
+    sheet.loads[1].p = t;
+    sheet.loads[1].tolerance = Some(0.005);
+    sheet.loads[1].radius = Some(1.0);
+    let fx = plan(&sheet, &|_| {}, &|_| {}).unwrap();
+    assert!(fx.tolerance_met && fx.converged, "{:?}", fx.message);
+    assert_eq!(fx.loads[1].at.point, t);
+    assert!(fx.supports.contains(&t), "{:?}", fx.supports);
+    let zone = fx.loads[1].zone_worst.unwrap();
+    assert!(zone.ratio <= 1.0, "{zone:?}");
+    for r in &fx.refinement {
+        assert!(r.tolerance_met && r.loads[1].at.ratio <= 1.0, "{r:?}");
+    }
+    let mut snapped = sheet.clone();
+    snapped.loads[1].p = q;
+    let pr = fx.primary.clone().unwrap();
+    let r = recheck(&snapped, &pr, &fx.supports, 0).unwrap().unwrap();
+    eprintln!(
+        "load {gap:.2} mm from a node: ratio {:.3} written, {:.3} snapped",
+        fx.loads[1].at.ratio, r.loads[1].at.ratio
+    );
+    assert!(!r.tolerance_met && r.loads[1].at.ratio > 1.2, "{r:?}");
+}
+
+/// Issue 21.2: the worst point of a deflection map, when several are tied
+/// (a symmetric part), is the one with the least x then y, whatever the
+/// node order.
+#[test]
+fn tied_worst_points_are_named_by_position_not_node_order() {
+    let points = [[5.0, 0.0], [1.0, 2.0], [1.0, 1.0], [3.0, -4.0]];
+    let w = [0.5, -0.5, 0.5, 0.25];
+    for order in [[0, 1, 2, 3], [2, 1, 0, 3], [3, 2, 1, 0], [1, 3, 0, 2]] {
+        let p2 = Phase2 {
+            sites: vec![],
+            free_deflection: order
+                .iter()
+                .map(|&i| w[i] * (1.0 + 1e-14 * i as f64))
+                .collect(),
+            compliance: vec![],
+            tolerance: vec![0.5; 4],
+            jaw_nodes: vec![],
+            positions: order.iter().map(|&i| points[i]).collect(),
+        };
+        let e = p2.evaluate(&[], true).unwrap();
+        assert_eq!(p2.positions[e.worst_node], [1.0, 1.0], "{order:?}");
+        assert!((e.ratio - 1.0).abs() <= 1e-12, "{}", e.ratio);
     }
 }

@@ -59,7 +59,9 @@ pub struct Load {
     /// Tolerance at nodes within `radius` of the load (e.g. 0.3 mm at welds).
     #[serde(default)]
     pub tolerance: Option<f64>,
-    /// Radius of that tolerance zone (default: one mesh size).
+    /// Radius of that tolerance zone (default: none, the tolerance holds at
+    /// the load point alone, which is a mesh node on every mesh, so the
+    /// zone does not shrink as the mesh is refined).
     #[serde(default)]
     pub radius: Option<f64>,
 }
@@ -763,7 +765,6 @@ fn jaw_nodes(nodes: &[P2], jaw_points: &[P2]) -> Vec<usize> {
 /// and load zones it lies in (a load's own node included).
 fn tolerances(sheet: &SheetFile, plate: &Plate) -> Vec<f64> {
     let nodes = &plate.mesh.nodes;
-    let h = (sheet.outline().outer.area().abs() / plate.mesh.tris.len().max(1) as f64 * 2.0).sqrt();
     let mut tol = vec![sheet.tolerance; nodes.len()];
     for (i, p) in nodes.iter().enumerate() {
         for r in &sheet.tolerance_regions {
@@ -772,8 +773,7 @@ fn tolerances(sheet: &SheetFile, plate: &Plate) -> Vec<f64> {
             }
         }
         for l in &sheet.loads {
-            if let Some(t) = l.tolerance {
-                let rad = l.radius.unwrap_or(h);
+            if let (Some(t), Some(rad)) = (l.tolerance, l.radius) {
                 if (p[0] - l.p[0]).hypot(p[1] - l.p[1]) <= rad {
                     tol[i] = tol[i].min(t);
                 }
@@ -896,8 +896,7 @@ impl Phase2 {
             ratio: (0..self.free_deflection.len()).fold(0.0f64, |m, i| m.max(ratio(i))),
             excess: 0.0,
             worst_node: (0..self.free_deflection.len())
-                .max_by(|a, b| ratio(*a).total_cmp(&ratio(*b)))
-                .unwrap_or(0),
+                .fold(0, |w, i| self.worse(i, ratio(i), w, ratio(w))),
             u: self.free_deflection.clone(),
         }
     }
@@ -922,6 +921,22 @@ impl Phase2 {
         let mut rhs = faer::Mat::from_fn(k, 1, |a, _| -self.free_deflection[self.sites[set[a]]]);
         faer::linalg::solvers::Solve::solve_in_place(&lu, rhs.as_mut());
         Some((0..k).map(|a| rhs[(a, 0)]).collect())
+    }
+
+    /// The worse of nodes `i` and `j` by ratio; ratios within 1e-12 of each
+    /// other are a tie, broken by position (least x, then y), never by node
+    /// order, so a symmetric part names the same worst point on any mesh.
+    fn worse(&self, i: usize, ri: f64, j: usize, rj: f64) -> usize {
+        let tie = (ri - rj).abs() <= 1e-12 * ri.max(rj);
+        let left = |a: usize, b: usize| {
+            let (p, q) = (self.positions.get(a), self.positions.get(b));
+            p.zip(q).is_some_and(|(p, q)| (p[0], p[1]) < (q[0], q[1]))
+        };
+        if (tie && left(i, j)) || (!tie && ri > rj) {
+            i
+        } else {
+            j
+        }
     }
 
     /// Evaluates a support set (indices into `sites`): reactions, deflection
@@ -953,7 +968,7 @@ impl Phase2 {
             }
             let ratio = w.abs() / self.tolerance[i];
             excess += (ratio - 1.0).max(0.0);
-            if ratio > worst {
+            if self.worse(i, ratio, worst_i, worst) == i {
                 worst = ratio;
                 worst_i = i;
             }
