@@ -620,7 +620,14 @@ fn pruned_support_sets_are_minimal() {
 /// set cannot spare on the plan's mesh either).
 #[test]
 fn fixtures_are_rechecked_on_a_finer_mesh() {
-    let sheet: SheetFile = load(&examples().join("sheet_door_panel.json")).unwrap();
+    for name in ["sheet_door_panel.json", "sheet_small_bracket.json"] {
+        rechecked_on_finer_meshes(name);
+    }
+}
+
+/// The checks of [`fixtures_are_rechecked_on_a_finer_mesh`] on one bundled sheet.
+fn rechecked_on_finer_meshes(name: &str) {
+    let sheet: SheetFile = load(&examples().join(name)).unwrap();
     let fx = plan(&sheet, &|_| {}, &|_| {}).unwrap();
     assert!(fx.tolerance_met && fx.minimal, "{:?}", fx.message);
     // the verdict on the default mesh and on at least two finer ones: the
