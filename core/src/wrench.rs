@@ -80,7 +80,7 @@ pub struct Wrenches<T, const W: usize> {
     dim: usize,
     len: usize,
     cols: [[T; MAX_DIM]; W],
-    owner: [u8; W],
+    owner: [u16; W],
     origin: Origin,
     torque_scale: T,
     /// The largest lever arm |p − c| (or torsion length) of the contacts:
@@ -114,6 +114,12 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
     /// examples, e.g. Xiong's planar P1..P4).
     pub fn from_raw(wrenches: &[&[T]]) -> Result<Self, Error> {
         let first = wrenches.first().ok_or(Error::Empty)?;
+        if wrenches.len() > W {
+            return Err(Error::TooMany {
+                given: wrenches.len(),
+                capacity: W,
+            });
+        }
         let mut set = Self::new(first.len())?;
         for w in wrenches {
             set.push_raw(w)?;
@@ -148,7 +154,7 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         })?;
         *slot = col;
         if let Some(o) = self.owner.get_mut(self.len) {
-            *o = u8::try_from(owner).unwrap_or(u8::MAX);
+            *o = u16::try_from(owner).unwrap_or(u16::MAX);
         }
         self.len += 1;
         Ok(())
@@ -171,10 +177,10 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         let needed = contacts
             .len()
             .saturating_mul(model.wrenches_per_contact(false));
-        if needed > W || contacts.len() > usize::from(u8::MAX) {
+        if needed > W || contacts.len() > usize::from(u16::MAX) {
             return Err(Error::TooMany {
                 given: needed,
-                capacity: W.min(usize::from(u8::MAX)),
+                capacity: W.min(usize::from(u16::MAX)),
             });
         }
         let mut set = Self::new(3)?;
@@ -219,10 +225,10 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         let needed = contacts
             .len()
             .saturating_mul(model.wrenches_per_contact(true));
-        if needed > W || contacts.len() > usize::from(u8::MAX) {
+        if needed > W || contacts.len() > usize::from(u16::MAX) {
             return Err(Error::TooMany {
                 given: needed,
-                capacity: W.min(usize::from(u8::MAX)),
+                capacity: W.min(usize::from(u16::MAX)),
             });
         }
         let mut set = Self::new(6)?;
@@ -303,7 +309,7 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         self.cols.get(..self.len).unwrap_or(&[])
     }
     /// For each wrench, the index of the contact that generated it.
-    pub fn owners(&self) -> &[u8] {
+    pub fn owners(&self) -> &[u16] {
         self.owner.get(..self.len).unwrap_or(&[])
     }
 
