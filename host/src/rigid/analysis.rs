@@ -49,7 +49,8 @@ pub struct Options {
     pub normalize: bool,
     /// Compute the Ferrari–Canny epsilon (the costliest metric for many wrenches).
     pub epsilon: bool,
-    /// Largest number of facet candidates the epsilon may examine.
+    /// Largest number of hull facets the epsilon may build at once
+    /// ([`crate::rigid::hull`], about 200 bytes each).
     pub epsilon_budget: u64,
 }
 
@@ -64,10 +65,11 @@ impl Default for Options {
 }
 
 impl Options {
-    /// fixel-core's options for these.
+    /// fixel-core's options for these: everything but the epsilon, which
+    /// the host computes from the hull ([`epsilon`]).
     pub fn core(&self) -> fixel_core::Options {
         fixel_core::Options {
-            epsilon: self.epsilon,
+            epsilon: false,
             epsilon_budget: self.epsilon_budget,
         }
     }
@@ -134,18 +136,43 @@ pub fn analyse(grasp: &GraspIn, opts: &Options) -> Result<Report, GraspError> {
 
 /// Calls `$f::<W>(args...)` with the smallest capacity W that holds
 /// `$count` wrenches: the analysis is the same, but small grasps then clear
-/// and copy less stack.
+/// and copy less stack. Over [`CAPACITY`](crate::rigid::grasp::CAPACITY)
+/// wrenches it runs on a thread of its own with a stack sized for W
+/// ([`on_big_stack`]), up to [`MAX_WRENCHES`](crate::rigid::grasp::MAX_WRENCHES).
 macro_rules! by_capacity {
     ($count:expr, $f:ident, $($arg:expr),*) => {
         match $count {
             0..=8 => $f::<8, _>($($arg),*),
             9..=16 => $f::<16, _>($($arg),*),
             17..=32 => $f::<32, _>($($arg),*),
-            _ => $f::<{ $crate::rigid::grasp::CAPACITY }, _>($($arg),*),
+            33..=64 => $f::<{ $crate::rigid::grasp::CAPACITY }, _>($($arg),*),
+            n @ 65..=256 => $crate::rigid::analysis::on_big_stack(n, || $f::<256, _>($($arg),*)),
+            n @ 257..=1024 => $crate::rigid::analysis::on_big_stack(n, || $f::<1024, _>($($arg),*)),
+            n => $crate::rigid::analysis::on_big_stack(n, || {
+                $f::<{ $crate::rigid::grasp::MAX_WRENCHES }, _>($($arg),*)
+            }),
         }
     };
 }
 pub(crate) use by_capacity;
+
+/// Runs `f` (an analysis of `wrenches` wrenches at a large capacity) on a
+/// scoped thread whose stack holds its wrench-sized arrays: 1 KiB per
+/// wrench (the analysis keeps about 600 bytes a wrench on the stack) plus
+/// 1 MiB, so a batch worker's or a test's small stack never overflows.
+pub fn on_big_stack<R: Send>(wrenches: usize, f: impl FnOnce() -> R + Send) -> R {
+    let w = wrenches.min(crate::rigid::grasp::MAX_WRENCHES);
+    let stack = (w << 10) + (1 << 20);
+    std::thread::scope(|s| {
+        match std::thread::Builder::new()
+            .stack_size(stack)
+            .spawn_scoped(s, f)
+        {
+            Ok(h) => h.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
+            Err(e) => panic!("cannot start an analysis thread with a {stack}-byte stack: {e}"),
+        }
+    })
+}
 
 fn report_of<const W: usize, S: WrenchSource>(
     src: &S,
@@ -154,10 +181,39 @@ fn report_of<const W: usize, S: WrenchSource>(
     src.with_wrenches::<W, _>(opts.normalize, |g| {
         let mut a = analyze(g, &opts.core()).map_err(GraspError::Numerical)?;
         if let Some((c, frames)) = centred_closure(src, opts.normalize)? {
-            recentre(&mut a, g, c, frames, &opts.core());
+            recentre(&mut a, g, c, frames);
+        }
+        if opts.epsilon {
+            a.epsilon = Some(epsilon(g, a.closure.is_form_closed(), opts.epsilon_budget));
         }
         Ok(report(g, &a))
     })?
+}
+
+/// The Ferrari–Canny epsilon of `g` from the hull of its wrenches
+/// ([`crate::rigid::hull::epsilon`]): zero unless `closed` (the closure
+/// LP's verdict, which the report's verdict is); over `budget` facets it
+/// is [`Error::Budget`] (with `needed` one more than the budget), and a
+/// hull the rounding broke is [`Error::Numerical`].
+pub fn epsilon<const W: usize>(
+    g: &Wrenches<f64, W>,
+    closed: bool,
+    budget: u64,
+) -> Result<Epsilon<f64>, Error> {
+    if !closed {
+        return Ok(Epsilon {
+            value: 0.0,
+            direction: [0.0; fixel_core::MAX_DIM],
+        });
+    }
+    let cap = usize::try_from(budget).unwrap_or(usize::MAX);
+    crate::rigid::hull::epsilon(g.columns(), g.dim(), cap).map_err(|e| match e {
+        crate::rigid::hull::HullError::TooManyFacets { .. } => Error::Budget {
+            needed: budget.saturating_add(1),
+            budget,
+        },
+        crate::rigid::hull::HullError::Topology => Error::Numerical,
+    })
 }
 
 /// The closure of `src`'s contacts computed in their own frame, when the
@@ -196,28 +252,14 @@ pub fn in_user_frame<const W: usize>(
 }
 
 /// Replaces the closure of the user-frame analysis `a` of `g` by the
-/// centred one, and recomputes the epsilon where that changes whether the
-/// grasp is form closed.
+/// centred one (compute the epsilon after this: it depends on the verdict).
 pub fn recentre<const W: usize>(
     a: &mut Analysis<f64, W>,
     g: &Wrenches<f64, W>,
     c: Closure<f64, W>,
     frames: Frames,
-    opts: &fixel_core::Options,
 ) {
-    let c = in_user_frame(c, frames, g.dim());
-    let closed = c.is_form_closed();
-    if opts.epsilon && closed != a.closure.is_form_closed() {
-        a.epsilon = Some(if closed {
-            fixel_core::quality::epsilon_of_closed(g, opts.epsilon_budget)
-        } else {
-            Ok(Epsilon {
-                value: 0.0,
-                direction: [0.0; fixel_core::MAX_DIM],
-            })
-        });
-    }
-    a.closure = c;
+    a.closure = in_user_frame(c, frames, g.dim());
 }
 
 /// The reported epsilon and its direction: the value when computed, the
@@ -270,8 +312,8 @@ pub(crate) fn warnings<const W: usize>(
         }
     }
     match e {
-        Some(Err(e @ Error::Budget { .. })) => out.push(format!(
-            "epsilon not computed: {e} (raise --epsilon-budget)"
+        Some(Err(Error::Budget { budget, .. })) => out.push(format!(
+            "epsilon not computed: the hull of the wrenches grew past {budget} facets (raise --epsilon-budget)"
         )),
         Some(Err(e)) => out.push(format!("epsilon not computed: {e}")),
         _ => {}

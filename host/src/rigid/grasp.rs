@@ -8,6 +8,10 @@ use serde::{Deserialize, Serialize};
 /// Wrench capacity of the host tools (see [`fixel_core::DEFAULT_CAPACITY`]).
 pub const CAPACITY: usize = fixel_core::DEFAULT_CAPACITY;
 
+/// The most wrenches one grasp may have on the host: the largest capacity
+/// [`crate::rigid::analysis::analyse`] runs at (on a stack of its own).
+pub const MAX_WRENCHES: usize = 4096;
+
 /// The wrench matrix type the host uses: f64, [`CAPACITY`] wrenches.
 pub type HostWrenches = Wrenches<f64, CAPACITY>;
 

@@ -32,7 +32,8 @@ pub struct Args {
     /// Skip the Ferrari–Canny epsilon (the costliest metric for many wrenches).
     #[arg(long)]
     pub no_epsilon: bool,
-    /// Largest number of facet candidates the epsilon may examine.
+    /// Largest number of convex-hull facets the epsilon may build at once
+    /// (about 200 bytes each; the default, 4,194,304, is under 1 GB).
     #[arg(long, default_value_t = fixel_core::DEFAULT_EPSILON_BUDGET)]
     pub epsilon_budget: u64,
     /// Worker threads for --batch, 1..=256 (default: all cores). Output order is the input order.
@@ -104,7 +105,11 @@ fn compute<const W: usize, R>(
         None => {
             let mut a = analyze(g, &options(args).core()).map_err(|e| analysis_failed(&e))?;
             if let Some((c, frames)) = centred {
-                recentre(&mut a, g, c, frames, &options(args).core());
+                recentre(&mut a, g, c, frames);
+            }
+            if !args.no_epsilon {
+                let closed = a.closure.is_form_closed();
+                a.epsilon = Some(analysis::epsilon(g, closed, args.epsilon_budget));
             }
             f(&(&a).into())
         }
@@ -121,7 +126,11 @@ fn compute<const W: usize, R>(
             })
         }
         Some(Only::Epsilon) => {
-            let e = fixel_core::epsilon(g, args.epsilon_budget);
+            // the closure LP first (tens of microseconds): an open grasp's
+            // epsilon is 0 without building its hull
+            let e = fixel_core::closure(g).and_then(|c| {
+                analysis::epsilon(g, c.is_form_closed(), args.epsilon_budget)
+            });
             f(&Parts {
                 closure: None,
                 simplex: None,
