@@ -409,6 +409,18 @@ fn closure_takes_a_thousand_wrenches_and_refuses_past_its_bound() {
     assert_eq!(v["wrenches"], 1000);
     assert_eq!(v["closure"], "form");
     assert!(v["epsilon"].as_f64().unwrap() > 0.0, "{v}");
+    // --wrenches prints the matrix analysed, as a grasp file of its own
+    let m = std::process::Command::new(env!("CARGO_BIN_EXE_fixel"))
+        .args(["closure", "--wrenches"])
+        .arg(&big)
+        .output()
+        .unwrap();
+    let rows: serde_json::Value = serde_json::from_slice(&m.stdout).unwrap();
+    assert_eq!(rows["wrenches"].as_array().unwrap().len(), 1000);
+    assert_eq!(rows["wrenches"][0].as_array().unwrap().len(), 6);
+    let again = json(&run(&write("matrix.json", rows), &[]));
+    assert_eq!(again["epsilon"], v["epsilon"]);
+    assert_eq!(again["closure"], v["closure"]);
     let v = json(&run(&raw_file, &[]));
     assert_eq!(v["wrenches"], 300);
     let want = hull::epsilon(&raw, 6, 1 << 22).unwrap().value;

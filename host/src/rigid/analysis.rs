@@ -190,11 +190,17 @@ fn report_of<const W: usize, S: WrenchSource>(
     })?
 }
 
-/// The Ferrari–Canny epsilon of `g` from the hull of its wrenches
-/// ([`crate::rigid::hull::epsilon`]): zero unless `closed` (the closure
-/// LP's verdict, which the report's verdict is); over `budget` facets it
-/// is [`Error::Budget`] (with `needed` one more than the budget), and a
-/// hull the rounding broke is [`Error::Numerical`].
+/// At most this many wrench subsets (C(m, n)), fixel-core's facet
+/// enumeration is cheaper than building the hull (7 wrenches in 6-D: 7
+/// subsets, about 1 µs).
+pub const ENUMERATE_UP_TO: u64 = 64;
+
+/// The Ferrari–Canny epsilon of `g`: zero unless `closed` (the closure
+/// LP's verdict, which the report's verdict is); from fixel-core's facet
+/// enumeration for at most [`ENUMERATE_UP_TO`] subsets, else from the
+/// hull of the wrenches ([`crate::rigid::hull::epsilon`]). Over `budget`
+/// facets it is [`Error::Budget`] (with `needed` one more than the
+/// budget), and a hull the rounding broke is [`Error::Numerical`].
 pub fn epsilon<const W: usize>(
     g: &Wrenches<f64, W>,
     closed: bool,
@@ -205,6 +211,9 @@ pub fn epsilon<const W: usize>(
             value: 0.0,
             direction: [0.0; fixel_core::MAX_DIM],
         });
+    }
+    if fixel_core::quality::binomial(g.len(), g.dim()) <= ENUMERATE_UP_TO {
+        return fixel_core::quality::epsilon_of_closed(g, budget);
     }
     let cap = usize::try_from(budget).unwrap_or(usize::MAX);
     crate::rigid::hull::epsilon(g.columns(), g.dim(), cap).map_err(|e| match e {

@@ -46,6 +46,12 @@ pub struct Args {
     /// benchmarks; the default is the full report.
     #[arg(long, value_enum, requires = "json")]
     pub only: Option<Only>,
+    /// Print, instead of the report, the wrench matrix fixel analyses for
+    /// each file: one JSON line `{"wrenches": [[...], ...]}` (one row per
+    /// wrench, torque rows already divided by the torque scale), itself a
+    /// valid grasp file, to compare with another tool's matrix.
+    #[arg(long, conflicts_with_all = ["batch", "only"])]
+    pub wrenches: bool,
 }
 
 /// The parts of the report `--only` selects.
@@ -128,9 +134,8 @@ fn compute<const W: usize, R>(
         Some(Only::Epsilon) => {
             // the closure LP first (tens of microseconds): an open grasp's
             // epsilon is 0 without building its hull
-            let e = fixel_core::closure(g).and_then(|c| {
-                analysis::epsilon(g, c.is_form_closed(), args.epsilon_budget)
-            });
+            let e = fixel_core::closure(g)
+                .and_then(|c| analysis::epsilon(g, c.is_form_closed(), args.epsilon_budget));
             f(&Parts {
                 closure: None,
                 simplex: None,
@@ -171,6 +176,16 @@ fn emit<const W: usize, S: WrenchSource>(
     })?
 }
 
+/// The wrench matrix of `src` as fixel analyses it, one row per wrench.
+fn matrix<const W: usize, S: WrenchSource>(
+    src: &S,
+    normalize: bool,
+) -> Result<Vec<Vec<f64>>, crate::rigid::grasp::GraspError> {
+    src.with_wrenches::<W, _>(normalize, |g| {
+        g.columns().iter().map(|w| w[..g.dim()].to_vec()).collect()
+    })
+}
+
 /// The most worker threads `--threads` may ask for: each has its own stack
 /// and buffers, and more than this many cannot make a batch faster.
 pub const MAX_THREADS: usize = 256;
@@ -203,7 +218,13 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         let grasp: GraspIn = load_known(path, &GRASP_KEYS)?;
         let name = path.display().to_string();
         buf.clear();
-        if args.json {
+        if args.wrenches {
+            let rows = by_capacity!(grasp.wrench_count(), matrix, &grasp, args.normalize)
+                .map_err(|e| CliError::from(e).at(&name))?;
+            let v = serde_json::json!({ "wrenches": rows });
+            buf.extend_from_slice(v.to_string().as_bytes());
+            buf.push(b'\n');
+        } else if args.json {
             by_capacity!(grasp.wrench_count(), emit, &grasp, args, &name, &mut buf)
                 .map_err(|e| e.at(&name))?;
             buf.push(b'\n');
@@ -292,6 +313,7 @@ mod tests {
             epsilon_budget: fixel_core::DEFAULT_EPSILON_BUDGET,
             threads: Some(1),
             only: None,
+            wrenches: false,
         }
     }
 
