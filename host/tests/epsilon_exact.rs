@@ -440,3 +440,45 @@ fn closure_takes_a_thousand_wrenches_and_refuses_past_its_bound() {
     assert!(e.contains(&format!("{} wrenches", too_many.len())), "{e}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--outward-normals` reads normals that point out of the part (Dex-Net's
+/// convention): a grasp written that way gives, byte for byte, the report
+/// of the same grasp written with inward normals, from a file and from a
+/// batch line.
+#[test]
+fn outward_normals_give_the_inward_grasps_report() {
+    let mut rng = ChaCha8Rng::seed_from_u64(11);
+    let dir = std::env::temp_dir().join(format!("fixel-out-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let pts: Vec<[f64; 3]> = (0..4).map(|_| unit(&mut rng)).collect();
+    let grasp = |sign: f64| {
+        let cs: Vec<serde_json::Value> = pts
+            .iter()
+            .map(|p| serde_json::json!({"p": p, "n": p.map(|x| -sign * x)}))
+            .collect();
+        serde_json::json!({"contacts": cs, "model": {"coulomb": {"mu": 0.4, "edges": 8}}})
+    };
+    let (inward, outward) = (grasp(1.0), grasp(-1.0));
+    let run = |args: &[&str], input: &serde_json::Value, batch: bool| {
+        let f = dir.join(if batch { "g.jsonl" } else { "g.json" });
+        std::fs::write(&f, format!("{input}\n")).unwrap();
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_fixel"));
+        c.arg("closure");
+        if batch {
+            c.arg("--batch");
+        }
+        let o = c.arg(&f).arg("--json").args(args).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        o.stdout
+    };
+    for batch in [false, true] {
+        let want = run(&[], &inward, batch);
+        assert_eq!(
+            run(&["--outward-normals"], &outward, batch),
+            want,
+            "batch {batch}"
+        );
+        assert_ne!(run(&[], &outward, batch), want, "batch {batch}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

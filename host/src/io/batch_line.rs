@@ -79,6 +79,17 @@ impl Default for LineGrasp {
 }
 
 impl LineGrasp {
+    /// Negates every contact normal (the line's normals point out of the
+    /// part, as Dex-Net's do); raw wrenches are left as they are.
+    pub fn flip_normals(&mut self) {
+        for c in self.planar.iter_mut().take(self.len) {
+            c.n = c.n.map(|x| -x);
+        }
+        for c in self.spatial.iter_mut().take(self.len) {
+            c.n = c.n.map(|x| -x);
+        }
+    }
+
     /// How many wrenches the grasp generates (for choosing a capacity).
     pub fn wrench_count(&self) -> usize {
         match self.kind {

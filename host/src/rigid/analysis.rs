@@ -136,9 +136,11 @@ pub fn analyse(grasp: &GraspIn, opts: &Options) -> Result<Report, GraspError> {
 
 /// Calls `$f::<W>(args...)` with the smallest capacity W that holds
 /// `$count` wrenches: the analysis is the same, but small grasps then clear
-/// and copy less stack. Over [`CAPACITY`](crate::rigid::grasp::CAPACITY)
-/// wrenches it runs on a thread of its own with a stack sized for W
-/// ([`on_big_stack`]), up to [`MAX_WRENCHES`](crate::rigid::grasp::MAX_WRENCHES).
+/// and copy less stack. Up to 1024 wrenches the analysis fits the 2 MiB
+/// stack of any Rust thread (the test `a_thousand_wrenches_fit_a_small_stack`);
+/// above, up to [`MAX_WRENCHES`](crate::rigid::grasp::MAX_WRENCHES), it runs
+/// on a thread of its own with a stack sized for W ([`on_big_stack`]): a
+/// thread per grasp costs tens of microseconds, mostly in the kernel.
 macro_rules! by_capacity {
     ($count:expr, $f:ident, $($arg:expr),*) => {
         match $count {
@@ -146,8 +148,8 @@ macro_rules! by_capacity {
             9..=16 => $f::<16, _>($($arg),*),
             17..=32 => $f::<32, _>($($arg),*),
             33..=64 => $f::<{ $crate::rigid::grasp::CAPACITY }, _>($($arg),*),
-            n @ 65..=256 => $crate::rigid::analysis::on_big_stack(n, || $f::<256, _>($($arg),*)),
-            n @ 257..=1024 => $crate::rigid::analysis::on_big_stack(n, || $f::<1024, _>($($arg),*)),
+            65..=256 => $f::<256, _>($($arg),*),
+            257..=1024 => $f::<1024, _>($($arg),*),
             n => $crate::rigid::analysis::on_big_stack(n, || {
                 $f::<{ $crate::rigid::grasp::MAX_WRENCHES }, _>($($arg),*)
             }),
@@ -367,5 +369,43 @@ pub(crate) fn report<const W: usize>(g: &Wrenches<f64, W>, a: &Analysis<f64, W>)
         wrenches: m,
         torque_scale: g.torque_scale(),
         warnings: warnings(g, Some(c), a.epsilon.as_ref()),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rigid::grasp::ContactIn;
+
+    /// [`by_capacity`] runs grasps of up to 1024 wrenches on the caller's
+    /// stack: the full analysis of 1024 (128 Coulomb contacts × 8 edges)
+    /// fits a 2 MiB thread, Rust's default (batch workers, test threads).
+    #[test]
+    fn a_thousand_wrenches_fit_a_small_stack() {
+        let contacts: Vec<ContactIn> = (0..128)
+            .map(|i| {
+                let (a, b) = (i as f64 * 0.7, i as f64 * 1.3);
+                let p = vec![a.cos() * b.sin(), a.sin() * b.sin(), b.cos()];
+                ContactIn {
+                    n: p.iter().map(|x| -x).collect(),
+                    p,
+                }
+            })
+            .collect();
+        let g = GraspIn {
+            contacts: Some(contacts),
+            model: crate::rigid::grasp::ModelIn::Coulomb { mu: 0.5, edges: 8 },
+            ..Default::default()
+        };
+        assert_eq!(g.wrench_count(), 1024);
+        let r = std::thread::Builder::new()
+            .stack_size(2 << 20)
+            .spawn(move || analyse(&g, &Options::default()))
+            .unwrap()
+            .join()
+            .unwrap()
+            .unwrap();
+        assert_eq!(r.closure, Verdict::Form);
+        assert!(r.epsilon.is_some_and(|e| e > 0.0));
     }
 }

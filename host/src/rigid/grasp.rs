@@ -203,6 +203,17 @@ pub struct GraspIn {
 }
 
 impl GraspIn {
+    /// Negates every contact normal: for grasps written with outward
+    /// normals (Dex-Net's convention; fixel's normals point into the
+    /// part). Raw wrenches are left as they are.
+    pub fn flip_normals(&mut self) {
+        for c in self.contacts.iter_mut().flatten() {
+            for x in c.n.iter_mut() {
+                *x = -*x;
+            }
+        }
+    }
+
     /// The frame of the contacts, validated.
     pub fn frame(&self) -> Result<Frame<f64>, GraspError> {
         frame_of(self.torque_scale, self.reference_point.as_deref())

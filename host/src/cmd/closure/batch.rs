@@ -499,6 +499,9 @@ fn batch_line(
 ) -> Result<(), CliError> {
     let label = LineLabel(lineno);
     if fast.parse(line) {
+        if args.outward_normals {
+            fast.flip_normals();
+        }
         return crate::rigid::analysis::by_capacity!(
             fast.wrench_count(),
             emit,
@@ -510,8 +513,11 @@ fn batch_line(
     }
     let text =
         std::str::from_utf8(line).map_err(|e| input_err(format!("the line is not UTF-8: {e}")))?;
-    let g: GraspIn = from_json_str(text)?;
+    let mut g: GraspIn = from_json_str(text)?;
     reject_unknown_keys(text, Format::Json, &GRASP_KEYS)?;
+    if args.outward_normals {
+        g.flip_normals();
+    }
     crate::rigid::analysis::by_capacity!(g.wrench_count(), emit, &g, args, &label, out)
 }
 

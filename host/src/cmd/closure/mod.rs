@@ -52,6 +52,11 @@ pub struct Args {
     /// valid grasp file, to compare with another tool's matrix.
     #[arg(long, conflicts_with_all = ["batch", "only"])]
     pub wrenches: bool,
+    /// The contact normals in the input point out of the part (Dex-Net's
+    /// and most meshes' convention); fixel negates them before the
+    /// analysis. Without it they point into the part.
+    #[arg(long)]
+    pub outward_normals: bool,
 }
 
 /// The parts of the report `--only` selects.
@@ -215,7 +220,10 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     let io = |e: std::io::Error| CliError::Internal(e.to_string());
     let mut buf = Vec::new();
     for path in &args.files {
-        let grasp: GraspIn = load_known(path, &GRASP_KEYS)?;
+        let mut grasp: GraspIn = load_known(path, &GRASP_KEYS)?;
+        if args.outward_normals {
+            grasp.flip_normals();
+        }
         let name = path.display().to_string();
         buf.clear();
         if args.wrenches {
@@ -314,6 +322,7 @@ mod tests {
             threads: Some(1),
             only: None,
             wrenches: false,
+            outward_normals: false,
         }
     }
 
