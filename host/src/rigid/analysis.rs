@@ -65,11 +65,13 @@ impl Default for Options {
 }
 
 impl Options {
-    /// fixel-core's options for these: everything but the epsilon, which
-    /// the host computes from the hull ([`epsilon`]).
-    pub fn core(&self) -> fixel_core::Options {
+    /// fixel-core's options for these on the wrenches `g`: its epsilon
+    /// too when `g` has at most [`ENUMERATE_UP_TO`] wrench subsets (its
+    /// enumeration, with a closed form for simplex grasps, is then cheaper
+    /// than a hull); above, [`finish_epsilon`] builds the hull.
+    pub fn core<const W: usize>(&self, g: &Wrenches<f64, W>) -> fixel_core::Options {
         fixel_core::Options {
-            epsilon: false,
+            epsilon: self.epsilon && few_subsets(g),
             epsilon_budget: self.epsilon_budget,
         }
     }
@@ -181,13 +183,14 @@ fn report_of<const W: usize, S: WrenchSource>(
     opts: &Options,
 ) -> Result<Report, GraspError> {
     src.with_wrenches::<W, _>(opts.normalize, |g| {
-        let mut a = analyze(g, &opts.core()).map_err(GraspError::Numerical)?;
+        let core = opts.core(g);
+        let mut a = analyze(g, &core).map_err(GraspError::Numerical)?;
+        let closed = a.closure.is_form_closed();
         if let Some((c, frames)) = centred_closure(src, opts.normalize)? {
             recentre(&mut a, g, c, frames);
         }
-        if opts.epsilon {
-            a.epsilon = Some(epsilon(g, a.closure.is_form_closed(), opts.epsilon_budget));
-        }
+        let done = core.epsilon && closed == a.closure.is_form_closed();
+        finish_epsilon(&mut a, g, opts, done);
         Ok(report(g, &a))
     })?
 }
@@ -196,6 +199,24 @@ fn report_of<const W: usize, S: WrenchSource>(
 /// enumeration is cheaper than building the hull (7 wrenches in 6-D: 7
 /// subsets, about 1 µs).
 pub const ENUMERATE_UP_TO: u64 = 64;
+
+/// Whether `g` has at most [`ENUMERATE_UP_TO`] wrench subsets.
+pub fn few_subsets<const W: usize>(g: &Wrenches<f64, W>) -> bool {
+    fixel_core::quality::binomial(g.len(), g.dim()) <= ENUMERATE_UP_TO
+}
+
+/// Sets the epsilon of the analysis `a` of `g` (after [`recentre`]) unless
+/// `done`, i.e. unless fixel-core computed it for the verdict `a` now has.
+pub fn finish_epsilon<const W: usize>(
+    a: &mut Analysis<f64, W>,
+    g: &Wrenches<f64, W>,
+    opts: &Options,
+    done: bool,
+) {
+    if opts.epsilon && !done {
+        a.epsilon = Some(epsilon(g, a.closure.is_form_closed(), opts.epsilon_budget));
+    }
+}
 
 /// The Ferrari–Canny epsilon of `g`: zero unless `closed` (the closure
 /// LP's verdict, which the report's verdict is); from fixel-core's facet
@@ -214,7 +235,7 @@ pub fn epsilon<const W: usize>(
             direction: [0.0; fixel_core::MAX_DIM],
         });
     }
-    if fixel_core::quality::binomial(g.len(), g.dim()) <= ENUMERATE_UP_TO {
+    if few_subsets(g) {
         return fixel_core::quality::epsilon_of_closed(g, budget);
     }
     let cap = usize::try_from(budget).unwrap_or(usize::MAX);

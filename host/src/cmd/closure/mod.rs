@@ -114,14 +114,15 @@ fn compute<const W: usize, R>(
 ) -> Result<R, CliError> {
     Ok(match args.only {
         None => {
-            let mut a = analyze(g, &options(args).core()).map_err(|e| analysis_failed(&e))?;
+            let opts = options(args);
+            let core = opts.core(g);
+            let mut a = analyze(g, &core).map_err(|e| analysis_failed(&e))?;
+            let closed = a.closure.is_form_closed();
             if let Some((c, frames)) = centred {
                 recentre(&mut a, g, c, frames);
             }
-            if !args.no_epsilon {
-                let closed = a.closure.is_form_closed();
-                a.epsilon = Some(analysis::epsilon(g, closed, args.epsilon_budget));
-            }
+            let done = core.epsilon && closed == a.closure.is_form_closed();
+            analysis::finish_epsilon(&mut a, g, &opts, done);
             f(&(&a).into())
         }
         Some(Only::Closure) => {
@@ -137,10 +138,14 @@ fn compute<const W: usize, R>(
             })
         }
         Some(Only::Epsilon) => {
-            // the closure LP first (tens of microseconds): an open grasp's
-            // epsilon is 0 without building its hull
-            let e = fixel_core::closure(g)
-                .and_then(|c| analysis::epsilon(g, c.is_form_closed(), args.epsilon_budget));
+            // fixel-core's for few subsets; else the closure LP first (tens
+            // of microseconds: an open grasp's epsilon is 0 without a hull)
+            let e = if analysis::few_subsets(g) {
+                fixel_core::epsilon(g, args.epsilon_budget)
+            } else {
+                fixel_core::closure(g)
+                    .and_then(|c| analysis::epsilon(g, c.is_form_closed(), args.epsilon_budget))
+            };
             f(&Parts {
                 closure: None,
                 simplex: None,
