@@ -347,6 +347,14 @@ fn hull_epsilon_is_invariant_under_order_scale_and_reflection() {
             );
         };
         same(hull::epsilon(&rev, 6, 1 << 20).unwrap().value, e, "order");
+        let mut bad = w.clone();
+        bad[case % w.len()][case % 6] = [f64::NAN, f64::INFINITY][case % 2];
+        assert_eq!(
+            hull::epsilon(&bad, 6, 1 << 20),
+            Err(hull::HullError::NonFinite {
+                index: case % w.len()
+            })
+        );
         same(
             hull::epsilon(&mirrored, 6, 1 << 20).unwrap().value,
             e,

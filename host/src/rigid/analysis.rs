@@ -245,6 +245,8 @@ pub fn epsilon<const W: usize>(
             budget,
         },
         crate::rigid::hull::HullError::Topology => Error::Numerical,
+        // fixel-core's wrenches are finite, so this is not reached
+        crate::rigid::hull::HullError::NonFinite { index } => Error::NonFinite { index },
     })
 }
 

@@ -27,9 +27,14 @@ pub enum HullError {
         /// The facets allowed.
         max: usize,
     },
-    /// Rounding broke the hull's facet adjacency (never seen on the test
-    /// families; reported rather than guessed).
+    /// Rounding broke the hull's facet adjacency, or left a facet with no
+    /// plane (never seen on the test families; reported, not guessed).
     Topology,
+    /// A coordinate is NaN or infinite.
+    NonFinite {
+        /// The point.
+        index: usize,
+    },
 }
 
 impl std::fmt::Display for HullError {
@@ -42,6 +47,7 @@ impl std::fmt::Display for HullError {
                 )
             }
             HullError::Topology => f.write_str("rounding broke the hull's facet adjacency"),
+            HullError::NonFinite { index } => write!(f, "point {index} is not finite"),
         }
     }
 }
@@ -461,6 +467,9 @@ impl<const D: usize> Build<'_, D> {
             let mut verts = self.cells[v as usize].f.vertices;
             verts[k] = p;
             let f = self.plane(&verts, Some((v, nb, p)));
+            if !(f.offset.is_finite() && f.normal.iter().all(|x| x.is_finite())) {
+                return Err(HullError::Topology);
+            }
             let mut nbs = [NONE; MAX_DIM];
             nbs[k] = nb;
             let cell = Cell {
@@ -561,6 +570,9 @@ pub fn epsilon(
         value: 0.0,
         direction: [0.0; MAX_DIM],
     };
+    if let Some(index) = pts.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+        return Err(HullError::NonFinite { index });
+    }
     if dim == 1 {
         let (lo, hi) = pts
             .iter()
