@@ -352,6 +352,14 @@ pub(crate) fn warnings<const W: usize>(
         Some(Err(e)) => out.push(format!("epsilon not computed: {e}")),
         _ => {}
     }
+    if let (Some(c), Some(Ok(e))) = (c, e) {
+        if c.is_form_closed() && e.value == 0.0 {
+            out.push(format!(
+                "epsilon 0 although form closed: the origin is within {:.0e} of the largest wrench of the hull's boundary",
+                crate::rigid::hull::TOLERANCE
+            ));
+        }
+    }
     if let Some(c) = c {
         if c.verdict == CoreVerdict::NotClosed && c.margin.is_some_and(|t| t > 0.0) {
             out.push(format!(
