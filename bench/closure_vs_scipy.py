@@ -158,8 +158,9 @@ def tangent_angles(k: int) -> list[tuple[float, float]]:
     return out
 
 
-def wrench_matrix(p: np.ndarray, n: np.ndarray, mu: float, edges: int) -> np.ndarray:
-    """G (dim x m) as fixel-core wrench.rs builds it (reference origin, L = 1)."""
+def wrench_matrix(p: np.ndarray, n: np.ndarray, mu: float, edges: int, torsion: float = 0.0) -> np.ndarray:
+    """G (dim x m) as fixel-core wrench.rs builds it (reference origin, L = 1);
+    with `torsion` > 0 (soft fingers) each contact adds [n; p x n +- torsion n]."""
     cols = []
     if p.shape[1] == 2:
         for (px, py), (nx, ny) in zip(p, n):
@@ -179,6 +180,9 @@ def wrench_matrix(p: np.ndarray, n: np.ndarray, mu: float, edges: int) -> np.nda
                 fs = [ni]
             for f in fs:
                 cols.append(np.concatenate([f, np.cross(pi, f)]))
+            if torsion > 0:
+                for s in (1.0, -1.0):
+                    cols.append(np.concatenate([ni, np.cross(pi, ni) + s * torsion * ni]))
     return np.array(cols, dtype=float).T
 
 
@@ -241,9 +245,11 @@ def make_batch(args: argparse.Namespace, rng: np.random.Generator):
     return [grasps[i] for i in order], mu
 
 
-def grasp_json(p: np.ndarray, n: np.ndarray, mu: float, edges: int) -> str:
+def grasp_json(p: np.ndarray, n: np.ndarray, mu: float, edges: int, torsion: float = 0.0) -> str:
     obj = {"contacts": [{"p": [float(x) for x in pi], "n": [float(x) for x in ni]} for pi, ni in zip(p, n)]}
-    if mu > 0:
+    if mu > 0 and torsion > 0:
+        obj["model"] = {"soft_finger": {"mu": mu, "edges": edges, "torsion": torsion}}
+    elif mu > 0:
         obj["model"] = {"coulomb": {"mu": mu, "edges": edges}}
     return json.dumps(obj, separators=(",", ":"))
 
@@ -388,6 +394,8 @@ def parse_args(argv=None) -> argparse.Namespace:
                     help="target fraction of form-closed grasps when m = dim+1 (default 0.75)")
     ap.add_argument("--mu", type=float, default=0.5, help="friction coefficient for --kind friction")
     ap.add_argument("--edges", type=int, default=4, help="cone edges for --kind friction (default 4)")
+    ap.add_argument("--torsion", type=float, default=0.0,
+                    help="with --kind friction: soft fingers with this torsional friction length (default 0: Coulomb)")
     ap.add_argument("--repeat", type=int, default=5,
                     help="rounds: fixel runs per mode (the median is reported), scipy timed on 1/repeat of the batch in each (default 5)")
     ap.add_argument("--band", type=float, default=1e-7,
@@ -422,13 +430,13 @@ def main(argv=None) -> int:
         return 2
     rng = np.random.default_rng(args.seed)
     grasps, mu = make_batch(args, rng)
-    mats = [wrench_matrix(p, n, mu, args.edges) for p, n in grasps]
+    mats = [wrench_matrix(p, n, mu, args.edges, args.torsion) for p, n in grasps]
 
     tmp_ctx = tempfile.TemporaryDirectory(prefix="fixel-bench-")
     work = Path(args.keep) if args.keep else Path(tmp_ctx.name)
     work.mkdir(parents=True, exist_ok=True)
     batch = work / "batch.jsonl"
-    lines = [grasp_json(p, n, mu, args.edges) for p, n in grasps]
+    lines = [grasp_json(p, n, mu, args.edges, args.torsion) for p, n in grasps]
     batch.write_text("\n".join(lines) + "\n")
     one = work / "one.jsonl"
     one.write_text(lines[0] + "\n")
