@@ -72,7 +72,8 @@ impl Options {
     pub fn core<const W: usize>(&self, g: &Wrenches<f64, W>) -> fixel_core::Options {
         fixel_core::Options {
             epsilon: self.epsilon && few_subsets(g),
-            epsilon_budget: self.epsilon_budget,
+            // at most ENUMERATE_UP_TO subsets: the facet budget is for hulls
+            epsilon_budget: u64::MAX,
         }
     }
 }
@@ -236,7 +237,8 @@ pub fn epsilon<const W: usize>(
         });
     }
     if few_subsets(g) {
-        return fixel_core::quality::epsilon_of_closed(g, budget);
+        // at most ENUMERATE_UP_TO subsets: `budget` counts hull facets
+        return fixel_core::quality::epsilon_of_closed(g, u64::MAX);
     }
     let cap = usize::try_from(budget).unwrap_or(usize::MAX);
     crate::rigid::hull::epsilon(g.columns(), g.dim(), cap).map_err(|e| match e {

@@ -141,7 +141,7 @@ fn compute<const W: usize, R>(
             // fixel-core's for few subsets; else the closure LP first (tens
             // of microseconds: an open grasp's epsilon is 0 without a hull)
             let e = if analysis::few_subsets(g) {
-                fixel_core::epsilon(g, args.epsilon_budget)
+                fixel_core::epsilon(g, u64::MAX)
             } else {
                 fixel_core::closure(g)
                     .and_then(|c| analysis::epsilon(g, c.is_form_closed(), args.epsilon_budget))
