@@ -490,3 +490,18 @@ fn outward_normals_give_the_inward_grasps_report() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `hull` itself, not only `epsilon`, refuses NaN and infinite points
+/// (with one, every side test is false and the point would pass for inside).
+#[test]
+fn hull_refuses_non_finite_points() {
+    let mut pts: Vec<[f64; 6]> = (0..10)
+        .map(|i| std::array::from_fn(|k| ((i * 5 + k * 3) % 7) as f64 - 3.0))
+        .collect();
+    assert!(hull::hull(&pts, 6, 1 << 20).is_ok());
+    pts[4][2] = f64::NAN;
+    assert_eq!(
+        hull::hull(&pts, 6, 1 << 20).unwrap_err(),
+        hull::HullError::NonFinite { index: 4 }
+    );
+}

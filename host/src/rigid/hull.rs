@@ -115,14 +115,26 @@ fn sub(a: &[f64; MAX_DIM], b: &[f64; MAX_DIM]) -> [f64; MAX_DIM] {
     std::array::from_fn(|i| a[i] - b[i])
 }
 
+/// [`HullError::NonFinite`] naming the first point with a NaN or infinite
+/// entry (every comparison with one is false: it would pass for inside).
+fn check_finite(pts: &[[f64; MAX_DIM]]) -> Result<(), HullError> {
+    match pts.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
+        Some(index) => Err(HullError::NonFinite { index }),
+        None => Ok(()),
+    }
+}
+
 /// Builds the hull of `pts` (dimension `dim`, 2..=6) with at most
 /// `max_facets` facets at any time (each takes about 200 bytes), or `None`
-/// when they span less than `dim` dimensions (their hull has no interior).
+/// when they span less than `dim` dimensions (their hull has no interior),
+/// when `dim` is outside 2..=6, or when there are more than 2^32 − 1
+/// points (indices are u32; the host stops at 4096 wrenches).
 pub fn hull(
     pts: &[[f64; MAX_DIM]],
     dim: usize,
     max_facets: usize,
 ) -> Result<Option<Hull>, HullError> {
+    check_finite(pts)?;
     let scale = pts
         .iter()
         .flat_map(|p| p.iter().take(dim))
@@ -150,7 +162,7 @@ pub fn hull(
 
 /// The facets of the hull of `pts` in `D` dimensions, grown from the
 /// simplex `simplex` (the dimension is a constant, so that the short loops
-/// over coordinates unroll: 2× faster in 6-D than a variable `d`).
+/// over coordinates unroll: 1.3× faster in 6-D than a variable `d`).
 fn build<const D: usize>(
     pts: &[[f64; MAX_DIM]],
     simplex: &[u32],
@@ -570,9 +582,7 @@ pub fn epsilon(
         value: 0.0,
         direction: [0.0; MAX_DIM],
     };
-    if let Some(index) = pts.iter().position(|p| !p.iter().all(|x| x.is_finite())) {
-        return Err(HullError::NonFinite { index });
-    }
+    check_finite(pts)?;
     if dim == 1 {
         let (lo, hi) = pts
             .iter()
