@@ -53,6 +53,34 @@ pub enum ContactModel<T> {
         /// Torsional friction coefficient (a length), finite and ≥ 0.
         torsion: T,
     },
+    /// Dex-Net's soft finger (3-D only): the Coulomb pyramid plus two pure
+    /// moments `[0; ±π r² μ n / L]` per contact, the torsion of a contact
+    /// patch of radius `radius`. Unlike [`ContactModel::SoftFinger`] the
+    /// moment does not grow with the normal force (Dex-Net's
+    /// `PointGraspMetrics3D.grasp_matrix`).
+    SoftPatch {
+        /// Friction coefficient, finite and ≥ 0.
+        mu: T,
+        /// Number of cone edges (3..=16).
+        edges: u8,
+        /// Contact patch radius (a length), finite and ≥ 0.
+        radius: T,
+    },
+}
+
+/// Where the first edge of each linearized 3-D friction cone points (the
+/// cone's phase). Verdicts and margins of a fine cone hardly depend on it,
+/// but epsilon does, so another tool's numbers are reproduced only with its phase.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub enum ConePhase<T> {
+    /// fixel's basis: the first edge leans along the unit tangent
+    /// perpendicular to the coordinate axis on which `n` is smallest.
+    #[default]
+    Basis,
+    /// The first edge leans along the projection of this direction on the
+    /// tangent plane (Dex-Net: the object's x axis, `[1, 0, 0]`). Where the
+    /// direction is within about 1e-14 rad of the normal, fixel's basis.
+    Axis([T; 3]),
 }
 
 impl<T: Real> ContactModel<T> {
@@ -72,6 +100,15 @@ impl<T: Real> ContactModel<T> {
             ContactModel::SoftFinger { mu, edges, .. } => {
                 if mu == T::zero() {
                     3
+                } else {
+                    usize::from(edges) + 2
+                }
+            }
+            ContactModel::SoftPatch { mu, edges, radius } => {
+                if mu == T::zero() {
+                    1
+                } else if radius == T::zero() {
+                    usize::from(edges)
                 } else {
                     usize::from(edges) + 2
                 }
@@ -106,7 +143,62 @@ impl<T: Real> ContactModel<T> {
                 }
                 Ok(())
             }
+            ContactModel::SoftPatch { mu, edges, radius } => {
+                if !ok_mu(mu) {
+                    return Err(crate::Error::Parameter("mu must be finite and >= 0"));
+                }
+                if !(radius.finite() && radius >= T::zero()) {
+                    return Err(crate::Error::Parameter("radius must be finite and >= 0"));
+                }
+                if !(3..=MAX_EDGES).contains(&edges) {
+                    return Err(crate::Error::Parameter("edges must lie in 3..=16"));
+                }
+                Ok(())
+            }
         }
+    }
+
+    /// `true` for the models that exist only for 3-D contacts.
+    pub fn is_spatial_only(&self) -> bool {
+        matches!(
+            self,
+            ContactModel::SoftFinger { .. } | ContactModel::SoftPatch { .. }
+        )
+    }
+}
+
+impl<T: Real> ConePhase<T> {
+    /// Checks that an axis is finite and not zero.
+    pub fn validate(&self) -> Result<(), crate::Error> {
+        match self {
+            ConePhase::Basis => Ok(()),
+            ConePhase::Axis(a) => {
+                let len2 = a.iter().fold(T::zero(), |s, x| s + *x * *x);
+                if a.iter().all(|x| x.finite()) && len2 > T::zero() && len2.finite() {
+                    Ok(())
+                } else {
+                    Err(crate::Error::Parameter(
+                        "cone axis must be finite and non-zero",
+                    ))
+                }
+            }
+        }
+    }
+
+    /// The tangent basis (t1, t2) at unit normal `n`, t1 × t2 = n, with t1
+    /// where this phase puts the first edge.
+    pub(crate) fn basis(&self, n: [T; 3]) -> ([T; 3], [T; 3]) {
+        if let ConePhase::Axis(a) = *self {
+            let an = a[0] * n[0] + a[1] * n[1] + a[2] * n[2];
+            let t = [a[0] - an * n[0], a[1] - an * n[1], a[2] - an * n[2]];
+            let len = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+            let size = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            if len > T::c(64.0) * T::eps() * size {
+                let t1 = [t[0] / len, t[1] / len, t[2] / len];
+                return (t1, cross(n, t1));
+            }
+        }
+        tangent_basis(n)
     }
 }
 

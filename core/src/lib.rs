@@ -62,7 +62,7 @@ pub mod wire;
 pub mod wrench;
 
 pub use closure::{Closure, Verdict, closure};
-pub use contact::{Contact2, Contact3, ContactModel};
+pub use contact::{ConePhase, Contact2, Contact3, ContactModel};
 pub use error::Error;
 pub use inner::{SimplexGrasp, simplex_grasp};
 pub use quality::{DEFAULT_EPSILON_BUDGET, Epsilon, Singular, epsilon, singular_values};

@@ -11,7 +11,7 @@
 //! on `c` or `L`; the epsilon metric, the volume measure and singular values do,
 //! so reports state both. Raw wrenches of any dimension 1..=6 are taken as given.
 
-use crate::contact::{Contact2, Contact3, ContactModel, cross, tangent_angle, tangent_basis};
+use crate::contact::{ConePhase, Contact2, Contact3, ContactModel, cross, tangent_angle};
 use crate::{Error, Real};
 
 /// Largest wrench-space dimension.
@@ -168,7 +168,7 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
     ) -> Result<Self, Error> {
         model.validate(false)?;
         frame.validate()?;
-        if let ContactModel::SoftFinger { .. } = model {
+        if model.is_spatial_only() {
             return Err(Error::SoftFingerInPlane);
         }
         if contacts.is_empty() {
@@ -211,14 +211,27 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         Ok(set)
     }
 
-    /// Wrenches of spatial contacts under a contact model, in the given frame.
+    /// Wrenches of spatial contacts under a contact model, in the given
+    /// frame, with fixel's cone phase ([`ConePhase::Basis`]).
     pub fn from_spatial(
         contacts: &[Contact3<T>],
         model: ContactModel<T>,
         frame: Frame<T>,
     ) -> Result<Self, Error> {
+        Self::from_spatial_phased(contacts, model, frame, ConePhase::Basis)
+    }
+
+    /// [`Wrenches::from_spatial`] with the friction cones' first edges
+    /// placed by `phase` (e.g. Dex-Net's, along the object's x axis).
+    pub fn from_spatial_phased(
+        contacts: &[Contact3<T>],
+        model: ContactModel<T>,
+        frame: Frame<T>,
+        phase: ConePhase<T>,
+    ) -> Result<Self, Error> {
         model.validate(true)?;
         frame.validate()?;
+        phase.validate()?;
         if contacts.is_empty() {
             return Err(Error::Empty);
         }
@@ -241,8 +254,17 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
             let n = [n[0], n[1], n.get(2).copied().unwrap_or(T::zero())];
             let r = [c.p[0] - c0[0], c.p[1] - c0[1], c.p[2] - c0[2]];
             set.reach = r.iter().fold(set.reach, |m, x| m.max(x.abs()));
+            let patch = match model {
+                ContactModel::SoftPatch { mu, radius, .. } if radius > T::zero() => {
+                    Some(T::c(core::f64::consts::PI) * radius * radius * mu)
+                }
+                _ => None,
+            };
             if let ContactModel::SoftFinger { torsion, .. } = model {
                 set.reach = set.reach.max(torsion.abs());
+            }
+            if let Some(g) = patch {
+                set.reach = set.reach.max(g);
             }
             let mut push = |f: [T; 3], extra: [T; 3]| {
                 let m = cross(r, f);
@@ -261,9 +283,10 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
                 ContactModel::Frictionless => (T::zero(), 0, None),
                 ContactModel::Coulomb { mu, edges } => (mu, edges, None),
                 ContactModel::SoftFinger { mu, edges, torsion } => (mu, edges, Some(torsion)),
+                ContactModel::SoftPatch { mu, edges, .. } => (mu, edges, None),
             };
             if mu > T::zero() {
-                let (t1, t2) = tangent_basis(n);
+                let (t1, t2) = phase.basis(n);
                 for j in 0..edges {
                     let (ca, sa) = tangent_angle::<T>(edges, j);
                     let f = [
@@ -279,6 +302,22 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
             if let Some(g) = torsion {
                 push(n, [g * n[0], g * n[1], g * n[2]])?;
                 push(n, [-g * n[0], -g * n[1], -g * n[2]])?;
+            }
+            if let (Some(g), true) = (patch, mu > T::zero()) {
+                // pure moments: no force, so no lever-arm term
+                let m = [g * n[0], g * n[1], g * n[2]];
+                let col = |s: T| {
+                    [
+                        T::zero(),
+                        T::zero(),
+                        T::zero(),
+                        s * m[0] / l,
+                        s * m[1] / l,
+                        s * m[2] / l,
+                    ]
+                };
+                set.push_col(col(T::one()), i)?;
+                set.push_col(col(-T::one()), i)?;
             }
         }
         Ok(set)

@@ -152,7 +152,7 @@ impl LineGrasp {
             .reference
             .as_ref()
             .map(|(c, k)| c.get(..*k).unwrap_or(&[]));
-        frame_of(self.torque_scale, reference)
+        frame_of(self.torque_scale, None, reference)
     }
 
     /// Reads one line on the fast path into `self`; `false` sends the line
@@ -817,8 +817,10 @@ impl<'a> Cursor<'a> {
         }
     }
 
-    /// `"frictionless"`, `{"coulomb": {"mu": .., "edges": ..}}` or
-    /// `{"soft_finger": {"mu": .., "edges": .., "torsion": ..}}`.
+    /// `"frictionless"`, `{"coulomb": {"mu": .., "edges": ..}}`,
+    /// `{"soft_finger": {"mu": .., "edges": .., "torsion": ..}}` or
+    /// `{"soft_patch": {"mu": .., "edges": .., "radius": ..}}`, each with an
+    /// optional `"axis": [x, y, z]`.
     fn model(&mut self) -> Option<ModelIn> {
         self.skip_ws();
         if self.s.first() == Some(&b'"') {
@@ -827,21 +829,28 @@ impl<'a> Cursor<'a> {
         if !self.eat(b'{') {
             return None;
         }
-        let soft = match self.key()? {
-            b"coulomb" => false,
-            b"soft_finger" => true,
+        // the extra parameter's key: none (coulomb), torsion or radius
+        let extra: Option<&[u8]> = match self.key()? {
+            b"coulomb" => None,
+            b"soft_finger" => Some(b"torsion"),
+            b"soft_patch" => Some(b"radius"),
             _ => return None,
         };
         if !self.eat(b'{') {
             return None;
         }
-        let (mut mu, mut edges, mut torsion) = (None, None, None);
+        let (mut mu, mut edges, mut value, mut axis) = (None, None, None, None);
         if !self.eat(b'}') {
             loop {
                 match self.key()? {
                     b"mu" if mu.is_none() => mu = Some(self.number()?),
                     b"edges" if edges.is_none() => edges = Some(self.small_uint()?),
-                    b"torsion" if soft && torsion.is_none() => torsion = Some(self.number()?),
+                    b"axis" if axis.is_none() => {
+                        let mut v = [0.0; 3];
+                        (self.numbers(&mut v)? == 3).then_some(())?;
+                        axis = Some(v);
+                    }
+                    k if Some(k) == extra && value.is_none() => value = Some(self.number()?),
                     _ => return None,
                 }
                 if !self.more(b'}')? {
@@ -852,14 +861,20 @@ impl<'a> Cursor<'a> {
         self.eat(b'}').then_some(())?;
         let mu = mu?;
         let edges = edges.unwrap_or_else(default_edges);
-        Some(if soft {
-            ModelIn::SoftFinger {
+        Some(match extra {
+            None => ModelIn::Coulomb { mu, edges, axis },
+            Some(b"torsion") => ModelIn::SoftFinger {
                 mu,
                 edges,
-                torsion: torsion?,
-            }
-        } else {
-            ModelIn::Coulomb { mu, edges }
+                torsion: value?,
+                axis,
+            },
+            Some(_) => ModelIn::SoftPatch {
+                mu,
+                edges,
+                radius: value?,
+                axis,
+            },
         })
     }
 }
@@ -1353,6 +1368,7 @@ mod tests {
             wrenches,
             model: g.model,
             torque_scale: g.torque_scale,
+            torque_scaling: None,
             reference_point: g.reference.map(|(c, k)| c[..k].to_vec()),
         }
     }
@@ -1445,7 +1461,7 @@ mod tests {
                 }
             }
             if self.rng.random_bool(0.5) {
-                let model = match self.rng.random_range(0..3) {
+                let model = match self.rng.random_range(0..4) {
                     0 => "\"frictionless\"".to_string(),
                     kind => {
                         let mu = self.number();
@@ -1454,10 +1470,15 @@ mod tests {
                             let edges = self.rng.random_range(0..=255u8).to_string();
                             ms.push(self.member("edges", &edges));
                         }
-                        let name = if kind == 1 { "coulomb" } else { "soft_finger" };
-                        if kind == 2 {
-                            let torsion = self.number();
-                            ms.push(self.member("torsion", &torsion));
+                        let name = ["coulomb", "soft_finger", "soft_patch"][kind - 1];
+                        if kind >= 2 {
+                            let value = self.number();
+                            let key = if kind == 2 { "torsion" } else { "radius" };
+                            ms.push(self.member(key, &value));
+                        }
+                        if self.rng.random_bool(0.3) {
+                            let axis = self.array(3);
+                            ms.push(self.member("axis", &axis));
                         }
                         let inner = self.object(ms);
                         let outer = vec![self.member(name, &inner)];

@@ -427,7 +427,11 @@ mod tests {
             .collect();
         let g = GraspIn {
             contacts: Some(contacts),
-            model: crate::rigid::grasp::ModelIn::Coulomb { mu: 0.5, edges: 8 },
+            model: crate::rigid::grasp::ModelIn::Coulomb {
+                mu: 0.5,
+                edges: 8,
+                axis: None,
+            },
             ..Default::default()
         };
         assert_eq!(g.wrench_count(), 1024);

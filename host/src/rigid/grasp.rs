@@ -2,7 +2,7 @@
 //! contacts (with a contact model and frame) or raw wrenches, and its
 //! conversion into fixel-core's wrench matrix with field-named errors.
 
-use fixel_core::{Contact2, Contact3, ContactModel, Error, Frame, Origin, Wrenches};
+use fixel_core::{ConePhase, Contact2, Contact3, ContactModel, Error, Frame, Origin, Wrenches};
 use serde::{Deserialize, Serialize};
 
 /// Wrench capacity of the host tools (see [`fixel_core::DEFAULT_CAPACITY`]).
@@ -50,8 +50,12 @@ pub struct ContactIn {
 }
 
 /// The contact model as written in input files:
-/// `"frictionless"`, `{"coulomb": {"mu": 0.5, "edges": 8}}` or
-/// `{"soft_finger": {"mu": 0.5, "edges": 8, "torsion": 0.01}}`.
+/// `"frictionless"`, `{"coulomb": {"mu": 0.5, "edges": 8}}`,
+/// `{"soft_finger": {"mu": 0.5, "edges": 8, "torsion": 0.01}}` or Dex-Net's
+/// `{"soft_patch": {"mu": 0.5, "edges": 8, "radius": 0.005}}`. The 3-D
+/// models take an optional `"axis": [x, y, z]`: the first cone edge leans
+/// along its projection on each tangent plane (Dex-Net's phase is
+/// `[1, 0, 0]`); without it, fixel's basis ([`ConePhase::Basis`]).
 #[derive(Clone, Copy, Debug, Deserialize, Serialize, PartialEq, Default)]
 #[serde(rename_all = "snake_case", deny_unknown_fields)]
 pub enum ModelIn {
@@ -65,8 +69,11 @@ pub enum ModelIn {
         /// Cone edges in 3-D (3..=16, default 8).
         #[serde(default = "default_edges")]
         edges: u8,
+        /// Direction of the first cone edge's lean (3-D).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        axis: Option<[f64; 3]>,
     },
-    /// Soft fingers (3-D only).
+    /// Soft fingers (3-D only): torsion up to `torsion` × the normal force.
     SoftFinger {
         /// Friction coefficient.
         mu: f64,
@@ -75,7 +82,36 @@ pub enum ModelIn {
         edges: u8,
         /// Torsional friction coefficient (a length).
         torsion: f64,
+        /// Direction of the first cone edge's lean.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        axis: Option<[f64; 3]>,
     },
+    /// Dex-Net's soft fingers (3-D only): the cone plus the pure moments
+    /// ±π r² μ n ([`ContactModel::SoftPatch`]).
+    SoftPatch {
+        /// Friction coefficient.
+        mu: f64,
+        /// Cone edges (3..=16, default 8).
+        #[serde(default = "default_edges")]
+        edges: u8,
+        /// Contact patch radius r (a length; Dex-Net's default is 0.005 m).
+        radius: f64,
+        /// Direction of the first cone edge's lean.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        axis: Option<[f64; 3]>,
+    },
+}
+
+impl ModelIn {
+    /// Where the model puts the first edge of each cone.
+    pub fn phase(&self) -> ConePhase<f64> {
+        match *self {
+            ModelIn::Coulomb { axis, .. }
+            | ModelIn::SoftFinger { axis, .. }
+            | ModelIn::SoftPatch { axis, .. } => axis.map_or(ConePhase::Basis, ConePhase::Axis),
+            ModelIn::Frictionless => ConePhase::Basis,
+        }
+    }
 }
 
 /// Anything the analysis can take its wrenches from: a parsed file
@@ -162,21 +198,25 @@ impl From<ModelIn> for ContactModel<f64> {
     fn from(m: ModelIn) -> Self {
         match m {
             ModelIn::Frictionless => ContactModel::Frictionless,
-            ModelIn::Coulomb { mu, edges } => ContactModel::Coulomb { mu, edges },
-            ModelIn::SoftFinger { mu, edges, torsion } => {
-                ContactModel::SoftFinger { mu, edges, torsion }
-            }
+            ModelIn::Coulomb { mu, edges, .. } => ContactModel::Coulomb { mu, edges },
+            ModelIn::SoftFinger {
+                mu, edges, torsion, ..
+            } => ContactModel::SoftFinger { mu, edges, torsion },
+            ModelIn::SoftPatch {
+                mu, edges, radius, ..
+            } => ContactModel::SoftPatch { mu, edges, radius },
         }
     }
 }
 
 /// The top-level keys of a `fixel closure` input (`description` is free
 /// text for the reader; any other key is an error).
-pub const GRASP_KEYS: [&str; 6] = [
+pub const GRASP_KEYS: [&str; 7] = [
     "contacts",
     "wrenches",
     "model",
     "torque_scale",
+    "torque_scaling",
     "reference_point",
     "description",
 ];
@@ -194,9 +234,13 @@ pub struct GraspIn {
     /// Contact model (default frictionless).
     #[serde(default)]
     pub model: ModelIn,
-    /// Torque length scale L (default 1).
+    /// Torque length scale L (default 1): moments are divided by it.
     #[serde(default)]
     pub torque_scale: Option<f64>,
+    /// Dex-Net's `torque_scaling` s: moments are multiplied by it, the
+    /// same as `torque_scale` L = 1/s. Give one of the two.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_scaling: Option<f64>,
     /// Torque reference point (default the origin).
     #[serde(default)]
     pub reference_point: Option<Vec<f64>>,
@@ -216,7 +260,11 @@ impl GraspIn {
 
     /// The frame of the contacts, validated.
     pub fn frame(&self) -> Result<Frame<f64>, GraspError> {
-        frame_of(self.torque_scale, self.reference_point.as_deref())
+        frame_of(
+            self.torque_scale,
+            self.torque_scaling,
+            self.reference_point.as_deref(),
+        )
     }
 
     /// How many wrenches the grasp generates (for choosing a capacity).
@@ -332,13 +380,32 @@ pub fn wrench_count(model: ModelIn, spatial: bool, contacts: usize) -> usize {
     contacts.saturating_mul(model.wrenches_per_contact(spatial))
 }
 
-/// The torque frame from the optional `torque_scale` and `reference_point`
-/// inputs, validated with field-named errors.
+/// The torque frame from the optional `torque_scale` (L, moments divided
+/// by it), `torque_scaling` (Dex-Net's s, moments multiplied by it: L =
+/// 1/s) and `reference_point` inputs, validated with field-named errors.
 pub fn frame_of(
     torque_scale: Option<f64>,
+    torque_scaling: Option<f64>,
     reference_point: Option<&[f64]>,
 ) -> Result<Frame<f64>, GraspError> {
     let mut frame = Frame::default();
+    let torque_scale = match (torque_scale, torque_scaling) {
+        (Some(_), Some(_)) => {
+            return Err(invalid(
+                "fields `torque_scale` and `torque_scaling`: give one (torque_scale = 1 / torque_scaling)",
+            ));
+        }
+        (None, Some(s)) => {
+            let l = 1.0 / s;
+            if !(s.is_finite() && s > 0.0 && l.is_finite()) {
+                return Err(invalid(format!(
+                    "field `torque_scaling`: must be a finite number > 0 whose inverse is finite, got {s}"
+                )));
+            }
+            Some(l)
+        }
+        (l, None) => l,
+    };
     if let Some(l) = torque_scale {
         if !(l.is_finite() && l > 0.0) {
             return Err(invalid(format!(
@@ -429,7 +496,7 @@ impl Contact for Contact3<f64> {
         model: ModelIn,
         frame: Frame<f64>,
     ) -> Result<Wrenches<f64, W>, Error> {
-        Wrenches::from_spatial(cs, model.into(), frame)
+        Wrenches::from_spatial_phased(cs, model.into(), frame, model.phase())
     }
 }
 

@@ -163,15 +163,27 @@ fn plan_from_grasp(
     }
     let model = match grasp.model {
         ModelIn::Frictionless => Model::Frictionless,
-        ModelIn::Coulomb { mu, edges } => Model::Coulomb {
+        // The controller rebuilds the cones in fixel's phase: a plan in
+        // another phase, or with Dex-Net's soft patch, cannot go on the wire.
+        ModelIn::Coulomb {
+            mu,
+            edges,
+            axis: None,
+        } => Model::Coulomb {
             mu: f32_of(mu),
             edges,
         },
-        ModelIn::SoftFinger { mu, edges, torsion } => Model::SoftFinger {
+        ModelIn::SoftFinger {
+            mu,
+            edges,
+            torsion,
+            axis: None,
+        } => Model::SoftFinger {
             mu: f32_of(mu),
             edges,
             torsion: f32_of(torsion),
         },
+        _ => return Err(ErrorCode::Unsupported),
     };
     let plan = Plan {
         part_id,
@@ -216,14 +228,17 @@ fn grasp_of(set: &ContactSet) -> GraspIn {
             Model::Coulomb { mu, edges } => ModelIn::Coulomb {
                 mu: f64::from(mu),
                 edges,
+                axis: None,
             },
             Model::SoftFinger { mu, edges, torsion } => ModelIn::SoftFinger {
                 mu: f64::from(mu),
                 edges,
                 torsion: f64::from(torsion),
+                axis: None,
             },
         },
         torque_scale: Some(f64::from(set.torque_scale)),
+        torque_scaling: None,
         reference_point: None,
     }
 }

@@ -378,11 +378,13 @@ mod tests {
                             2 => ModelIn::Coulomb {
                                 mu: rng.random_range(0.1..0.8),
                                 edges: rng.random_range(3..=4),
+                                axis: None,
                             },
                             3 => ModelIn::SoftFinger {
                                 mu: 0.3,
                                 edges: 4,
                                 torsion: 0.01,
+                                axis: None,
                             },
                             _ => ModelIn::Frictionless,
                         };
