@@ -101,21 +101,23 @@ pub(crate) fn projected<T: Real, const W: usize>(
 
 /// The margin LP in standard form: columns μ_1..μ_m (λ = μ + t·1) and t.
 struct MarginLp<'a, T> {
+    /// The projected wrenches, rows already scaled by `row_scale`.
     gr: &'a [[T; MAX_DIM]],
     r: usize,
     row_scale: [T; MAX_DIM],
+    /// Σ_i gr_i before the scaling, then times `row_scale`: the t column.
     sum: [T; MAX_DIM],
 }
 
 impl<'a, T: Real> MarginLp<'a, T> {
-    /// The LP of the projected wrenches `gr` (rank r), each row scaled by
-    /// the inverse of its largest entry.
-    fn new(gr: &'a [[T; MAX_DIM]], r: usize) -> Self {
+    /// The LP of the projected wrenches `gr` (rank r), each row scaled (in
+    /// place) by the inverse of its largest entry.
+    fn new(gr: &'a mut [[T; MAX_DIM]], r: usize) -> Self {
         let mut row_scale = [T::one(); MAX_DIM];
         let mut sum = [T::zero(); MAX_DIM];
         for (k, rs) in row_scale.iter_mut().enumerate().take(r) {
             let mut mx = T::zero();
-            for c in gr {
+            for c in gr.iter() {
                 let v = c.get(k).copied().unwrap_or(T::zero());
                 mx = mx.max(v.abs());
                 if let Some(sk) = sum.get_mut(k) {
@@ -125,6 +127,14 @@ impl<'a, T: Real> MarginLp<'a, T> {
             if mx > T::zero() {
                 *rs = T::one() / mx;
             }
+        }
+        for c in gr.iter_mut() {
+            for (x, s) in c.iter_mut().zip(row_scale.iter()).take(r) {
+                *x *= *s;
+            }
+        }
+        for (x, s) in sum.iter_mut().zip(row_scale.iter()).take(r) {
+            *x *= *s;
         }
         MarginLp {
             gr,
@@ -153,6 +163,16 @@ fn margin_forces<T: Real, const W: usize>(basis: &Basis<T>, m: usize) -> (T, [T;
     (t, forces)
 }
 
+impl<T: Real> MarginLp<'_, T> {
+    /// Column j's first r entries and its last (normalization-row) entry.
+    fn source(&self, j: usize) -> (&[T; MAX_DIM], T) {
+        match self.gr.get(j) {
+            Some(c) => (c, T::one()),
+            None => (&self.sum, T::c(self.gr.len() as f64)),
+        }
+    }
+}
+
 impl<T: Real> Columns<T> for MarginLp<'_, T> {
     fn rows(&self) -> usize {
         self.r + 1
@@ -161,20 +181,22 @@ impl<T: Real> Columns<T> for MarginLp<'_, T> {
         self.gr.len() + 1
     }
     fn column(&self, j: usize, out: &mut [T; MAX_ROWS]) {
-        let m = self.gr.len();
-        let (src, last) = match self.gr.get(j) {
-            Some(c) => (c, T::one()),
-            None => (&self.sum, T::c(m as f64)),
-        };
-        for k in 0..self.r {
-            if let (Some(o), Some(x), Some(s)) = (out.get_mut(k), src.get(k), self.row_scale.get(k))
-            {
-                *o = *x * *s;
-            }
+        let (src, last) = self.source(j);
+        for (o, x) in out.iter_mut().zip(src.iter()).take(self.r) {
+            *o = *x;
         }
         if let Some(o) = out.get_mut(self.r) {
             *o = last;
         }
+    }
+    fn dot(&self, j: usize, y: &[T; MAX_ROWS]) -> T {
+        let (src, last) = self.source(j);
+        let head = y
+            .iter()
+            .zip(src.iter())
+            .take(self.r)
+            .fold(T::zero(), |s, (a, b)| s + *a * *b);
+        head + y.get(self.r).copied().unwrap_or(T::zero()) * last
     }
     fn cost(&self, j: usize) -> T {
         if j == self.gr.len() {
@@ -258,8 +280,8 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
     // they agree to rounding, but the LP's optimal λ and its dual need not be
     // unique, and this basis keeps them the ones [`projected`] has always given.
     let basis = s.span();
-    let gr_all = projected(g, &basis);
-    let gr = gr_all.get(..m).ok_or(Error::Numerical)?;
+    let mut gr_all = projected(g, &basis);
+    let gr = gr_all.get_mut(..m).ok_or(Error::Numerical)?;
     let lp = MarginLp::new(gr, r);
     let row_scale = lp.row_scale;
     let mut b = [T::zero(); MAX_ROWS];

@@ -22,7 +22,7 @@ use crate::{Error, Real};
 pub const MAX_ROWS: usize = MAX_SQ;
 
 /// The constraint matrix, column by column.
-pub trait Columns<T> {
+pub trait Columns<T: Real> {
     /// Number of rows (≤ [`MAX_ROWS`]).
     fn rows(&self) -> usize;
     /// Number of columns (variables).
@@ -31,6 +31,18 @@ pub trait Columns<T> {
     fn column(&self, j: usize, out: &mut [T; MAX_ROWS]);
     /// Objective coefficient of column `j`.
     fn cost(&self, j: usize) -> T;
+    /// yᵀ a_j over the first `rows` entries, for pricing. The default builds
+    /// the column; a matrix held column-major can skip that copy (pricing
+    /// reads every column on every iteration), but must add the terms in
+    /// row order so that the result does not change.
+    fn dot(&self, j: usize, y: &[T; MAX_ROWS]) -> T {
+        let mut col = [T::zero(); MAX_ROWS];
+        self.column(j, &mut col);
+        y.iter()
+            .zip(col.iter())
+            .take(self.rows())
+            .fold(T::zero(), |s, (a, b)| s + *a * *b)
+    }
 }
 
 /// A basic solution: which columns are basic, at which values.
@@ -80,7 +92,7 @@ pub enum Outcome<T> {
 
 const ARTIFICIAL: usize = usize::MAX;
 
-struct Simplex<'a, T, C: Columns<T>> {
+struct Simplex<'a, T: Real, C: Columns<T>> {
     a: &'a C,
     rows: usize,
     /// basis inverse, row-major
@@ -259,16 +271,13 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
         let mut entering = None;
         let mut best = -self.tol;
         for j in 0..self.a.cols() {
-            if self.in_basis(j) || j == just_left {
+            if j == just_left {
                 continue;
             }
-            let col = self.column(j);
-            let d = self.phase_cost(j, phase1)
-                - y.iter()
-                    .zip(col.iter())
-                    .take(self.rows)
-                    .fold(T::zero(), |s, (a, b)| s + *a * *b);
-            if d < best {
+            let d = self.phase_cost(j, phase1) - self.a.dot(j, y);
+            // a basic column's reduced cost is 0 up to rounding: the scan
+            // of the basis runs only for the rare column that beats `best`
+            if d < best && !self.in_basis(j) {
                 entering = Some(j);
                 if bland {
                     break;
@@ -514,5 +523,12 @@ impl<T: Real, C: Columns<T>> Columns<T> for Signed<'_, T, C> {
     }
     fn cost(&self, j: usize) -> T {
         self.inner.cost(j)
+    }
+    fn dot(&self, j: usize, y: &[T; MAX_ROWS]) -> T {
+        // (y ⊙ sign)ᵀ a_j: each term is the same product, negated exactly
+        let ys: [T; MAX_ROWS] = core::array::from_fn(|i| {
+            y.get(i).copied().unwrap_or(T::zero()) * self.sign.get(i).copied().unwrap_or(T::one())
+        });
+        self.inner.dot(j, &ys)
     }
 }
