@@ -119,7 +119,7 @@ impl<'a, T: Real> MarginLp<'a, T> {
             let mut mx = T::zero();
             for c in gr.iter() {
                 let v = c.get(k).copied().unwrap_or(T::zero());
-                mx = mx.max(v.abs());
+                mx = mx.max_num(v.abs());
                 if let Some(sk) = sum.get_mut(k) {
                     *sk += v;
                 }
@@ -149,7 +149,7 @@ impl<'a, T: Real> MarginLp<'a, T> {
 /// basis over m wrenches, normalized to Σλ = 1 (t is clamped at 0 for an
 /// optimum within tolerance below it, and so are basic values).
 fn margin_forces<T: Real, const W: usize>(basis: &Basis<T>, m: usize) -> (T, [T; W]) {
-    let t = basis.value(m).max(T::zero());
+    let t = basis.value(m).max_num(T::zero());
     let mut forces = [T::zero(); W];
     for (i, f) in forces.iter_mut().enumerate().take(m) {
         *f = basis.value(i) + t;
@@ -268,7 +268,7 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
         return Ok(out);
     }
     let scale = s.scale();
-    let tol_res = Tol::lp::<T>() * T::c(10.0 * (m as f64 + 1.0)) * scale.max(T::one());
+    let tol_res = Tol::lp::<T>() * T::c(10.0 * (m as f64 + 1.0)) * scale.max_num(T::one());
     if let Some((sg, facets)) = simplex {
         // A nearly singular G̃ (near-duplicate wrenches) can give a certificate
         // that fails its check: then the LP below decides instead.
@@ -344,7 +344,7 @@ fn simplex_closure<T: Real, const W: usize>(
             // λ clamped at 0, then renormalized so that Σλ = 1 still holds.
             let mut forces = lam;
             for f in forces.iter_mut().take(m) {
-                *f = f.max(T::zero());
+                *f = f.max_num(T::zero());
             }
             let total = forces.iter().take(m).fold(T::zero(), |a, f| a + *f);
             if total > T::zero() {
@@ -352,7 +352,7 @@ fn simplex_closure<T: Real, const W: usize>(
                     *f /= total;
                 }
             }
-            out.margin = Some(sg.min.max(T::zero()));
+            out.margin = Some(sg.min.max_num(T::zero()));
             out.forces = Some(forces);
         }
         let d = s.lift(&facets.escape(sg, s));

@@ -136,7 +136,7 @@ impl<T: Real, const W: usize> Qr<T, W> {
             sq: sq.get_mut(..m).unwrap_or(&mut []),
             scale: T::zero(),
             tol_factor: Tol::rank::<T>() * T::c(n.max(m) as f64),
-            recompute_below: T::eps().sqrt(),
+            recompute_below: Tol::sqrt_eps::<T>(),
         };
         for (k, (vk, vtvk)) in qr.v.iter_mut().zip(qr.vtv.iter_mut()).enumerate().take(n) {
             // One monomorphized step per k: its row loops start at the

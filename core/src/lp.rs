@@ -303,7 +303,7 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
             let ai = alpha.get(i).copied().unwrap_or(T::zero());
             if ai > self.tol {
                 let r = (xb_of(i) + relax) / ai;
-                bound = Some(bound.map_or(r, |b| b.min(r)));
+                bound = Some(bound.map_or(r, |b| b.min_num(r)));
             }
         }
         let mut leave: Option<(usize, T)> = None;
@@ -345,7 +345,7 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
                 .b
                 .iter()
                 .take(self.rows)
-                .fold(T::zero(), |m, x| m.max(x.abs()));
+                .fold(T::zero(), |m, x| m.max_num(x.abs()));
         loop {
             if self.iters >= self.max_iters {
                 return Err(Error::IterationLimit);
@@ -367,7 +367,13 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
             let Some((p, ap)) = leave else {
                 return Ok(false);
             };
-            let ratio = self.xb.get(p).copied().unwrap_or(T::zero()).max(T::zero()) / ap;
+            let ratio = self
+                .xb
+                .get(p)
+                .copied()
+                .unwrap_or(T::zero())
+                .max_num(T::zero())
+                / ap;
             if ratio <= self.tol {
                 degenerate_streak += 1;
             } else {
@@ -397,11 +403,11 @@ fn data_scale<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<T, Error> {
             if !x.finite() {
                 return Err(Error::NonFinite { index: j });
             }
-            scale = scale.max(x.abs());
+            scale = scale.max_num(x.abs());
         }
     }
     for x in b {
-        scale = scale.max(x.abs());
+        scale = scale.max_num(x.abs());
     }
     Ok(if scale > T::zero() { scale } else { T::one() })
 }
@@ -486,7 +492,7 @@ pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Er
     let mut objective = T::zero();
     for k in 0..rows {
         let j = s.basis.get(k).copied().unwrap_or(ARTIFICIAL);
-        let v = s.xb.get(k).copied().unwrap_or(T::zero()).max(T::zero());
+        let v = s.xb.get(k).copied().unwrap_or(T::zero()).max_num(T::zero());
         if let (Some(c), Some(x)) = (basis.cols.get_mut(k), basis.values.get_mut(k)) {
             *c = if is_art(j) { ARTIFICIAL } else { j };
             *x = v;

@@ -128,7 +128,9 @@ pub fn planar4<T: Real>(contacts: &[Contact2<T>; 4]) -> Result<Planar4<T>, Error
         if norm2 == T::zero() {
             return Err(Error::ZeroNormal { index: idx });
         }
-        if (norm2.sqrt() - T::one()).abs() > T::c(1e-3) {
+        // |n| within 1e-3 of 1, on |n|² (no square root: on a Cortex-M4F
+        // libm's sqrtf is software, ~75 instructions)
+        if !(norm2 >= T::c(0.999 * 0.999) && norm2 <= T::c(1.001 * 1.001)) {
             return Err(Error::NonUnitNormal { index: idx });
         }
         *fo = c.n;
@@ -139,14 +141,18 @@ pub fn planar4<T: Real>(contacts: &[Contact2<T>; 4]) -> Result<Planar4<T>, Error
     let cx = (p[0][0] + p[1][0] + p[2][0] + p[3][0]) * quarter;
     let cy = (p[0][1] + p[1][1] + p[2][1] + p[3][1]) * quarter;
     let mut tau = [T::zero(); 4];
-    let mut spread = T::one();
+    // the largest |r|², then one square root (sqrt is monotone: the same number)
+    let mut spread2 = T::one();
     for ((t, pp), ff) in tau.iter_mut().zip(p.iter()).zip(f.iter()) {
         let r = [pp[0] - cx, pp[1] - cy];
         *t = cross(r, *ff);
-        spread = spread.max((r[0] * r[0] + r[1] * r[1]).sqrt());
+        let r2 = r[0] * r[0] + r[1] * r[1];
+        if r2 > spread2 {
+            spread2 = r2;
+        }
     }
     let mut out = planar4_forces(f, tau)?;
-    out.scale = spread;
+    out.scale = spread2.sqrt();
     Ok(out)
 }
 
@@ -195,9 +201,9 @@ pub fn planar4_forces<T: Real>(f: [[T; 2]; 4], tau: [T; 4]) -> Result<Planar4<T>
         };
         let beta = [beta_of(i), beta_of(j)];
         let score = (-beta[0][0])
-            .min(-beta[0][1])
-            .min(-beta[1][0])
-            .min(-beta[1][1]);
+            .min_num(-beta[0][1])
+            .min_num(-beta[1][0])
+            .min_num(-beta[1][1]);
         if !score.finite() {
             continue;
         }
@@ -220,17 +226,17 @@ pub fn planar4_forces<T: Real>(f: [[T; 2]; 4], tau: [T; 4]) -> Result<Planar4<T>
             beta: [[T::zero(); 2]; 2],
             gamma: [T::zero(); 2],
             margin: T::zero(),
-            span_slack: best.map_or(-T::one(), |(s, _, _)| s.min(T::zero())),
+            span_slack: best.map_or(-T::one(), |(s, _, _)| s.min_num(T::zero())),
             scale: T::one(),
         });
     };
-    let span_slack = (-(beta[0][0] + beta[1][0])).min(-(beta[0][1] + beta[1][1]));
+    let span_slack = (-(beta[0][0] + beta[1][0])).min_num(-(beta[0][1] + beta[1][1]));
     let spanning = span_slack > T::zero();
     let (th, tk) = (at(&tau, labels.h), at(&tau, labels.k));
     let gamma_of = |row: [T; 2], tr: T| row[0] * th + row[1] * tk - tr;
     let gi = gamma_of(beta[0], at(&tau, labels.i));
     let gj = gamma_of(beta[1], at(&tau, labels.j));
-    let m = gi.abs().min(gj.abs());
+    let m = gi.abs().min_num(gj.abs());
     let form_closed = spanning && gi * gj < T::zero();
     Ok(Planar4 {
         form_closed,

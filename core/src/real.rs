@@ -16,6 +16,19 @@ pub trait Real: RealField + Copy + core::fmt::Debug + Default {
     fn eps() -> Self;
     /// `true` when the number is neither NaN nor infinite.
     fn finite(self) -> bool;
+    /// `true` for NaN.
+    fn nan(self) -> bool;
+    /// IEEE 754-2008 maxNum, as `max` (libm's `fmax`) computes it, by one
+    /// comparison: on a Cortex-M4F `max` is a call into libm.
+    #[inline]
+    fn max_num(self, y: Self) -> Self {
+        if self.nan() || self < y { y } else { self }
+    }
+    /// IEEE 754-2008 minNum, as `min` (libm's `fmin`) computes it, by one comparison.
+    #[inline]
+    fn min_num(self, y: Self) -> Self {
+        if y.nan() || self < y { self } else { y }
+    }
 }
 
 impl Real for f32 {
@@ -34,6 +47,10 @@ impl Real for f32 {
     #[inline]
     fn finite(self) -> bool {
         self.is_finite()
+    }
+    #[inline]
+    fn nan(self) -> bool {
+        self.is_nan()
     }
 }
 
@@ -54,6 +71,10 @@ impl Real for f64 {
     fn finite(self) -> bool {
         self.is_finite()
     }
+    #[inline]
+    fn nan(self) -> bool {
+        self.is_nan()
+    }
 }
 
 /// Numerical tolerances derived from the scalar type, in one place so that
@@ -72,6 +93,15 @@ impl Tol {
             T::c(2.4221817870423747e-5)
         }
     }
+    /// √eps, written out (on a Cortex-M4F libm's sqrtf is software).
+    #[inline]
+    pub(crate) fn sqrt_eps<T: Real>() -> T {
+        if T::eps().to_f64() < 1e-10 {
+            T::c(1.4901161193847656e-8) // 2^-26
+        } else {
+            T::c(3.452669830012439e-4) // 2^-11.5
+        }
+    }
     /// Relative rank tolerance for the column-pivoted QR, times max(n, m).
     #[inline]
     pub(crate) fn rank<T: Real>() -> T {
@@ -82,5 +112,17 @@ impl Tol {
     #[inline]
     pub(crate) fn margin<T: Real>() -> T {
         Self::lp::<T>() * T::c(10.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// √eps, written out, is the square root of eps in both types.
+    #[test]
+    fn sqrt_eps_is_the_root_of_eps() {
+        assert_eq!(Tol::sqrt_eps::<f32>(), libm::sqrtf(f32::EPSILON));
+        assert_eq!(Tol::sqrt_eps::<f64>(), libm::sqrt(f64::EPSILON));
     }
 }

@@ -191,7 +191,7 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         for (i, c) in contacts.iter().enumerate() {
             let n = check_normal(i, &c.p, &c.n)?;
             let (rx, ry) = (c.p[0] - cx, c.p[1] - cy);
-            set.reach = set.reach.max(rx.abs()).max(ry.abs());
+            set.reach = set.reach.max_num(rx.abs()).max_num(ry.abs());
             let mut push = |fx: T, fy: T| {
                 let mut col = [T::zero(); MAX_DIM];
                 col[0] = fx;
@@ -253,7 +253,7 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
             let n = check_normal(i, &c.p, &c.n)?;
             let n = [n[0], n[1], n.get(2).copied().unwrap_or(T::zero())];
             let r = [c.p[0] - c0[0], c.p[1] - c0[1], c.p[2] - c0[2]];
-            set.reach = r.iter().fold(set.reach, |m, x| m.max(x.abs()));
+            set.reach = r.iter().fold(set.reach, |m, x| m.max_num(x.abs()));
             let patch = match model {
                 ContactModel::SoftPatch { mu, radius, .. } if radius > T::zero() => {
                     Some(T::c(core::f64::consts::PI) * radius * radius * mu)
@@ -261,10 +261,10 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
                 _ => None,
             };
             if let ContactModel::SoftFinger { torsion, .. } = model {
-                set.reach = set.reach.max(torsion.abs());
+                set.reach = set.reach.max_num(torsion.abs());
             }
             if let Some(g) = patch {
-                set.reach = set.reach.max(g);
+                set.reach = set.reach.max_num(g);
             }
             let mut push = |f: [T; 3], extra: [T; 3]| {
                 let m = cross(r, f);
@@ -417,11 +417,18 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
     /// volume by c^r), so entries near the ends of the float range (1e±300)
     /// are analysed without overflow or underflow.
     pub(crate) fn uniformly_scaled(&self) -> Option<(Self, T)> {
+        // The largest |entry| in T, widened once: in f32 on a Cortex-M4F an
+        // f64 per entry is a software conversion and comparison each.
+        // (Entries are finite, so a plain comparison is an exact max.)
         let mx = self
             .columns()
             .iter()
             .flat_map(|c| c.iter().take(self.dim))
-            .fold(0.0f64, |m, x| m.max(x.to_f64().abs()));
+            .fold(T::zero(), |m, x| {
+                let a = x.abs();
+                if a > m { a } else { m }
+            })
+            .to_f64();
         let (_, e) = libm::frexp(mx);
         if !(mx > 0.0 && mx.is_finite()) || (-64..=64).contains(&(e - 1)) {
             return None;

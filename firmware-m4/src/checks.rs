@@ -84,6 +84,59 @@ fn word<T: Real>(b: &[u8], i: usize) -> T {
     T::c(f64::from(f32::from_le_bytes(w)))
 }
 
+/// A check's input as a controller holds it, decoded from its record
+/// beforehand: the decoding is not part of the check's cost.
+#[derive(Clone, Copy, Debug)]
+pub enum Input<'a, T> {
+    /// 7 spatial contacts.
+    Seven([Contact3<T>; 7]),
+    /// 4 planar contacts.
+    Four([Contact2<T>; 4]),
+    /// 4 planar contacts and a load.
+    Loaded([Contact2<T>; 4], [T; 3]),
+    /// 4 regions and 4 contact parameters.
+    Regions([Interval<T>; 4], [T; 4]),
+    /// Two notches: vertex, then the two edge normals.
+    Notches([[T; 6]; 2]),
+    /// A wire frame.
+    Bytes(&'a [u8]),
+}
+
+fn seven<T: Real>(b: &[u8]) -> [Contact3<T>; 7] {
+    core::array::from_fn(|k| Contact3 {
+        p: [word(b, 6 * k), word(b, 6 * k + 1), word(b, 6 * k + 2)],
+        n: [word(b, 6 * k + 3), word(b, 6 * k + 4), word(b, 6 * k + 5)],
+    })
+}
+
+fn four<T: Real>(b: &[u8]) -> [Contact2<T>; 4] {
+    core::array::from_fn(|k| Contact2 {
+        p: [word(b, 4 * k), word(b, 4 * k + 1)],
+        n: [word(b, 4 * k + 2), word(b, 4 * k + 3)],
+    })
+}
+
+/// The input of check `id` from its record's payload.
+pub fn decode<T: Real>(id: u8, b: &[u8]) -> Option<Input<'_, T>> {
+    Some(match id {
+        0 | 1 | 2 | 8 | 9 => Input::Seven(seven(b)),
+        3 => Input::Loaded(four(b), [word(b, 16), word(b, 17), word(b, 18)]),
+        4 => Input::Four(four(b)),
+        5 => Input::Regions(
+            core::array::from_fn(|k| Interval {
+                lo: word(b, 2 * k),
+                hi: word(b, 2 * k + 1),
+            }),
+            [word(b, 8), word(b, 9), word(b, 10), word(b, 11)],
+        ),
+        6 => Input::Notches(core::array::from_fn(|k| {
+            core::array::from_fn(|i| word(b, 6 * k + i))
+        })),
+        7 => Input::Bytes(b),
+        _ => return None,
+    })
+}
+
 fn verdict_code(v: Verdict) -> i32 {
     match v {
         Verdict::Form => 2,
@@ -92,29 +145,14 @@ fn verdict_code(v: Verdict) -> i32 {
     }
 }
 
-fn contacts7<T: Real>(b: &[u8]) -> Result<Wrenches<T, 8>, fixel_core::Error> {
-    let mut cs = [Contact3 {
-        p: [T::zero(); 3],
-        n: [T::zero(); 3],
-    }; 7];
-    for (k, c) in cs.iter_mut().enumerate() {
-        c.p = [word(b, 6 * k), word(b, 6 * k + 1), word(b, 6 * k + 2)];
-        c.n = [word(b, 6 * k + 3), word(b, 6 * k + 4), word(b, 6 * k + 5)];
-    }
-    Wrenches::from_spatial(&cs, ContactModel::Frictionless, Frame::default())
-}
-
-fn contacts4<T: Real>(b: &[u8]) -> [Contact2<T>; 4] {
-    core::array::from_fn(|k| Contact2 {
-        p: [word(b, 4 * k), word(b, 4 * k + 1)],
-        n: [word(b, 4 * k + 2), word(b, 4 * k + 3)],
-    })
+fn wrenches_of<T: Real>(cs: &[Contact3<T>; 7]) -> Result<Wrenches<T, 8>, fixel_core::Error> {
+    Wrenches::from_spatial(cs, ContactModel::Frictionless, Frame::default())
 }
 
 /// 7-contact closure verdict with margin.
 #[inline(never)]
-pub fn closure7<T: Real>(b: &[u8]) -> Out<T> {
-    let Ok(g) = contacts7::<T>(b) else {
+pub fn closure7<T: Real>(cs: &[Contact3<T>; 7]) -> Out<T> {
+    let Ok(g) = wrenches_of(cs) else {
         return Out::new(-1);
     };
     let Ok(c) = closure(&g) else {
@@ -128,8 +166,8 @@ pub fn closure7<T: Real>(b: &[u8]) -> Out<T> {
 
 /// The full 7-contact analysis, epsilon on a 64-facet budget.
 #[inline(never)]
-pub fn analysis7<T: Real>(b: &[u8]) -> Out<T> {
-    let Ok(g) = contacts7::<T>(b) else {
+pub fn analysis7<T: Real>(cs: &[Contact3<T>; 7]) -> Out<T> {
+    let Ok(g) = wrenches_of(cs) else {
         return Out::new(-1);
     };
     let opts = Options {
@@ -154,8 +192,8 @@ pub fn analysis7<T: Real>(b: &[u8]) -> Out<T> {
 
 /// Epsilon of 7 contacts within a 64-facet budget.
 #[inline(never)]
-pub fn epsilon7<T: Real>(b: &[u8]) -> Out<T> {
-    let Ok(g) = contacts7::<T>(b) else {
+pub fn epsilon7<T: Real>(cs: &[Contact3<T>; 7]) -> Out<T> {
+    let Ok(g) = wrenches_of(cs) else {
         return Out::new(-1);
     };
     let Ok(e) = epsilon(&g, 64) else {
@@ -168,15 +206,13 @@ pub fn epsilon7<T: Real>(b: &[u8]) -> Out<T> {
 }
 
 /// Elastic planar grasp (unit stiffness, auto preload, force limits 4):
-/// membership of the load u (words 16..19) and the capacity along it.
+/// membership of the load u and the capacity along it.
 #[inline(never)]
-pub fn elastic4<T: Real>(b: &[u8]) -> Out<T> {
-    let cs = contacts4::<T>(b);
-    let Ok(g) = Wrenches::<T, 8>::from_planar(&cs, ContactModel::Frictionless, Frame::default())
+pub fn elastic4<T: Real>(cs: &[Contact2<T>; 4], u: &[T; 3]) -> Out<T> {
+    let Ok(g) = Wrenches::<T, 8>::from_planar(cs, ContactModel::Frictionless, Frame::default())
     else {
         return Out::new(-1);
     };
-    let u = [word(b, 16), word(b, 17), word(b, 18)];
     let Ok(e) = Elastic::new(&g, &[T::one(); 4]) else {
         return Out::new(-2);
     };
@@ -186,11 +222,11 @@ pub fn elastic4<T: Real>(b: &[u8]) -> Out<T> {
     let Ok(env) = e.envelope(&pre[..4], &[T::c(4.0); 4], None) else {
         return Out::new(-4);
     };
-    let Ok(m) = env.load_membership(&u) else {
+    let Ok(m) = env.load_membership(u) else {
         return Out::new(-5);
     };
     let mut o = Out::new(i32::from(m.all()));
-    o.values[0] = match env.capacity(&u) {
+    o.values[0] = match env.capacity(u) {
         Ok(Capacity::Limited { scale, .. }) => scale,
         Ok(Capacity::Unbounded) => T::c(f64::INFINITY),
         Err(_) => T::c(f64::NAN),
@@ -200,8 +236,8 @@ pub fn elastic4<T: Real>(b: &[u8]) -> Out<T> {
 
 /// The four-contact test of Cornellà–Suárez on 4 planar contacts.
 #[inline(never)]
-pub fn planar4_test<T: Real>(b: &[u8]) -> Out<T> {
-    let Ok(p) = planar4(&contacts4::<T>(b)) else {
+pub fn planar4_test<T: Real>(cs: &[Contact2<T>; 4]) -> Out<T> {
+    let Ok(p) = planar4(cs) else {
         return Out::new(-1);
     };
     let mut o = Out::new(i32::from(p.form_closed));
@@ -209,33 +245,20 @@ pub fn planar4_test<T: Real>(b: &[u8]) -> Out<T> {
     o
 }
 
-/// Four independent regions (words 0..8, lo/hi pairs, no period) and
-/// four contact parameters (words 8..12).
+/// Four independent regions (no period) and four contact parameters.
 #[inline(never)]
-pub fn regions4<T: Real>(b: &[u8]) -> Out<T> {
-    let iv = |k: usize| Interval {
-        lo: word::<T>(b, 2 * k),
-        hi: word(b, 2 * k + 1),
-    };
-    let Ok(r) = Regions4::new([iv(0), iv(1), iv(2), iv(3)], None) else {
+pub fn regions4<T: Real>(regions: &[Interval<T>; 4], u: &[T; 4]) -> Out<T> {
+    let Ok(r) = Regions4::new(*regions, None) else {
         return Out::new(-1);
     };
-    Out::new(i32::from(r.contains([
-        word(b, 8),
-        word(b, 9),
-        word(b, 10),
-        word(b, 11),
-    ])))
+    Out::new(i32::from(r.contains(*u)))
 }
 
-/// The v-grip test of two notches (vertex, then the two edge normals, 6 words each).
+/// The v-grip test of two notches (vertex, then the two edge normals).
 #[inline(never)]
-pub fn vgrip_test<T: Real>(b: &[u8]) -> Out<T> {
-    let notch = |k: usize| {
-        let w = |i: usize| word::<T>(b, 6 * k + i);
-        Notch::new([w(0), w(1)], [w(2), w(3)], [w(4), w(5)], T::zero())
-    };
-    let (Ok(a), Ok(c)) = (notch(0), notch(1)) else {
+pub fn vgrip_test<T: Real>(notches: &[[T; 6]; 2]) -> Out<T> {
+    let notch = |w: &[T; 6]| Notch::new([w[0], w[1]], [w[2], w[3]], [w[4], w[5]], T::zero());
+    let (Ok(a), Ok(c)) = (notch(&notches[0]), notch(&notches[1])) else {
         return Out::new(-1);
     };
     let Ok(t) = vgrip::test(&a, &c) else {
@@ -252,8 +275,8 @@ pub fn vgrip_test<T: Real>(b: &[u8]) -> Out<T> {
 
 /// The wrench matrix of 7 contacts alone (a part of [`closure7`]'s cost).
 #[inline(never)]
-pub fn wrenches7<T: Real>(b: &[u8]) -> Out<T> {
-    let Ok(g) = contacts7::<T>(b) else {
+pub fn wrenches7<T: Real>(cs: &[Contact3<T>; 7]) -> Out<T> {
+    let Ok(g) = wrenches_of(cs) else {
         return Out::new(-1);
     };
     let mut o = Out::new(1);
@@ -263,8 +286,8 @@ pub fn wrenches7<T: Real>(b: &[u8]) -> Out<T> {
 
 /// The simplex-grasp analysis of 7 contacts (a part of [`closure7`]'s cost).
 #[inline(never)]
-pub fn simplex7<T: Real>(b: &[u8]) -> Out<T> {
-    let Ok(g) = contacts7::<T>(b) else {
+pub fn simplex7<T: Real>(cs: &[Contact3<T>; 7]) -> Out<T> {
+    let Ok(g) = wrenches_of(cs) else {
         return Out::new(-1);
     };
     match fixel_core::simplex_grasp(&g) {
@@ -329,20 +352,20 @@ pub fn wire_check(b: &[u8]) -> Out<f32> {
     o
 }
 
+/// Runs check `id` on its decoded input (`None`: no such check, an input
+/// of another check, or the wire check, which is f32 only: [`wire_check`]).
 #[inline(always)]
-/// Runs the check with tag `id` on `payload` (`None`: no such check, or
-/// the wire check, which is f32 only, in another type).
-pub fn run<T: Real>(id: u8, payload: &[u8]) -> Option<Out<T>> {
-    Some(match id {
-        0 => closure7(payload),
-        1 => analysis7(payload),
-        2 => epsilon7(payload),
-        3 => elastic4(payload),
-        4 => planar4_test(payload),
-        5 => regions4(payload),
-        6 => vgrip_test(payload),
-        8 => wrenches7(payload),
-        9 => simplex7(payload),
+pub fn run<T: Real>(id: u8, input: &Input<'_, T>) -> Option<Out<T>> {
+    Some(match (id, input) {
+        (0, Input::Seven(c)) => closure7(c),
+        (1, Input::Seven(c)) => analysis7(c),
+        (2, Input::Seven(c)) => epsilon7(c),
+        (3, Input::Loaded(c, u)) => elastic4(c, u),
+        (4, Input::Four(c)) => planar4_test(c),
+        (5, Input::Regions(r, u)) => regions4(r, u),
+        (6, Input::Notches(n)) => vgrip_test(n),
+        (8, Input::Seven(c)) => wrenches7(c),
+        (9, Input::Seven(c)) => simplex7(c),
         _ => return None,
     })
 }

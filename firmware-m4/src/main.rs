@@ -4,6 +4,9 @@
 //!
 //! `R <check> <index> <verdict> <v0..v5 as f32 bits> <word> <instructions> <stack bytes>`
 //!
+//! The record is decoded into the check's typed input first (as a
+//! controller holds its sensed contacts); only the check itself is measured.
+//!
 //! then `END`. Instructions come from SysTick under `-icount shift=0` (one
 //! instruction per nanosecond of virtual time; SysTick runs at the 25 MHz
 //! system clock, one tick per 40 instructions), so each check runs 40 times
@@ -21,7 +24,7 @@
 use cortex_m::peripheral::{SYST, syst::SystClkSource};
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
-use fixel_firmware_m4::{Out, records, run, wire_check};
+use fixel_firmware_m4::{Input, Out, decode, records, run, wire_check};
 
 static VECTORS: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/vectors.bin"));
 
@@ -83,20 +86,19 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
     halt()
 }
 
-fn check(id: u8, payload: &[u8]) -> Option<Out<f32>> {
+fn check(id: u8, input: &Input<'_, f32>) -> Option<Out<f32>> {
     match ONLY {
         Some(k) if k != id => None,
-        Some(k) => dispatch(k, payload),
-        None => dispatch(id, payload),
+        Some(k) => dispatch(k, input),
+        None => dispatch(id, input),
     }
 }
 
 #[inline(always)]
-fn dispatch(id: u8, payload: &[u8]) -> Option<Out<f32>> {
-    if id == 7 {
-        Some(wire_check(payload))
-    } else {
-        run::<f32>(id, payload)
+fn dispatch(id: u8, input: &Input<'_, f32>) -> Option<Out<f32>> {
+    match input {
+        Input::Bytes(b) if id == 7 => Some(wire_check(b)),
+        _ => run::<f32>(id, input),
     }
 }
 
@@ -141,8 +143,9 @@ fn main() -> ! {
     syst.set_clock_source(SystClkSource::Core);
     syst.set_reload(0x00FF_FFFF);
     syst.enable_counter();
+    let none = Input::Bytes(&[]);
     let empty = ticks(syst, || {
-        core::hint::black_box(check(core::hint::black_box(255), &[]));
+        core::hint::black_box(check(core::hint::black_box(255), &none));
     });
     // a known cost: 1000 NOPs a run
     let nops = ticks(syst, || {
@@ -153,12 +156,17 @@ fn main() -> ! {
     hprintln!("FLASH {}", flash_bytes());
     let mut index = [0u32; 16];
     for (id, payload) in records(VECTORS) {
+        let Some(input) = decode::<f32>(id, payload) else {
+            hprintln!("BAD {}", id);
+            continue;
+        };
+        let input = core::hint::black_box(input);
         let mut out = None;
         let n = ticks(syst, || {
-            out = core::hint::black_box(check(core::hint::black_box(id), payload));
+            out = core::hint::black_box(check(core::hint::black_box(id), &input));
         });
         let stack = stack_depth(|| {
-            core::hint::black_box(check(core::hint::black_box(id), payload));
+            core::hint::black_box(check(core::hint::black_box(id), &input));
         });
         let Some(o) = out else {
             hprintln!("BAD {}", id);

@@ -309,8 +309,8 @@ fn compare(tag: u8, payload: &[u8], t: &Line) -> Result<(), String> {
         (checks::wire_check(payload), None)
     } else {
         (
-            checks::run::<f32>(tag, payload).unwrap(),
-            checks::run::<f64>(tag, payload),
+            checks::run(tag, &checks::decode::<f32>(tag, payload).unwrap()).unwrap(),
+            checks::run(tag, &checks::decode::<f64>(tag, payload).unwrap()),
         )
     };
     if t.verdict != h32.verdict || t.word != h32.word {
@@ -388,18 +388,13 @@ fn controller_checks_run_on_a_cortex_m4f_and_agree_with_the_host() {
         return;
     }
     let recs = vectors();
-    let dir = std::env::temp_dir().join(format!("fixel-m4-{}", std::process::id()));
+    // beside the firmware's build, where it stays for a run by hand
+    // (`FIXEL_VECTORS=firmware-m4/target/vectors.bin`, see firmware-m4/src/main.rs)
+    let dir = firmware_dir().join("target");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("vectors.bin");
     std::fs::write(&path, file_of(&recs)).unwrap();
-    let run = build_and_run(&path, None);
-    let lines = match run {
-        Ok(l) => l,
-        Err(e) => {
-            std::fs::remove_dir_all(&dir).unwrap();
-            panic!("{e}");
-        }
-    };
+    let lines = build_and_run(&path, None).unwrap_or_else(|e| panic!("{e}"));
     let cal: Vec<u64> = lines
         .iter()
         .find_map(|l| {
@@ -435,10 +430,7 @@ fn controller_checks_run_on_a_cortex_m4f_and_agree_with_the_host() {
     let mut verdicts = vec![std::collections::BTreeMap::new(); checks::CHECKS.len()];
     for ((tag, payload), t) in recs.iter().zip(&results) {
         assert_eq!(*tag, t.tag);
-        if let Err(e) = compare(*tag, payload, t) {
-            std::fs::remove_dir_all(&dir).unwrap();
-            panic!("{e}");
-        }
+        compare(*tag, payload, t).unwrap_or_else(|e| panic!("{e}"));
         let w = &mut worst[usize::from(*tag)];
         w.instructions = w.instructions.max(t.instructions);
         w.stack = w.stack.max(t.stack);
@@ -453,7 +445,6 @@ fn controller_checks_run_on_a_cortex_m4f_and_agree_with_the_host() {
         w.flash = flash_of(&build_and_run(&path, Some(&k.to_string())).unwrap()) - harness;
     }
     let all = flash_of(&lines) - harness;
-    std::fs::remove_dir_all(&dir).unwrap();
     let mut table = String::from(
         "# check        instructions  stack_bytes  flash_bytes   (worst over the test vectors; f32; Cortex-M4F, QEMU mps2-an386)\n",
     );
