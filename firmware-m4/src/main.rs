@@ -1,13 +1,13 @@
 //! fixel-core's controller checks on an emulated Cortex-M4F (QEMU
-//! mps2-an386), in f32: for every record of the vector file built in (see
-//! build.rs), one line over semihosting
+//! mps2-an386), in f32. Over semihosting it prints `CAL <runs> <ticks of an
+//! empty run> <ticks of 1000 NOPs>` and `FLASH <bytes of the image>`, then
+//! for every record of the vector file built in (see build.rs) one line
 //!
 //! `R <check> <index> <verdict> <v0..v5 as f32 bits> <word> <instructions> <stack bytes>`
 //!
-//! The record is decoded into the check's typed input first (as a
-//! controller holds its sensed contacts); only the check itself is measured.
-//!
-//! then `END`. Instructions come from SysTick under `-icount shift=0` (one
+//! then `END`. The record is decoded into the check's typed input first (as
+//! a controller holds its sensed contacts); only the check itself is
+//! measured. Instructions come from SysTick under `-icount shift=0` (one
 //! instruction per nanosecond of virtual time; SysTick runs at the 25 MHz
 //! system clock, one tick per 40 instructions), so each check runs 40 times
 //! between two reads and the tick count is its instruction count, the
