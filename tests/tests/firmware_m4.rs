@@ -388,8 +388,9 @@ fn controller_checks_run_on_a_cortex_m4f_and_agree_with_the_host() {
         return;
     }
     let recs = vectors();
-    // beside the firmware's build, where it stays for a run by hand
-    // (`FIXEL_VECTORS=firmware-m4/target/vectors.bin`, see firmware-m4/src/main.rs)
+    // beside the firmware's build, where it stays for a run by hand: in
+    // firmware-m4/, `FIXEL_VECTORS=$PWD/target/vectors.bin cargo run --release`
+    // (the runner in .cargo/config.toml starts QEMU)
     let dir = firmware_dir().join("target");
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("vectors.bin");
