@@ -477,16 +477,15 @@ fn back_substitute<T: Real, const R: usize>(
 /// Swaps two entries without a panic path (out-of-range indices do nothing).
 #[inline]
 pub fn swap<E: Copy>(a: &mut [E], i: usize, j: usize) {
-    if i == j {
+    // in place through two disjoint borrows: copying the entries out and
+    // back cost two memcpy calls per swap on a Cortex-M4F
+    let (lo, hi) = (i.min(j), i.max(j));
+    if lo == hi || hi >= a.len() {
         return;
     }
-    if let (Some(x), Some(y)) = (a.get(i).copied(), a.get(j).copied()) {
-        if let Some(s) = a.get_mut(i) {
-            *s = y;
-        }
-        if let Some(s) = a.get_mut(j) {
-            *s = x;
-        }
+    let (head, tail) = a.split_at_mut(hi);
+    if let (Some(x), Some(y)) = (head.get_mut(lo), tail.first_mut()) {
+        core::mem::swap(x, y);
     }
 }
 
