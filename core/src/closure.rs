@@ -387,7 +387,7 @@ fn verify_escape<T: Real, const W: usize>(
     tol: T,
 ) -> Result<[T; MAX_DIM], Error> {
     let n = g.dim();
-    let norm = dot(n, &d, &d).sqrt();
+    let norm = dot(n, &d, &d).root();
     if !(norm > T::zero()) || !norm.finite() {
         return Err(Error::Numerical);
     }

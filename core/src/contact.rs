@@ -191,8 +191,8 @@ impl<T: Real> ConePhase<T> {
         if let ConePhase::Axis(a) = *self {
             let an = a[0] * n[0] + a[1] * n[1] + a[2] * n[2];
             let t = [a[0] - an * n[0], a[1] - an * n[1], a[2] - an * n[2]];
-            let len = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
-            let size = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+            let len = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).root();
+            let size = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).root();
             if len > T::c(64.0) * T::eps() * size {
                 let t1 = [t[0] / len, t[1] / len, t[2] / len];
                 return (t1, cross(n, t1));
@@ -258,7 +258,7 @@ pub(crate) fn tangent_basis<T: Real>(n: [T; 3]) -> ([T; 3], [T; 3]) {
         [T::zero(), T::zero(), T::one()]
     };
     let t = cross(a, n);
-    let len = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).sqrt();
+    let len = (t[0] * t[0] + t[1] * t[1] + t[2] * t[2]).root();
     let t1 = [t[0] / len, t[1] / len, t[2] / len];
     let t2 = cross(n, t1);
     (t1, t2)

@@ -266,7 +266,7 @@ impl<T: Real, const W: usize> Elastic<T, W> {
         let scale = g
             .columns()
             .iter()
-            .map(|c| dot(n, c, c).sqrt())
+            .map(|c| dot(n, c, c).root())
             .fold(T::zero(), |a, x| a.max(x));
         Ok(Elastic {
             dim: n,
@@ -358,7 +358,7 @@ impl<T: Real, const W: usize> Elastic<T, W> {
         *out.k.get_mut(m).ok_or(Error::Numerical)? = k;
         *out.margin_forces.get_mut(m).ok_or(Error::Numerical)? = T::zero();
         let pn = self.basis.lift(self.dim, &pr);
-        out.scale = self.scale.max(dot(self.dim, &pn, &pn).sqrt());
+        out.scale = self.scale.max(dot(self.dim, &pn, &pn).root());
         out.len = m + 1;
         if !out.compliance.iter().flatten().all(|x| x.finite()) {
             return Err(Error::Numerical);
@@ -476,7 +476,7 @@ impl<T: Real, const W: usize> Elastic<T, W> {
         let mut mag = T::zero();
         for (g, l) in self.gr.iter().zip(l0.iter()).take(self.len) {
             let g = self.basis.lift(n, g);
-            mag += *l * dot(n, &g, &g).sqrt();
+            mag += *l * dot(n, &g, &g).root();
             for (x, gi) in res.iter_mut().zip(g.iter()) {
                 *x += *l * *gi;
             }
@@ -561,7 +561,7 @@ impl<T: Real, const W: usize> Elastic<T, W> {
             for (a, x) in y6.iter_mut().zip(y.iter()).take(r) {
                 *a = *x;
             }
-            let thr = Tol::lp::<T>() * dot(r, &y6, &y6).sqrt() * self.scale;
+            let thr = Tol::lp::<T>() * dot(r, &y6, &y6).root() * self.scale;
             let mut reduced = T::one();
             let mut mag = T::one();
             let mut mask = [false; W];
@@ -705,8 +705,8 @@ impl<T: Real, const W: usize> Elastic<T, W> {
             for (a, b) in w.iter().zip(back.iter()).take(n) {
                 res += (*a - *b) * (*a - *b);
             }
-            let norm = dot(n, &w, &w).sqrt();
-            if !(res.sqrt() <= Tol::lp::<T>() * T::c(10.0) * norm) {
+            let norm = dot(n, &w, &w).root();
+            if !(res.root() <= Tol::lp::<T>() * T::c(10.0) * norm) {
                 return Err(Error::OutsideSpan);
             }
         }
@@ -867,7 +867,7 @@ impl<T: Real, const W: usize> Envelope<'_, T, W> {
         let accuracy = self.accuracy.as_ref().and_then(|acc| {
             let d = e.basis.lift(e.dim, &mat_vec(e.rank(), &e.compliance, &ur));
             let q = quad(e.dim, &acc.weight, &d);
-            (q > T::zero()).then(|| acc.bound / q.sqrt())
+            (q > T::zero()).then(|| acc.bound / q.root())
         });
         let terms = || {
             au.iter()
@@ -911,7 +911,7 @@ impl<T: Real, const W: usize> Envelope<'_, T, W> {
             .zip(self.limit.iter())
             .take(e.len)
         {
-            let norm = dot(e.rank(), a, a).sqrt();
+            let norm = dot(e.rank(), a, a).root();
             if norm > T::zero() {
                 let x = l0.min(*lim - *l0) / norm;
                 best = Some(best.map_or(x, |b| b.min(x)));

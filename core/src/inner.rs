@@ -193,7 +193,7 @@ impl<T: Real> SimplexFacets<T> {
                 .iter()
                 .take(r)
                 .fold(T::zero(), |acc, x| acc + *x * *x)
-                .sqrt();
+                .root();
             if !(norm > T::zero()) {
                 return None;
             }

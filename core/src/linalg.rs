@@ -300,7 +300,7 @@ impl<T: Real> Factor<'_, T> {
         } else {
             partial_sq::<T, K>(col)
         };
-        let norm = pivot_sq.sqrt();
+        let norm = pivot_sq.root();
         if K == 0 {
             self.scale = norm;
         }
@@ -712,7 +712,7 @@ fn laguerre_update<T: Real>(n: T, x: T, zero: bool, g: T, h: T, upward: bool) ->
     if zero {
         return (true, Some(x));
     }
-    let disc = ((n - T::one()) * (n * h - g * g)).max(T::zero()).sqrt();
+    let disc = ((n - T::one()) * (n * h - g * g)).max(T::zero()).root();
     let den = if g >= T::zero() { g + disc } else { g - disc };
     let xn = x - n / den;
     if !xn.finite() {
@@ -764,7 +764,7 @@ fn tridiagonal_ql<T: Real>(d: &[Cell<T>], e: &[Cell<T>]) -> Result<(), crate::Er
             // Wilkinson-type shift from the leading 2 × 2 block.
             let el = e0.get();
             let mut g = (d1.get() - d0.get()) / (T::c(2.0) * el);
-            let r = (g * g + T::one()).sqrt();
+            let r = (g * g + T::one()).root();
             let sr = if g >= T::zero() { r } else { -r };
             g = dm.get() - d0.get() + el / (g + sr);
             let (mut s, mut c, mut p) = (T::one(), T::one(), T::zero());
@@ -776,7 +776,7 @@ fn tridiagonal_ql<T: Real>(d: &[Cell<T>], e: &[Cell<T>]) -> Result<(), crate::Er
                 };
                 let f = s * ei.get();
                 let b = c * ei.get();
-                let r = (f * f + g * g).sqrt();
+                let r = (f * f + g * g).root();
                 ei1.set(r);
                 if r == T::zero() {
                     di1.set(di1.get() - p);
@@ -855,7 +855,7 @@ fn tridiagonal_step<T: Real, const K: usize>(a: &mut [[T; MAX_DIM]; MAX_DIM], n:
     if K + 2 >= n || norm2 == T::zero() {
         return (dk, x1);
     }
-    let norm = norm2.sqrt();
+    let norm = norm2.root();
     let alpha = if x1 >= T::zero() { -norm } else { norm };
     // v, p and w in rows K+1..6 (entry 0 is row K + 1).
     let mut v = [T::zero(); MAX_DIM];
@@ -934,7 +934,7 @@ mod tests {
             if k < qr.rank() {
                 let rkk = r[k].abs();
                 for later in qr.pivoted().iter().skip(k + 1) {
-                    let rest = later[k..].iter().map(|x| x * x).sum::<f64>().sqrt();
+                    let rest = later[k..].iter().map(|x| x * x).sum::<f64>().root();
                     assert!(
                         rest <= rkk * (1.0 + 1e-7) + 1e-13 * scale,
                         "pivot {k}: {rest} > {rkk}"

@@ -152,7 +152,7 @@ pub fn planar4<T: Real>(contacts: &[Contact2<T>; 4]) -> Result<Planar4<T>, Error
         }
     }
     let mut out = planar4_forces(f, tau)?;
-    out.scale = spread2.sqrt();
+    out.scale = spread2.root();
     Ok(out)
 }
 

@@ -45,8 +45,8 @@ pub(crate) fn singular_from<T: Real, const W: usize>(qr: &Qr<T, W>) -> Result<Si
     let c = crate::wrench::pow2_near_inverse(qr.scale());
     let ggt = qr.gram(c);
     let (lo, hi) = extreme_eigenvalues(n, ggt)?;
-    let max = hi.max(T::zero()).sqrt() / c;
-    let min = lo.max(T::zero()).sqrt() / c;
+    let max = hi.max(T::zero()).root() / c;
+    let min = lo.max(T::zero()).root() / c;
     // Round-off floor: eigenvalues below 64·eps·λ_max count as zero.
     let min = if min * min <= T::eps() * T::c(64.0) * max * max {
         T::zero()
@@ -169,7 +169,7 @@ pub fn epsilon_of_closed<T: Real, const W: usize>(
         .iter()
         .map(|w| dot(n, w, w))
         .fold(T::zero(), |m, x| m.max(x))
-        .sqrt();
+        .root();
     let tol_dist = T::c(8.0 * n as f64) * T::eps() * wmax;
     let mut best: Option<(T, [T; MAX_DIM])> = None; // (‖a‖², a)
     let mut idx = [0usize; MAX_DIM];
@@ -196,7 +196,7 @@ pub fn epsilon_of_closed<T: Real, const W: usize>(
             }
             let norm2 = dot(n, &av, &av);
             let improves = best.is_none_or(|(b, _)| norm2 > b);
-            let tol = tol_dist * norm2.sqrt();
+            let tol = tol_dist * norm2.root();
             if improves && cols.iter().all(|w| dot(n, w, &av) <= T::one() + tol) {
                 best = Some((norm2, av));
             }
@@ -209,7 +209,7 @@ pub fn epsilon_of_closed<T: Real, const W: usize>(
         // closed, yet no facet passed: the rounding beat the tolerance
         None => Err(Error::Numerical),
         Some((norm2, a)) if norm2 > T::zero() => {
-            let norm = norm2.sqrt();
+            let norm = norm2.root();
             let direction = core::array::from_fn(|i| a.get(i).copied().unwrap_or(T::zero()) / norm);
             Ok(Epsilon {
                 value: T::one() / norm,

@@ -18,6 +18,9 @@ pub trait Real: RealField + Copy + core::fmt::Debug + Default {
     fn finite(self) -> bool;
     /// `true` for NaN.
     fn nan(self) -> bool;
+    /// √x, correctly rounded. In f32 it is [`fixel_fpu::sqrt`], the FPU's
+    /// instruction on a Cortex-M4F (where `sqrt` would be libm's software).
+    fn root(self) -> Self;
     /// IEEE 754-2008 maxNum, as `max` (libm's `fmax`) computes it, by one
     /// comparison: on a Cortex-M4F `max` is a call into libm.
     #[inline]
@@ -52,6 +55,10 @@ impl Real for f32 {
     fn nan(self) -> bool {
         self.is_nan()
     }
+    #[inline]
+    fn root(self) -> Self {
+        fixel_fpu::sqrt(self)
+    }
 }
 
 impl Real for f64 {
@@ -74,6 +81,10 @@ impl Real for f64 {
     #[inline]
     fn nan(self) -> bool {
         self.is_nan()
+    }
+    #[inline]
+    fn root(self) -> Self {
+        nalgebra::ComplexField::sqrt(self)
     }
 }
 

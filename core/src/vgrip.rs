@@ -44,7 +44,7 @@ fn finite2<T: Real>(p: [T; 2]) -> bool {
 }
 
 fn unit2<T: Real>(d: [T; 2]) -> Option<[T; 2]> {
-    let l = (d[0] * d[0] + d[1] * d[1]).sqrt();
+    let l = (d[0] * d[0] + d[1] * d[1]).root();
     if !(l > T::zero()) || !l.finite() {
         return None;
     }
@@ -76,7 +76,7 @@ impl<T: Real> Notch<T> {
             return Err(Error::Parameter("jaw radius must be >= 0"));
         }
         for (i, n) in [n1, n2].iter().enumerate() {
-            let l = (n[0] * n[0] + n[1] * n[1]).sqrt();
+            let l = (n[0] * n[0] + n[1] * n[1]).root();
             if l == T::zero() {
                 return Err(Error::ZeroNormal { index: i });
             }
@@ -151,7 +151,7 @@ impl<T: Real> Notch<T> {
         // The normals are at angle π − φ apart: n1·n2 = cos(π − φ) = −cos φ.
         let [n1, n2] = self.normals;
         let cos_phi = -(n1[0] * n2[0] + n1[1] * n2[1]);
-        ((T::one() - cos_phi) / T::c(2.0)).max(T::zero()).sqrt()
+        ((T::one() - cos_phi) / T::c(2.0)).max(T::zero()).root()
     }
 }
 
@@ -324,7 +324,7 @@ pub fn sensitivity<T: Real>(a: &Notch<T>, b: &Notch<T>, kind: Kind) -> Result<T,
 /// any of the four edge normals (folded into [0, π/2]).
 pub fn sensitivity_closed_form<T: Real>(a: &Notch<T>, b: &Notch<T>) -> T {
     let du = [b.centre[0] - a.centre[0], b.centre[1] - a.centre[1]];
-    let d = (du[0] * du[0] + du[1] * du[1]).sqrt();
+    let d = (du[0] * du[0] + du[1] * du[1]).root();
     let Some(u) = unit2(du) else {
         return T::max_value().unwrap_or(T::c(1e300));
     };

@@ -452,7 +452,7 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         for (x, s) in d.iter_mut().zip(scales.iter()) {
             *x *= *s;
         }
-        let norm = d.iter().fold(T::zero(), |a, x| a + *x * *x).sqrt();
+        let norm = d.iter().fold(T::zero(), |a, x| a + *x * *x).root();
         if norm > T::zero() {
             for x in &mut d {
                 *x /= norm;
@@ -524,7 +524,7 @@ fn check_normal<T: Real>(index: usize, p: &[T], n: &[T]) -> Result<[T; 3], Error
     if norm2 == T::zero() {
         return Err(Error::ZeroNormal { index });
     }
-    let norm = norm2.sqrt();
+    let norm = norm2.root();
     if (norm - T::one()).abs() > T::c(1e-3) {
         return Err(Error::NonUnitNormal { index });
     }
