@@ -6,7 +6,9 @@ use nalgebra::RealField;
 /// has in hardware) or `f64` (what a workstation uses).
 ///
 /// It is nalgebra's [`RealField`] (so `sqrt`, `abs`, `max` … resolve through
-/// libm on `no_std`) plus the few constants the algorithms need.
+/// libm on `no_std`) plus the few constants the algorithms need, and the
+/// cheaper forms fixel-core uses on its hot paths: `root` (the FPU's square
+/// root on a Cortex-M4F), `max_num` and `min_num` (one comparison each).
 pub trait Real: RealField + Copy + core::fmt::Debug + Default {
     /// Converts a literal (exact for the constants used here).
     fn c(x: f64) -> Self;
