@@ -94,6 +94,8 @@ const ARTIFICIAL: usize = usize::MAX;
 
 struct Simplex<'a, T: Real, C: Columns<T>> {
     a: &'a C,
+    /// ±1 per row: rows with negative b are negated, so that b ≥ 0
+    sign: [T; MAX_ROWS],
     rows: usize,
     /// basis inverse, row-major
     binv: [[T; MAX_ROWS]; MAX_ROWS],
@@ -153,6 +155,9 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
             }
         } else {
             self.a.column(j, &mut out);
+            for (o, s) in out.iter_mut().zip(self.sign.iter()) {
+                *o *= *s;
+            }
         }
         out
     }
@@ -270,11 +275,15 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
     ) -> Option<usize> {
         let mut entering = None;
         let mut best = -self.tol;
+        // (y ⊙ sign)ᵀ a_j = yᵀ (sign ⊙ a_j): each term the same product, negated exactly
+        let ys: [T; MAX_ROWS] = core::array::from_fn(|i| {
+            y.get(i).copied().unwrap_or(T::zero()) * self.sign.get(i).copied().unwrap_or(T::one())
+        });
         for j in 0..self.a.cols() {
             if j == just_left {
                 continue;
             }
-            let d = self.phase_cost(j, phase1) - self.a.dot(j, y);
+            let d = self.phase_cost(j, phase1) - self.a.dot(j, &ys);
             // a basic column's reduced cost is 0 up to rounding: the scan
             // of the basis runs only for the rare column that beats `best`
             if d < best && !self.in_basis(j) {
@@ -432,7 +441,6 @@ pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Er
         }
         *bi = *x * *s;
     }
-    let signed = Signed { inner: a, sign };
     let mut binv = [[T::zero(); MAX_ROWS]; MAX_ROWS];
     let mut basis = [0usize; MAX_ROWS];
     for i in 0..rows {
@@ -446,7 +454,8 @@ pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Er
         }
     }
     let mut s = Simplex {
-        a: &signed,
+        a,
+        sign,
         rows,
         binv,
         basis,
@@ -506,35 +515,4 @@ pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Er
         objective,
         duals,
     })
-}
-
-/// The constraint matrix with some rows negated (so that b ≥ 0).
-struct Signed<'a, T, C> {
-    inner: &'a C,
-    sign: [T; MAX_ROWS],
-}
-
-impl<T: Real, C: Columns<T>> Columns<T> for Signed<'_, T, C> {
-    fn rows(&self) -> usize {
-        self.inner.rows()
-    }
-    fn cols(&self) -> usize {
-        self.inner.cols()
-    }
-    fn column(&self, j: usize, out: &mut [T; MAX_ROWS]) {
-        self.inner.column(j, out);
-        for (o, s) in out.iter_mut().zip(self.sign.iter()) {
-            *o *= *s;
-        }
-    }
-    fn cost(&self, j: usize) -> T {
-        self.inner.cost(j)
-    }
-    fn dot(&self, j: usize, y: &[T; MAX_ROWS]) -> T {
-        // (y ⊙ sign)ᵀ a_j: each term is the same product, negated exactly
-        let ys: [T; MAX_ROWS] = core::array::from_fn(|i| {
-            y.get(i).copied().unwrap_or(T::zero()) * self.sign.get(i).copied().unwrap_or(T::one())
-        });
-        self.inner.dot(j, &ys)
-    }
 }
