@@ -10,7 +10,10 @@
 //! scipy's qhull on the same kinds of grasp: `bench/closure_vs_scipy.py
 //! --kind friction`.
 
-use fixel_core::{Contact3, ContactModel, Wrenches};
+#[path = "../tests/support/mod.rs"]
+mod support;
+
+use fixel_core::{ContactModel, Wrenches};
 use fixel_host::rigid::hull;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -21,26 +24,8 @@ const FACETS: usize = 1 << 22;
 /// A named family of wrench sets, and whether the enumeration is timed too.
 type Kind = (&'static str, Vec<Vec<[f64; 6]>>, bool);
 
-fn unit(rng: &mut ChaCha8Rng) -> [f64; 3] {
-    loop {
-        let v: [f64; 3] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-        let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        if n > 0.1 && n < 1.0 {
-            return v.map(|x| x / n);
-        }
-    }
-}
-
 fn grasp(rng: &mut ChaCha8Rng, k: usize, model: ContactModel<f64>) -> Vec<[f64; 6]> {
-    let cs: Vec<Contact3<f64>> = (0..k)
-        .map(|_| {
-            let p = unit(rng);
-            Contact3 {
-                p,
-                n: p.map(|x| -x),
-            }
-        })
-        .collect();
+    let cs = support::sphere_contacts(rng, k);
     let g = Wrenches::<f64, 1024>::from_spatial(&cs, model, Default::default()).unwrap();
     g.columns().to_vec()
 }

@@ -13,9 +13,12 @@
 //! s the largest |coordinate|, and the reported direction's plane supports
 //! the set at the reported distance within the same band.
 
+mod support;
+
 use fixel_host::rigid::hull;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use support::{sphere_contacts, unit};
 
 type P = [i64; 6];
 
@@ -262,27 +265,9 @@ fn hull_epsilon_matches_exact_rational_hulls_on_10000_sets() {
     );
 }
 
-fn unit(rng: &mut ChaCha8Rng) -> [f64; 3] {
-    loop {
-        let v: [f64; 3] = std::array::from_fn(|_| rng.random_range(-1.0..1.0));
-        let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        if n > 0.1 && n < 1.0 {
-            return v.map(|x| x / n);
-        }
-    }
-}
-
 /// Coulomb grasps on a sphere: `k` contacts with `edges`-edge cones.
 fn cone_grasp(rng: &mut ChaCha8Rng, k: usize, edges: u8) -> fixel_core::Wrenches<f64, 64> {
-    let cs: Vec<fixel_core::Contact3<f64>> = (0..k)
-        .map(|_| {
-            let p = unit(rng);
-            fixel_core::Contact3 {
-                p,
-                n: p.map(|x| -x),
-            }
-        })
-        .collect();
+    let cs = sphere_contacts(rng, k);
     let model = fixel_core::ContactModel::Coulomb { mu: 0.5, edges };
     fixel_core::Wrenches::from_spatial(&cs, model, Default::default()).unwrap()
 }
