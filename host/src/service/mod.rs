@@ -637,3 +637,57 @@ pub fn serve(planner: &mut Planner, opts: ServeOptions) -> Result<Stats, Service
     }
     Ok(planner.stats.clone())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rigid::grasp::{ContactIn, ModelIn};
+
+    /// Four Coulomb contacts at a regular tetrahedron's corners, pushing to its centre.
+    fn tetrahedron(model: ModelIn) -> GraspIn {
+        let s = 1.0 / 3f64.sqrt();
+        let corners = [[s, s, s], [s, -s, -s], [-s, s, -s], [-s, -s, s]];
+        GraspIn {
+            contacts: Some(
+                corners
+                    .iter()
+                    .map(|p| ContactIn {
+                        p: p.to_vec(),
+                        n: p.iter().map(|x| -x).collect(),
+                    })
+                    .collect(),
+            ),
+            model,
+            ..Default::default()
+        }
+    }
+
+    /// The controller rebuilds cones in fixel's phase from the wire's
+    /// model: a plan in another phase, or with Dex-Net's soft patch, is
+    /// refused rather than sent with cones the controller would not match.
+    #[test]
+    fn plans_the_controller_cannot_rebuild_are_refused() {
+        let params = PlanParams::default();
+        let coulomb = |axis| ModelIn::Coulomb {
+            mu: 0.5,
+            edges: 8,
+            axis,
+        };
+        assert!(plan_from_grasp(1, 1, &tetrahedron(coulomb(None)), &params).is_ok());
+        let phased = tetrahedron(coulomb(Some([1.0, 0.0, 0.0])));
+        assert_eq!(
+            plan_from_grasp(1, 1, &phased, &params).err(),
+            Some(ErrorCode::Unsupported)
+        );
+        let patch = tetrahedron(ModelIn::SoftPatch {
+            mu: 0.5,
+            edges: 8,
+            radius: 0.01,
+            axis: None,
+        });
+        assert_eq!(
+            plan_from_grasp(1, 1, &patch, &params).err(),
+            Some(ErrorCode::Unsupported)
+        );
+    }
+}
