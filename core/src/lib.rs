@@ -14,6 +14,8 @@
 //! * [`inner`]: simplex grasps: inner-force distribution, minimax index, volume measure.
 //! * [`quality`]: Ferrari–Canny epsilon, singular values of G.
 //! * [`analyze`]: everything above in one call, as `fixel closure` reports it.
+//! * [`mod@check`]: a controller's per-tick checks of a [`wire::Plan`] of
+//!   any kind against the sensed contacts, force and jaw separation.
 //!
 //! ## Conventions (fixed once for all of fixel)
 //! * A contact normal `n` points **into the part**: it is the direction of the
@@ -46,6 +48,7 @@
 #[cfg(any(test, feature = "std"))]
 extern crate std;
 
+pub mod check;
 pub mod closure;
 pub mod combination;
 pub mod contact;

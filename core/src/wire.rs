@@ -18,23 +18,34 @@
 //! ordered bands, …) or a typed [`WireError`]; it never panics. [`encode`]
 //! applies the same validation, so a peer never sends what it would reject.
 //!
+//! A [`Plan`] says what the controller checks by its [`Spec`]: a rigid grasp
+//! (closure and margin of the sensed contacts, each near its planned point),
+//! four contacts in independent boundary [`Arc`]s, a deformable part between
+//! two [`Jaws`] (separation and force bands, the elastic limit), or a
+//! [`VGrip`] (both jaws seated at their vertices). A heavy plan that the
+//! planner is still computing is answered with [`Pending`].
+//!
 //! Transport: the frames are sent as `[u8]` slices over iceoryx2, on the
 //! services named by [`SERVICE_PLAN`] (request/response: [`Request`] in,
-//! [`Plan`], [`Ack`] or [`ErrorReply`] out) and [`SERVICE_TELEMETRY`]
+//! [`Plan`], [`Pending`], [`Ack`] or [`ErrorReply`] out) and [`SERVICE_TELEMETRY`]
 //! (publish/subscribe: [`Telemetry`] from the controller). This crate never
 //! depends on iceoryx2: the constants are all the two sides have to agree on.
 
 use serde::{Deserialize, Serialize};
 
 /// Protocol version carried in every header. Bumped on any incompatible change
-/// (2: the header's kind is the documented [`Kind`] code, no longer the variant index).
-pub const PROTOCOL_VERSION: u16 = 2;
+/// (2: the header's kind is the documented [`Kind`] code, no longer the variant index;
+/// 3: plans carry a [`Spec`], the [`Pending`] answer, four more [`SafeReason`]s).
+pub const PROTOCOL_VERSION: u16 = 3;
 
 /// Largest frame, header included, in bytes. Both ends size their buffers with it.
 pub const MAX_FRAME: usize = 512;
 
 /// Most contacts in a plan, a request or a telemetry message.
 pub const MAX_CONTACTS: usize = 8;
+
+/// Most points of one region [`Arc`].
+pub const MAX_ARC_POINTS: usize = 8;
 
 /// Request/response service: requests from controllers, plans / acks / errors back.
 pub const SERVICE_PLAN: &str = "fixel/planner/plan";
@@ -72,7 +83,7 @@ pub const MAX_FORCE: f32 = 1.0e6;
 pub const NORMAL_TOL: f32 = 1.0e-3;
 
 /// What a frame holds. On the wire it is the one-byte code declared here
-/// (requests 1–4, answers 16–17, telemetry 32, errors 48), not the variant index.
+/// (requests 1–4, answers 16–18, telemetry 32, errors 48), not the variant index.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Kind {
@@ -88,6 +99,8 @@ pub enum Kind {
     Plan = 16,
     /// [`Ack`] (answer to a heartbeat).
     Ack = 17,
+    /// [`Pending`] (the plan is still being computed).
+    Pending = 18,
     /// [`Telemetry`].
     Telemetry = 32,
     /// [`ErrorReply`].
@@ -109,6 +122,7 @@ impl Kind {
             4 => Kind::Heartbeat,
             16 => Kind::Plan,
             17 => Kind::Ack,
+            18 => Kind::Pending,
             32 => Kind::Telemetry,
             48 => Kind::Error,
             _ => return None,
@@ -130,7 +144,7 @@ impl<'de> Deserialize<'de> for Kind {
         Kind::from_code(code).ok_or_else(|| {
             serde::de::Error::invalid_value(
                 serde::de::Unexpected::Unsigned(u64::from(code)),
-                &"a Kind code (1-4, 16, 17, 32, 48)",
+                &"a Kind code (1-4, 16-18, 32, 48)",
             )
         })
     }
@@ -257,6 +271,88 @@ pub struct PlannedContact {
     pub min_cos: f32,
 }
 
+/// A stretch of the part's boundary as a polyline, with the part on its
+/// left (points counter-clockwise around an outline). A sensed contact is in
+/// the arc when its point lies within `tol` of the polyline, between its
+/// ends, and its normal has `n · m ≥ min_cos` with the inward normal `m` of
+/// the nearest segment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct Arc {
+    /// The polyline (2..=[`MAX_ARC_POINTS`] points, consecutive ones distinct).
+    pub points: heapless::Vec<[f32; 2], MAX_ARC_POINTS>,
+    /// Largest distance of a sensed point from the polyline (> 0): the
+    /// chords' deviation from the curve plus the sensing tolerance.
+    pub tol: f32,
+    /// Smallest cosine between a sensed normal and its segment's normal (in [-1, 1]).
+    pub min_cos: f32,
+}
+
+/// A deformable part squeezed between two jaws (contracting): the plan's
+/// `jaw_separation` is the band where the quality stays at least
+/// `quality_fraction` × Q(σ*), never below `elastic_limit`, and its
+/// `clamp_force` the force band the stiffness gives on that band.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct Jaws {
+    /// Undeformed jaw distance σ0 (the jaws touch without force).
+    pub sigma0: f32,
+    /// The optimal separation σ*.
+    pub sigma_star: f32,
+    /// Separation at the elastic limit σ_L: squeezing past it yields the part.
+    pub elastic_limit: f32,
+    /// Effective stiffness k of the pair: force = k (σ0 − σ).
+    pub stiffness: f32,
+    /// The band's quality fraction (in (0, 1]).
+    pub quality_fraction: f32,
+}
+
+/// Two round jaws seated in concave vertices (a v-grip); the plan's
+/// contacts are the four contacts of the jaws (a's two, then b's two), and
+/// its `jaw_separation` the openings that keep the part's orientation within
+/// the planned tolerance.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub struct VGrip {
+    /// The concave vertices, a then b.
+    pub vertices: [[f32; 2]; 2],
+    /// The jaw centres when seated.
+    pub centres: [[f32; 2]; 2],
+    /// Jaw radius (≥ 0).
+    pub radius: f32,
+    /// A jaw is seated while its sensed centre is within this of its planned one (> 0).
+    pub seat_tol: f32,
+    /// Orientation sensitivity R: relaxing the jaws by δ turns the part by at most R δ (rad per unit).
+    pub sensitivity: f32,
+}
+
+/// What a plan asks the controller to check, by the planner that made it.
+// No heap: the arcs cannot be boxed, and a plan lives in one place.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
+pub enum Spec {
+    /// A rigid grasp: closure, margin and σ_min of the sensed contacts, each
+    /// within its contact's `radius` of the planned point.
+    #[default]
+    Grasp,
+    /// Four frictionless fingers in independent regions (one [`Arc`] per
+    /// contact, in order): any four sensed contacts in their arcs hold the part.
+    Regions(heapless::Vec<Arc, 4>),
+    /// Two jaws on a deformable part (the plan's two contacts).
+    Jaws(Jaws),
+    /// A v-grip.
+    VGrip(VGrip),
+}
+
+impl Spec {
+    /// The plan kind's name (`grasp`, `regions`, `jaws`, `vgrip`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Spec::Grasp => "grasp",
+            Spec::Regions(_) => "regions",
+            Spec::Jaws(_) => "jaws",
+            Spec::VGrip(_) => "vgrip",
+        }
+    }
+}
+
 /// A grasp plan (planner → controller).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, Default)]
 pub struct Plan {
@@ -286,6 +382,20 @@ pub struct Plan {
     pub min_sigma: f32,
     /// How long the plan stays valid after it is received, in ms (≥ 1).
     pub valid_ms: u32,
+    /// What the controller checks.
+    pub spec: Spec,
+}
+
+/// Answer to a plan request whose plan is still being computed: ask again
+/// after `retry_ms`, and stay safe meanwhile.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Pending {
+    /// The part asked for.
+    pub part_id: u32,
+    /// When to ask again, in ms (≥ 1).
+    pub retry_ms: u32,
+    /// How long the plan has been computing, in ms.
+    pub elapsed_ms: u32,
 }
 
 /// Answer to a heartbeat.
@@ -375,6 +485,18 @@ pub enum SafeReason {
     PlanExpired,
     /// The planner answered with an error.
     PlanRejected,
+    /// The jaws squeezed the part past its elastic-limit separation.
+    ElasticLimit,
+    /// A v-grip jaw left its vertex.
+    NotSeated {
+        /// Jaw index (0: a, 1: b).
+        jaw: u8,
+    },
+    /// The independent cross-check (the four-contact test) disagreed: the
+    /// sensed contacts are in their regions but not form closed.
+    CrossCheck,
+    /// The first plan did not come within the controller's plan deadline.
+    PlanLate,
 }
 
 impl SafeReason {
@@ -394,6 +516,10 @@ impl SafeReason {
             SafeReason::PlannerGone => "planner_gone",
             SafeReason::PlanExpired => "plan_expired",
             SafeReason::PlanRejected => "plan_rejected",
+            SafeReason::ElasticLimit => "elastic_limit",
+            SafeReason::NotSeated { .. } => "jaw_not_seated",
+            SafeReason::CrossCheck => "cross_check",
+            SafeReason::PlanLate => "plan_late",
         }
     }
     /// A failed grasp check (as opposed to a link problem): a safety violation.
@@ -408,6 +534,9 @@ impl SafeReason {
                 | SafeReason::ForceLimit
                 | SafeReason::JawLimit
                 | SafeReason::CheckError
+                | SafeReason::ElasticLimit
+                | SafeReason::NotSeated { .. }
+                | SafeReason::CrossCheck
         )
     }
 }
@@ -515,6 +644,8 @@ pub enum Message {
     Plan(Plan),
     /// A heartbeat answer.
     Ack(Ack),
+    /// A plan still being computed.
+    Pending(Pending),
     /// Telemetry.
     Telemetry(Telemetry),
     /// An error answer.
@@ -531,6 +662,7 @@ impl Message {
             Message::Request(Request::Heartbeat { .. }) => Kind::Heartbeat,
             Message::Plan(_) => Kind::Plan,
             Message::Ack(_) => Kind::Ack,
+            Message::Pending(_) => Kind::Pending,
             Message::Telemetry(_) => Kind::Telemetry,
             Message::Error(_) => Kind::Error,
         }
@@ -730,8 +862,77 @@ impl Plan {
             self.min_sigma.is_finite() && (0.0..=MAX_FORCE).contains(&self.min_sigma),
             "min_sigma",
         )?;
-        check(self.valid_ms >= 1, "valid_ms")
+        check(self.valid_ms >= 1, "valid_ms")?;
+        self.validate_spec()
     }
+
+    /// The spec's fields, and what it needs of the plan (dimension, contact count).
+    fn validate_spec(&self) -> Result<(), WireError> {
+        let n = self.contacts.len();
+        let planar = self.dim == 2;
+        let pos = |x: f32| coord(x) && x >= 0.0;
+        match &self.spec {
+            Spec::Grasp => Ok(()),
+            Spec::Regions(arcs) => {
+                check(planar && n == 4 && arcs.len() == 4, "spec.regions")?;
+                check(self.model == Model::Frictionless, "spec.regions")?;
+                arcs.iter().try_for_each(valid_arc)
+            }
+            Spec::Jaws(j) => {
+                check(planar && n == 2, "spec.jaws")?;
+                check(
+                    [j.sigma0, j.sigma_star, j.elastic_limit]
+                        .iter()
+                        .all(|x| pos(*x)),
+                    "spec.jaws",
+                )?;
+                let band = &self.jaw_separation;
+                check(
+                    j.elastic_limit <= band.min
+                        && band.contains(j.sigma_star)
+                        && band.max <= j.sigma0,
+                    "spec.jaws.band",
+                )?;
+                check(
+                    j.stiffness.is_finite() && j.stiffness > 0.0 && j.stiffness <= MAX_FORCE,
+                    "spec.jaws.stiffness",
+                )?;
+                check(
+                    j.quality_fraction > 0.0 && j.quality_fraction <= 1.0,
+                    "spec.jaws.quality_fraction",
+                )
+            }
+            Spec::VGrip(v) => {
+                check(planar && n == 4, "spec.vgrip")?;
+                let pts = v.vertices.iter().chain(v.centres.iter());
+                check(pts.flatten().all(|x| coord(*x)), "spec.vgrip")?;
+                check(pos(v.radius), "spec.vgrip.radius")?;
+                check(pos(v.seat_tol) && v.seat_tol > 0.0, "spec.vgrip.seat_tol")?;
+                check(pos(v.sensitivity), "spec.vgrip.sensitivity")
+            }
+        }
+    }
+}
+
+/// An arc: 2.. points in range, consecutive ones distinct, `tol` > 0, `min_cos` a cosine.
+fn valid_arc(a: &Arc) -> Result<(), WireError> {
+    check(a.points.len() >= 2, "arc.points")?;
+    check(a.points.iter().flatten().all(|x| coord(*x)), "arc.points")?;
+    check(
+        a.points.windows(2).all(|w| match w {
+            [p, q] => p != q,
+            _ => true,
+        }),
+        "arc.points",
+    )?;
+    check(
+        a.tol.is_finite() && a.tol > 0.0 && a.tol <= MAX_COORD,
+        "arc.tol",
+    )?;
+    check(
+        a.min_cos.is_finite() && (-1.0..=1.0).contains(&a.min_cos),
+        "arc.min_cos",
+    )
 }
 
 impl Checks {
@@ -764,6 +965,9 @@ impl Telemetry {
         if let SafeReason::OutOfRegion { contact } = self.reason {
             check(usize::from(contact) < MAX_CONTACTS, "reason.contact")?;
         }
+        if let SafeReason::NotSeated { jaw } = self.reason {
+            check(jaw < 2, "reason.jaw")?;
+        }
         check(coord(self.jaw) && self.jaw >= 0.0, "jaw")?;
         // Sensed contacts may be planar or spatial; a planar one has zeros in z.
         self.sensed.iter().try_for_each(|c| valid_contact(c, 3))?;
@@ -785,6 +989,7 @@ impl Message {
             Message::Request(_) => Ok(()),
             Message::Plan(p) => p.validate(),
             Message::Ack(_) => Ok(()),
+            Message::Pending(p) => check(p.retry_ms >= 1, "retry_ms"),
             Message::Telemetry(t) => t.validate(),
             Message::Error(e) => e.validate(),
         }
@@ -845,6 +1050,7 @@ pub fn encode<'b>(frame: &Frame, buf: &'b mut [u8]) -> Result<&'b [u8], WireErro
         }
         Message::Plan(p) => put(p, buf, at)?,
         Message::Ack(a) => put(a, buf, at)?,
+        Message::Pending(p) => put(p, buf, at)?,
         Message::Telemetry(t) => put(t, buf, at)?,
         Message::Error(e) => put(e, buf, at)?,
     };
@@ -905,6 +1111,7 @@ pub fn decode(bytes: &[u8]) -> Result<Frame, WireError> {
         }
         Kind::Plan => Message::Plan(body(rest)?),
         Kind::Ack => Message::Ack(body(rest)?),
+        Kind::Pending => Message::Pending(body(rest)?),
         Kind::Telemetry => Message::Telemetry(body(rest)?),
         Kind::Error => Message::Error(body(rest)?),
     };
@@ -950,7 +1157,112 @@ mod tests {
             min_margin: 0.1,
             min_sigma: 0.0,
             valid_ms: 500,
+            spec: Spec::Grasp,
         }
+    }
+
+    /// The largest plan of each spec: every field at its longest encoding.
+    fn largest_plans() -> [Plan; 4] {
+        let big = 1.0e5f32;
+        let contact = PlannedContact {
+            at: Contact {
+                p: [big, -big, 0.0],
+                n: [0.6, 0.8, 0.0],
+            },
+            radius: big,
+            min_cos: -0.5,
+        };
+        let full = |n: usize| {
+            let mut v = heapless::Vec::new();
+            for _ in 0..n {
+                v.push(contact).unwrap();
+            }
+            v
+        };
+        let mut grasp = plan();
+        (grasp.part_id, grasp.plan_id, grasp.valid_ms) = (u32::MAX, u32::MAX, u32::MAX);
+        grasp.model = Model::Coulomb { mu: 0.5, edges: 16 };
+        grasp.contacts = full(MAX_CONTACTS);
+        let mut arc = Arc {
+            points: heapless::Vec::new(),
+            tol: big,
+            min_cos: 0.5,
+        };
+        for k in 0..MAX_ARC_POINTS {
+            arc.points.push([big + k as f32, -big]).unwrap();
+        }
+        let mut regions = grasp.clone();
+        regions.model = Model::Frictionless;
+        regions.contacts = full(4);
+        regions.spec = Spec::Regions((0..4).map(|_| arc.clone()).collect());
+        let mut jaws = regions.clone();
+        jaws.contacts = full(2);
+        jaws.jaw_separation = Band { min: 2.0, max: 3.0 };
+        jaws.spec = Spec::Jaws(Jaws {
+            sigma0: 4.0,
+            sigma_star: 2.5,
+            elastic_limit: 1.0,
+            stiffness: big,
+            quality_fraction: 0.5,
+        });
+        let mut vgrip = regions.clone();
+        vgrip.spec = Spec::VGrip(VGrip {
+            vertices: [[big; 2]; 2],
+            centres: [[-big; 2]; 2],
+            radius: big,
+            seat_tol: big,
+            sensitivity: big,
+        });
+        [grasp, regions, jaws, vgrip]
+    }
+
+    /// Every spec's largest plan fits in a frame: [`encode`] of a valid plan never runs out of room.
+    #[test]
+    fn the_largest_plan_of_every_spec_fits_a_frame() {
+        let mut buf = [0u8; MAX_FRAME];
+        for p in largest_plans() {
+            let name = p.spec.name();
+            let f = Frame {
+                request_id: u32::MAX,
+                msg: Message::Plan(p),
+            };
+            let n = encode(&f, &mut buf).map(<[u8]>::len);
+            assert!(matches!(n, Ok(n) if n <= MAX_FRAME), "{name}: {n:?}");
+            assert_eq!(decode(buf.get(..n.unwrap_or(0)).unwrap_or(&[])), Ok(f));
+        }
+    }
+
+    /// A spec that does not fit its plan (contact count, dimension, bands) is refused.
+    #[test]
+    fn specs_are_validated_against_their_plan() {
+        let [_, regions, jaws, vgrip] = largest_plans();
+        let mut p = regions.clone();
+        p.contacts.pop();
+        assert_eq!(p.validate(), Err(WireError::OutOfRange("spec.regions")));
+        let mut p = regions.clone();
+        if let Spec::Regions(a) = &mut p.spec {
+            a[1].points.truncate(1);
+        }
+        assert_eq!(p.validate(), Err(WireError::OutOfRange("arc.points")));
+        let mut p = jaws.clone();
+        if let Spec::Jaws(j) = &mut p.spec {
+            j.elastic_limit = 2.1; // above the band's lower end
+        }
+        assert_eq!(p.validate(), Err(WireError::OutOfRange("spec.jaws.band")));
+        let mut p = vgrip.clone();
+        if let Spec::VGrip(v) = &mut p.spec {
+            v.seat_tol = 0.0;
+        }
+        assert_eq!(
+            p.validate(),
+            Err(WireError::OutOfRange("spec.vgrip.seat_tol"))
+        );
+        let pending = Message::Pending(Pending {
+            part_id: 1,
+            retry_ms: 0,
+            elapsed_ms: 0,
+        });
+        assert_eq!(pending.validate(), Err(WireError::OutOfRange("retry_ms")));
     }
 
     #[test]
@@ -961,8 +1273,8 @@ mod tests {
         };
         let mut buf = [0u8; MAX_FRAME];
         let bytes = encode(&f, &mut buf).unwrap();
-        // version 2 (varint 0x02), kind Plan = code 16 (0x10), request id 300 = 0xAC 0x02.
-        assert_eq!(&bytes[..4], &[2, 16, 0xAC, 0x02]);
+        // version 3 (varint 0x03), kind Plan = code 16 (0x10), request id 300 = 0xAC 0x02.
+        assert_eq!(&bytes[..4], &[3, 16, 0xAC, 0x02]);
         assert_eq!(decode(bytes).unwrap(), f);
         // Every strict prefix is rejected as truncated.
         for k in 0..bytes.len() {
@@ -999,10 +1311,11 @@ mod tests {
     #[test]
     fn other_version_is_rejected_before_the_body() {
         assert_eq!(decode(&[1, 0xff]), Err(WireError::Version { found: 1 }));
-        assert_eq!(decode(&[3, 0xff]), Err(WireError::Version { found: 3 }));
-        assert_eq!(decode(&[2, 9, 0]), Err(WireError::UnknownKind));
+        assert_eq!(decode(&[2, 0xff]), Err(WireError::Version { found: 2 }));
+        assert_eq!(decode(&[4, 0xff]), Err(WireError::Version { found: 4 }));
+        assert_eq!(decode(&[3, 9, 0]), Err(WireError::UnknownKind));
         // 0 was PlanPart's variant index in version 1; it is no code now.
-        assert_eq!(decode(&[2, 0, 0]), Err(WireError::UnknownKind));
+        assert_eq!(decode(&[3, 0, 0]), Err(WireError::UnknownKind));
         assert_eq!(decode(&[]), Err(WireError::Truncated));
         assert_eq!(decode(&[0u8; MAX_FRAME + 1]), Err(WireError::TooLong));
     }
@@ -1014,13 +1327,21 @@ mod tests {
             (Message::Request(Request::PlanPart { part_id: 7 }), 1),
             (Message::Request(Request::Heartbeat { t_us: 5 }), 4),
             (Message::Plan(plan()), 16),
+            (
+                Message::Pending(Pending {
+                    part_id: 7,
+                    retry_ms: 20,
+                    elapsed_ms: 3,
+                }),
+                18,
+            ),
         ];
         for (msg, code) in cases {
             let frame = Frame { request_id: 3, msg };
             let bytes = encode(&frame, &mut buf).map(<[u8]>::to_vec);
             let bytes = bytes.unwrap_or_default();
-            // version 2 is one varint byte; the kind code follows it.
-            assert_eq!(bytes.get(..2), Some(&[2u8, code][..]));
+            // version 3 is one varint byte; the kind code follows it.
+            assert_eq!(bytes.get(..2), Some(&[3u8, code][..]));
             assert_eq!(decode(&bytes).map(|f| f.msg.kind().code()), Ok(code));
         }
         for code in 0..=u8::MAX {
@@ -1029,6 +1350,6 @@ mod tests {
             }
         }
         let known = (0..=u8::MAX).filter(|c| Kind::from_code(*c).is_some());
-        assert_eq!(known.count(), 8);
+        assert_eq!(known.count(), 9);
     }
 }

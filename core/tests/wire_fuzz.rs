@@ -52,10 +52,74 @@ fn model(rng: &mut ChaCha8Rng, dim: u8) -> Model {
     }
 }
 
+/// A spec of a random kind for a random plan, with the plan made to fit it
+/// (planar, the spec's contact count, frictionless for regions, bands in order).
+fn with_spec(rng: &mut ChaCha8Rng, mut p: Plan) -> Plan {
+    let kind = rng.random_range(0..4);
+    if kind == 0 {
+        return p;
+    }
+    let n = if kind == 2 { 2 } else { 4 };
+    p.dim = 2;
+    p.model = Model::Frictionless;
+    p.contacts.clear();
+    for _ in 0..n {
+        p.contacts
+            .push(PlannedContact {
+                at: contact(rng, 2),
+                radius: rng.random_range(0.001f32..1.0),
+                min_cos: rng.random_range(-1.0f32..1.0),
+            })
+            .unwrap();
+    }
+    let mut pt = || {
+        [
+            rng.random_range(-2.0f32..2.0),
+            rng.random_range(-2.0f32..2.0),
+        ]
+    };
+    p.spec = match kind {
+        1 => {
+            let mut arcs = heapless::Vec::new();
+            for _ in 0..4 {
+                let mut points = heapless::Vec::new();
+                for _ in 0..MAX_ARC_POINTS {
+                    points.push(pt()).unwrap();
+                }
+                let arc = Arc {
+                    points,
+                    tol: 0.01,
+                    min_cos: 0.9,
+                };
+                arcs.push(arc).unwrap();
+            }
+            Spec::Regions(arcs)
+        }
+        2 => {
+            let b = p.jaw_separation;
+            Spec::Jaws(Jaws {
+                sigma0: b.max + 1.0,
+                sigma_star: 0.5 * (b.min + b.max),
+                elastic_limit: 0.5 * b.min,
+                stiffness: 3.0,
+                quality_fraction: 0.9,
+            })
+        }
+        _ => Spec::VGrip(VGrip {
+            vertices: [pt(), pt()],
+            centres: [pt(), pt()],
+            radius: 0.1,
+            seat_tol: 0.05,
+            sensitivity: 2.0,
+        }),
+    };
+    p
+}
+
 fn valid_frame(rng: &mut ChaCha8Rng) -> Frame {
     let dim = if rng.random_bool(0.5) { 2 } else { 3 };
     let n = rng.random_range(1..=MAX_CONTACTS);
-    let msg = match rng.random_range(0..8) {
+    let msg = match rng.random_range(0..9) {
         0 => Message::Request(Request::PlanPart {
             part_id: rng.random(),
         }),
@@ -93,7 +157,7 @@ fn valid_frame(rng: &mut ChaCha8Rng) -> Frame {
             }
             let lo = rng.random_range(0.0f32..10.0);
             let hi = lo + rng.random_range(0.0f32..10.0);
-            Message::Plan(Plan {
+            let plan = Plan {
                 part_id: rng.random(),
                 plan_id: rng.random(),
                 dim,
@@ -107,8 +171,15 @@ fn valid_frame(rng: &mut ChaCha8Rng) -> Frame {
                 min_margin: rng.random_range(0.0f32..0.5),
                 min_sigma: rng.random_range(0.0f32..1.0),
                 valid_ms: rng.random_range(1..10_000),
-            })
+                spec: Spec::Grasp,
+            };
+            Message::Plan(with_spec(rng, plan))
         }
+        7 => Message::Pending(Pending {
+            part_id: rng.random(),
+            retry_ms: rng.random_range(1..1000),
+            elapsed_ms: rng.random(),
+        }),
         5 => Message::Ack(Ack {
             t_us: rng.random(),
             cached_plans: rng.random(),
@@ -123,9 +194,17 @@ fn valid_frame(rng: &mut ChaCha8Rng) -> Frame {
                 tick: rng.random(),
                 state,
                 reason: if state == State::Safe {
-                    SafeReason::OutOfRegion {
-                        contact: rng.random_range(0..MAX_CONTACTS as u8),
-                    }
+                    [
+                        SafeReason::OutOfRegion {
+                            contact: rng.random_range(0..MAX_CONTACTS as u8),
+                        },
+                        SafeReason::NotSeated {
+                            jaw: rng.random_range(0..2),
+                        },
+                        SafeReason::ElasticLimit,
+                        SafeReason::CrossCheck,
+                        SafeReason::PlanLate,
+                    ][rng.random_range(0..5)]
                 } else {
                     SafeReason::None
                 },
@@ -213,7 +292,7 @@ fn one_million_random_and_mutated_frames_never_panic() {
                 v[0] = PROTOCOL_VERSION as u8;
                 if v.len() > 1 {
                     // a kind code, or a byte next to one
-                    let codes = [1u8, 2, 3, 4, 16, 17, 32, 48, 0, 5, 15, 33];
+                    let codes = [1u8, 2, 3, 4, 16, 17, 18, 32, 48, 0, 5, 15, 19, 33];
                     v[1] = codes[rng.random_range(0..codes.len())];
                 }
             }
