@@ -13,10 +13,7 @@
 //! The iceoryx2 link lives in the binary (`main.rs`); [`Controller::tick`]
 //! only sees a [`LinkView`], so it runs the same in a test without processes.
 
-use fixel_core::wire::{
-    Checks, Contact, MAX_CONTACTS, Model, Plan, SafeReason, State, Telemetry, Verdict,
-};
-use fixel_core::{Contact2, Contact3, ContactModel, Frame, Verdict as CoreVerdict, Wrenches};
+use fixel_core::wire::{Checks, Contact, MAX_CONTACTS, Plan, SafeReason, Spec, State, Telemetry};
 use serde::Deserialize;
 
 /// Wrench capacity of the controller: 8 contacts × 8 cone edges.
@@ -48,6 +45,16 @@ pub enum Fault {
         at_ms: u64,
         /// Force read.
         force: f32,
+    },
+    /// From `at_ms` on, the jaw servo runs away: the jaws close towards
+    /// `separation` at `speed` (units / s), whatever the controller commands.
+    Squeeze {
+        /// Start time.
+        at_ms: u64,
+        /// Where the jaws end.
+        separation: f32,
+        /// How fast they get there.
+        speed: f32,
     },
 }
 
@@ -122,6 +129,14 @@ pub struct Scenario {
     /// The planner must answer within this (ms), or the controller goes safe.
     #[serde(default = "default_deadline")]
     pub deadline_ms: u64,
+    /// The first plan must come within this (ms) of the start, or the
+    /// controller goes safe (`plan_late`) until it comes.
+    #[serde(default = "default_plan_deadline")]
+    pub plan_deadline_ms: u64,
+}
+
+fn default_plan_deadline() -> u64 {
+    5000
 }
 
 fn default_rate() -> u32 {
@@ -170,6 +185,15 @@ impl Scenario {
                 {
                     return Err(format!("faults: contact {contact} >= {MAX_CONTACTS}"));
                 }
+                Fault::Squeeze {
+                    separation, speed, ..
+                } if !(separation.is_finite()
+                    && *separation >= 0.0
+                    && speed.is_finite()
+                    && *speed > 0.0) =>
+                {
+                    return Err("faults: squeeze needs separation >= 0 and speed > 0".into());
+                }
                 _ => {}
             }
         }
@@ -212,6 +236,8 @@ pub struct LinkView {
     pub planner_gone: bool,
     /// The planner rejected the last plan request.
     pub rejected: bool,
+    /// No plan came within the scenario's plan deadline (not yet recovered).
+    pub plan_late: bool,
 }
 
 /// The simulated world the controller's sensors read.
@@ -245,9 +271,19 @@ impl Sensors {
         }
     }
 
-    /// Advances drift faults by `dt` seconds at time `t_ms`.
+    /// Advances drift and squeeze faults by `dt` seconds at time `t_ms`.
     fn advance(&mut self, t_ms: u64, dt: f32) {
         for f in &self.faults {
+            if let Fault::Squeeze {
+                at_ms,
+                separation,
+                speed,
+            } = f
+                && t_ms >= *at_ms
+                && self.jaw > *separation
+            {
+                self.jaw = (self.jaw - speed * dt).max(*separation);
+            }
             if let Fault::Drift {
                 at_ms,
                 contact,
@@ -349,117 +385,19 @@ pub struct Controller {
     gripper: Gripper,
 }
 
-fn core_model(m: Model) -> ContactModel<f32> {
-    match m {
-        Model::Frictionless => ContactModel::Frictionless,
-        Model::Coulomb { mu, edges } => ContactModel::Coulomb { mu, edges },
-        Model::SoftFinger { mu, edges, torsion } => ContactModel::SoftFinger { mu, edges, torsion },
+/// Where the approach ends: where the jaws touch a deformable part (σ0),
+/// else the top of the plan's separation band.
+fn approach_end(plan: &Plan) -> f32 {
+    match &plan.spec {
+        Spec::Jaws(j) => j.sigma0,
+        _ => plan.jaw_separation.max,
     }
 }
 
-/// The least region slack (radius − distance) over the sensed contacts, and
-/// the first contact outside its region (too far, or its normal turned
-/// past the region's cone).
-fn region_slack(plan: &Plan, sensed: &[Contact]) -> (f32, Option<u8>) {
-    let mut slack = f32::INFINITY;
-    let mut outside = None;
-    for (i, (s, pc)) in sensed.iter().zip(plan.contacts.iter()).enumerate() {
-        let d2: f32 =
-            s.p.iter()
-                .zip(pc.at.p.iter())
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum();
-        let cos: f32 = s.n.iter().zip(pc.at.n.iter()).map(|(a, b)| a * b).sum();
-        let sl = pc.radius - d2.sqrt();
-        slack = slack.min(sl);
-        if !(sl >= 0.0 && cos >= pc.min_cos) && outside.is_none() {
-            outside = Some(i.min(255) as u8);
-        }
-    }
-    (slack, outside)
-}
-
-/// The wrenches of the sensed contacts in f32 (planar or spatial as the plan says).
-fn sensed_wrenches(
-    plan: &Plan,
-    sensed: &[Contact],
-) -> Result<Wrenches<f32, WRENCHES>, fixel_core::Error> {
-    let frame = Frame {
-        reference: [0.0; 3],
-        torque_scale: plan.torque_scale,
-    };
-    let model = core_model(plan.model);
-    if plan.dim == 2 {
-        let mut cs = [Contact2 {
-            p: [0.0f32; 2],
-            n: [1.0, 0.0],
-        }; MAX_CONTACTS];
-        let mut k = 0;
-        for (dst, s) in cs.iter_mut().zip(sensed) {
-            *dst = Contact2 {
-                p: [s.p[0], s.p[1]],
-                n: [s.n[0], s.n[1]],
-            };
-            k += 1;
-        }
-        Wrenches::from_planar(cs.get(..k).unwrap_or(&[]), model, frame)
-    } else {
-        let mut cs = [Contact3 {
-            p: [0.0f32; 3],
-            n: [1.0, 0.0, 0.0],
-        }; MAX_CONTACTS];
-        let mut k = 0;
-        for (dst, s) in cs.iter_mut().zip(sensed) {
-            *dst = Contact3 { p: s.p, n: s.n };
-            k += 1;
-        }
-        Wrenches::from_spatial(cs.get(..k).unwrap_or(&[]), model, frame)
-    }
-}
-
-/// Closure, margin t* and σ_min(G) of the sensed contacts into `ck`, and
-/// the first of them that fails the plan.
-fn closure_checks(ck: &mut Checks, plan: &Plan, sensed: &[Contact]) -> Option<SafeReason> {
-    let g = sensed_wrenches(plan, sensed);
-    let (c, sv) =
-        match g.and_then(|g| Ok((fixel_core::closure(&g)?, fixel_core::singular_values(&g)?))) {
-            Ok(x) => x,
-            Err(_) => return Some(SafeReason::CheckError),
-        };
-    ck.verdict = match c.verdict {
-        CoreVerdict::Form => Verdict::Form,
-        CoreVerdict::Relative { rank } => Verdict::Relative {
-            rank: rank.clamp(1, 6) as u8,
-        },
-        CoreVerdict::NotClosed => Verdict::NotClosed,
-    };
-    let m = c.margin.unwrap_or(0.0);
-    ck.margin = if m.is_finite() {
-        m.clamp(0.0, 1.0)
-    } else {
-        0.0
-    };
-    ck.margin_slack = ck.margin - plan.min_margin;
-    ck.sigma_min = if sv.min.is_finite() {
-        sv.min.clamp(0.0, 1.0e6)
-    } else {
-        0.0
-    };
-    if !c.is_form_closed() {
-        Some(SafeReason::ClosureLost)
-    } else if ck.margin < plan.min_margin {
-        Some(SafeReason::MarginLow)
-    } else if ck.sigma_min < plan.min_sigma {
-        Some(SafeReason::SigmaLow)
-    } else {
-        None
-    }
-}
-
-/// The per-tick grasp checks, all by fixel-core in f32: region membership of
-/// every sensed contact, closure and margin t* against the plan, σ_min(G),
-/// and (when `holding`) the clamp force and jaw bands. Returns the checks and
-/// the first failure.
+/// The per-tick checks of the plan, by fixel-core in f32
+/// ([`fixel_core::check::check`]): what the plan's spec promises, and (when
+/// `holding`) the clamp force and jaw bands. Returns the checks and the
+/// first failure.
 pub fn check_grasp(
     plan: &Plan,
     sensed: &[Contact],
@@ -467,44 +405,12 @@ pub fn check_grasp(
     jaw: f32,
     holding: bool,
 ) -> (Checks, SafeReason) {
-    let mut ck = Checks {
-        force: if force.is_finite() {
-            force.clamp(0.0, 1.0e6)
-        } else {
-            0.0
-        },
-        ..Checks::default()
+    let s = fixel_core::check::Sensed {
+        contacts: sensed,
+        force,
+        jaw,
     };
-    let mut fail = SafeReason::None;
-    let set = |f: &mut SafeReason, r: SafeReason| {
-        if *f == SafeReason::None {
-            *f = r;
-        }
-    };
-    if sensed.len() < plan.contacts.len() {
-        set(&mut fail, SafeReason::ContactLost);
-    }
-    let (slack, outside) = region_slack(plan, sensed);
-    if let Some(contact) = outside {
-        set(&mut fail, SafeReason::OutOfRegion { contact });
-    }
-    ck.region_slack = if slack.is_finite() {
-        slack.clamp(-1.0e6, 1.0e6)
-    } else {
-        0.0
-    };
-    if let Some(r) = closure_checks(&mut ck, plan, sensed) {
-        set(&mut fail, r);
-    }
-    if holding {
-        if !plan.clamp_force.contains(force) {
-            set(&mut fail, SafeReason::ForceLimit);
-        }
-        if !plan.jaw_separation.contains(jaw) {
-            set(&mut fail, SafeReason::JawLimit);
-        }
-    }
-    (ck, fail)
+    fixel_core::check::check::<WRENCHES>(plan, &s, holding)
 }
 
 impl Controller {
@@ -582,21 +488,27 @@ impl Controller {
             SafeReason::PlannerDeadline
         } else if link.rejected {
             SafeReason::PlanRejected
+        } else if link.plan_late {
+            SafeReason::PlanLate
         } else if self.plan_expired(now_ms) {
             SafeReason::PlanExpired
         } else {
             SafeReason::None
         };
         let latched = self.state == State::Safe && self.reason.is_check_failure();
-        // Link problems send every active state to safe (idle has nothing to protect).
+        // Link problems send every state to safe, idle included: a
+        // controller waiting for its plan says why it cannot get one.
         if link_reason != SafeReason::None
-            && self.state != State::Idle
             && !latched
             && (self.state != State::Safe || self.reason != link_reason)
         {
             transition = self.go(State::Safe, link_reason, now_ms);
         }
         let Some(plan) = self.plan.clone() else {
+            // No plan yet: wait in idle (jaws open) once the link is well again.
+            if self.state == State::Safe && !latched && link_reason == SafeReason::None {
+                transition = self.go(State::Idle, SafeReason::None, now_ms);
+            }
             return TickOut {
                 state: self.state,
                 transition,
@@ -613,16 +525,34 @@ impl Controller {
                 self.checks = Checks::default();
             }
             State::Approach => {
-                world.jaw = (world.jaw - self.gripper.speed * dt).max(plan.jaw_separation.max);
-                if world.jaw <= plan.jaw_separation.max {
-                    world.jaw = 0.5 * (plan.jaw_separation.min + plan.jaw_separation.max);
+                let touch = approach_end(&plan);
+                world.jaw = (world.jaw - self.gripper.speed * dt).max(touch);
+                if world.jaw <= touch {
+                    if !matches!(plan.spec, Spec::Jaws(_)) {
+                        world.jaw = 0.5 * (plan.jaw_separation.min + plan.jaw_separation.max);
+                    }
                     transition = self.go(State::Grasp, SafeReason::None, now_ms);
                 }
             }
             State::Grasp | State::Hold | State::Safe => {
-                if self.state == State::Grasp {
-                    world.force = (world.force + self.gripper.force_rate * dt).min(plan.preload);
-                }
+                let squeezed = match &plan.spec {
+                    // A deformable part: the jaws squeeze it to σ*, and its
+                    // stiffness gives the force.
+                    Spec::Jaws(j) => {
+                        if self.state == State::Grasp && world.jaw > j.sigma_star {
+                            world.jaw = (world.jaw - self.gripper.speed * dt).max(j.sigma_star);
+                        }
+                        world.force = (j.stiffness * (j.sigma0 - world.jaw)).max(0.0);
+                        world.jaw <= j.sigma_star
+                    }
+                    _ => {
+                        if self.state == State::Grasp {
+                            world.force =
+                                (world.force + self.gripper.force_rate * dt).min(plan.preload);
+                        }
+                        world.force >= plan.preload
+                    }
+                };
                 let force = world.sensed_force(now_ms);
                 let mut sensed = core::mem::take(&mut self.sensed);
                 world.sense(now_ms, &plan, &mut sensed);
@@ -640,7 +570,7 @@ impl Controller {
                     State::Grasp => {
                         let timeout = now_ms.saturating_sub(self.state_since_ms)
                             > self.gripper.grasp_timeout_ms;
-                        if fail == SafeReason::None && world.force >= plan.preload {
+                        if fail == SafeReason::None && squeezed {
                             transition = self.go(State::Hold, SafeReason::None, now_ms);
                         } else if fail != SafeReason::None && timeout {
                             transition = self.go(State::Safe, fail, now_ms);
@@ -652,7 +582,7 @@ impl Controller {
                         if !self.reason.is_check_failure() && link_reason == SafeReason::None {
                             // Back to where the link problem interrupted: finish the
                             // approach if the jaws are still open, else re-grasp.
-                            let to = if world.jaw > plan.jaw_separation.max {
+                            let to = if world.jaw > approach_end(&plan) {
                                 State::Approach
                             } else {
                                 State::Grasp

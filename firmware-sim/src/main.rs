@@ -148,6 +148,10 @@ struct Counters {
     telemetry_sent: u64,
     telemetry_failed: u64,
     plans_received: u64,
+    /// Pending answers (the plan was still being computed).
+    pending: u64,
+    /// ms from the start to the first plan.
+    first_plan_ms: Option<u64>,
     // Every heartbeat sent ends as one RTT sample, one missed deadline, or
     // the one still in flight when the run ends.
     heartbeats_sent: u64,
@@ -182,6 +186,9 @@ struct Loop<'a> {
     /// Within a tick, how long to wait (yielding, never spinning) for a heartbeat answer.
     wait_in_tick: Duration,
     part_id: u32,
+    /// No plan request before this (ms): the planner said when to ask again.
+    retry_at_ms: u64,
+    plan_deadline_ms: u64,
 }
 
 impl<'a> Loop<'a> {
@@ -207,6 +214,8 @@ impl<'a> Loop<'a> {
             deadline: Duration::from_millis(scenario.deadline_ms),
             wait_in_tick: period.mul_f64(0.3).min(Duration::from_micros(300)),
             part_id: scenario.part.id,
+            retry_at_ms: 0,
+            plan_deadline_ms: scenario.plan_deadline_ms,
         }
     }
 
@@ -302,7 +311,15 @@ impl<'a> Loop<'a> {
                             if !self.link.rejected {
                                 self.ctl.set_plan(p, now_ms);
                                 self.n.plans_received += 1;
+                                self.n.first_plan_ms.get_or_insert(now_ms);
                             }
+                        }
+                        Ok(Frame {
+                            request_id,
+                            msg: Message::Pending(p),
+                        }) if request_id == o.id => {
+                            self.n.pending += 1;
+                            self.retry_at_ms = now_ms + u64::from(p.retry_ms);
                         }
                         Ok(Frame {
                             msg: Message::Error(_),
@@ -321,8 +338,10 @@ impl<'a> Loop<'a> {
                 Err(_) => self.plan_req = None,
             }
         }
+        self.link.plan_late = self.ctl.plan.is_none() && now_ms > self.plan_deadline_ms;
         let expired = self.ctl.plan_expired(now_ms);
         if self.plan_req.is_none()
+            && now_ms >= self.retry_at_ms
             && !self.link.deadline_missed
             && (self.ctl.wants_plan(now_ms) || self.replan_reason.is_some())
         {
@@ -436,8 +455,15 @@ impl<'a> Loop<'a> {
             "null".to_string()
         };
         let reasons: Vec<String> = self.reasons.iter().map(|r| format!("\"{r}\"")).collect();
+        let plan_kind = ctl
+            .plan
+            .as_ref()
+            .map_or("null".to_string(), |p| format!("\"{}\"", p.spec.name()));
+        let plan_ms = n
+            .first_plan_ms
+            .map_or("null".to_string(), |t| t.to_string());
         format!(
-            "{{\"summary\":{{\"scenario\":{:?},\"ticks\":{},\"deadline_misses\":{},\"tick_overruns\":{},\"worst_tick_us\":{:.1},\"worst_margin\":{worst_margin},\"states\":{{{}}},\"rtt_us\":{{\"p50\":{},\"p99\":{},\"max\":{:.1},\"n\":{}}},\"tick_cost_us\":{{\"p50\":{},\"p99\":{},\"max\":{:.1}}},\"safety_violations\":{},\"final_state\":\"{}\",\"final_reason\":\"{}\",\"safe_reasons\":[{}],\"heartbeats\":{{\"sent\":{},\"answered\":{},\"missed\":{},\"in_flight\":{in_flight}}},\"plans_received\":{},\"telemetry_sent\":{},\"telemetry_failed\":{},\"hold_ticks_checked_for_allocations\":{},\"allocations_in_hold_ticks\":{},\"allocations_by_part\":{{\"heartbeat\":{},\"plan_link\":{},\"control_tick\":{},\"telemetry_publish\":{}}}}}}}",
+            "{{\"summary\":{{\"scenario\":{:?},\"ticks\":{},\"deadline_misses\":{},\"tick_overruns\":{},\"worst_tick_us\":{:.1},\"worst_margin\":{worst_margin},\"states\":{{{}}},\"rtt_us\":{{\"p50\":{},\"p99\":{},\"max\":{:.1},\"n\":{}}},\"tick_cost_us\":{{\"p50\":{},\"p99\":{},\"max\":{:.1}}},\"safety_violations\":{},\"final_state\":\"{}\",\"final_reason\":\"{}\",\"safe_reasons\":[{}],\"heartbeats\":{{\"sent\":{},\"answered\":{},\"missed\":{},\"in_flight\":{in_flight}}},\"plans_received\":{},\"plan_kind\":{plan_kind},\"plan_ms\":{plan_ms},\"pending_answers\":{},\"telemetry_sent\":{},\"telemetry_failed\":{},\"hold_ticks_checked_for_allocations\":{},\"allocations_in_hold_ticks\":{},\"allocations_by_part\":{{\"heartbeat\":{},\"plan_link\":{},\"control_tick\":{},\"telemetry_publish\":{}}}}}}}",
             scenario,
             ctl.ticks,
             n.deadline_misses,
@@ -459,6 +485,7 @@ impl<'a> Loop<'a> {
             rtt.count,
             n.heartbeats_missed,
             n.plans_received,
+            n.pending,
             n.telemetry_sent,
             n.telemetry_failed,
             n.hold_ticks_counted,

@@ -2,7 +2,8 @@
 //! verdicts, and no heap allocation in the loop (counting global allocator).
 
 use fixel_core::wire::{
-    self, Band, Contact, Frame, MAX_FRAME, Message, Model, Plan, PlannedContact, SafeReason, State,
+    self, Band, Contact, Frame, MAX_FRAME, Message, Model, Plan, PlannedContact, SafeReason, Spec,
+    State,
 };
 use fixel_firmware_sim::counting::{Counting, thread_count};
 use fixel_firmware_sim::{Controller, LinkView, Scenario, Sensors, check_grasp};
@@ -59,6 +60,7 @@ fn plan() -> Plan {
         min_margin: 0.075,
         min_sigma: 0.0,
         valid_ms: 100_000,
+        spec: Spec::Grasp,
     }
 }
 

@@ -133,6 +133,7 @@ fn plan(rng: &mut ChaCha8Rng, id: u32) -> Vec<u8> {
         min_margin: 0.005,
         min_sigma: 0.01,
         valid_ms: 1000,
+        spec: wire::Spec::Grasp,
     };
     let frame = wire::Frame {
         request_id: id,

@@ -2,7 +2,10 @@
 //! of a planar elastic part (Gopalakrishnan & Goldberg; ALGORITHMS.md §6, §8.1).
 
 use crate::cmd::{check_outputs, emit, write_output};
-use crate::deform::grasp::{Checked, Jaws, Refined, Rejected, Solved, Verdict, grasp_checked};
+use crate::deform::grasp::{
+    Checked, DEFAULT_MAX_EXACT, DEFAULT_SAMPLES, Jaws, Refined, Rejected, Solved, Verdict,
+    grasp_checked,
+};
 use crate::deform::{AtSigma, Graph, Kind, Model, Options, PairData, SetupTimes};
 use crate::error::{CliError, input_err};
 use crate::fem::max_abs_principal;
@@ -80,11 +83,11 @@ pub struct Args {
     #[arg(long, value_name = "H", allow_negative_numbers = true)]
     pub size: Option<f64>,
     /// Samples of the uniform σ grid (sampled optimum and all-pairs bounds).
-    #[arg(long, value_name = "N", default_value_t = 64,
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_SAMPLES,
           value_parser = count(0..=MAX_SAMPLES))]
     pub samples: usize,
     /// Largest number of pairs solved exactly in --all-pairs.
-    #[arg(long, value_name = "N", default_value_t = 200)]
+    #[arg(long, value_name = "N", default_value_t = DEFAULT_MAX_EXACT)]
     pub max_exact: usize,
     /// Recompute every pair's stiffness with one FEM solve per pair (the paper's method) and compare.
     #[arg(long)]

@@ -39,6 +39,23 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     }
     let n_parts = parts.len();
     let mut planner = Planner::new(parts);
+    // The heavy plans start at once, on the planner's worker, while the
+    // link is served; a terminal shows their progress.
+    let heavy = planner.precompute();
+    if heavy > 0 && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        let bar = indicatif::ProgressBar::new(heavy as u64);
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("planning [{bar:30}] {pos}/{len} {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        planner.on_progress(Box::new(move |t, left| {
+            bar.inc(1);
+            bar.set_message(format!("part {} ({}) in {:.0} ms", t.part_id, t.kind, t.ms));
+            if left == 0 {
+                bar.finish();
+            }
+        }));
+    }
     let stop = Arc::new(AtomicBool::new(false));
     if args.until_stdin_eof {
         let stop = stop.clone();
@@ -66,7 +83,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
                 let _ = writeln!(
                     out,
                     "{}",
-                    serde_json::json!({"event": "ready", "domain": d, "parts": n_parts, "pid": std::process::id()})
+                    serde_json::json!({"event": "ready", "domain": d, "parts": n_parts, "heavy_plans": heavy, "pid": std::process::id()})
                 );
                 let _ = out.flush();
             }),

@@ -11,6 +11,11 @@ use crate::geom::P2;
 use crate::part::{Material, PartFile, size_area};
 use std::time::Instant;
 
+/// `fixel deform`'s default number of σ samples ([`Jaws::AllPairs::samples`]).
+pub const DEFAULT_SAMPLES: usize = 64;
+/// `fixel deform`'s default largest number of pairs solved exactly.
+pub const DEFAULT_MAX_EXACT: usize = 200;
+
 /// Where the jaws go: a given pair of boundary points, or the best pair.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Jaws {

@@ -124,16 +124,67 @@ struct CatalogFile {
     parts: Vec<crate::service::PartEntry>,
 }
 
-/// Reads parts from a scenario file (`"part": {...}`) or a catalog (`"parts": [...]`).
+/// The keys of a catalog entry: its id and name, its thresholds, comments,
+/// and exactly one planner.
+const ENTRY_KEYS: [&str; 5] = ["id", "name", "plan", "_about", "_comment"];
+const PLANNER_KEYS: [&str; 4] = ["grasp", "jaws", "regions", "vgrip"];
+
+/// Checks that every entry names exactly one planner and nothing unknown
+/// (the entry's planner is a flattened enum, which serde cannot check).
+fn check_entry_keys(v: &serde_json::Value, place: &str) -> Result<(), CliError> {
+    let entries = v
+        .get("parts")
+        .and_then(|p| p.as_array())
+        .into_iter()
+        .flatten();
+    for (k, e) in entries.chain(v.get("part")).enumerate() {
+        let Some(map) = e.as_object() else { continue };
+        let planners: Vec<&String> = map
+            .keys()
+            .filter(|k| PLANNER_KEYS.contains(&k.as_str()))
+            .collect();
+        if planners.len() != 1 {
+            return Err(input_err(format!(
+                "{place}: part {k}: give exactly one of `grasp`, `jaws`, `regions`, `vgrip` (found {})",
+                planners.len()
+            )));
+        }
+        let known =
+            |k: &String| ENTRY_KEYS.contains(&k.as_str()) || PLANNER_KEYS.contains(&k.as_str());
+        if let Some(u) = map.keys().find(|k| !known(k)) {
+            return Err(input_err(format!("{place}: part {k}: unknown field `{u}`")));
+        }
+    }
+    Ok(())
+}
+
+/// Reads parts from a scenario file (`"part": {...}`) or a catalog
+/// (`"parts": [...]`). Part files are resolved against the catalog's
+/// directory and read once here, so a missing or broken one is bad input
+/// before anything is served; ids must be unique.
 pub fn load_catalog(path: &Path) -> Result<Vec<crate::service::PartEntry>, CliError> {
+    let place = path.display().to_string();
+    check_entry_keys(&load::<serde_json::Value>(path)?, &place)?;
     let f: CatalogFile = load(path)?;
     let mut v = f.parts;
     v.extend(f.part);
     if v.is_empty() {
-        return Err(input_err(format!(
-            "{}: no `part` or `parts` field",
-            path.display()
-        )));
+        return Err(input_err(format!("{place}: no `part` or `parts` field")));
+    }
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut ids = std::collections::HashSet::new();
+    for e in &mut v {
+        e.resolve(dir);
+        if !ids.insert(e.id) {
+            return Err(input_err(format!(
+                "{place}: part id {} appears twice",
+                e.id
+            )));
+        }
+        if let Some(file) = e.planned.file() {
+            load::<crate::part::PartFile>(file)
+                .map_err(|err| err.at(&format!("{place}: part {}", e.id)))?;
+        }
     }
     Ok(v)
 }

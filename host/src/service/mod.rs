@@ -1,365 +1,34 @@
 //! The planner service: the host side of [`fixel_core::wire`].
 //!
-//! [`Planner`] answers request frames with plan, ack or error frames (pure,
-//! no IPC: testable and benchmarkable on its own). Plans come from the
-//! planning capabilities available so far: closure and quality of given
-//! contacts ([`crate::rigid::analysis::analyse`]), for a part of the catalog or
-//! for contacts sent by the controller. Plans are cached per part id.
+//! - [`plans`]: a catalog part and its planner ([`PartEntry`], [`Planned`])
+//!   to the [`Plan`](fixel_core::wire::Plan) a controller checks, by the same
+//!   library calls as the CLI's subcommands (rigid grasps, two jaws on a
+//!   deformable part, independent regions, v-grips).
+//! - [`planner`]: [`Planner`] answers request frames with plan, pending, ack
+//!   or error frames (pure, no IPC: testable and benchmarkable on its own);
+//!   heavy plans run on its worker thread, plans are cached per part id.
 //!
 //! [`serve`] runs it as an iceoryx2 request/response server on
-//! [`wire::SERVICE_PLAN`], subscribes to [`wire::SERVICE_TELEMETRY`] (counting messages
-//! and gaps in the tick sequence), cleans up after dead peers
+//! [`fixel_core::wire::SERVICE_PLAN`], subscribes to
+//! [`fixel_core::wire::SERVICE_TELEMETRY`] (counting messages
+//! and gaps in the tick sequence), takes finished plans in as they land,
+//! replans parts whose file changed, cleans up after dead peers
 //! (`try_cleanup_dead_nodes`), and keeps going after any malformed frame.
 
-use crate::rigid::analysis;
-use crate::rigid::grasp::{ContactIn, GraspError, GraspIn, ModelIn};
-use fixel_core::wire::{
-    self, Ack, Band, Contact, ContactSet, ErrorCode, ErrorReply, Frame, MAX_CONTACTS, MAX_FRAME,
-    Message, Model, PLANNER_NODE, Plan, PlannedContact, Request,
-};
+pub mod planner;
+pub mod plans;
+
+pub use planner::{PlanTime, Planner, Progress, Stats};
+pub use plans::{PartEntry, PlanFailure, PlanParams, Planned};
+
+use fixel_core::wire::{MAX_FRAME, PLANNER_NODE};
 use iceoryx2::prelude::*;
-use serde::Deserialize;
-use std::collections::HashMap;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
 /// The bundled scenario (examples/scenarios/square-block.json).
 pub const BUNDLED_SCENARIO: &str = include_str!("../../../examples/scenarios/square-block.json");
-
-/// How a plan's thresholds and bands are derived for a part.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
-pub struct PlanParams {
-    /// Region radius around each planned contact point.
-    pub region_radius: f64,
-    /// Smallest cosine between sensed and planned normal.
-    pub normal_min_cos: f64,
-    /// Jaw separation band [min, max].
-    pub jaw_separation: [f64; 2],
-    /// Preload force.
-    pub preload: f64,
-    /// Clamp force band [min, max].
-    pub clamp_force: [f64; 2],
-    /// min_margin = this × the planned margin t*.
-    pub margin_fraction: f64,
-    /// min_sigma = this × the planned σ_min.
-    pub sigma_fraction: f64,
-    /// Plan validity (ms).
-    pub valid_ms: u32,
-}
-
-impl Default for PlanParams {
-    fn default() -> Self {
-        PlanParams {
-            region_radius: 0.05,
-            normal_min_cos: 0.98,
-            jaw_separation: [0.0, 1.0e3],
-            preload: 5.0,
-            clamp_force: [1.0, 50.0],
-            margin_fraction: 0.5,
-            sigma_fraction: 0.5,
-            valid_ms: 1000,
-        }
-    }
-}
-
-/// One part of the planner's catalog.
-#[derive(Clone, Debug, Deserialize)]
-pub struct PartEntry {
-    /// Part id.
-    pub id: u32,
-    /// Name.
-    #[serde(default)]
-    pub name: String,
-    /// The nominal grasp (contacts and model) on the part.
-    pub grasp: GraspIn,
-    /// Thresholds and bands.
-    #[serde(default)]
-    pub plan: PlanParams,
-}
-
-/// Counters of a planner run.
-#[derive(Clone, Debug, Default, PartialEq, Eq, serde::Serialize)]
-pub struct Stats {
-    /// Request frames received.
-    pub requests: u64,
-    /// Plans sent.
-    pub plans: u64,
-    /// Plans answered from the cache.
-    pub cache_hits: u64,
-    /// Heartbeats answered.
-    pub heartbeats: u64,
-    /// Error answers sent.
-    pub errors: u64,
-    /// Of those, frames that did not decode.
-    pub bad_frames: u64,
-    /// Telemetry messages received.
-    pub telemetry: u64,
-    /// Telemetry messages that did not decode.
-    pub telemetry_bad: u64,
-    /// Gaps in the telemetry tick sequence (lost messages).
-    pub telemetry_dropped: u64,
-    /// Controller sessions seen (tick sequence restarted).
-    pub telemetry_sessions: u64,
-    /// Dead nodes cleaned up.
-    pub dead_nodes_cleaned: u64,
-}
-
-/// The planner proper: catalog, plan cache, counters. No IPC.
-pub struct Planner {
-    catalog: HashMap<u32, PartEntry>,
-    cache: HashMap<u32, Plan>,
-    next_plan_id: u32,
-    last_tick: Option<u64>,
-    /// Counters.
-    pub stats: Stats,
-}
-
-fn f32_of(x: f64) -> f32 {
-    x as f32
-}
-
-fn plan_from_grasp(
-    part_id: u32,
-    plan_id: u32,
-    grasp: &GraspIn,
-    params: &PlanParams,
-) -> Result<Plan, ErrorCode> {
-    let cs = grasp.contacts.as_ref().ok_or(ErrorCode::Unsupported)?;
-    if cs.is_empty() || cs.len() > MAX_CONTACTS {
-        return Err(ErrorCode::Unsupported);
-    }
-    let opts = analysis::Options {
-        epsilon: false,
-        ..analysis::Options::default()
-    };
-    let r = analysis::analyse(grasp, &opts).map_err(|e| match e {
-        GraspError::Invalid(_) => ErrorCode::Unsupported,
-        GraspError::Numerical(_) => ErrorCode::Internal,
-    })?;
-    if r.closure != analysis::Verdict::Form {
-        return Err(ErrorCode::NotClosed);
-    }
-    let margin = r.margin.unwrap_or(0.0);
-    let dim = cs.first().map_or(0, |c| c.p.len());
-    let mut contacts = heapless::Vec::new();
-    for c in cs {
-        let mut p = [0.0f32; 3];
-        let mut n = [0.0f32; 3];
-        for (d, s) in p.iter_mut().zip(&c.p) {
-            *d = f32_of(*s);
-        }
-        for (d, s) in n.iter_mut().zip(&c.n) {
-            *d = f32_of(*s);
-        }
-        contacts
-            .push(PlannedContact {
-                at: Contact { p, n },
-                radius: f32_of(params.region_radius),
-                min_cos: f32_of(params.normal_min_cos),
-            })
-            .map_err(|_| ErrorCode::Unsupported)?;
-    }
-    let model = match grasp.model {
-        ModelIn::Frictionless => Model::Frictionless,
-        // The controller rebuilds the cones in fixel's phase: a plan in
-        // another phase, or with Dex-Net's soft patch, cannot go on the wire.
-        ModelIn::Coulomb {
-            mu,
-            edges,
-            axis: None,
-        } => Model::Coulomb {
-            mu: f32_of(mu),
-            edges,
-        },
-        ModelIn::SoftFinger {
-            mu,
-            edges,
-            torsion,
-            axis: None,
-        } => Model::SoftFinger {
-            mu: f32_of(mu),
-            edges,
-            torsion: f32_of(torsion),
-        },
-        _ => return Err(ErrorCode::Unsupported),
-    };
-    let plan = Plan {
-        part_id,
-        plan_id,
-        dim: dim as u8,
-        model,
-        torque_scale: f32_of(r.torque_scale),
-        contacts,
-        jaw_separation: Band {
-            min: f32_of(params.jaw_separation[0]),
-            max: f32_of(params.jaw_separation[1]),
-        },
-        preload: f32_of(params.preload),
-        clamp_force: Band {
-            min: f32_of(params.clamp_force[0]),
-            max: f32_of(params.clamp_force[1]),
-        },
-        planned_margin: f32_of(margin),
-        min_margin: f32_of(margin * params.margin_fraction),
-        min_sigma: f32_of(r.sigma_min * params.sigma_fraction),
-        valid_ms: params.valid_ms.max(1),
-    };
-    plan.validate().map_err(|_| ErrorCode::Unsupported)?;
-    Ok(plan)
-}
-
-fn grasp_of(set: &ContactSet) -> GraspIn {
-    let d = usize::from(set.dim);
-    GraspIn {
-        contacts: Some(
-            set.contacts
-                .iter()
-                .map(|c| ContactIn {
-                    p: c.p[..d].iter().map(|x| f64::from(*x)).collect(),
-                    n: c.n[..d].iter().map(|x| f64::from(*x)).collect(),
-                })
-                .collect(),
-        ),
-        wrenches: None,
-        model: match set.model {
-            Model::Frictionless => ModelIn::Frictionless,
-            Model::Coulomb { mu, edges } => ModelIn::Coulomb {
-                mu: f64::from(mu),
-                edges,
-                axis: None,
-            },
-            Model::SoftFinger { mu, edges, torsion } => ModelIn::SoftFinger {
-                mu: f64::from(mu),
-                edges,
-                torsion: f64::from(torsion),
-                axis: None,
-            },
-        },
-        torque_scale: Some(f64::from(set.torque_scale)),
-        torque_scaling: None,
-        reference_point: None,
-    }
-}
-
-impl Planner {
-    /// A planner over these parts.
-    pub fn new(parts: Vec<PartEntry>) -> Self {
-        Planner {
-            catalog: parts.into_iter().map(|p| (p.id, p)).collect(),
-            cache: HashMap::new(),
-            next_plan_id: 1,
-            last_tick: None,
-            stats: Stats::default(),
-        }
-    }
-
-    /// Plans in the cache.
-    pub fn cached(&self) -> usize {
-        self.cache.len()
-    }
-
-    fn plan_part(&mut self, part_id: u32, fresh: bool) -> Result<Plan, ErrorCode> {
-        if !fresh && let Some(p) = self.cache.get(&part_id) {
-            self.stats.cache_hits += 1;
-            return Ok(p.clone());
-        }
-        let entry = self.catalog.get(&part_id).ok_or(ErrorCode::UnknownPart)?;
-        let plan = plan_from_grasp(part_id, self.next_plan_id, &entry.grasp, &entry.plan)?;
-        self.next_plan_id = self.next_plan_id.wrapping_add(1).max(1);
-        self.cache.insert(part_id, plan.clone());
-        Ok(plan)
-    }
-
-    /// Answers one request frame into `out`; returns the answer's length.
-    /// Every input gets an answer: a bad frame gets an error frame (with the
-    /// request id when the header could be read, else 0).
-    pub fn handle(&mut self, bytes: &[u8], out: &mut [u8; MAX_FRAME]) -> usize {
-        self.stats.requests += 1;
-        let (request_id, answer) = match wire::decode(bytes) {
-            Err(e) => {
-                self.stats.bad_frames += 1;
-                let id = wire::decode_header(bytes).map_or(0, |(h, _)| h.request_id);
-                (id, Err((ErrorCode::BadFrame, e.code())))
-            }
-            Ok(Frame { request_id, msg }) => (
-                request_id,
-                match msg {
-                    Message::Request(Request::Heartbeat { t_us }) => {
-                        self.stats.heartbeats += 1;
-                        Ok(Message::Ack(Ack {
-                            t_us,
-                            cached_plans: self.cache.len().min(u16::MAX as usize) as u16,
-                        }))
-                    }
-                    Message::Request(Request::PlanPart { part_id }) => self
-                        .plan_part(part_id, false)
-                        .map(Message::Plan)
-                        .map_err(|c| (c, 0)),
-                    Message::Request(Request::Replan { part_id, .. }) => self
-                        .plan_part(part_id, true)
-                        .map(Message::Plan)
-                        .map_err(|c| (c, 0)),
-                    Message::Request(Request::PlanContacts(set)) => {
-                        let id = self.next_plan_id;
-                        self.next_plan_id = self.next_plan_id.wrapping_add(1).max(1);
-                        plan_from_grasp(0, id, &grasp_of(&set), &PlanParams::default())
-                            .map(Message::Plan)
-                            .map_err(|c| (c, 0))
-                    }
-                    _ => Err((ErrorCode::NotARequest, 0)),
-                },
-            ),
-        };
-        let msg = match answer {
-            Ok(m) => {
-                if matches!(m, Message::Plan(_)) {
-                    self.stats.plans += 1;
-                }
-                m
-            }
-            Err((code, detail)) => {
-                self.stats.errors += 1;
-                Message::Error(ErrorReply { code, detail })
-            }
-        };
-        let f = Frame { request_id, msg };
-        match wire::encode(&f, out) {
-            Ok(b) => b.len(),
-            Err(_) => {
-                let f = Frame {
-                    request_id,
-                    msg: Message::Error(ErrorReply {
-                        code: ErrorCode::Internal,
-                        detail: 0,
-                    }),
-                };
-                wire::encode(&f, out).map_or(0, |b| b.len())
-            }
-        }
-    }
-
-    /// Takes one telemetry frame: counts it and gaps in the tick sequence.
-    pub fn telemetry(&mut self, bytes: &[u8]) {
-        match wire::decode(bytes) {
-            Ok(Frame {
-                msg: Message::Telemetry(t),
-                ..
-            }) => {
-                self.stats.telemetry += 1;
-                match self.last_tick {
-                    Some(last) if t.tick > last => {
-                        self.stats.telemetry_dropped += t.tick - last - 1
-                    }
-                    _ => self.stats.telemetry_sessions += 1,
-                }
-                self.last_tick = Some(t.tick);
-            }
-            _ => self.stats.telemetry_bad += 1,
-        }
-    }
-}
 
 /// Why the planner service could not run.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -600,6 +269,7 @@ pub fn serve(planner: &mut Planner, opts: ServeOptions) -> Result<Stats, Service
     let mut wait = ServerWait::new(opts.poll);
     let mut last_housekeeping = Instant::now();
     let mut last_cleanup = Instant::now();
+    let mut last_stat = Instant::now();
     loop {
         let mut busy = false;
         // Requests: answer every one; a failure to receive or answer one is logged and skipped.
@@ -632,62 +302,13 @@ pub fn serve(planner: &mut Planner, opts: ServeOptions) -> Result<Stats, Service
                 last_cleanup = now;
                 planner.stats.dead_nodes_cleaned += node.try_cleanup_dead_nodes().cleanups;
             }
+            if now.duration_since(last_stat) >= Duration::from_millis(500) {
+                last_stat = now;
+                planner.replan_changed();
+            }
         }
+        busy |= planner.poll() > 0;
         wait.pass(busy);
     }
     Ok(planner.stats.clone())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::rigid::grasp::{ContactIn, ModelIn};
-
-    /// Four Coulomb contacts at a regular tetrahedron's corners, pushing to its centre.
-    fn tetrahedron(model: ModelIn) -> GraspIn {
-        let s = 1.0 / 3f64.sqrt();
-        let corners = [[s, s, s], [s, -s, -s], [-s, s, -s], [-s, -s, s]];
-        GraspIn {
-            contacts: Some(
-                corners
-                    .iter()
-                    .map(|p| ContactIn {
-                        p: p.to_vec(),
-                        n: p.iter().map(|x| -x).collect(),
-                    })
-                    .collect(),
-            ),
-            model,
-            ..Default::default()
-        }
-    }
-
-    /// The controller rebuilds cones in fixel's phase from the wire's
-    /// model: a plan in another phase, or with Dex-Net's soft patch, is
-    /// refused rather than sent with cones the controller would not match.
-    #[test]
-    fn plans_the_controller_cannot_rebuild_are_refused() {
-        let params = PlanParams::default();
-        let coulomb = |axis| ModelIn::Coulomb {
-            mu: 0.5,
-            edges: 8,
-            axis,
-        };
-        assert!(plan_from_grasp(1, 1, &tetrahedron(coulomb(None)), &params).is_ok());
-        let phased = tetrahedron(coulomb(Some([1.0, 0.0, 0.0])));
-        assert_eq!(
-            plan_from_grasp(1, 1, &phased, &params).err(),
-            Some(ErrorCode::Unsupported)
-        );
-        let patch = tetrahedron(ModelIn::SoftPatch {
-            mu: 0.5,
-            edges: 8,
-            radius: 0.01,
-            axis: None,
-        });
-        assert_eq!(
-            plan_from_grasp(1, 1, &patch, &params).err(),
-            Some(ErrorCode::Unsupported)
-        );
-    }
 }
