@@ -291,3 +291,19 @@ pub fn planner_stats(lines: &[Value]) -> Value {
         .find_map(|v| v.get("planner").cloned())
         .expect("no planner stats line")
 }
+
+/// The shared memory, iceoryx2 files and scenario directory of the demo
+/// whose process id is `pid` (its fresh domains are `fixel_demo_<pid>_<k>_`).
+pub fn demo_files(pid: u32) -> Vec<std::path::PathBuf> {
+    let d = Domain {
+        name: format!("fixel_demo_{pid}_"),
+        dir: std::env::temp_dir().join(format!("fixel-test-demo-{pid}-none")),
+    };
+    let mut l = d.leftovers();
+    let scenario = std::env::temp_dir().join(format!("fixel-demo-{pid}"));
+    if scenario.exists() {
+        l.push(scenario);
+    }
+    // `d` is dropped here: on a failure, the test leaves nothing either
+    l
+}

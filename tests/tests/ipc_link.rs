@@ -1,7 +1,7 @@
 //! The controller link with real processes: `fixel serve` and
 //! `fixel-firmware-sim`, each test in its own iceoryx2 domain.
 
-use fixel_tests::ipc::{Domain, Proc, planner_stats, summary};
+use fixel_tests::ipc::{Domain, Proc, demo_files, planner_stats, summary};
 use serde_json::{Value, json};
 use std::time::{Duration, Instant};
 
@@ -213,23 +213,7 @@ fn ipc_second_planner_on_a_domain_is_refused() {
     assert_eq!(d.wait_clean(), Vec::<std::path::PathBuf>::new());
 }
 
-/// The shared memory, iceoryx2 files and scenario file of the demo whose
-/// process id is `pid` (its fresh domain is `fixel_demo_<pid>_`).
-fn demo_files(pid: u32) -> Vec<std::path::PathBuf> {
-    let d = Domain {
-        name: format!("fixel_demo_{pid}_"),
-        dir: std::env::temp_dir().join(format!("fixel-test-demo-{pid}-none")),
-    };
-    let mut l = d.leftovers();
-    let scenario = std::env::temp_dir().join(format!("fixel-demo-{pid}.json"));
-    if scenario.exists() {
-        l.push(scenario);
-    }
-    // `d` is dropped here: on a failure, the test leaves nothing either
-    l
-}
-
-/// Starts `fixel demo` on the bundled scenario and waits until its planner
+/// Starts `fixel demo` on the bundled scenarios and waits until its first planner
 /// and controller are up (the domain's shared memory exists).
 fn start_demo(run_ms: u64) -> std::process::Child {
     let child = std::process::Command::new(fixel_tests::ipc::binary("fixel"))
