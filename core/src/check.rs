@@ -258,7 +258,10 @@ pub fn sensed_wrenches<const W: usize>(
 }
 
 /// Closure, margin t* and σ_min(G) of the sensed contacts into `ck`, and
-/// the first of them that fails the plan.
+/// the first of them that fails the plan. Not inlined: its frame (the
+/// wrench matrix, the LP's tableau) is only on the stack of the plans
+/// that need it, not of the jaws' and regions' checks.
+#[inline(never)]
 fn closure_checks<const W: usize>(
     ck: &mut Checks,
     plan: &Plan,

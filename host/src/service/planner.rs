@@ -224,7 +224,15 @@ impl Planner {
                 ok: d.result.is_ok(),
                 error: d.result.as_ref().err().map(|e| e.message.clone()),
             };
+            let stale = (self.catalog.get(&d.part_id))
+                .is_some_and(|e| self.stamps.get(&d.part_id).is_some_and(|s| mtime(e) != *s));
             match d.result {
+                // The file changed while it was planned: plan it again.
+                _ if stale => {
+                    self.cache.remove(&d.part_id);
+                    self.submit(d.part_id);
+                    self.stats.replanned_files += 1;
+                }
                 Ok(p) => {
                     self.failed.remove(&d.part_id);
                     self.cache.insert(d.part_id, p);
@@ -267,7 +275,7 @@ impl Planner {
             .collect();
         for id in &changed {
             if self.computing.contains_key(id) {
-                continue; // its result is stale: resubmitted when it lands
+                continue; // its result is stale: resubmitted when it lands ([`Planner::poll`])
             }
             self.cache.remove(id);
             self.failed.remove(id);
