@@ -6,10 +6,11 @@
 //!
 //! Vector file: records of `[check: u8][len: u24 LE][payload: len bytes]`.
 
+use fixel_core::check::{Sensed, check};
 use fixel_core::elastic::{Capacity, Elastic};
 use fixel_core::planar4::{Interval, Regions4, planar4};
 use fixel_core::vgrip::{self, Kind as VKind, Notch};
-use fixel_core::wire::{self, Message, SafeReason, State, Telemetry};
+use fixel_core::wire::{self, Contact, MAX_CONTACTS, Message, Plan, SafeReason, State, Telemetry};
 use fixel_core::{
     Contact2, Contact3, ContactModel, Frame, Options, Real, Verdict, Wrenches, analyze, closure,
     epsilon,
@@ -38,7 +39,7 @@ impl<T: Real> Out<T> {
 }
 
 /// The checks, by record tag: name and what the verdict means.
-pub const CHECKS: [(&str, &str); 10] = [
+pub const CHECKS: [(&str, &str); 13] = [
     (
         "closure7",
         "7 frictionless 3-D contacts: 2 form, 1 relative, 0 not closed; margin, rank",
@@ -73,7 +74,100 @@ pub const CHECKS: [(&str, &str); 10] = [
         "simplex7",
         "part of closure7: the simplex-grasp analysis: 1 closed, 0 not; min λ",
     ),
+    (
+        "tick_regions",
+        "per-tick check of a regions plan (4 arcs): reason code (0 none); region slack, margin",
+    ),
+    (
+        "tick_jaws",
+        "per-tick check of a two-jaw plan: reason code (0 none); region slack, margin",
+    ),
+    (
+        "tick_vgrip",
+        "per-tick check of a v-grip plan: reason code (0 none); seat slack, margin",
+    ),
 ];
+
+/// A per-tick check's input: the plan (decoded when it arrived) and what
+/// the controller sensed this tick.
+#[derive(Clone, Debug)]
+pub struct TickIn {
+    /// The plan.
+    pub plan: Plan,
+    /// The sensed contacts.
+    pub sensed: heapless::Vec<Contact, MAX_CONTACTS>,
+    /// The clamp force.
+    pub force: f32,
+    /// The jaw separation.
+    pub jaw: f32,
+}
+
+/// A tick record's payload: `[frame length: u16 LE][plan frame][n: u8][n × 6 f32][force][jaw]`.
+fn tick_in(b: &[u8]) -> Option<TickIn> {
+    let len = usize::from(u16::from_le_bytes([*b.first()?, *b.get(1)?]));
+    let frame = b.get(2..2 + len)?;
+    let plan = match wire::decode(frame) {
+        Ok(wire::Frame {
+            msg: Message::Plan(p),
+            ..
+        }) => p,
+        _ => return None,
+    };
+    let rest = b.get(2 + len..)?;
+    let n = usize::from(*rest.first()?);
+    let words = rest.get(1..)?;
+    let f = |i: usize| word::<f32>(words, i);
+    let mut sensed = heapless::Vec::new();
+    for k in 0..n {
+        let c = Contact {
+            p: [f(6 * k), f(6 * k + 1), f(6 * k + 2)],
+            n: [f(6 * k + 3), f(6 * k + 4), f(6 * k + 5)],
+        };
+        sensed.push(c).ok()?;
+    }
+    Some(TickIn {
+        plan,
+        sensed,
+        force: f(6 * n),
+        jaw: f(6 * n + 1),
+    })
+}
+
+/// A safe reason as a small code (0: none), for the verdict of the tick checks.
+pub fn reason_code(r: SafeReason) -> i32 {
+    match r {
+        SafeReason::None => 0,
+        SafeReason::ClosureLost => 1,
+        SafeReason::MarginLow => 2,
+        SafeReason::SigmaLow => 3,
+        SafeReason::OutOfRegion { contact } => 100 + i32::from(contact),
+        SafeReason::ContactLost => 4,
+        SafeReason::ForceLimit => 5,
+        SafeReason::JawLimit => 6,
+        SafeReason::CheckError => 7,
+        SafeReason::ElasticLimit => 8,
+        SafeReason::NotSeated { jaw } => 200 + i32::from(jaw),
+        SafeReason::CrossCheck => 9,
+        _ => 99,
+    }
+}
+
+/// One control tick's checks of a plan ([`fixel_core::check::check`],
+/// holding: the force and jaw bands too), with the wrench capacity of
+/// [`closure7`] (8: frictionless contacts); f32 only, as the wire is.
+#[inline(never)]
+pub fn tick_check(t: &TickIn) -> Out<f32> {
+    let s = Sensed {
+        contacts: &t.sensed,
+        force: t.force,
+        jaw: t.jaw,
+    };
+    let (ck, reason) = check::<8>(&t.plan, &s, true);
+    let mut o = Out::new(reason_code(reason));
+    o.values[0] = ck.region_slack;
+    o.values[1] = ck.margin;
+    o
+}
 
 /// The i-th little-endian f32 of `b` as T (0 past the end).
 fn word<T: Real>(b: &[u8], i: usize) -> T {
@@ -86,7 +180,9 @@ fn word<T: Real>(b: &[u8], i: usize) -> T {
 
 /// A check's input as a controller holds it, decoded from its record
 /// beforehand: the decoding is not part of the check's cost.
-#[derive(Clone, Copy, Debug)]
+// No heap: a tick's plan cannot be boxed, and an input lives once, on the stack.
+#[allow(clippy::large_enum_variant)]
+#[derive(Clone, Debug)]
 pub enum Input<'a, T> {
     /// 7 spatial contacts.
     Seven([Contact3<T>; 7]),
@@ -100,6 +196,8 @@ pub enum Input<'a, T> {
     Notches([[T; 6]; 2]),
     /// A wire frame.
     Bytes(&'a [u8]),
+    /// A plan and one tick's sensing.
+    Tick(TickIn),
 }
 
 fn seven<T: Real>(b: &[u8]) -> [Contact3<T>; 7] {
@@ -133,6 +231,7 @@ pub fn decode<T: Real>(id: u8, b: &[u8]) -> Option<Input<'_, T>> {
             core::array::from_fn(|i| word(b, 6 * k + i))
         })),
         7 => Input::Bytes(b),
+        10..=12 => Input::Tick(tick_in(b)?),
         _ => return None,
     })
 }

@@ -24,7 +24,7 @@
 use cortex_m::peripheral::{SYST, syst::SystClkSource};
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
-use fixel_firmware_m4::{Input, Out, decode, records, run, wire_check};
+use fixel_firmware_m4::{Input, Out, decode, records, run, tick_check, wire_check};
 
 static VECTORS: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/vectors.bin"));
 
@@ -86,6 +86,18 @@ fn panic(_: &core::panic::PanicInfo) -> ! {
     halt()
 }
 
+/// The input of a record, decoded before it is measured. A tick record
+/// holds its plan as a wire frame: decoding it links the wire decoder, so
+/// it is decoded only where a tick check is linked (the decoder's flash is
+/// then counted as the tick check's, as a controller needs it).
+fn input_of(id: u8, payload: &[u8]) -> Option<Input<'_, f32>> {
+    let tick = (10..=12).contains(&id);
+    if tick && ONLY.is_some_and(|k| !(10..=12).contains(&k)) {
+        return None;
+    }
+    decode::<f32>(id, payload)
+}
+
 fn check(id: u8, input: &Input<'_, f32>) -> Option<Out<f32>> {
     match ONLY {
         Some(k) if k != id => None,
@@ -98,6 +110,7 @@ fn check(id: u8, input: &Input<'_, f32>) -> Option<Out<f32>> {
 fn dispatch(id: u8, input: &Input<'_, f32>) -> Option<Out<f32>> {
     match input {
         Input::Bytes(b) if id == 7 => Some(wire_check(b)),
+        Input::Tick(t) if (10..=12).contains(&id) => Some(tick_check(t)),
         _ => run::<f32>(id, input),
     }
 }
@@ -156,7 +169,7 @@ fn main() -> ! {
     hprintln!("FLASH {}", flash_bytes());
     let mut index = [0u32; 16];
     for (id, payload) in records(VECTORS) {
-        let Some(input) = decode::<f32>(id, payload) else {
+        let Some(input) = input_of(id, payload) else {
             hprintln!("BAD {}", id);
             continue;
         };

@@ -191,6 +191,149 @@ fn vectors() -> Vec<(u8, Vec<u8>)> {
     for id in 1..=3 {
         out.push((7, plan(&mut rng, id)));
     }
+    out.extend(tick_vectors(&mut rng));
+    out
+}
+
+fn planar(p: [f32; 2], n: [f32; 2]) -> Contact {
+    Contact {
+        p: [p[0], p[1], 0.0],
+        n: [n[0], n[1], 0.0],
+    }
+}
+
+/// A planar plan of these contacts and spec (bands: separation [1.8, 1.95], force [0.5, 2]).
+fn tick_plan(contacts: &[Contact], spec: wire::Spec) -> Plan {
+    Plan {
+        part_id: 9,
+        plan_id: 1,
+        dim: 2,
+        model: Model::Frictionless,
+        torque_scale: 1.0,
+        contacts: contacts
+            .iter()
+            .map(|c| PlannedContact {
+                at: *c,
+                radius: 0.05,
+                min_cos: 0.98,
+            })
+            .collect(),
+        jaw_separation: Band {
+            min: 1.8,
+            max: 1.95,
+        },
+        preload: 1.0,
+        clamp_force: Band { min: 0.5, max: 2.0 },
+        planned_margin: 0.25,
+        min_margin: 0.05,
+        min_sigma: 0.0,
+        valid_ms: 1000,
+        spec,
+    }
+}
+
+/// A tick record's payload: the plan's frame, then the sensed contacts, force and jaw.
+fn tick_record(plan: &Plan, sensed: &[Contact], force: f32, jaw: f32) -> Vec<u8> {
+    let frame = wire::Frame {
+        request_id: 1,
+        msg: Message::Plan(plan.clone()),
+    };
+    let mut buf = [0u8; wire::MAX_FRAME];
+    let bytes = wire::encode(&frame, &mut buf).unwrap();
+    let mut out = (bytes.len() as u16).to_le_bytes().to_vec();
+    out.extend_from_slice(bytes);
+    out.push(sensed.len() as u8);
+    let mut w: Vec<f32> = sensed
+        .iter()
+        .flat_map(|c| c.p.into_iter().chain(c.n))
+        .collect();
+    w.extend([force, jaw]);
+    out.extend(words(&w));
+    out
+}
+
+/// The per-tick checks of the planner's plan kinds (tags 10–12): the
+/// square's four contacts in arcs, two jaws on a deformable part, a v-grip;
+/// each sensed as planned (with noise) and with its fault.
+fn tick_vectors(rng: &mut ChaCha8Rng) -> Vec<(u8, Vec<u8>)> {
+    let arc = |a: [f32; 2], b: [f32; 2]| wire::Arc {
+        points: [a, [0.5 * (a[0] + b[0]), 0.5 * (a[1] + b[1])], b]
+            .into_iter()
+            .collect(),
+        tol: 0.01,
+        min_cos: 0.98,
+    };
+    let square = [
+        planar([-1.0, 0.5], [1.0, 0.0]),
+        planar([1.0, -0.5], [-1.0, 0.0]),
+        planar([0.5, -1.0], [0.0, 1.0]),
+        planar([-0.5, 1.0], [0.0, -1.0]),
+    ];
+    let arcs = [
+        arc([-1.0, 0.7], [-1.0, 0.3]),
+        arc([1.0, -0.7], [1.0, -0.3]),
+        arc([0.3, -1.0], [0.7, -1.0]),
+        arc([-0.3, 1.0], [-0.7, 1.0]),
+    ];
+    let regions = tick_plan(&square, wire::Spec::Regions(arcs.into_iter().collect()));
+    let mut out = Vec::new();
+    for k in 0..8 {
+        let mut s = square;
+        for c in &mut s {
+            c.p[0] += rng.random_range(-0.004f32..0.004);
+            c.p[1] += rng.random_range(-0.004f32..0.004);
+        }
+        if k % 2 == 1 {
+            s[k / 2].p[0] += 0.3; // slid along or off its edge: out
+        }
+        out.push((10, tick_record(&regions, &s, 1.0, 1.9)));
+    }
+    let two = [
+        planar([-1.0, 0.0], [1.0, 0.0]),
+        planar([1.0, 0.0], [-1.0, 0.0]),
+    ];
+    let jaws = wire::Jaws {
+        sigma0: 2.0,
+        sigma_star: 1.9,
+        elastic_limit: 1.7,
+        stiffness: 10.0,
+        quality_fraction: 0.9,
+    };
+    let jaws = tick_plan(&two, wire::Spec::Jaws(jaws));
+    // (separation, force): held; held; below the band; past the elastic limit; too light.
+    for (sep, force) in [
+        (1.9f32, 1.0f32),
+        (1.85, 1.5),
+        (1.75, 1.0),
+        (1.69, 3.1),
+        (1.94, 0.4),
+    ] {
+        out.push((11, tick_record(&jaws, &two, force, sep)));
+    }
+    let (r, centres) = (0.1f32, [[-1.0f32, 0.0], [1.0, 0.0]]);
+    let normals = [[[0.6, 0.8], [0.6, -0.8]], [[-0.6, 0.8], [-0.6, -0.8]]];
+    let c: Vec<Contact> = (0..4)
+        .map(|k| {
+            let (centre, n) = (centres[k / 2], normals[k / 2][k % 2]);
+            planar([centre[0] + r * n[0], centre[1] + r * n[1]], n)
+        })
+        .collect();
+    let v = wire::VGrip {
+        vertices: centres,
+        centres,
+        radius: r,
+        seat_tol: 0.05,
+        sensitivity: 1.0,
+    };
+    let vgrip = tick_plan(&c, wire::Spec::VGrip(v));
+    for k in 0..4 {
+        let mut s = c.clone();
+        if k >= 2 {
+            s[2 * (k - 2)].p[1] += 0.2; // a jaw pulled off its vertex
+            s[2 * (k - 2) + 1].p[1] += 0.2;
+        }
+        out.push((12, tick_record(&vgrip, &s, 1.0, 1.9)));
+    }
     out
 }
 
@@ -308,6 +451,8 @@ fn compare(tag: u8, payload: &[u8], t: &Line) -> Result<(), String> {
     let (name, _) = checks::CHECKS[usize::from(tag)];
     let (h32, h64): (checks::Out<f32>, Option<checks::Out<f64>>) = if tag == 7 {
         (checks::wire_check(payload), None)
+    } else if let Some(checks::Input::Tick(t)) = checks::decode::<f32>(tag, payload) {
+        (checks::tick_check(&t), None)
     } else {
         (
             checks::run(tag, &checks::decode::<f32>(tag, payload).unwrap()).unwrap(),
@@ -488,4 +633,44 @@ fn controller_checks_run_on_a_cortex_m4f_and_agree_with_the_host() {
             "{name} is costlier than firmware-m4/costs.txt says: now {w:?}, kept {k:?}"
         );
     }
+}
+
+/// The tick vectors reach every reason they are meant to (on the host,
+/// without QEMU): in-region and out for regions, each band and the
+/// elastic limit for jaws, seated and not for the v-grip.
+#[test]
+fn tick_vectors_exercise_each_reason() {
+    let mut rng = ChaCha8Rng::seed_from_u64(19);
+    let codes: Vec<(u8, i32)> = tick_vectors(&mut rng)
+        .iter()
+        .map(|(tag, p)| {
+            let Some(checks::Input::Tick(t)) = checks::decode::<f32>(*tag, p) else {
+                panic!("tick record {tag} does not decode")
+            };
+            (*tag, checks::tick_check(&t).verdict)
+        })
+        .collect();
+    let code = checks::reason_code;
+    let out = |k: u8| code(wire::SafeReason::OutOfRegion { contact: k });
+    let seat = |j: u8| code(wire::SafeReason::NotSeated { jaw: j });
+    let expected = [
+        (10, 0),
+        (10, out(0)),
+        (10, 0),
+        (10, out(1)),
+        (10, 0),
+        (10, out(2)),
+        (10, 0),
+        (10, out(3)),
+        (11, 0),
+        (11, 0),
+        (11, code(wire::SafeReason::JawLimit)),
+        (11, code(wire::SafeReason::ElasticLimit)),
+        (11, code(wire::SafeReason::ForceLimit)),
+        (12, 0),
+        (12, 0),
+        (12, seat(0)),
+        (12, seat(1)),
+    ];
+    assert_eq!(codes, expected);
 }
