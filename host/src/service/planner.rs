@@ -91,6 +91,7 @@ impl Worker {
         let (jobs, jobs_rx) = mpsc::channel::<(PartEntry, u32)>();
         let (done_tx, done) = mpsc::channel();
         std::thread::spawn(move || {
+            lower_priority();
             for (entry, plan_id) in jobs_rx {
                 let t0 = Instant::now();
                 let run = std::panic::AssertUnwindSafe(|| plan_entry(&entry, plan_id));
@@ -113,6 +114,17 @@ impl Worker {
         });
         Worker { jobs, done }
     }
+}
+
+/// Lowers the calling thread to the lowest priority of the normal
+/// schedule (niceness 19 on Linux): a heavy plan then takes the cores only
+/// when the serving thread and the controllers leave them. Without it, the
+/// worker's time slices showed as 4 ms tails in the cached-plan round trip
+/// (`fixel bench-link --while-planning`). Best effort: a platform that
+/// refuses keeps the default priority.
+fn lower_priority() {
+    use thread_priority::{ThreadPriority, set_current_thread_priority};
+    let _ = set_current_thread_priority(ThreadPriority::Min);
 }
 
 /// Called for every heavy plan finished: its time and how many are still computing.

@@ -33,6 +33,7 @@
 //! waiting strategy it would not use.
 
 mod bare;
+mod planning;
 mod udp;
 mod wait;
 
@@ -68,6 +69,16 @@ pub struct Args {
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
+    /// Instead: cached-plan round trips while the planner computes a deform
+    /// plan on a ~10,000-node part, against none in progress, alternated.
+    #[arg(long)]
+    pub while_planning: bool,
+    /// --while-planning: rounds of (no plan, plan in progress).
+    #[arg(long, default_value_t = 5)]
+    pub rounds: usize,
+    /// --while-planning: element size of the foam block (0.16 mm: ~9,500 nodes).
+    #[arg(long, default_value_t = 0.16)]
+    pub element_size: f64,
     /// Internal: run the UDP answering process, waiting this way.
     #[arg(long, hide = true)]
     pub udp_server: Option<Wait>,
@@ -227,6 +238,20 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         return udp::serve(planner, w);
     }
     let domain = format!("fixel_bench_{}_", std::process::id());
+    if args.while_planning {
+        if !(args.element_size.is_finite() && args.element_size > 0.0) {
+            return Err(crate::error::input_err(
+                "--element-size: must be a positive number of mm",
+            ));
+        }
+        let n = args.requests.max(10) / args.rounds.max(1);
+        let out = planning::while_planning(&domain, args.rounds.max(1), n, args.element_size);
+        crate::service::remove_domain_files(&domain);
+        let mut out = out?;
+        out["load_average"] = loadavg();
+        let pretty = serde_json::to_string_pretty(&out).map_err(internal)?;
+        return super::emit(args.json, &out, || pretty + "\n");
+    }
     let scenario = ScenarioFile::new("serve")?;
     let r = bench(args, &domain, &scenario.0);
     crate::service::remove_domain_files(&domain);
