@@ -11,6 +11,7 @@
 //! | `Regions` | contact lost; each contact in its arc; the four-contact test agrees (`CrossCheck`) |
 //! | `Jaws` | contact lost; each jaw at its point; separation above the elastic limit (`ElasticLimit`) |
 //! | `VGrip` | contact lost; each jaw seated (`NotSeated`); closure, margin, σ_min |
+//! | `Fixture` | each planned contact matched by place (a support: `SupportLost`); closure, margin, σ_min |
 //!
 //! and, while holding, the clamp force and jaw separation bands of every plan.
 
@@ -66,13 +67,16 @@ pub fn check<const W: usize>(plan: &Plan, s: &Sensed, holding: bool) -> (Checks,
         ..Checks::default()
     };
     let mut fail = First(SafeReason::None);
-    if s.contacts.len() < plan.contacts.len() {
+    let fixture = matches!(plan.spec, Spec::Fixture { .. });
+    // A fixture names which contact is missing (its supports by their own reason).
+    if s.contacts.len() < plan.contacts.len() && !fixture {
         fail.set(SafeReason::ContactLost);
     }
     let (slack, outside) = match &plan.spec {
         Spec::Grasp | Spec::Jaws(_) => disc_slack(plan, s.contacts),
         Spec::Regions(arcs) => arc_slack(arcs, s.contacts),
         Spec::VGrip(v) => seat_slack(v, s.contacts),
+        Spec::Fixture { supports } => fixture_slack(plan, *supports, s.contacts),
     };
     ck.region_slack = bounded(slack);
     if let Some(r) = outside {
@@ -96,7 +100,7 @@ pub fn check<const W: usize>(plan: &Plan, s: &Sensed, holding: bool) -> (Checks,
                 fail.set(SafeReason::CrossCheck);
             }
         }
-        Spec::Grasp | Spec::VGrip(_) => {
+        Spec::Grasp | Spec::VGrip(_) | Spec::Fixture { .. } => {
             if let Some(r) = closure_checks::<W>(&mut ck, plan, s.contacts) {
                 fail.set(r);
             }
@@ -132,6 +136,49 @@ fn disc_slack(plan: &Plan, sensed: &[Contact]) -> (f32, Option<SafeReason>) {
         }
     }
     (slack, outside)
+}
+
+/// A fixture's contacts, matched by place: each planned contact (locators,
+/// clamp, then the last `supports` supports) must have a sensed contact
+/// within its radius and normal cone. Returns the least slack of the
+/// matches and the first planned contact without one: a support is
+/// `SupportLost`, another `ContactLost` (fewer sensed) or `OutOfRegion`.
+fn fixture_slack(plan: &Plan, supports: u8, sensed: &[Contact]) -> (f32, Option<SafeReason>) {
+    let n = plan.contacts.len();
+    let first_support = n.saturating_sub(usize::from(supports));
+    let mut slack = f32::INFINITY;
+    let mut missing = None;
+    for (i, pc) in plan.contacts.iter().enumerate() {
+        let best = sensed
+            .iter()
+            .filter(|s| {
+                s.n.iter()
+                    .zip(pc.at.n.iter())
+                    .map(|(a, b)| a * b)
+                    .sum::<f32>()
+                    >= pc.min_cos
+            })
+            .map(|s| {
+                let d2: f32 =
+                    s.p.iter()
+                        .zip(pc.at.p.iter())
+                        .map(|(a, b)| (a - b) * (a - b))
+                        .sum();
+                pc.radius - d2.root()
+            })
+            .fold(f32::NEG_INFINITY, f32::max);
+        slack = slack.min(best);
+        if !(best >= 0.0) && missing.is_none() {
+            missing = Some(if i >= first_support {
+                SafeReason::SupportLost { contact: index(i) }
+            } else if sensed.len() < n {
+                SafeReason::ContactLost
+            } else {
+                SafeReason::OutOfRegion { contact: index(i) }
+            });
+        }
+    }
+    (slack, missing)
 }
 
 /// How far a sensed contact is inside an arc: `tol` − its distance from
@@ -441,6 +488,32 @@ mod tests {
         assert_eq!(run(&p, &c, 1.75, 1.5).1, SafeReason::JawLimit);
         assert_eq!(run(&p, &c, 1.69, 3.1).1, SafeReason::ElasticLimit);
         assert_eq!(run(&p, &c, f32::NAN, 1.0).1, SafeReason::ElasticLimit);
+    }
+
+    /// The square's four contacts as a fixture whose last is a support:
+    /// losing the support names it; losing another is a lost contact.
+    #[test]
+    fn a_fixture_names_the_support_it_lost() {
+        let (c, _) = square();
+        let p = plan(&c, Spec::Fixture { supports: 1 });
+        assert_eq!(p.validate(), Ok(()));
+        let (ck, r) = run(&p, &c, 1.9, 1.0);
+        assert_eq!((r, ck.verdict), (SafeReason::None, Verdict::Form));
+        // Sensed in another order: matched by place, still held.
+        let shuffled = [c[2], c[0], c[3], c[1]];
+        assert_eq!(run(&p, &shuffled, 1.9, 1.0).1, SafeReason::None);
+        assert_eq!(
+            run(&p, &c[..3], 1.9, 1.0).1,
+            SafeReason::SupportLost { contact: 3 }
+        );
+        let no_locator = [c[0], c[2], c[3]];
+        assert_eq!(run(&p, &no_locator, 1.9, 1.0).1, SafeReason::ContactLost);
+        let mut moved = c;
+        moved[1].p[1] += 0.2;
+        assert_eq!(
+            run(&p, &moved, 1.9, 1.0).1,
+            SafeReason::OutOfRegion { contact: 1 }
+        );
     }
 
     #[test]

@@ -21,8 +21,9 @@
 //! A [`Plan`] says what the controller checks by its [`Spec`]: a rigid grasp
 //! (closure and margin of the sensed contacts, each near its planned point),
 //! four contacts in independent boundary [`Arc`]s, a deformable part between
-//! two [`Jaws`] (separation and force bands, the elastic limit), or a
-//! [`VGrip`] (both jaws seated at their vertices). A heavy plan that the
+//! two [`Jaws`] (separation and force bands, the elastic limit), a
+//! [`VGrip`] (both jaws seated at their vertices), or a designed fixture
+//! whose supports must stay in contact. A heavy plan that the
 //! planner is still computing is answered with [`Pending`].
 //!
 //! Transport: the frames are sent as `[u8]` slices over iceoryx2, on the
@@ -35,7 +36,7 @@ use serde::{Deserialize, Serialize};
 
 /// Protocol version carried in every header. Bumped on any incompatible change
 /// (2: the header's kind is the documented [`Kind`] code, no longer the variant index;
-/// 3: plans carry a [`Spec`], the [`Pending`] answer, four more [`SafeReason`]s).
+/// 3: plans carry a [`Spec`], the [`Pending`] answer, five more [`SafeReason`]s).
 pub const PROTOCOL_VERSION: u16 = 3;
 
 /// Largest frame, header included, in bytes. Both ends size their buffers with it.
@@ -339,16 +340,23 @@ pub enum Spec {
     Jaws(Jaws),
     /// A v-grip.
     VGrip(VGrip),
+    /// A designed fixture (Xiong et al.): the plan's contacts are its
+    /// locators, its clamp, then `supports` supports, which must stay in contact.
+    Fixture {
+        /// How many of the last contacts are supports.
+        supports: u8,
+    },
 }
 
 impl Spec {
-    /// The plan kind's name (`grasp`, `regions`, `jaws`, `vgrip`).
+    /// The plan kind's name (`grasp`, `regions`, `jaws`, `vgrip`, `fixture`).
     pub fn name(&self) -> &'static str {
         match self {
             Spec::Grasp => "grasp",
             Spec::Regions(_) => "regions",
             Spec::Jaws(_) => "jaws",
             Spec::VGrip(_) => "vgrip",
+            Spec::Fixture { .. } => "fixture",
         }
     }
 }
@@ -497,6 +505,11 @@ pub enum SafeReason {
     CrossCheck,
     /// The first plan did not come within the controller's plan deadline.
     PlanLate,
+    /// A fixture's support is no longer in contact.
+    SupportLost {
+        /// Index of the support's contact in the plan.
+        contact: u8,
+    },
 }
 
 impl SafeReason {
@@ -520,6 +533,7 @@ impl SafeReason {
             SafeReason::NotSeated { .. } => "jaw_not_seated",
             SafeReason::CrossCheck => "cross_check",
             SafeReason::PlanLate => "plan_late",
+            SafeReason::SupportLost { .. } => "support_lost",
         }
     }
     /// A failed grasp check (as opposed to a link problem): a safety violation.
@@ -537,6 +551,7 @@ impl SafeReason {
                 | SafeReason::ElasticLimit
                 | SafeReason::NotSeated { .. }
                 | SafeReason::CrossCheck
+                | SafeReason::SupportLost { .. }
         )
     }
 }
@@ -910,6 +925,9 @@ impl Plan {
                 check(pos(v.seat_tol) && v.seat_tol > 0.0, "spec.vgrip.seat_tol")?;
                 check(pos(v.sensitivity), "spec.vgrip.sensitivity")
             }
+            Spec::Fixture { supports } => {
+                check(usize::from(*supports) < n, "spec.fixture.supports")
+            }
         }
     }
 }
@@ -967,6 +985,9 @@ impl Telemetry {
         }
         if let SafeReason::NotSeated { jaw } = self.reason {
             check(jaw < 2, "reason.jaw")?;
+        }
+        if let SafeReason::SupportLost { contact } = self.reason {
+            check(usize::from(contact) < MAX_CONTACTS, "reason.contact")?;
         }
         check(coord(self.jaw) && self.jaw >= 0.0, "jaw")?;
         // Sensed contacts may be planar or spatial; a planar one has zeros in z.
@@ -1162,7 +1183,7 @@ mod tests {
     }
 
     /// The largest plan of each spec: every field at its longest encoding.
-    fn largest_plans() -> [Plan; 4] {
+    fn largest_plans() -> [Plan; 5] {
         let big = 1.0e5f32;
         let contact = PlannedContact {
             at: Contact {
@@ -1213,7 +1234,9 @@ mod tests {
             seat_tol: big,
             sensitivity: big,
         });
-        [grasp, regions, jaws, vgrip]
+        let mut fixture = grasp.clone();
+        fixture.spec = Spec::Fixture { supports: 7 };
+        [grasp, regions, jaws, vgrip, fixture]
     }
 
     /// Every spec's largest plan fits in a frame: [`encode`] of a valid plan never runs out of room.
@@ -1235,7 +1258,12 @@ mod tests {
     /// A spec that does not fit its plan (contact count, dimension, bands) is refused.
     #[test]
     fn specs_are_validated_against_their_plan() {
-        let [_, regions, jaws, vgrip] = largest_plans();
+        let [_, regions, jaws, vgrip, mut fixture] = largest_plans();
+        fixture.spec = Spec::Fixture { supports: 8 }; // no locator or clamp left
+        assert_eq!(
+            fixture.validate(),
+            Err(WireError::OutOfRange("spec.fixture.supports"))
+        );
         let mut p = regions.clone();
         p.contacts.pop();
         assert_eq!(p.validate(), Err(WireError::OutOfRange("spec.regions")));

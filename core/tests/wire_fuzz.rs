@@ -55,8 +55,13 @@ fn model(rng: &mut ChaCha8Rng, dim: u8) -> Model {
 /// A spec of a random kind for a random plan, with the plan made to fit it
 /// (planar, the spec's contact count, frictionless for regions, bands in order).
 fn with_spec(rng: &mut ChaCha8Rng, mut p: Plan) -> Plan {
-    let kind = rng.random_range(0..4);
+    let kind = rng.random_range(0..5);
     if kind == 0 {
+        return p;
+    }
+    if kind == 4 {
+        let supports = rng.random_range(0..p.contacts.len()) as u8;
+        p.spec = Spec::Fixture { supports };
         return p;
     }
     let n = if kind == 2 { 2 } else { 4 };
@@ -204,7 +209,10 @@ fn valid_frame(rng: &mut ChaCha8Rng) -> Frame {
                         SafeReason::ElasticLimit,
                         SafeReason::CrossCheck,
                         SafeReason::PlanLate,
-                    ][rng.random_range(0..5)]
+                        SafeReason::SupportLost {
+                            contact: rng.random_range(0..MAX_CONTACTS as u8),
+                        },
+                    ][rng.random_range(0..6)]
                 } else {
                     SafeReason::None
                 },

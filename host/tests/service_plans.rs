@@ -298,6 +298,46 @@ fn a_grasp_plan_keeps_fixel_closure_s_margin() {
     assert_eq!(p.spec, Spec::Grasp);
 }
 
+#[test]
+fn a_fixture_plan_is_fixel_design_s_fixture() {
+    let p = plan_of("fixture-box");
+    let file = example("design/box.json");
+    let r = cli(&["design", file.to_str().unwrap()]);
+    let input: Value = serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let fixture = r["fixture"].as_array().unwrap();
+    assert_eq!(p.contacts.len(), fixture.len());
+    for (c, i) in p.contacts.iter().zip(fixture) {
+        let cand = &input["candidates"][i.as_u64().unwrap() as usize];
+        for k in 0..2 {
+            f32_eq(c.at.p[k], &cand["p"][k]);
+            f32_eq(c.at.n[k], &cand["n"][k]);
+        }
+    }
+    let supports = r["supports"].as_array().unwrap().len() as u8;
+    assert_eq!(p.spec, Spec::Fixture { supports });
+    // The clamp's preload (after the locators in the design's preload list).
+    let locators = r["locators"].as_array().unwrap().len();
+    f32_eq(p.preload, &r["preload"][locators]);
+    // Every contact where planned: held; the last support gone: named.
+    let sensed: Vec<Contact> = p.contacts.iter().map(|c| c.at).collect();
+    let s = Sensed {
+        contacts: &sensed,
+        force: p.preload,
+        jaw: 1.0,
+    };
+    assert_eq!(check::<16>(&p, &s, true).1, SafeReason::None);
+    let s = Sensed {
+        contacts: &sensed[..sensed.len() - 1],
+        force: p.preload,
+        jaw: 1.0,
+    };
+    let last = (sensed.len() - 1) as u8;
+    assert_eq!(
+        check::<16>(&p, &s, true).1,
+        SafeReason::SupportLost { contact: last }
+    );
+}
+
 /// While a heavy plan is computed, heartbeats are answered at once and
 /// plan requests get `pending`; a changed part file is replanned.
 #[test]

@@ -127,7 +127,7 @@ struct CatalogFile {
 /// The keys of a catalog entry: its id and name, its thresholds, comments,
 /// and exactly one planner.
 const ENTRY_KEYS: [&str; 5] = ["id", "name", "plan", "_about", "_comment"];
-const PLANNER_KEYS: [&str; 4] = ["grasp", "jaws", "regions", "vgrip"];
+const PLANNER_KEYS: [&str; 5] = ["grasp", "jaws", "regions", "vgrip", "fixture"];
 
 /// Checks that every entry names exactly one planner and nothing unknown
 /// (the entry's planner is a flattened enum, which serde cannot check).
@@ -145,7 +145,7 @@ fn check_entry_keys(v: &serde_json::Value, place: &str) -> Result<(), CliError> 
             .collect();
         if planners.len() != 1 {
             return Err(input_err(format!(
-                "{place}: part {k}: give exactly one of `grasp`, `jaws`, `regions`, `vgrip` (found {})",
+                "{place}: part {k}: give exactly one of `grasp`, `jaws`, `regions`, `vgrip`, `fixture` (found {})",
                 planners.len()
             )));
         }
@@ -181,9 +181,16 @@ pub fn load_catalog(path: &Path) -> Result<Vec<crate::service::PartEntry>, CliEr
                 e.id
             )));
         }
-        if let Some(file) = e.planned.file() {
-            load::<crate::part::PartFile>(file)
-                .map_err(|err| err.at(&format!("{place}: part {}", e.id)))?;
+        let at = |err: CliError| err.at(&format!("{place}: part {}", e.id));
+        match &e.planned {
+            crate::service::Planned::Fixture(f) => {
+                load::<crate::elastic::design::DesignIn>(&f.file).map_err(at)?;
+            }
+            p => {
+                if let Some(file) = p.file() {
+                    load::<crate::part::PartFile>(file).map_err(at)?;
+                }
+            }
         }
     }
     Ok(v)

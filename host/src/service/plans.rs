@@ -10,6 +10,7 @@
 //! | `jaws` | `fixel deform` | [`Spec::Jaws`]: σ*, the quality band, σ_L, k |
 //! | `regions` | `fixel regions` | [`Spec::Regions`]: the four regions as boundary arcs |
 //! | `vgrip` | `fixel vgrip` | [`Spec::VGrip`]: the best contracting v-grip, seated |
+//! | `fixture` | `fixel design` | [`Spec::Fixture`]: locators, clamp and supports; the supports stay in contact |
 
 use crate::deform::grasp::{DEFAULT_MAX_EXACT, DEFAULT_SAMPLES, Jaws, Verdict, grasp_checked};
 use crate::geom::{P2, Polygon};
@@ -112,6 +113,14 @@ fn default_orientation_tol() -> f64 {
     1.0
 }
 
+/// A fixture designed on candidate sites (`fixel design FILE`).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FixtureIn {
+    /// The design file (relative to the catalog file).
+    pub file: PathBuf,
+}
+
 /// What the planner plans for a part: one key of the catalog entry.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(rename_all = "snake_case")]
@@ -124,6 +133,8 @@ pub enum Planned {
     Regions(RegionsIn),
     /// A v-grip.
     Vgrip(VGripIn),
+    /// Locators, a clamp and supports chosen from candidate sites.
+    Fixture(FixtureIn),
 }
 
 impl Planned {
@@ -134,6 +145,7 @@ impl Planned {
             Planned::Jaws(_) => "jaws",
             Planned::Regions(_) => "regions",
             Planned::Vgrip(_) => "vgrip",
+            Planned::Fixture(_) => "fixture",
         }
     }
 
@@ -144,6 +156,7 @@ impl Planned {
             Planned::Jaws(j) => Some(&j.file),
             Planned::Regions(r) => Some(&r.file),
             Planned::Vgrip(v) => Some(&v.file),
+            Planned::Fixture(f) => Some(&f.file),
         }
     }
 
@@ -153,6 +166,7 @@ impl Planned {
             Planned::Jaws(j) => Some(&mut j.file),
             Planned::Regions(r) => Some(&mut r.file),
             Planned::Vgrip(v) => Some(&mut v.file),
+            Planned::Fixture(f) => Some(&mut f.file),
         }
     }
 }
@@ -262,6 +276,7 @@ pub fn plan_entry(entry: &PartEntry, plan_id: u32) -> Result<Plan, PlanFailure> 
         Planned::Jaws(j) => plan_jaws(ids, j, &entry.plan),
         Planned::Regions(r) => plan_regions(ids, r, &entry.plan),
         Planned::Vgrip(v) => plan_vgrip(ids, v, &entry.plan),
+        Planned::Fixture(f) => plan_fixture(ids, f, &entry.plan),
     }?;
     plan.validate().map_err(|e| {
         PlanFailure::new(
@@ -278,6 +293,12 @@ pub fn plan_from_grasp(
     grasp: &GraspIn,
     params: &PlanParams,
 ) -> Result<Plan, PlanFailure> {
+    // The controller takes torques about the origin: so must the
+    // thresholds (σ_min depends on the reference point; t* does not).
+    let grasp = &GraspIn {
+        reference_point: None,
+        ..grasp.clone()
+    };
     let cs = grasp
         .contacts
         .as_ref()
@@ -637,6 +658,53 @@ fn polygon_arcs(
     }
     out.try_into()
         .map_err(|_| PlanFailure::new(ErrorCode::Internal, "four regions"))
+}
+
+// ---------------------------------------------------------------- fixtures
+
+/// `fixel design`'s fixture: its locators, clamp and supports as the
+/// plan's contacts (in that order), the rigid thresholds of all of them,
+/// the clamp's preload.
+fn plan_fixture(ids: (u32, u32), f: &FixtureIn, params: &PlanParams) -> Result<Plan, PlanFailure> {
+    use crate::elastic::design::{DesignIn, analyse};
+    let input: DesignIn = crate::io::load(&f.file).map_err(unsupported)?;
+    let report = analyse(&input, false).map_err(unsupported)?;
+    let Some(d) = report.design else {
+        let why = report.reason.unwrap_or_else(|| "no fixture".to_string());
+        return Err(PlanFailure::new(ErrorCode::NotClosed, why));
+    };
+    let contacts = (d.fixture.iter())
+        .map(|&i| {
+            let c = input
+                .candidates
+                .get(i)
+                .ok_or_else(|| PlanFailure::new(ErrorCode::Internal, "fixture index"))?;
+            Ok(ContactIn {
+                p: c.p.clone(),
+                n: c.n.clone(),
+            })
+        })
+        .collect::<Result<Vec<_>, PlanFailure>>()?;
+    let grasp = GraspIn {
+        contacts: Some(contacts),
+        model: ModelIn::Frictionless,
+        torque_scale: input.torque_scale,
+        ..GraspIn::default()
+    };
+    let mut plan = plan_from_grasp(ids, &grasp, params)?;
+    plan.spec = Spec::Fixture {
+        supports: u8::try_from(d.supports.len()).map_err(|_| unsupported("too many supports"))?,
+    };
+    // The clamp's preload, inside the clamp force band.
+    let preload = d
+        .preload
+        .get(d.locators.len())
+        .copied()
+        .unwrap_or(params.preload);
+    plan.preload = f32_of(preload);
+    plan.clamp_force.min = plan.clamp_force.min.min(plan.preload);
+    plan.clamp_force.max = plan.clamp_force.max.max(plan.preload);
+    Ok(plan)
 }
 
 // ---------------------------------------------------------------- v-grips

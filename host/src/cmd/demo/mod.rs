@@ -71,6 +71,14 @@ pub const BUNDLED: &[(&str, &str)] = &[
         include_str!("../../../../examples/scenarios/plan-slower-than-deadline.json"),
     ),
     (
+        "scenarios/fixture-box.json",
+        include_str!("../../../../examples/scenarios/fixture-box.json"),
+    ),
+    (
+        "scenarios/fixture-support-lost.json",
+        include_str!("../../../../examples/scenarios/fixture-support-lost.json"),
+    ),
+    (
         "scenarios/planner-killed-while-planning.json",
         include_str!("../../../../examples/scenarios/planner-killed-while-planning.json"),
     ),
@@ -89,6 +97,10 @@ pub const BUNDLED: &[(&str, &str)] = &[
     (
         "parts/plate_with_hole.json",
         include_str!("../../../../examples/parts/plate_with_hole.json"),
+    ),
+    (
+        "design/box.json",
+        include_str!("../../../../examples/design/box.json"),
     ),
 ];
 
