@@ -12,6 +12,7 @@
 //! | `Jaws` | contact lost; each jaw at its point; separation above the elastic limit (`ElasticLimit`) |
 //! | `VGrip` | contact lost; each jaw seated (`NotSeated`); closure, margin, σ_min |
 //! | `Fixture` | each planned contact matched by place (a support: `SupportLost`); closure, margin, σ_min |
+//! | `Sheet` | both jaws seated (`NotSeated`), each support sensed in place (`SupportLost`); closure of the jaws' four contacts |
 //!
 //! and, while holding, the clamp force and jaw separation bands of every plan.
 
@@ -41,12 +42,12 @@ impl First {
     }
 }
 
-/// Clamps a figure into what telemetry accepts (finite, |x| ≤ 1e6; NaN → 0).
+/// Clamps a figure into what telemetry accepts (|x| ≤ 1e6, so ±∞ → ±1e6; NaN → 0).
 fn bounded(x: f32) -> f32 {
-    if x.is_finite() {
-        x.clamp(-1.0e6, 1.0e6)
-    } else {
+    if x.is_nan() {
         0.0
+    } else {
+        x.clamp(-1.0e6, 1.0e6)
     }
 }
 
@@ -72,11 +73,25 @@ pub fn check<const W: usize>(plan: &Plan, s: &Sensed, holding: bool) -> (Checks,
     if s.contacts.len() < plan.contacts.len() && !fixture {
         fail.set(SafeReason::ContactLost);
     }
+    // A sheet's sensed contacts: its four jaw contacts, then its supports.
+    let (grip, under) = match plan.spec {
+        Spec::Sheet { .. } => s.contacts.split_at(s.contacts.len().min(4)),
+        _ => (s.contacts, &[][..]),
+    };
     let (slack, outside) = match &plan.spec {
         Spec::Grasp | Spec::Jaws(_) => disc_slack(plan, s.contacts),
         Spec::Regions(arcs) => arc_slack(arcs, s.contacts),
         Spec::VGrip(v) => seat_slack(v, s.contacts),
         Spec::Fixture { supports } => fixture_slack(plan, *supports, s.contacts),
+        Spec::Sheet {
+            jaws,
+            supports,
+            support_tol,
+        } => {
+            let (a, first) = seat_slack(jaws, grip);
+            let (b, second) = support_slack(supports, *support_tol, under);
+            (a.min(b), first.or(second))
+        }
     };
     ck.region_slack = bounded(slack);
     if let Some(r) = outside {
@@ -100,8 +115,8 @@ pub fn check<const W: usize>(plan: &Plan, s: &Sensed, holding: bool) -> (Checks,
                 fail.set(SafeReason::CrossCheck);
             }
         }
-        Spec::Grasp | Spec::VGrip(_) | Spec::Fixture { .. } => {
-            if let Some(r) = closure_checks::<W>(&mut ck, plan, s.contacts) {
+        Spec::Grasp | Spec::VGrip(_) | Spec::Fixture { .. } | Spec::Sheet { .. } => {
+            if let Some(r) = closure_checks::<W>(&mut ck, plan, grip) {
                 fail.set(r);
             }
         }
@@ -175,6 +190,26 @@ fn fixture_slack(plan: &Plan, supports: u8, sensed: &[Contact]) -> (f32, Option<
                 SafeReason::ContactLost
             } else {
                 SafeReason::OutOfRegion { contact: index(i) }
+            });
+        }
+    }
+    (slack, missing)
+}
+
+/// A sheet's supports: each must have a sensed contact within `tol` of it
+/// (in the sheet's plane). Returns the least slack and the first support
+/// without one (`SupportLost`, counted on from the four jaw contacts).
+fn support_slack(supports: &[[f32; 2]], tol: f32, sensed: &[Contact]) -> (f32, Option<SafeReason>) {
+    let mut slack = f32::INFINITY;
+    let mut missing = None;
+    for (k, q) in supports.iter().enumerate() {
+        let best = (sensed.iter())
+            .map(|s| tol - dist([s.p[0], s.p[1]], *q))
+            .fold(f32::NEG_INFINITY, f32::max);
+        slack = slack.min(best);
+        if !(best >= 0.0) && missing.is_none() {
+            missing = Some(SafeReason::SupportLost {
+                contact: index(4 + k),
             });
         }
     }
@@ -513,6 +548,56 @@ mod tests {
         assert_eq!(
             run(&p, &moved, 1.9, 1.0).1,
             SafeReason::OutOfRegion { contact: 1 }
+        );
+    }
+
+    /// A sheet: the v-grip's four contacts, then a contact per support.
+    #[test]
+    fn a_sheet_names_the_support_it_lost() {
+        let (r, centres) = (0.1f32, [[-1.0f32, 0.0], [1.0, 0.0]]);
+        let normals = [[[0.6, 0.8], [0.6, -0.8]], [[-0.6, 0.8], [-0.6, -0.8]]];
+        let mut c = [Contact::default(); 4];
+        for (k, s) in c.iter_mut().enumerate() {
+            let (centre, n) = (centres[k / 2], normals[k / 2][k % 2]);
+            *s = contact([centre[0] + r * n[0], centre[1] + r * n[1]], n);
+        }
+        let jaws = VGrip {
+            vertices: centres,
+            centres,
+            radius: r,
+            seat_tol: 0.05,
+            sensitivity: 1.0,
+        };
+        let supports = [[0.0f32, 2.0], [3.0, -1.0]];
+        let spec = Spec::Sheet {
+            jaws,
+            supports: supports.into_iter().collect(),
+            support_tol: 0.1,
+        };
+        let p = plan(&c, spec);
+        assert_eq!(p.validate(), Ok(()));
+        let under = |q: [f32; 2]| Contact {
+            p: [q[0], q[1], 0.0],
+            n: [0.0, 0.0, 1.0],
+        };
+        let all = [
+            c[0],
+            c[1],
+            c[2],
+            c[3],
+            under(supports[0]),
+            under(supports[1]),
+        ];
+        let (ck, reason) = run(&p, &all, 1.9, 1.0);
+        assert_eq!((reason, ck.verdict), (SafeReason::None, Verdict::Form));
+        assert_eq!(
+            run(&p, &all[..5], 1.9, 1.0).1,
+            SafeReason::SupportLost { contact: 5 }
+        );
+        let first_gone = [c[0], c[1], c[2], c[3], under(supports[1])];
+        assert_eq!(
+            run(&p, &first_gone, 1.9, 1.0).1,
+            SafeReason::SupportLost { contact: 4 }
         );
     }
 

@@ -48,6 +48,9 @@ pub const MAX_CONTACTS: usize = 8;
 /// Most points of one region [`Arc`].
 pub const MAX_ARC_POINTS: usize = 8;
 
+/// Most support points of a sheet-metal fixture ([`Spec::Sheet`]).
+pub const MAX_SUPPORTS: usize = 4;
+
 /// Request/response service: requests from controllers, plans / acks / errors back.
 pub const SERVICE_PLAN: &str = "fixel/planner/plan";
 
@@ -346,10 +349,22 @@ pub enum Spec {
         /// How many of the last contacts are supports.
         supports: u8,
     },
+    /// Sheet metal held from one side (Gopalakrishnan–Goldberg): primary
+    /// jaws seated as a v-grip (the plan's four contacts, their projection
+    /// on the sheet), and support points under the sheet. The controller
+    /// senses the four jaw contacts, then one contact per support in place.
+    Sheet {
+        /// The primary jaws.
+        jaws: VGrip,
+        /// Where the supports touch the sheet (x, y).
+        supports: heapless::Vec<[f32; 2], MAX_SUPPORTS>,
+        /// A support is in contact while a sensed one is within this of it (> 0).
+        support_tol: f32,
+    },
 }
 
 impl Spec {
-    /// The plan kind's name (`grasp`, `regions`, `jaws`, `vgrip`, `fixture`).
+    /// The plan kind's name (`grasp`, `regions`, `jaws`, `vgrip`, `fixture`, `sheet`).
     pub fn name(&self) -> &'static str {
         match self {
             Spec::Grasp => "grasp",
@@ -357,6 +372,7 @@ impl Spec {
             Spec::Jaws(_) => "jaws",
             Spec::VGrip(_) => "vgrip",
             Spec::Fixture { .. } => "fixture",
+            Spec::Sheet { .. } => "sheet",
         }
     }
 }
@@ -507,7 +523,8 @@ pub enum SafeReason {
     PlanLate,
     /// A fixture's support is no longer in contact.
     SupportLost {
-        /// Index of the support's contact in the plan.
+        /// Index of the support's contact in the plan (a sheet's supports
+        /// count on from its four jaw contacts: 4, 5, …).
         contact: u8,
     },
 }
@@ -919,17 +936,39 @@ impl Plan {
             }
             Spec::VGrip(v) => {
                 check(planar && n == 4, "spec.vgrip")?;
-                let pts = v.vertices.iter().chain(v.centres.iter());
-                check(pts.flatten().all(|x| coord(*x)), "spec.vgrip")?;
-                check(pos(v.radius), "spec.vgrip.radius")?;
-                check(pos(v.seat_tol) && v.seat_tol > 0.0, "spec.vgrip.seat_tol")?;
-                check(pos(v.sensitivity), "spec.vgrip.sensitivity")
+                valid_vgrip(v)
+            }
+            Spec::Sheet {
+                jaws,
+                supports,
+                support_tol,
+            } => {
+                check(planar && n == 4, "spec.sheet")?;
+                valid_vgrip(jaws)?;
+                check(
+                    supports.iter().flatten().all(|x| coord(*x)),
+                    "spec.sheet.supports",
+                )?;
+                check(
+                    pos(*support_tol) && *support_tol > 0.0,
+                    "spec.sheet.support_tol",
+                )
             }
             Spec::Fixture { supports } => {
                 check(usize::from(*supports) < n, "spec.fixture.supports")
             }
         }
     }
+}
+
+/// A v-grip's points in range, radius ≥ 0, seat tolerance > 0, sensitivity ≥ 0.
+fn valid_vgrip(v: &VGrip) -> Result<(), WireError> {
+    let pos = |x: f32| coord(x) && x >= 0.0;
+    let pts = v.vertices.iter().chain(v.centres.iter());
+    check(pts.flatten().all(|x| coord(*x)), "spec.vgrip")?;
+    check(pos(v.radius), "spec.vgrip.radius")?;
+    check(pos(v.seat_tol) && v.seat_tol > 0.0, "spec.vgrip.seat_tol")?;
+    check(pos(v.sensitivity), "spec.vgrip.sensitivity")
 }
 
 /// An arc: 2.. points in range, consecutive ones distinct, `tol` > 0, `min_cos` a cosine.
@@ -1183,7 +1222,7 @@ mod tests {
     }
 
     /// The largest plan of each spec: every field at its longest encoding.
-    fn largest_plans() -> [Plan; 5] {
+    fn largest_plans() -> [Plan; 6] {
         let big = 1.0e5f32;
         let contact = PlannedContact {
             at: Contact {
@@ -1236,7 +1275,15 @@ mod tests {
         });
         let mut fixture = grasp.clone();
         fixture.spec = Spec::Fixture { supports: 7 };
-        [grasp, regions, jaws, vgrip, fixture]
+        let mut sheet = vgrip.clone();
+        if let Spec::VGrip(v) = vgrip.spec {
+            sheet.spec = Spec::Sheet {
+                jaws: v,
+                supports: (0..MAX_SUPPORTS).map(|_| [big, -big]).collect(),
+                support_tol: big,
+            };
+        }
+        [grasp, regions, jaws, vgrip, fixture, sheet]
     }
 
     /// Every spec's largest plan fits in a frame: [`encode`] of a valid plan never runs out of room.
@@ -1258,7 +1305,14 @@ mod tests {
     /// A spec that does not fit its plan (contact count, dimension, bands) is refused.
     #[test]
     fn specs_are_validated_against_their_plan() {
-        let [_, regions, jaws, vgrip, mut fixture] = largest_plans();
+        let [_, regions, jaws, vgrip, mut fixture, mut sheet] = largest_plans();
+        if let Spec::Sheet { support_tol, .. } = &mut sheet.spec {
+            *support_tol = f32::NAN;
+        }
+        assert_eq!(
+            sheet.validate(),
+            Err(WireError::OutOfRange("spec.sheet.support_tol"))
+        );
         fixture.spec = Spec::Fixture { supports: 8 }; // no locator or clamp left
         assert_eq!(
             fixture.validate(),

@@ -55,7 +55,7 @@ fn model(rng: &mut ChaCha8Rng, dim: u8) -> Model {
 /// A spec of a random kind for a random plan, with the plan made to fit it
 /// (planar, the spec's contact count, frictionless for regions, bands in order).
 fn with_spec(rng: &mut ChaCha8Rng, mut p: Plan) -> Plan {
-    let kind = rng.random_range(0..5);
+    let kind = rng.random_range(0..6);
     if kind == 0 {
         return p;
     }
@@ -110,13 +110,24 @@ fn with_spec(rng: &mut ChaCha8Rng, mut p: Plan) -> Plan {
                 quality_fraction: 0.9,
             })
         }
-        _ => Spec::VGrip(VGrip {
+        3 => Spec::VGrip(VGrip {
             vertices: [pt(), pt()],
             centres: [pt(), pt()],
             radius: 0.1,
             seat_tol: 0.05,
             sensitivity: 2.0,
         }),
+        _ => Spec::Sheet {
+            jaws: VGrip {
+                vertices: [pt(), pt()],
+                centres: [pt(), pt()],
+                radius: 0.1,
+                seat_tol: 0.05,
+                sensitivity: 2.0,
+            },
+            supports: (0..MAX_SUPPORTS).map(|_| pt()).collect(),
+            support_tol: 0.2,
+        },
     };
     p
 }

@@ -311,10 +311,20 @@ impl Sensors {
         (self.force + self.rng.noise(self.noise.force)).max(0.0)
     }
 
-    /// Senses the contacts: the plan's contacts, offset by drift and noise, minus lost ones.
+    /// Senses the contacts: the plan's contacts (then a sheet's supports,
+    /// pressing up under it), offset by drift and noise, minus lost ones.
     fn sense(&mut self, t_ms: u64, plan: &Plan, out: &mut heapless::Vec<Contact, MAX_CONTACTS>) {
         out.clear();
-        for (i, pc) in plan.contacts.iter().enumerate() {
+        let under = match &plan.spec {
+            Spec::Sheet { supports, .. } => supports.as_slice(),
+            _ => &[],
+        };
+        let supports = under.iter().map(|q| Contact {
+            p: [q[0], q[1], 0.0],
+            n: [0.0, 0.0, 1.0],
+        });
+        let planned = plan.contacts.iter().map(|pc| pc.at).chain(supports);
+        for (i, at) in planned.enumerate() {
             let lost = self.faults.iter().any(|f| {
                 matches!(f, Fault::LoseContact { at_ms, contact } if t_ms >= *at_ms && *contact == i)
             });
@@ -322,8 +332,8 @@ impl Sensors {
                 continue;
             }
             let d = self.drift.get(i).copied().unwrap_or([0.0; 3]);
-            let planar = plan.dim == 2;
-            let mut c = pc.at;
+            let planar = plan.dim == 2 && i < plan.contacts.len();
+            let mut c = at;
             let (sp, sn) = (self.noise.position, self.noise.normal);
             for k in 0..3 {
                 if planar && k == 2 {

@@ -338,6 +338,50 @@ fn a_fixture_plan_is_fixel_design_s_fixture() {
     );
 }
 
+#[test]
+fn a_sheet_plan_is_fixel_unilateral_s_fixture() {
+    let p = plan_of("sheet-bracket");
+    let file = example("parts/sheet_small_bracket.json");
+    let r = cli(&["unilateral", file.to_str().unwrap(), "--quiet"]);
+    let Spec::Sheet { jaws, supports, .. } = &p.spec else {
+        panic!("{:?}", p.spec)
+    };
+    let primary = &r["primary"];
+    for k in 0..2 {
+        f32_eq(jaws.centres[k][0], &primary["jaw_centres"][k][0]);
+        f32_eq(jaws.centres[k][1], &primary["jaw_centres"][k][1]);
+    }
+    f32_eq(jaws.vertices[0][0], &primary["a"][0]);
+    f32_eq(jaws.vertices[1][1], &primary["b"][1]);
+    for (c, q) in p
+        .contacts
+        .iter()
+        .zip(primary["contacts"].as_array().unwrap())
+    {
+        f32_eq(c.at.p[0], &q[0]);
+        f32_eq(c.at.p[1], &q[1]);
+    }
+    let want = r["supports"].as_array().unwrap();
+    assert_eq!(supports.len(), want.len());
+    for (s, q) in supports.iter().zip(want) {
+        f32_eq(s[0], &q[0]);
+        f32_eq(s[1], &q[1]);
+    }
+    // Sensed as planned, the supports pressing up under the sheet: held.
+    let mut sensed: Vec<Contact> = p.contacts.iter().map(|c| c.at).collect();
+    sensed.extend(supports.iter().map(|q| Contact {
+        p: [q[0], q[1], 0.0],
+        n: [0.0, 0.0, 1.0],
+    }));
+    let s = Sensed {
+        contacts: &sensed,
+        force: p.preload,
+        jaw: 1.0,
+    };
+    let (ck, reason) = check::<16>(&p, &s, true);
+    assert_eq!((reason, ck.verdict), (SafeReason::None, Verdict::Form));
+}
+
 /// While a heavy plan is computed, heartbeats are answered at once and
 /// plan requests get `pending`; a changed part file is replanned.
 #[test]

@@ -28,7 +28,7 @@ fn demo_runs_every_bundled_scenario_as_expected() {
         .iter()
         .map(|r| r["scenario"].as_str().unwrap())
         .collect();
-    assert_eq!(rows.len(), 10, "{names:?}");
+    assert_eq!(rows.len(), 12, "{names:?}");
     for r in rows {
         assert_eq!(r["expected"], true, "{r:#}");
         for k in [
@@ -48,7 +48,7 @@ fn demo_runs_every_bundled_scenario_as_expected() {
         .collect();
     assert_eq!(
         kinds.into_iter().collect::<Vec<_>>(),
-        ["fixture", "grasp", "jaws", "regions", "vgrip"]
+        ["fixture", "grasp", "jaws", "regions", "sheet", "vgrip"]
     );
     let by = |name: &str| rows.iter().find(|r| r["scenario"] == name).unwrap();
     // The heavy plans were computed while the controller waited: it was
@@ -63,6 +63,7 @@ fn demo_runs_every_bundled_scenario_as_expected() {
         "jaws-squeeze-past-elastic-limit",
         "regions-contact-drifts-out",
         "fixture-support-lost",
+        "sheet-support-lost",
     ] {
         assert_eq!(by(name)["safety_violations"], 1, "{name}");
     }

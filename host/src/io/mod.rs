@@ -127,7 +127,7 @@ struct CatalogFile {
 /// The keys of a catalog entry: its id and name, its thresholds, comments,
 /// and exactly one planner.
 const ENTRY_KEYS: [&str; 5] = ["id", "name", "plan", "_about", "_comment"];
-const PLANNER_KEYS: [&str; 5] = ["grasp", "jaws", "regions", "vgrip", "fixture"];
+const PLANNER_KEYS: [&str; 6] = ["grasp", "jaws", "regions", "vgrip", "fixture", "sheet"];
 
 /// Checks that every entry names exactly one planner and nothing unknown
 /// (the entry's planner is a flattened enum, which serde cannot check).
@@ -145,7 +145,7 @@ fn check_entry_keys(v: &serde_json::Value, place: &str) -> Result<(), CliError> 
             .collect();
         if planners.len() != 1 {
             return Err(input_err(format!(
-                "{place}: part {k}: give exactly one of `grasp`, `jaws`, `regions`, `vgrip`, `fixture` (found {})",
+                "{place}: part {k}: give exactly one of `grasp`, `jaws`, `regions`, `vgrip`, `fixture`, `sheet` (found {})",
                 planners.len()
             )));
         }
@@ -185,6 +185,9 @@ pub fn load_catalog(path: &Path) -> Result<Vec<crate::service::PartEntry>, CliEr
         match &e.planned {
             crate::service::Planned::Fixture(f) => {
                 load::<crate::elastic::design::DesignIn>(&f.file).map_err(at)?;
+            }
+            crate::service::Planned::Sheet(s) => {
+                load::<crate::sheet::SheetFile>(&s.file).map_err(at)?;
             }
             p => {
                 if let Some(file) = p.file() {

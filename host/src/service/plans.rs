@@ -11,6 +11,7 @@
 //! | `regions` | `fixel regions` | [`Spec::Regions`]: the four regions as boundary arcs |
 //! | `vgrip` | `fixel vgrip` | [`Spec::VGrip`]: the best contracting v-grip, seated |
 //! | `fixture` | `fixel design` | [`Spec::Fixture`]: locators, clamp and supports; the supports stay in contact |
+//! | `sheet` | `fixel unilateral` | [`Spec::Sheet`]: the primary jaws seated, the supports in place |
 
 use crate::deform::grasp::{DEFAULT_MAX_EXACT, DEFAULT_SAMPLES, Jaws, Verdict, grasp_checked};
 use crate::geom::{P2, Polygon};
@@ -121,6 +122,14 @@ pub struct FixtureIn {
     pub file: PathBuf,
 }
 
+/// Sheet metal from one side (`fixel unilateral FILE`).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SheetIn {
+    /// The sheet file (relative to the catalog file).
+    pub file: PathBuf,
+}
+
 /// What the planner plans for a part: one key of the catalog entry.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(rename_all = "snake_case")]
@@ -135,6 +144,8 @@ pub enum Planned {
     Vgrip(VGripIn),
     /// Locators, a clamp and supports chosen from candidate sites.
     Fixture(FixtureIn),
+    /// Primary jaws and supports for sheet metal.
+    Sheet(SheetIn),
 }
 
 impl Planned {
@@ -146,6 +157,7 @@ impl Planned {
             Planned::Regions(_) => "regions",
             Planned::Vgrip(_) => "vgrip",
             Planned::Fixture(_) => "fixture",
+            Planned::Sheet(_) => "sheet",
         }
     }
 
@@ -157,6 +169,7 @@ impl Planned {
             Planned::Regions(r) => Some(&r.file),
             Planned::Vgrip(v) => Some(&v.file),
             Planned::Fixture(f) => Some(&f.file),
+            Planned::Sheet(s) => Some(&s.file),
         }
     }
 
@@ -167,6 +180,7 @@ impl Planned {
             Planned::Regions(r) => Some(&mut r.file),
             Planned::Vgrip(v) => Some(&mut v.file),
             Planned::Fixture(f) => Some(&mut f.file),
+            Planned::Sheet(s) => Some(&mut s.file),
         }
     }
 }
@@ -277,6 +291,7 @@ pub fn plan_entry(entry: &PartEntry, plan_id: u32) -> Result<Plan, PlanFailure> 
         Planned::Regions(r) => plan_regions(ids, r, &entry.plan),
         Planned::Vgrip(v) => plan_vgrip(ids, v, &entry.plan),
         Planned::Fixture(f) => plan_fixture(ids, f, &entry.plan),
+        Planned::Sheet(s) => plan_sheet(ids, s, &entry.plan),
     }?;
     plan.validate().map_err(|e| {
         PlanFailure::new(
@@ -705,6 +720,61 @@ fn plan_fixture(ids: (u32, u32), f: &FixtureIn, params: &PlanParams) -> Result<P
     plan.clamp_force.min = plan.clamp_force.min.min(plan.preload);
     plan.clamp_force.max = plan.clamp_force.max.max(plan.preload);
     Ok(plan)
+}
+
+// ---------------------------------------------------------------- sheet metal
+
+/// `fixel unilateral`'s fixture: the primary jaws' four groove contacts
+/// (projected on the sheet; each normal from its jaw's centre to the
+/// contact, the direction the jaw pushes) and the supports under the sheet.
+fn plan_sheet(ids: (u32, u32), s: &SheetIn, params: &PlanParams) -> Result<Plan, PlanFailure> {
+    let sheet: crate::sheet::SheetFile = crate::io::load(&s.file).map_err(unsupported)?;
+    let fx = crate::sheet::plan(&sheet, &|_| {}, &|_| {}).map_err(unsupported)?;
+    let Some(p) = &fx.primary else {
+        let why = fx
+            .message
+            .clone()
+            .unwrap_or_else(|| "no primary jaws".to_string());
+        return Err(PlanFailure::new(ErrorCode::NotClosed, why));
+    };
+    if !fx.tolerance_met {
+        return Err(PlanFailure::new(
+            ErrorCode::NotClosed,
+            "the supports found do not meet the tolerance",
+        ));
+    }
+    if fx.supports.len() > wire::MAX_SUPPORTS {
+        return Err(unsupported(format!(
+            "{} supports: a plan holds at most {}",
+            fx.supports.len(),
+            wire::MAX_SUPPORTS
+        )));
+    }
+    let mut contacts = heapless::Vec::new();
+    let mut radius = 0.0;
+    for (k, q) in p.contacts.iter().enumerate() {
+        let c = p.jaw_centres[k / 2];
+        let d = [q[0] - c[0], q[1] - c[1]];
+        let n = unit(d).ok_or_else(|| {
+            PlanFailure::new(ErrorCode::Internal, "a groove contact at its jaw's centre")
+        })?;
+        radius += 0.25 * d[0].hypot(d[1]);
+        let _ = contacts.push(planned_contact(*q, n, params));
+    }
+    let p32 = |q: P2| [f32_of(q[0]), f32_of(q[1])];
+    let jaws = VGrip {
+        vertices: [p32(p.a), p32(p.b)],
+        centres: [p32(p.jaw_centres[0]), p32(p.jaw_centres[1])],
+        radius: f32_of(radius),
+        seat_tol: f32_of(params.region_radius),
+        sensitivity: f32_of(p.quality),
+    };
+    let spec = Spec::Sheet {
+        jaws,
+        supports: fx.supports.iter().map(|q| p32(*q)).collect(),
+        support_tol: f32_of(params.region_radius),
+    };
+    Ok(planar_plan(ids, contacts, params, spec))
 }
 
 // ---------------------------------------------------------------- v-grips

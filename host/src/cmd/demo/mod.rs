@@ -79,6 +79,14 @@ pub const BUNDLED: &[(&str, &str)] = &[
         include_str!("../../../../examples/scenarios/fixture-support-lost.json"),
     ),
     (
+        "scenarios/sheet-bracket.json",
+        include_str!("../../../../examples/scenarios/sheet-bracket.json"),
+    ),
+    (
+        "scenarios/sheet-support-lost.json",
+        include_str!("../../../../examples/scenarios/sheet-support-lost.json"),
+    ),
+    (
         "scenarios/planner-killed-while-planning.json",
         include_str!("../../../../examples/scenarios/planner-killed-while-planning.json"),
     ),
@@ -97,6 +105,10 @@ pub const BUNDLED: &[(&str, &str)] = &[
     (
         "parts/plate_with_hole.json",
         include_str!("../../../../examples/parts/plate_with_hole.json"),
+    ),
+    (
+        "parts/sheet_small_bracket.json",
+        include_str!("../../../../examples/parts/sheet_small_bracket.json"),
     ),
     (
         "design/box.json",
