@@ -551,9 +551,9 @@ mod tests {
         );
     }
 
-    /// A sheet: the v-grip's four contacts, then a contact per support.
-    #[test]
-    fn a_sheet_names_the_support_it_lost() {
+    /// Two round jaws (radius 0.1) seated at (∓1, 0), each touching two
+    /// edges: their four contacts (form closed) and the v-grip.
+    fn two_jaws() -> ([Contact; 4], VGrip) {
         let (r, centres) = (0.1f32, [[-1.0f32, 0.0], [1.0, 0.0]]);
         let normals = [[[0.6, 0.8], [0.6, -0.8]], [[-0.6, 0.8], [-0.6, -0.8]]];
         let mut c = [Contact::default(); 4];
@@ -561,13 +561,20 @@ mod tests {
             let (centre, n) = (centres[k / 2], normals[k / 2][k % 2]);
             *s = contact([centre[0] + r * n[0], centre[1] + r * n[1]], n);
         }
-        let jaws = VGrip {
+        let v = VGrip {
             vertices: centres,
             centres,
             radius: r,
             seat_tol: 0.05,
             sensitivity: 1.0,
         };
+        (c, v)
+    }
+
+    /// A sheet: the v-grip's four contacts, then a contact per support.
+    #[test]
+    fn a_sheet_names_the_support_it_lost() {
+        let (c, jaws) = two_jaws();
         let supports = [[0.0f32, 2.0], [3.0, -1.0]];
         let spec = Spec::Sheet {
             jaws,
@@ -603,20 +610,7 @@ mod tests {
 
     #[test]
     fn a_vgrip_jaw_that_leaves_its_vertex_is_not_seated() {
-        let (r, centres) = (0.1f32, [[-1.0f32, 0.0], [1.0, 0.0]]);
-        let normals = [[[0.6, 0.8], [0.6, -0.8]], [[-0.6, 0.8], [-0.6, -0.8]]];
-        let mut c = [Contact::default(); 4];
-        for (k, s) in c.iter_mut().enumerate() {
-            let (centre, n) = (centres[k / 2], normals[k / 2][k % 2]);
-            *s = contact([centre[0] + r * n[0], centre[1] + r * n[1]], n);
-        }
-        let v = VGrip {
-            vertices: centres,
-            centres,
-            radius: r,
-            seat_tol: 0.05,
-            sensitivity: 1.0,
-        };
+        let (c, v) = two_jaws();
         let p = plan(&c, Spec::VGrip(v));
         let (ck, reason) = run(&p, &c, 1.9, 1.0);
         assert_eq!((reason, ck.verdict), (SafeReason::None, Verdict::Form));

@@ -28,7 +28,7 @@ fn demo_runs_every_bundled_scenario_as_expected() {
         .iter()
         .map(|r| r["scenario"].as_str().unwrap())
         .collect();
-    assert_eq!(rows.len(), 12, "{names:?}");
+    assert_eq!(rows.len(), 14, "{names:?}");
     for r in rows {
         assert_eq!(r["expected"], true, "{r:#}");
         for k in [
@@ -60,7 +60,9 @@ fn demo_runs_every_bundled_scenario_as_expected() {
     assert_eq!(late["safe_reasons"], json!(["plan_late"]), "{late}");
     assert_eq!(late["final_state"], "hold");
     for name in [
+        "square-block-contact-drifts-out",
         "jaws-squeeze-past-elastic-limit",
+        "vgrip-jaw-unseated",
         "regions-contact-drifts-out",
         "fixture-support-lost",
         "sheet-support-lost",

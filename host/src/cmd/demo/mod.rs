@@ -47,6 +47,10 @@ pub const BUNDLED: &[(&str, &str)] = &[
         include_str!("../../../../examples/scenarios/square-block.json"),
     ),
     (
+        "scenarios/square-block-contact-drifts-out.json",
+        include_str!("../../../../examples/scenarios/square-block-contact-drifts-out.json"),
+    ),
+    (
         "scenarios/jaws-foam-block.json",
         include_str!("../../../../examples/scenarios/jaws-foam-block.json"),
     ),
@@ -65,6 +69,10 @@ pub const BUNDLED: &[(&str, &str)] = &[
     (
         "scenarios/vgrip-star.json",
         include_str!("../../../../examples/scenarios/vgrip-star.json"),
+    ),
+    (
+        "scenarios/vgrip-jaw-unseated.json",
+        include_str!("../../../../examples/scenarios/vgrip-jaw-unseated.json"),
     ),
     (
         "scenarios/plan-slower-than-deadline.json",
