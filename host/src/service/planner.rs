@@ -65,9 +65,15 @@ pub struct Stats {
     pub dead_nodes_cleaned: u64,
     /// Parts replanned because their file changed.
     pub replanned_files: u64,
-    /// Every heavy plan computed, in the order they finished.
+    /// Heavy plans computed (or failed).
+    pub plans_computed: u64,
+    /// The heavy plans computed, in the order they finished: the last
+    /// [`PLAN_TIMES_KEPT`] (a server that runs for months stays bounded).
     pub plan_times: Vec<PlanTime>,
 }
+
+/// How many plan times [`Stats::plan_times`] keeps.
+pub const PLAN_TIMES_KEPT: usize = 256;
 
 /// A finished job of the worker.
 struct Done {
@@ -256,6 +262,10 @@ impl Planner {
             let left = self.computing.len();
             if let Some(f) = self.progress.as_mut() {
                 f(&t, left);
+            }
+            self.stats.plans_computed += 1;
+            if self.stats.plan_times.len() == PLAN_TIMES_KEPT {
+                self.stats.plan_times.remove(0);
             }
             self.stats.plan_times.push(t);
         }
