@@ -382,6 +382,48 @@ fn a_sheet_plan_is_fixel_unilateral_s_fixture() {
     assert_eq!((reason, ck.verdict), (SafeReason::None, Verdict::Form));
 }
 
+/// A deform plan goes to a controller only when its barrier persisted on
+/// the finer mesh: a part whose mesh is given (no size to refine) is
+/// refused, though `fixel deform` finds a barrier on it.
+#[test]
+fn a_jaws_plan_on_an_unrefinable_mesh_is_refused() {
+    let dir = std::env::temp_dir().join(format!("fixel-unrefined-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let foam = example("parts/foam_block.json");
+    let m = fixel_host::io::part_file::load_mesh(&foam, None, &[]).unwrap();
+    let mut part: Value = serde_json::from_str(&std::fs::read_to_string(&foam).unwrap()).unwrap();
+    part["mesh"] = serde_json::json!({"nodes": m.mesh.nodes, "triangles": m.mesh.tris});
+    let file = dir.join("foam_inline.json");
+    std::fs::write(&file, part.to_string()).unwrap();
+    let r = cli(&["deform", file.to_str().unwrap(), "--pair", "2,5,12,5"]);
+    assert_eq!(r["verdict"], "unrefined", "{}", r["verdict"]);
+    let mut parts = catalog("jaws-foam-block");
+    if let fixel_host::service::Planned::Jaws(j) = &mut parts[0].planned {
+        j.file = file.clone();
+    }
+    let id = parts[0].id;
+    let mut planner = Planner::new(parts);
+    ask(
+        &mut planner,
+        Message::Request(Request::PlanPart { part_id: id }),
+    );
+    assert!(planner.wait(Duration::from_secs(60)));
+    let a = ask(
+        &mut planner,
+        Message::Request(Request::PlanPart { part_id: id }),
+    );
+    assert!(
+        matches!(a, Message::Error(e) if e.code == wire::ErrorCode::NotClosed),
+        "{a:?}"
+    );
+    let t = &planner.stats.plan_times[0];
+    assert!(
+        !t.ok && t.error.as_deref().is_some_and(|m| m.contains("Unrefined")),
+        "{t:?}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
 /// While a heavy plan is computed, heartbeats are answered at once and
 /// plan requests get `pending`; a changed part file is replanned.
 #[test]

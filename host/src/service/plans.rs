@@ -473,10 +473,16 @@ fn plan_jaws(ids: (u32, u32), j: &JawsIn, params: &PlanParams) -> Result<Plan, P
     let opts = crate::deform::Options::default();
     let c =
         grasp_checked(mesh, material, opts, jaws, refine_on, |_, _, _| {}).map_err(unsupported)?;
-    if !matches!(c.verdict, Verdict::Closure | Verdict::Unrefined) {
+    // Only a barrier that persists on the finer mesh goes to a controller:
+    // an unrefined one (a part file whose mesh is given, not generated from
+    // a size) may be the mesh's, and a false "held" is the worst answer.
+    if c.verdict != Verdict::Closure {
         return Err(PlanFailure::new(
             ErrorCode::NotClosed,
-            format!("the jaws do not hold the part ({:?})", c.verdict),
+            format!(
+                "the jaws do not certainly hold the part ({:?}; a plan needs the refinement check, so a mesh size)",
+                c.verdict
+            ),
         ));
     }
     let s = &c.solved;
@@ -812,7 +818,8 @@ fn plan_vgrip(ids: (u32, u32), v: &VGripIn, params: &PlanParams) -> Result<Plan,
     });
     let relax = v.orientation_tol_deg.to_radians() / g.quality.max(f64::MIN_POSITIVE);
     let mut plan = planar_plan(ids, contacts, params, spec);
-    plan.jaw_separation = band([g.distance - params.region_radius, g.distance + relax]);
+    let closest = (g.distance - params.region_radius).max(0.0);
+    plan.jaw_separation = band([closest, g.distance + relax]);
     Ok(plan)
 }
 
