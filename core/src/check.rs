@@ -17,13 +17,16 @@
 //! and, while holding, the clamp force and jaw separation bands of every plan.
 
 use crate::planar4::planar4;
-use crate::wire::{Arc, Checks, Contact, Model, Plan, SafeReason, Spec, VGrip, Verdict};
+use crate::wire::{
+    Arc, Checks, Contact, Model, Plan, PlannedContact, SafeReason, Spec, VGrip, Verdict,
+};
 use crate::{Contact2, Contact3, ContactModel, Frame, Real, Verdict as CoreVerdict, Wrenches};
 
 /// What the controller sensed this tick.
 #[derive(Clone, Copy, Debug)]
 pub struct Sensed<'a> {
-    /// The sensed contacts, in the plan's order.
+    /// The sensed contacts: in the plan's order (a fixture's in any order,
+    /// matched by place; a sheet's four jaw contacts, then its supports).
     pub contacts: &'a [Contact],
     /// The clamp force.
     pub force: f32,
@@ -132,21 +135,25 @@ pub fn check<const W: usize>(plan: &Plan, s: &Sensed, holding: bool) -> (Checks,
     (ck, fail.0)
 }
 
+/// How far sensed contact `s` is inside planned contact `pc`'s disc
+/// (radius − distance), and whether its normal is inside the disc's cone.
+fn in_disc(pc: &PlannedContact, s: &Contact) -> (f32, bool) {
+    let d2: f32 = (s.p.iter().zip(pc.at.p.iter()))
+        .map(|(a, b)| (a - b) * (a - b))
+        .sum();
+    let cos: f32 = s.n.iter().zip(pc.at.n.iter()).map(|(a, b)| a * b).sum();
+    (pc.radius - d2.root(), cos >= pc.min_cos)
+}
+
 /// Least (radius − distance) over the contacts, and the first contact
 /// outside its disc or normal cone.
 fn disc_slack(plan: &Plan, sensed: &[Contact]) -> (f32, Option<SafeReason>) {
     let mut slack = f32::INFINITY;
     let mut outside = None;
     for (i, (s, pc)) in sensed.iter().zip(plan.contacts.iter()).enumerate() {
-        let d2: f32 =
-            s.p.iter()
-                .zip(pc.at.p.iter())
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum();
-        let cos: f32 = s.n.iter().zip(pc.at.n.iter()).map(|(a, b)| a * b).sum();
-        let sl = pc.radius - d2.root();
+        let (sl, normal_ok) = in_disc(pc, s);
         slack = slack.min(sl);
-        if !(sl >= 0.0 && cos >= pc.min_cos) && outside.is_none() {
+        if !(sl >= 0.0 && normal_ok) && outside.is_none() {
             outside = Some(SafeReason::OutOfRegion { contact: index(i) });
         }
     }
@@ -164,23 +171,10 @@ fn fixture_slack(plan: &Plan, supports: u8, sensed: &[Contact]) -> (f32, Option<
     let mut slack = f32::INFINITY;
     let mut missing = None;
     for (i, pc) in plan.contacts.iter().enumerate() {
-        let best = sensed
-            .iter()
-            .filter(|s| {
-                s.n.iter()
-                    .zip(pc.at.n.iter())
-                    .map(|(a, b)| a * b)
-                    .sum::<f32>()
-                    >= pc.min_cos
-            })
-            .map(|s| {
-                let d2: f32 =
-                    s.p.iter()
-                        .zip(pc.at.p.iter())
-                        .map(|(a, b)| (a - b) * (a - b))
-                        .sum();
-                pc.radius - d2.root()
-            })
+        let best = (sensed.iter())
+            .map(|s| in_disc(pc, s))
+            .filter(|(_, normal_ok)| *normal_ok)
+            .map(|(sl, _)| sl)
             .fold(f32::NEG_INFINITY, f32::max);
         slack = slack.min(best);
         if !(best >= 0.0) && missing.is_none() {
@@ -383,7 +377,7 @@ fn closure_checks<const W: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::wire::{Band, Jaws, PlannedContact};
+    use crate::wire::{Band, Jaws};
 
     fn contact(p: [f32; 2], n: [f32; 2]) -> Contact {
         Contact {

@@ -145,6 +145,15 @@ fn a_jaws_plan_is_fixel_deform_s_optimum_and_its_band() {
     assert!((f64::from(p.clamp_force.max) - 1.1 * f_max).abs() < 1e-6 * f_max.max(1e-9));
 }
 
+/// A contact sensed on the boundary at parameter `u`, with its true normal.
+fn sensed_at(bd: &fixel_host::part::curve::Boundary, u: f64) -> Contact {
+    let (q, n) = (bd.point(u), bd.normal(u));
+    Contact {
+        p: [q[0] as f32, q[1] as f32, 0.0],
+        n: [n[0] as f32, n[1] as f32, 0.0],
+    }
+}
+
 #[test]
 fn a_regions_plan_is_fixel_regions_arcs_and_every_grasp_in_them_holds() {
     let p = plan_of("regions-ellipse");
@@ -198,12 +207,11 @@ fn a_regions_plan_is_fixel_regions_arcs_and_every_grasp_in_them_holds() {
         }; 4];
         for ((s, c), iv) in sensed.iter_mut().zip(cs.iter_mut()).zip(&intervals) {
             let u = rng.random_range(iv[0]..=iv[1]);
-            let (q, n) = (bd.point(u), bd.normal(u));
-            *s = Contact {
-                p: [q[0] as f32, q[1] as f32, 0.0],
-                n: [n[0] as f32, n[1] as f32, 0.0],
+            *s = sensed_at(&bd, u);
+            *c = fixel_core::Contact2 {
+                p: bd.point(u),
+                n: bd.normal(u),
             };
-            *c = fixel_core::Contact2 { p: q, n };
         }
         let s = Sensed {
             contacts: &sensed,
@@ -229,13 +237,8 @@ fn a_regions_plan_is_fixel_regions_arcs_and_every_grasp_in_them_holds() {
         assert!(fixel_core::closure(&g).unwrap().is_form_closed());
         let k = rng.random_range(0..4);
         let iv = intervals[k];
-        let u = iv[1] + 0.15 * (iv[1] - iv[0]);
-        let (q, n) = (bd.point(u), bd.normal(u));
         let mut out = sensed;
-        out[k] = Contact {
-            p: [q[0] as f32, q[1] as f32, 0.0],
-            n: [n[0] as f32, n[1] as f32, 0.0],
-        };
+        out[k] = sensed_at(&bd, iv[1] + 0.15 * (iv[1] - iv[0]));
         let s = Sensed {
             contacts: &out,
             force: 5.0,

@@ -180,7 +180,8 @@ fn polygon_svg(poly: &Polygon, r: &Report) -> String {
         );
     }
     if let Some(pts) = &r.points {
-        for (seg, color) in [pts.h, pts.k, pts.i, pts.j]
+        for (seg, color) in pts
+            .to_array()
             .iter()
             .zip(["#d62728", "#1f77b4", "#2ca02c", "#9467bd"])
         {
@@ -241,16 +242,10 @@ pub fn human(r: &Report, name: &str) -> String {
         s += &format!("  edges h {} k {} i {} j {}\n", e[0], e[1], e[2], e[3]);
     }
     s += &format!("  regions ({}):\n", r.method);
-    for (n, (iv, len)) in ["h", "k", "i", "j"].iter().zip(
-        [r.regions.h, r.regions.k, r.regions.i, r.regions.j]
-            .iter()
-            .zip([
-                r.arc_lengths.h,
-                r.arc_lengths.k,
-                r.arc_lengths.i,
-                r.arc_lengths.j,
-            ]),
-    ) {
+    for (n, (iv, len)) in ["h", "k", "i", "j"]
+        .iter()
+        .zip(r.regions.to_array().iter().zip(r.arc_lengths.to_array()))
+    {
         s += &format!(
             "    {n}: [{:.4}, {:.4}]  arc length {len:.4}\n",
             iv[0], iv[1]

@@ -122,6 +122,16 @@ impl<T: Clone> Four<T> {
         let [h, k, i, j] = a;
         Four { h, k, i, j }
     }
+
+    /// h, k, i, j as an array, in that order ([`Four::of`]'s inverse).
+    pub fn to_array(&self) -> [T; 4] {
+        [
+            self.h.clone(),
+            self.k.clone(),
+            self.i.clone(),
+            self.j.clone(),
+        ]
+    }
 }
 
 /// The certificate in the report.

@@ -520,6 +520,8 @@ fn plan_jaws(ids: (u32, u32), j: &JawsIn, params: &PlanParams) -> Result<Plan, P
 
 /// The end of the band of `good` separations from `inside` towards `limit`:
 /// the farthest good point of 64 steps, then 40 bisections on the step past it.
+/// Bisection on the predicate, not `regions::brent` on Q − floor: the end it
+/// returns is always a point where the quality was seen to hold.
 fn band_end(good: impl Fn(f64) -> bool, inside: f64, limit: f64) -> f64 {
     const STEPS: usize = 64;
     let at = |t: f64| inside + t * (limit - inside);
@@ -563,7 +565,7 @@ fn plan_regions(ids: (u32, u32), r: &RegionsIn, params: &PlanParams) -> Result<P
         Shape::Curve(bd) => {
             let kind = pf.curve.as_ref().map_or("curve", |c| c.kind());
             let (rep, _, _) = curve_report(bd, kind, &opts).map_err(unsupported)?;
-            let arcs = four(&rep.regions).map(|iv| curve_arc(bd, iv, params));
+            let arcs = rep.regions.to_array().map(|iv| curve_arc(bd, iv, params));
             (rep, arcs)
         }
         Shape::Polygon(poly) => {
@@ -588,10 +590,6 @@ fn plan_regions(ids: (u32, u32), r: &RegionsIn, params: &PlanParams) -> Result<P
         let _ = wire_arcs.push(a);
     }
     Ok(planar_plan(ids, contacts, params, Spec::Regions(wire_arcs)))
-}
-
-fn four<T: Copy>(f: &crate::regions::report::Four<T>) -> [T; 4] {
-    [f.h, f.k, f.i, f.j]
 }
 
 /// A point and its inward normal.
@@ -656,7 +654,7 @@ fn polygon_arcs(
         ));
     };
     let all = poly.edges();
-    let segs = four(points);
+    let segs = points.to_array();
     let mut out = Vec::with_capacity(4);
     for (seg, e) in segs.iter().zip(edges) {
         let edge = all

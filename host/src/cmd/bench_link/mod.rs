@@ -387,6 +387,17 @@ struct PlanTrips {
     telemetry: Value,
 }
 
+/// A node of the benchmark in `domain` and the plan service opened on it.
+fn plan_service(domain: &str) -> Result<(Node<ipc::Service>, fixel_link::PlanService), CliError> {
+    let config = domain_config(Some(domain))?;
+    let node = NodeBuilder::new()
+        .config(&config)
+        .create::<ipc::Service>()
+        .map_err(internal)?;
+    let service = fixel_link::open_plan_service(&node).map_err(internal)?;
+    Ok((node, service))
+}
+
 /// Cached-plan round trips: the link plus the planner (`fixel serve` on
 /// `scenario`), over iceoryx2 and UDP loopback.
 fn plan_round_trips(
@@ -397,12 +408,7 @@ fn plan_round_trips(
     nw: (usize, usize),
     polls: &[Wait; 2],
 ) -> Result<PlanTrips, CliError> {
-    let config = domain_config(Some(domain))?;
-    let node = NodeBuilder::new()
-        .config(&config)
-        .create::<ipc::Service>()
-        .map_err(internal)?;
-    let service = fixel_link::open_plan_service(&node).map_err(internal)?;
+    let (node, service) = plan_service(domain)?;
     let mut plan_ipc = Map::new();
     let mut planner_stats = Map::new();
     let mut telemetry = Value::Null;

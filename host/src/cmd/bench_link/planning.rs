@@ -10,11 +10,10 @@
 //! again while it is replanned; a phase counts only if the replan was
 //! still in progress at its end.
 
-use super::{Peer, internal, me, percentiles};
+use super::{Peer, internal, me, percentiles, plan_service};
 use crate::error::CliError;
-use crate::service::{Poll, domain_config};
+use crate::service::Poll;
 use fixel_core::wire::{self, Frame, MAX_FRAME, Message, Request};
-use iceoryx2::prelude::*;
 use serde_json::{Value, json};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant, SystemTime};
@@ -134,12 +133,7 @@ pub fn while_planning(domain: &str, rounds: usize, n: usize, size: f64) -> Resul
     cmd.arg("serve").arg("--catalog").arg(&files.catalog);
     cmd.args(["--domain", domain, "--until-stdin-eof"]);
     let peer = Peer::spawn(cmd)?;
-    let config = domain_config(Some(domain))?;
-    let node = NodeBuilder::new()
-        .config(&config)
-        .create::<ipc::Service>()
-        .map_err(internal)?;
-    let service = fixel_link::open_plan_service(&node).map_err(internal)?;
+    let (node, service) = plan_service(domain)?;
     let client = fixel_link::frame_client(&service).map_err(internal)?;
     let mut a = Asker {
         client,
