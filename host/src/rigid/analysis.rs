@@ -3,7 +3,10 @@
 //! [`Report`] (the same fields `fixel closure --json` prints).
 
 use crate::rigid::grasp::{Frames, GraspError, GraspIn, WrenchSource, twist_in_user_frame};
-use fixel_core::{Analysis, Closure, Epsilon, Error, Verdict as CoreVerdict, Wrenches, analyze};
+use fixel_core::{
+    Analysis, Closure, Epsilon, Error, SimplexGrasp, Singular, Verdict as CoreVerdict, Wrenches,
+    analyze,
+};
 use serde::Serialize;
 
 /// Whether the contacts hold the part.
@@ -194,6 +197,94 @@ fn report_of<const W: usize, S: WrenchSource>(
         finish_epsilon(&mut a, g, opts, done);
         Ok(report(g, &a))
     })?
+}
+
+/// A part of the report computed alone, for batches that need only it
+/// (and for like-for-like benchmarks against a closure LP or a hull).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Only {
+    /// Verdict, rank, margin, forces and escape twist: the closure LP alone.
+    Closure,
+    /// The Ferrari–Canny epsilon and its direction.
+    Epsilon,
+}
+
+/// What was computed for one grasp, borrowed from fixel-core's results
+/// where they were built (they hold `W`-long arrays: no copies); `None`
+/// marks a part [`Only`] skipped.
+pub struct Parts<'a, const W: usize> {
+    /// The closure LP's result.
+    pub closure: Option<&'a Closure<f64, W>>,
+    /// `Some(None)`: computed, not a simplex grasp.
+    pub simplex: Option<Option<&'a SimplexGrasp<f64, W>>>,
+    /// The singular values of G.
+    pub singular: Option<&'a Singular<f64>>,
+    /// `None`: not computed ([`Options::epsilon`] off or [`Only::Closure`]).
+    pub epsilon: Option<&'a Result<Epsilon<f64>, Error>>,
+}
+
+impl<'a, const W: usize> From<&'a Analysis<f64, W>> for Parts<'a, W> {
+    fn from(a: &'a Analysis<f64, W>) -> Self {
+        Parts {
+            closure: Some(&a.closure),
+            simplex: Some(a.simplex.as_ref()),
+            singular: Some(&a.singular),
+            epsilon: a.epsilon.as_ref(),
+        }
+    }
+}
+
+/// Computes the report's parts for `g` (all of them unless `only`), with
+/// the closure of the centred frame when given ([`centred_closure`]), and
+/// hands them to `f`: the one analysis path of single grasps and batches.
+pub fn compute<const W: usize, R>(
+    g: &Wrenches<f64, W>,
+    centred: Option<(Closure<f64, W>, Frames)>,
+    opts: &Options,
+    only: Option<Only>,
+    f: impl FnOnce(&Parts<'_, W>) -> R,
+) -> Result<R, Error> {
+    Ok(match only {
+        None => {
+            let core = opts.core(g);
+            let mut a = analyze(g, &core)?;
+            let closed = a.closure.is_form_closed();
+            if let Some((c, frames)) = centred {
+                recentre(&mut a, g, c, frames);
+            }
+            let done = core.epsilon && closed == a.closure.is_form_closed();
+            finish_epsilon(&mut a, g, opts, done);
+            f(&(&a).into())
+        }
+        Some(Only::Closure) => {
+            let c = match centred {
+                Some((c, frames)) => in_user_frame(c, frames, g.dim()),
+                None => fixel_core::closure(g)?,
+            };
+            f(&Parts {
+                closure: Some(&c),
+                simplex: None,
+                singular: None,
+                epsilon: None,
+            })
+        }
+        Some(Only::Epsilon) => {
+            // fixel-core's for few subsets; else the closure LP first (tens
+            // of microseconds: an open grasp's epsilon is 0 without a hull)
+            let e = if few_subsets(g) {
+                fixel_core::epsilon(g, u64::MAX)
+            } else {
+                fixel_core::closure(g)
+                    .and_then(|c| epsilon(g, c.is_form_closed(), opts.epsilon_budget))
+            };
+            f(&Parts {
+                closure: None,
+                simplex: None,
+                singular: None,
+                epsilon: Some(&e),
+            })
+        }
+    })
 }
 
 /// At most this many wrench subsets (C(m, n)), fixel-core's facet

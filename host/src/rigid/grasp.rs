@@ -284,6 +284,12 @@ impl GraspIn {
         self.wrenches_in::<CAPACITY>(normalize)
     }
 
+    /// The wrench matrix fixel analyses, one row per wrench (torque rows
+    /// already divided by the torque scale): `fixel closure --wrenches`.
+    pub fn wrench_rows(&self, normalize: bool) -> Result<Vec<Vec<f64>>, GraspError> {
+        crate::rigid::analysis::by_capacity!(self.wrench_count(), rows_of, self, normalize)
+    }
+
     /// [`GraspIn::wrenches`] with a chosen capacity `W` (small grasps run
     /// faster in a small capacity: less stack to clear and copy).
     pub fn wrenches_in<const W: usize>(
@@ -372,6 +378,18 @@ impl GraspIn {
             lend_contacts(&v, self.model, frame, normalize, centred, f)
         }
     }
+}
+
+fn rows_of<const W: usize, S: WrenchSource>(
+    src: &S,
+    normalize: bool,
+) -> Result<Vec<Vec<f64>>, GraspError> {
+    src.with_wrenches::<W, _>(normalize, |g| {
+        g.columns()
+            .iter()
+            .map(|w| w.get(..g.dim()).unwrap_or(&[]).to_vec())
+            .collect()
+    })
 }
 
 /// How many wrenches `contacts` contacts generate under `model`.

@@ -17,7 +17,7 @@
 //! (with its separator) is one fixed-size copy, and no write updates or
 //! checks the `Vec`'s length and capacity.
 
-use super::Parts;
+use crate::rigid::analysis::Parts;
 use crate::rigid::analysis::{Verdict, epsilon_fields, warnings};
 use fixel_core::Wrenches;
 use std::ops::Range;

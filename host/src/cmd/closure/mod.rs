@@ -2,11 +2,9 @@
 
 use crate::error::{CliError, input_err};
 use crate::io::load_known;
-use crate::rigid::analysis::{
-    self, Options, Report, Verdict, by_capacity, centred_closure, in_user_frame, recentre,
-};
-use crate::rigid::grasp::{Frames, GRASP_KEYS, GraspIn, WrenchSource};
-use fixel_core::{Analysis, Closure, Epsilon, Error, SimplexGrasp, Singular, Wrenches, analyze};
+use crate::rigid::analysis::{self, Only, Options, Report, Verdict, by_capacity, centred_closure};
+use crate::rigid::grasp::{GRASP_KEYS, GraspIn, WrenchSource};
+use fixel_core::Error;
 use std::io::Write;
 use std::path::PathBuf;
 
@@ -45,7 +43,7 @@ pub struct Args {
     /// direction (what a convex-hull epsilon computes). For like-for-like
     /// benchmarks; the default is the full report.
     #[arg(long, value_enum, requires = "json")]
-    pub only: Option<Only>,
+    pub only: Option<OnlyArg>,
     /// Print, instead of the report, the wrench matrix fixel analyses for
     /// each file: one JSON line `{"wrenches": [[...], ...]}` (one row per
     /// wrench, torque rows already divided by the torque scale), itself a
@@ -61,11 +59,20 @@ pub struct Args {
 
 /// The parts of the report `--only` selects.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Only {
+pub enum OnlyArg {
     /// Verdict, rank, margin, forces and escape twist.
     Closure,
     /// The Ferrari–Canny epsilon and its direction.
     Epsilon,
+}
+
+impl From<OnlyArg> for Only {
+    fn from(o: OnlyArg) -> Self {
+        match o {
+            OnlyArg::Closure => Only::Closure,
+            OnlyArg::Epsilon => Only::Epsilon,
+        }
+    }
 }
 
 /// The library's options for these arguments.
@@ -81,81 +88,6 @@ fn analysis_failed(e: &Error) -> CliError {
     CliError::Internal(format!("analysis failed: {e}"))
 }
 
-/// What was computed for one grasp, borrowed from fixel-core's results
-/// where they were built (they hold `W`-long arrays: no copies); `None`
-/// marks a part `--only` skipped.
-pub(crate) struct Parts<'a, const W: usize> {
-    closure: Option<&'a Closure<f64, W>>,
-    /// `Some(None)`: computed, not a simplex grasp.
-    simplex: Option<Option<&'a SimplexGrasp<f64, W>>>,
-    singular: Option<&'a Singular<f64>>,
-    /// `None`: not computed (`--no-epsilon` or `--only closure`).
-    epsilon: Option<&'a Result<Epsilon<f64>, Error>>,
-}
-
-impl<'a, const W: usize> From<&'a Analysis<f64, W>> for Parts<'a, W> {
-    fn from(a: &'a Analysis<f64, W>) -> Self {
-        Parts {
-            closure: Some(&a.closure),
-            simplex: Some(a.simplex.as_ref()),
-            singular: Some(&a.singular),
-            epsilon: a.epsilon.as_ref(),
-        }
-    }
-}
-
-/// Computes what `args` asks for (all of it unless `--only`) and hands it
-/// to `f`.
-fn compute<const W: usize, R>(
-    g: &Wrenches<f64, W>,
-    centred: Option<(Closure<f64, W>, Frames)>,
-    args: &Args,
-    f: impl FnOnce(&Parts<'_, W>) -> R,
-) -> Result<R, CliError> {
-    Ok(match args.only {
-        None => {
-            let opts = options(args);
-            let core = opts.core(g);
-            let mut a = analyze(g, &core).map_err(|e| analysis_failed(&e))?;
-            let closed = a.closure.is_form_closed();
-            if let Some((c, frames)) = centred {
-                recentre(&mut a, g, c, frames);
-            }
-            let done = core.epsilon && closed == a.closure.is_form_closed();
-            analysis::finish_epsilon(&mut a, g, &opts, done);
-            f(&(&a).into())
-        }
-        Some(Only::Closure) => {
-            let c = match centred {
-                Some((c, frames)) => Ok(in_user_frame(c, frames, g.dim())),
-                None => fixel_core::closure(g),
-            };
-            f(&Parts {
-                closure: Some(c.as_ref().map_err(analysis_failed)?),
-                simplex: None,
-                singular: None,
-                epsilon: None,
-            })
-        }
-        Some(Only::Epsilon) => {
-            // fixel-core's for few subsets; else the closure LP first (tens
-            // of microseconds: an open grasp's epsilon is 0 without a hull)
-            let e = if analysis::few_subsets(g) {
-                fixel_core::epsilon(g, u64::MAX)
-            } else {
-                fixel_core::closure(g)
-                    .and_then(|c| analysis::epsilon(g, c.is_form_closed(), args.epsilon_budget))
-            };
-            f(&Parts {
-                closure: None,
-                simplex: None,
-                singular: None,
-                epsilon: Some(&e),
-            })
-        }
-    })
-}
-
 /// Analyses one grasp and appends its output line (without newline) to `out`:
 /// the JSON report with `--json`, else a one-line summary.
 fn emit<const W: usize, S: WrenchSource>(
@@ -166,34 +98,31 @@ fn emit<const W: usize, S: WrenchSource>(
 ) -> Result<(), CliError> {
     src.with_wrenches::<W, _>(args.normalize, |g| {
         let centred = match args.only {
-            Some(Only::Epsilon) => None,
+            Some(OnlyArg::Epsilon) => None,
             _ => centred_closure(src, args.normalize)?,
         };
-        compute(g, centred, args, |parts| {
-            if args.json {
-                json::write(out, g, parts);
-            } else if let Some(c) = parts.closure {
-                let _ = write!(
-                    out,
-                    "{label}: {} (rank {}/{}, margin {})",
-                    Verdict::from(c.verdict).name(),
-                    c.rank,
-                    c.dim,
-                    c.margin.map_or("none".to_string(), |t| format!("{t:.6}"))
-                );
-            }
-        })
+        analysis::compute(
+            g,
+            centred,
+            &options(args),
+            args.only.map(Only::from),
+            |parts| {
+                if args.json {
+                    json::write(out, g, parts);
+                } else if let Some(c) = parts.closure {
+                    let _ = write!(
+                        out,
+                        "{label}: {} (rank {}/{}, margin {})",
+                        Verdict::from(c.verdict).name(),
+                        c.rank,
+                        c.dim,
+                        c.margin.map_or("none".to_string(), |t| format!("{t:.6}"))
+                    );
+                }
+            },
+        )
+        .map_err(|e| analysis_failed(&e))
     })?
-}
-
-/// The wrench matrix of `src` as fixel analyses it, one row per wrench.
-fn matrix<const W: usize, S: WrenchSource>(
-    src: &S,
-    normalize: bool,
-) -> Result<Vec<Vec<f64>>, crate::rigid::grasp::GraspError> {
-    src.with_wrenches::<W, _>(normalize, |g| {
-        g.columns().iter().map(|w| w[..g.dim()].to_vec()).collect()
-    })
 }
 
 /// The most worker threads `--threads` may ask for: each has its own stack
@@ -201,7 +130,7 @@ fn matrix<const W: usize, S: WrenchSource>(
 pub const MAX_THREADS: usize = 256;
 
 fn check_args(args: &Args) -> Result<(), CliError> {
-    if args.only == Some(Only::Epsilon) && args.no_epsilon {
+    if args.only == Some(OnlyArg::Epsilon) && args.no_epsilon {
         return Err(input_err(
             "--only epsilon and --no-epsilon contradict each other",
         ));
@@ -232,7 +161,8 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         let name = path.display().to_string();
         buf.clear();
         if args.wrenches {
-            let rows = by_capacity!(grasp.wrench_count(), matrix, &grasp, args.normalize)
+            let rows = grasp
+                .wrench_rows(args.normalize)
                 .map_err(|e| CliError::from(e).at(&name))?;
             let v = serde_json::json!({ "wrenches": rows });
             buf.extend_from_slice(v.to_string().as_bytes());
@@ -312,7 +242,9 @@ mod tests {
     use super::*;
     use crate::io::batch_line as line;
     use crate::io::from_json_str;
+    use crate::rigid::analysis::Parts;
     use crate::rigid::grasp::{ContactIn, ModelIn};
+    use fixel_core::analyze;
     use rand::{Rng, SeedableRng};
     use rand_chacha::ChaCha8Rng;
 
@@ -492,7 +424,7 @@ mod tests {
             let full: serde_json::Value = serde_json::from_slice(&full).expect("json");
             for (only, kept) in [
                 (
-                    Only::Closure,
+                    OnlyArg::Closure,
                     &[
                         "closure",
                         "rank",
@@ -502,7 +434,7 @@ mod tests {
                         "escape_twist",
                     ][..],
                 ),
-                (Only::Epsilon, &["epsilon", "epsilon_direction"][..]),
+                (OnlyArg::Epsilon, &["epsilon", "epsilon_direction"][..]),
             ] {
                 a.only = Some(only);
                 let mut part = Vec::new();
@@ -523,7 +455,7 @@ mod tests {
                             .as_array()
                             .unwrap()
                             .iter()
-                            .filter(|w| eps(w) == (only == Only::Epsilon))
+                            .filter(|w| eps(w) == (only == OnlyArg::Epsilon))
                             .collect();
                         assert_eq!(v.as_array().unwrap().iter().collect::<Vec<_>>(), want);
                     } else if kept.contains(&key.as_str())
