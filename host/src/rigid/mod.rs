@@ -2,5 +2,6 @@
 //! and the closure and quality analysis of a grasp ([`analysis::analyse`]).
 
 pub mod analysis;
+pub mod batch;
 pub mod grasp;
 pub mod hull;
