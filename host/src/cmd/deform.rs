@@ -2,24 +2,19 @@
 //! of a planar elastic part (Gopalakrishnan & Goldberg; ALGORITHMS.md §6, §8.1).
 
 use crate::cmd::{check_outputs, emit, write_output};
-use crate::deform::grasp::{
-    Checked, DEFAULT_MAX_EXACT, DEFAULT_SAMPLES, Jaws, Refined, Rejected, Solved, Verdict,
-    grasp_checked,
-};
-use crate::deform::{AtSigma, Graph, Kind, Model, Options, PairData, SetupTimes};
+use crate::deform::grasp::{DEFAULT_MAX_EXACT, DEFAULT_SAMPLES, Solved, Verdict};
+use crate::deform::report::{Report, Request, Source, deform};
+use crate::deform::{AtSigma, Graph, Kind, Model, Options, PairData};
 use crate::error::{CliError, input_err};
 use crate::fem::max_abs_principal;
-use crate::fem::mesh::Mesh;
 use crate::geom::P2;
 use crate::geom::bounds;
-use crate::io::part_file::{Meshed, load_mesh};
+use crate::io::load;
 use crate::io::svg::{Canvas, Frame};
 use crate::io::vtu::{Field, Values, unstructured_grid};
-use crate::part::{Material, PartFile};
-use serde::Serialize;
+use crate::part::PartFile;
 use std::fmt::Write as _;
-use std::path::PathBuf;
-use std::time::Instant;
+use std::path::{Path, PathBuf};
 
 /// The most samples `--curve` and `--samples` may ask for.
 const MAX_SAMPLES: i64 = 1_000_000;
@@ -119,178 +114,6 @@ pub enum GraphArg {
     Four,
 }
 
-/// The pair in the report.
-#[derive(Serialize, Debug, Clone)]
-pub struct PairOut {
-    /// Mesh node ids of the two jaws.
-    pub nodes: [usize; 2],
-    /// Their points.
-    pub points: [P2; 2],
-}
-
-/// Sampled cross-check.
-#[derive(Serialize, Debug, Clone)]
-pub struct SampledOut {
-    /// σ of the best sample.
-    pub sigma: f64,
-    /// Q there.
-    pub quality: f64,
-    /// Sample spacing Δ.
-    pub delta: f64,
-    /// The paper's bound Δ·max(σ0·k).
-    pub bound: f64,
-    /// The tighter bound Δ·max k(σ0 − σ_lo)₊.
-    pub bound_tight: f64,
-    /// exact − sampled.
-    pub gap: f64,
-}
-
-/// The JSON report (field names are the CLI contract).
-#[derive(Serialize, Debug, Clone)]
-pub struct Report {
-    /// "contracting" | "expanding".
-    pub kind: &'static str,
-    /// Whether the part is held: "closure" (a barrier that persists when
-    /// the element size is halved), "escapes", "mesh_dependent" (a barrier
-    /// that collapses on the finer mesh) or "unrefined" (not checked).
-    pub verdict: Verdict,
-    /// "eight" | "four": the contact graph.
-    pub graph: &'static str,
-    /// U_A at σ* on a mesh of half the element size (null when not checked).
-    pub refinement: Option<Refined>,
-    /// All-pairs optima whose barrier collapsed on the finer mesh, in the
-    /// order tried (up to 4 are tried before the best is reported as
-    /// mesh-dependent): `points`, `quality`, `refinement`.
-    pub rejected: Vec<Rejected>,
-    /// Undeformed jaw distance σ0.
-    pub sigma0: f64,
-    /// Effective stiffness k of the pair.
-    pub stiffness: f64,
-    /// Optimal separation σ*.
-    pub sigma_opt: f64,
-    /// Q(σ*).
-    pub quality: f64,
-    /// U_A(σ*).
-    pub u_a: f64,
-    /// U_L(σ*).
-    pub u_l: f64,
-    /// Separation at the elastic limit σ_L.
-    pub sigma_l: f64,
-    /// Largest absolute principal strain per unit compression.
-    pub s_max: f64,
-    /// The pair.
-    pub pair: PairOut,
-    /// Values at the requested separations.
-    pub at: Vec<AtSigma>,
-    /// The σ curve.
-    pub curve: Vec<AtSigma>,
-    /// The sampled optimum with its error bound.
-    pub sampled: SampledOut,
-    /// Pieces visited by the exact sweep.
-    pub exact_pieces: usize,
-    /// All-pairs search summary (null for a given pair).
-    pub all_pairs: Option<AllPairsOut>,
-    /// Mesh size.
-    pub mesh: MeshOut,
-    /// Pad width (null = point jaws).
-    pub pad: Option<f64>,
-    /// Strain-averaging radius (null = element strain).
-    pub strain_radius: Option<f64>,
-    /// Per-pair validation (null unless --per-pair).
-    pub per_pair: Option<PerPairOut>,
-    /// Convergence report (null unless --converge).
-    pub convergence: Option<Vec<LevelOut>>,
-    /// Stage times, seconds.
-    pub times: TimesOut,
-    /// Notes.
-    pub warnings: Vec<String>,
-}
-
-/// All-pairs summary.
-#[derive(Serialize, Debug, Clone)]
-pub struct AllPairsOut {
-    /// Admissible unordered pairs.
-    pub pairs: usize,
-    /// σ-grid intervals of the bounds.
-    pub samples: usize,
-    /// Pairs solved exactly.
-    pub exact_solved: usize,
-    /// Pairs bounded by a kinetic sweep without a FEM solve.
-    pub swept: usize,
-    /// The optimum is certified over all pairs.
-    pub certified: bool,
-    /// Largest bound among unsolved pairs.
-    pub next_bound: f64,
-}
-
-/// Mesh summary.
-#[derive(Serialize, Debug, Clone)]
-pub struct MeshOut {
-    /// Nodes.
-    pub nodes: usize,
-    /// Triangles.
-    pub triangles: usize,
-    /// Perimeter nodes p.
-    pub perimeter: usize,
-    /// Admissible ordered pairs (graph vertices).
-    pub graph_vertices: usize,
-}
-
-/// Per-pair mode.
-#[derive(Serialize, Debug, Clone)]
-pub struct PerPairOut {
-    /// Seconds for the per-pair stiffness.
-    pub seconds: f64,
-    /// Seconds of the fast path's compliance + pair table.
-    pub fast_seconds: f64,
-    /// Their ratio.
-    pub speedup: f64,
-    /// FEM solves.
-    pub solves: usize,
-    /// Max relative difference of k.
-    pub max_rel_diff: f64,
-}
-
-/// One refinement level.
-#[derive(Serialize, Debug, Clone)]
-pub struct LevelOut {
-    /// Element size.
-    pub size: f64,
-    /// Nodes.
-    pub nodes: usize,
-    /// k.
-    pub stiffness: f64,
-    /// s_max.
-    pub s_max: f64,
-    /// max U_L = ½ k c_L².
-    pub u_l_max: f64,
-    /// σ*.
-    pub sigma_opt: f64,
-    /// Q*.
-    pub quality: f64,
-    /// U_A(σ*): the escape barrier on this mesh.
-    pub u_a: f64,
-    /// Relative change of σ* from the previous level.
-    pub sigma_opt_change: Option<f64>,
-    /// Relative change of k.
-    pub stiffness_change: Option<f64>,
-    /// Relative change of U_L max.
-    pub u_l_change: Option<f64>,
-}
-
-/// Stage times.
-#[derive(Serialize, Debug, Clone, Default)]
-pub struct TimesOut {
-    /// Meshing.
-    pub mesh: f64,
-    /// Model set-up.
-    pub setup: SetupTimes,
-    /// Optimum search.
-    pub optimum: f64,
-    /// Total.
-    pub total: f64,
-}
-
 fn parse_list(s: &str, what: &str) -> Result<Vec<f64>, CliError> {
     s.split(',')
         .map(|w| {
@@ -303,61 +126,36 @@ fn parse_list(s: &str, what: &str) -> Result<Vec<f64>, CliError> {
         .collect()
 }
 
-/// The library's options for these arguments.
-fn options(args: &Args) -> Options {
-    Options {
-        kind: if args.expanding {
-            Kind::Expanding
-        } else {
-            Kind::Contracting
+/// The library's request for these arguments (the pair parsed first).
+fn request(args: &Args, pair: Option<[P2; 2]>, at: Vec<f64>) -> Request {
+    Request {
+        options: Options {
+            kind: if args.expanding {
+                Kind::Expanding
+            } else {
+                Kind::Contracting
+            },
+            pad: args.pad,
+            graph: match args.graph {
+                GraphArg::Eight => Graph::Eight,
+                GraphArg::Four => Graph::Four,
+            },
+            check_line: true,
+            strain_radius: args.strain_radius.or(args.pad.map(|w| 0.5 * w)),
+            memory_limit: args
+                .max_memory
+                .map_or(crate::deform::MEMORY_LIMIT, |g| (g * 1e9) as u64),
         },
-        pad: args.pad,
-        graph: match args.graph {
-            GraphArg::Eight => Graph::Eight,
-            GraphArg::Four => Graph::Four,
-        },
-        check_line: true,
-        strain_radius: args.strain_radius.or(args.pad.map(|w| 0.5 * w)),
-        memory_limit: args
-            .max_memory
-            .map_or(crate::deform::MEMORY_LIMIT, |g| (g * 1e9) as u64),
+        pair,
+        at,
+        curve: args.curve,
+        samples: args.samples,
+        max_exact: args.max_exact,
+        per_pair: args.per_pair,
+        converge: args.converge,
+        size: args.size,
+        refine: !args.no_refine,
     }
-}
-
-/// Solves the grasp with a progress bar for the all-pairs search, and its
-/// refinement check when `refine_on` is given.
-fn solve(
-    mesh: Mesh,
-    material: Material,
-    args: &Args,
-    pins: Option<[P2; 2]>,
-    refine_on: Option<(&PartFile, f64)>,
-    quiet: bool,
-) -> Result<Checked, CliError> {
-    let jaws = match pins {
-        Some(p) => Jaws::Pair(p),
-        None => Jaws::AllPairs {
-            samples: args.samples,
-            max_exact: args.max_exact,
-        },
-    };
-    let bar = if pins.is_none() {
-        progress_bar(quiet)
-    } else {
-        None
-    };
-    let opts = options(args);
-    let c = grasp_checked(mesh, material, opts, jaws, refine_on, |stage, k, n| {
-        if let Some(b) = &bar {
-            b.set_length(n as u64);
-            b.set_position(k as u64);
-            b.set_message(stage.to_string());
-        }
-    });
-    if let Some(b) = bar {
-        b.finish_and_clear();
-    }
-    Ok(c?)
 }
 
 fn progress_bar(quiet: bool) -> Option<indicatif::ProgressBar> {
@@ -386,7 +184,6 @@ fn jaw_pins(args: &Args) -> Result<Option<[P2; 2]>, CliError> {
 
 /// Runs `fixel deform`.
 pub fn run(args: &Args) -> Result<(), CliError> {
-    let total = Instant::now();
     check_outputs(&[
         ("--svg", args.svg.as_deref()),
         ("--plot", args.plot.as_deref()),
@@ -403,223 +200,31 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         Some(s) => parse_list(s, "--at")?,
         None => Vec::new(),
     };
-    let pin_pts: Vec<P2> = pins.map(|p| p.to_vec()).unwrap_or_default();
-    let t_mesh = Instant::now();
-    let Meshed {
-        part,
-        material,
-        mesh,
-    } = load_mesh(&args.part, args.size, &pin_pts)?;
-    let mesh_secs = t_mesh.elapsed().as_secs_f64();
-    if let Some(levels) = args.converge {
-        converge_fits(&mesh, levels, options(args).memory_limit).map_err(|e| e.at(&name))?;
-    }
-    let base_size = args.size.or(part.element_size());
-    let refine_on = base_size.filter(|_| !args.no_refine).map(|h| (&part, h));
-    let quiet = args.json || !std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let c = solve(mesh, material, args, pins, refine_on, quiet).map_err(|e| e.at(&name))?;
-    let per_pair = args.per_pair.then(|| per_pair(&c.solved));
-    let jaws = pins.unwrap_or(c.solved.jaw_points());
-    let convergence = match args.converge {
-        Some(levels) => {
-            let h0 = base_size.ok_or_else(|| {
-                input_err("--converge needs a mesh size (part file `mesh.size` or --size)")
-            })?;
-            Some(converge(args, material, h0, levels, &pin_pts, jaws)?)
-        }
-        None => None,
+    let part: PartFile = load(&args.part)?;
+    let dir = args.part.parent().unwrap_or(Path::new("."));
+    let source = Source {
+        part: &part,
+        dir,
+        place: &name,
     };
-    let mut r = report(args, &c, &at_list);
-    r.per_pair = per_pair;
-    r.convergence = convergence;
-    r.times.mesh = mesh_secs;
-    r.times.total = total.elapsed().as_secs_f64();
-    write_outputs(args, &c.solved, &r, &name)
-}
-
-/// What the verdict and the all-pairs search warn about.
-fn warnings(c: &Checked) -> Vec<String> {
-    let s = &c.solved;
-    let mut w = Vec::new();
-    match c.verdict {
-        Verdict::Escapes => w.push("no deform closure: U_A = 0 at every separation (not a strict local minimum, or no compression)".into()),
-        Verdict::MeshDependent => w.push(format!(
-            "no deform closure: the barrier U_A {:.3e} falls to {:.3e} when the element size is halved (a property of the mesh, not of the part)",
-            s.exact.escape_energy,
-            c.refinement.map_or(0.0, |r| r.u_a)
-        )),
-        Verdict::Unrefined => w.push(
-            "the barrier was not checked on a finer mesh (a given mesh, or --no-refine): it may be a property of the mesh".into(),
-        ),
-        Verdict::Closure => {}
-    }
-    if let Some(a) = &s.all
-        && !a.certified
-    {
-        w.push(format!(
-            "all-pairs optimum not certified: stopped after {} exact pairs (raise --max-exact)",
-            a.exact_solved
-        ));
-    }
-    w
-}
-
-/// `--per-pair`: every pair's stiffness by its own solve, against the fast path.
-fn per_pair(s: &Solved) -> PerPairOut {
-    let m = &s.model;
-    let p = m.p();
-    let t = Instant::now();
-    let k = m.per_pair_stiffness(|_, _| {});
-    let secs = t.elapsed().as_secs_f64();
-    let mut worst = 0.0f64;
-    let mut solves = 0;
-    for (v, (&kv, &mk)) in k.iter().zip(&m.stiffness).enumerate() {
-        if m.valid[v] {
-            worst = worst.max((kv - mk).abs() / mk);
-            if v / p < v % p {
-                solves += 1;
-            }
+    let quiet = args.json || !std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let bar = if pins.is_none() {
+        progress_bar(quiet)
+    } else {
+        None
+    };
+    let d = deform(&source, &request(args, pins, at_list), |stage, k, n| {
+        if let Some(b) = &bar {
+            b.set_length(n as u64);
+            b.set_position(k as u64);
+            b.set_message(stage.to_string());
         }
+    });
+    if let Some(b) = bar {
+        b.finish_and_clear();
     }
-    let fast = s.times.compliance + s.times.pairs;
-    PerPairOut {
-        seconds: secs,
-        fast_seconds: fast,
-        speedup: secs / fast.max(1e-12),
-        solves,
-        max_rel_diff: worst,
-    }
-}
-
-/// Refuses `--converge LEVELS` before any work when its finest mesh (h0 /
-/// 2^(LEVELS-1): twice the perimeter nodes a level, four times the bytes)
-/// would go over the memory limit.
-fn converge_fits(mesh: &Mesh, levels: usize, limit: u64) -> Result<(), CliError> {
-    let (need, perimeter) = crate::deform::mesh_bytes(mesh)?;
-    let grow = 4u64.saturating_pow(levels.saturating_sub(1) as u32);
-    let need = need.saturating_mul(grow);
-    if need > limit {
-        return Err(input_err(format!(
-            "--converge {levels}: its finest mesh ({} perimeter nodes) needs about {:.3} GB; \
-             the limit is {:.3} GB, set by --max-memory (or ask for fewer levels)",
-            perimeter.saturating_mul(1 << (levels - 1).min(60)),
-            need as f64 / 1e9,
-            limit as f64 / 1e9
-        )));
-    }
-    Ok(())
-}
-
-/// `--converge L`: the same jaw points re-solved at element sizes h0 / 2^l.
-fn converge(
-    args: &Args,
-    material: Material,
-    h0: f64,
-    levels: usize,
-    pin_pts: &[P2],
-    jaws: [P2; 2],
-) -> Result<Vec<LevelOut>, CliError> {
-    let mut out: Vec<LevelOut> = Vec::new();
-    for l in 0..levels {
-        let h = h0 / 2f64.powi(l as i32);
-        let mesh = load_mesh(&args.part, Some(h), pin_pts)?.mesh;
-        let nodes = mesh.nodes.len();
-        let sl = solve(mesh, material, args, Some(jaws), None, true)?.solved;
-        let ulm = 0.5 * sl.data.stiffness * sl.data.limit_compression * sl.data.limit_compression;
-        let rel = |a: f64, b: f64| ((a - b) / b).abs();
-        let prev = out.last();
-        out.push(LevelOut {
-            size: h,
-            nodes,
-            stiffness: sl.data.stiffness,
-            s_max: sl.data.strain_per_compression,
-            u_l_max: ulm,
-            sigma_opt: sl.exact.sigma,
-            quality: sl.exact.quality,
-            u_a: sl.exact.escape_energy,
-            sigma_opt_change: prev.map(|q| rel(sl.exact.sigma, q.sigma_opt)),
-            stiffness_change: prev.map(|q| rel(sl.data.stiffness, q.stiffness)),
-            u_l_change: prev.map(|q| rel(ulm, q.u_l_max)),
-        });
-    }
-    Ok(out)
-}
-
-/// The report of a checked grasp (per-pair, convergence and the mesh and
-/// total times are the caller's to fill).
-fn report(args: &Args, c: &Checked, at_list: &[f64]) -> Report {
-    let s = &c.solved;
-    let (m, d) = (&s.model, &s.data);
-    let p = m.p();
-    let (i, j) = (d.pair / p, d.pair % p);
-    let (samp, delta, bound, tight) = m.optimum_sampled(d, args.samples.max(2) + 1);
-    let (lo, _) = m.t_range(d);
-    Report {
-        kind: if args.expanding {
-            "expanding"
-        } else {
-            "contracting"
-        },
-        verdict: c.verdict,
-        graph: match args.graph {
-            GraphArg::Eight => "eight",
-            GraphArg::Four => "four",
-        },
-        refinement: c.refinement,
-        rejected: c.rejected.clone(),
-        sigma0: d.rest_separation,
-        stiffness: d.stiffness,
-        sigma_opt: s.exact.sigma,
-        quality: s.exact.quality,
-        u_a: s.exact.escape_energy,
-        u_l: s.exact.limit_energy,
-        sigma_l: m.to_sigma(lo),
-        s_max: d.strain_per_compression,
-        pair: PairOut {
-            nodes: [m.perim[i], m.perim[j]],
-            points: [m.pos(i), m.pos(j)],
-        },
-        at: at_list.iter().map(|&x| m.at(d, x)).collect(),
-        curve: if args.curve > 0 {
-            m.curve(d, args.curve)
-        } else {
-            Vec::new()
-        },
-        sampled: SampledOut {
-            sigma: samp.sigma,
-            quality: samp.quality,
-            delta,
-            bound,
-            bound_tight: tight,
-            gap: s.exact.quality - samp.quality,
-        },
-        exact_pieces: s.exact.evaluations,
-        all_pairs: s.all.as_ref().map(|a| AllPairsOut {
-            pairs: a.pairs,
-            samples: a.samples,
-            exact_solved: a.exact_solved,
-            swept: a.swept,
-            certified: a.certified,
-            next_bound: a.next_bound,
-        }),
-        mesh: MeshOut {
-            nodes: m.mesh.nodes.len(),
-            triangles: m.mesh.tris.len(),
-            perimeter: p,
-            graph_vertices: m.valid.iter().filter(|&&x| x).count(),
-        },
-        pad: args.pad,
-        strain_radius: args.strain_radius.or(args.pad.map(|w| 0.5 * w)),
-        per_pair: None,
-        convergence: None,
-        times: TimesOut {
-            mesh: 0.0,
-            setup: s.times,
-            optimum: s.optimum_secs,
-            total: 0.0,
-        },
-        warnings: warnings(c),
-    }
+    let d = d?;
+    write_outputs(args, &d.solved, &d.report, &name)
 }
 
 /// Writes the pictures asked for and the report (JSON or text) to stdout.

@@ -4,11 +4,10 @@
 //! by Gλ = −w (see [`fixel_core::elastic`]).
 
 use crate::cmd::{GraspOpts, check_outputs, emit, write_output};
-use crate::elastic::analysis::{ElasticIn, KEYS, Report, analyse};
+use crate::elastic::analysis::{ElasticIn, Report, analyse, parse_input};
 use crate::elastic::slice_svg;
 use crate::error::{CliError, input_err};
-use crate::io::{parse, read_text};
-use crate::rigid::grasp::GraspIn;
+use crate::io::read_text;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `fixel elastic`.
@@ -26,23 +25,9 @@ pub struct Args {
     pub svg: Option<PathBuf>,
 }
 
-/// Reads an elastic input file (JSON or TOML). Errors name the file and
-/// the field: the grasp is read on its own first, because behind serde's
-/// `flatten` an error inside it (`contacts[2].p`) would lose its path; keys
-/// that are not fields (a typo such as `stifness`) are errors, as in
-/// `fixel design` and `fixel unilateral` (`description` is for comments).
+/// Reads an elastic input file (JSON or TOML): [`parse_input`] of its text.
 pub fn load_input(path: &Path) -> Result<ElasticIn, CliError> {
-    let text = read_text(path)?;
-    let _: GraspIn = parse(&text, path)?;
-    let input: ElasticIn = parse(&text, path)?;
-    if let Some(k) = input.unknown.keys().next() {
-        return Err(input_err(format!(
-            "{}: field `{k}`: unknown field, expected one of {}",
-            path.display(),
-            KEYS.map(|k| format!("`{k}`")).join(", ")
-        )));
-    }
-    Ok(input)
+    parse_input(&read_text(path)?, path)
 }
 
 /// Runs `fixel elastic`.

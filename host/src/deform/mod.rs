@@ -26,6 +26,7 @@ mod escape;
 pub mod grasp;
 mod optimum;
 mod pair;
+pub mod report;
 
 use crate::fem::mesh::{Mesh, MeshError};
 use crate::fem::{Factor, Fem, FemError, max_abs_principal};
