@@ -24,6 +24,8 @@ enum Command {
     Deform(cmd::deform::Args),
     /// Independent contact regions for four frictionless contacts on a curve or polygon.
     Regions(cmd::regions::Args),
+    /// Plan every part of a catalog on all cores: one JSON line per part.
+    Plan(cmd::plan::Args),
     /// Run the planner service (iceoryx2) until interrupted.
     Serve(cmd::serve::Args),
     /// Run the planner and the simulated controller on a bundled scenario and print the summary.
@@ -52,6 +54,7 @@ fn main() {
         Command::Design(a) => cmd::design::run(a),
         Command::Deform(a) => cmd::deform::run(a),
         Command::Regions(a) => cmd::regions::run(a),
+        Command::Plan(a) => cmd::plan::run(a),
         Command::Serve(a) => cmd::serve::run(a),
         Command::Demo(a) => cmd::demo::run(a),
         Command::BenchLink(a) => cmd::bench_link::run(a),

@@ -8,6 +8,9 @@
 //!   or error frames (pure, no IPC: testable and benchmarkable on its own);
 //!   heavy plans run on its worker thread, plans are cached per part id.
 //!
+//! - [`catalog`]: a whole catalog planned on all cores, one row per part
+//!   (`fixel plan`, the Python package).
+//!
 //! [`serve`] runs it as an iceoryx2 request/response server on
 //! [`fixel_core::wire::SERVICE_PLAN`], subscribes to
 //! [`fixel_core::wire::SERVICE_TELEMETRY`] (counting messages
@@ -15,6 +18,7 @@
 //! replans parts whose file changed, cleans up after dead peers
 //! (`try_cleanup_dead_nodes`), and keeps going after any malformed frame.
 
+pub mod catalog;
 pub mod planner;
 pub mod plans;
 
