@@ -1,0 +1,85 @@
+"""Type stubs of the native module ``fixel._fixel`` (pyo3). Reports are the
+JSON text of the CLI's ``--json``; ``fixel`` parses them into dataclasses."""
+
+from os import PathLike
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+VERSION: str
+
+class InputError(ValueError):
+    """Bad input (the CLI's exit code 2); the message is the CLI's."""
+
+class InternalError(RuntimeError):
+    """fixel failed on a valid input (the CLI's exit code 1)."""
+
+_Path = Union[str, PathLike[str]]
+_Source = Union[_Path, Mapping[str, Any]]
+
+def closure_batch(
+    *,
+    points: Optional[np.ndarray] = ...,
+    normals: Optional[np.ndarray] = ...,
+    wrenches: Optional[np.ndarray] = ...,
+    model: Optional[Union[str, Mapping[str, Any]]] = ...,
+    torque_scale: Optional[float] = ...,
+    reference_point: Optional[Sequence[float]] = ...,
+    normalize: bool = ...,
+    outward_normals: bool = ...,
+    only: Optional[str] = ...,
+    epsilon: bool = ...,
+    epsilon_budget: int = ...,
+    threads: Optional[int] = ...,
+) -> Dict[str, np.ndarray]:
+    """N grasps (arrays (N, m, d), float64, C-contiguous) -> arrays ``verdict``
+    (int8: -1 not computed, 0 none, 1 relative, 2 form), ``rank``, ``margin``,
+    ``epsilon``, ``sigma_min`` (NaN: not computed or null), ``direction`` (N, n)."""
+
+def wrench_matrix(grasp: _Source, *, normalize: bool = ..., outward_normals: bool = ...) -> List[List[float]]: ...
+def analyse_grasp(
+    grasp: _Source, *, normalize: bool = ..., epsilon: bool = ..., epsilon_budget: int = ..., outward_normals: bool = ...
+) -> str: ...
+def elastic(grasp: _Source, *, normalize: bool = ...) -> str: ...
+def design(problem: _Source, *, normalize: bool = ...) -> str: ...
+def deform(
+    part: _Source,
+    *,
+    pair: Optional[Sequence[float]] = ...,
+    at: Optional[Sequence[float]] = ...,
+    curve: int = ...,
+    samples: int = ...,
+    max_exact: int = ...,
+    expanding: bool = ...,
+    graph: str = ...,
+    pad: Optional[float] = ...,
+    strain_radius: Optional[float] = ...,
+    size: Optional[float] = ...,
+    refine: bool = ...,
+    max_memory: Optional[float] = ...,
+    per_pair: bool = ...,
+    converge: Optional[int] = ...,
+) -> str: ...
+def regions(
+    part: _Source,
+    *,
+    start: Optional[Tuple[float, float]] = ...,
+    half_width: Optional[float] = ...,
+    maximize: bool = ...,
+    budget: int = ...,
+    edges: Optional[Sequence[int]] = ...,
+) -> str: ...
+def vgrip(part: _Source, *, jaw_radius: Optional[float] = ..., method: str = ..., layer: Optional[str] = ...) -> str: ...
+def unilateral(
+    sheet: _Source,
+    *,
+    max_supports: Optional[int] = ...,
+    branching: Optional[int] = ...,
+    max_nodes: Optional[int] = ...,
+    max_memory: Optional[float] = ...,
+) -> str: ...
+def read_polygon(path: _Path, *, layer: Optional[str] = ...) -> Tuple[List[List[float]], List[List[List[float]]], Optional[float]]: ...
+def read_mesh(path: _Path) -> Tuple[List[List[float]], List[List[int]]]: ...
+def catalog_ids(path: _Path) -> List[Tuple[int, str, str]]: ...
+def plan_catalog_entry(path: _Path, index: int) -> str: ...
+def plan_catalog(path: _Path, *, threads: Optional[int] = ...) -> List[str]: ...
