@@ -13,7 +13,8 @@ by the torque scale L (``torque_scale``; Dex-Net's ``torque_scaling`` s is
 
 Inputs that the CLI reads from a file (grasps, design problems, parts,
 sheets) are a path (``str`` or ``os.PathLike``) or a dict of the file's
-fields; numpy arrays inside a dict are accepted. Bad input raises
+fields; numpy arrays inside a dict are accepted, and relative paths inside
+a dict (a part's ``mesh.file``) start at the working directory. Bad input raises
 :class:`InputError` (a ``ValueError``) with the CLI's message; a failure of
 fixel itself raises :class:`InternalError` (a ``RuntimeError``).
 """
@@ -425,7 +426,7 @@ def unilateral(
 
 def catalog_parts(catalog: Union[str, "os.PathLike[str]"]) -> List[Tuple[int, str, str]]:
     """The parts of a catalog, in order: ``(id, name, planner)``."""
-    return [tuple(x) for x in _fixel.catalog_ids(catalog)]  # type: ignore[misc]
+    return [tuple(x) for x in _fixel.Catalog(catalog).parts()]  # type: ignore[misc]
 
 
 def plan_catalog(catalog: Union[str, "os.PathLike[str]"], *, threads: Optional[int] = None) -> List[Dict[str, Any]]:
@@ -434,4 +435,4 @@ def plan_catalog(catalog: Union[str, "os.PathLike[str]"], *, threads: Optional[i
     For a cluster, see :func:`fixel.distributed.plan_catalog`."""
     import json
 
-    return [json.loads(r) for r in _fixel.plan_catalog(catalog, threads=threads)]
+    return [json.loads(r) for r in _fixel.Catalog(catalog).plan_all(threads=threads)]

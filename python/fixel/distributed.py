@@ -19,11 +19,28 @@ from __future__ import annotations
 
 import json
 import os
-from typing import Any, Dict, List, Optional, Union
+import threading
+from typing import Any, Dict, List, Optional, Tuple, Union
 
 from . import _fixel
 
 PathLike = Union[str, "os.PathLike[str]"]
+
+
+_loaded: Dict[Tuple[str, int, int], Any] = {}
+_lock = threading.Lock()
+
+
+def _catalog(path: str) -> Any:
+    """The worker's copy of the catalog, read once per version of its file
+    (a changed catalog is read again)."""
+    st = os.stat(path)
+    key = (path, st.st_mtime_ns, st.st_size)
+    with _lock:
+        if key not in _loaded:
+            _loaded.clear()
+            _loaded[key] = _fixel.Catalog(path)
+        return _loaded[key]
 
 
 def plan_part(catalog: str, index: int) -> Dict[str, Any]:
@@ -31,7 +48,7 @@ def plan_part(catalog: str, index: int) -> Dict[str, Any]:
 
     The native call releases the GIL, so a worker's threads plan parts in
     parallel."""
-    return json.loads(_fixel.plan_catalog_entry(catalog, index))
+    return json.loads(_catalog(catalog).plan(index))
 
 
 def plan_catalog(catalog: PathLike, client: Any, *, retries: int = 0, priority: Optional[Dict[int, int]] = None) -> List[Dict[str, Any]]:
@@ -43,7 +60,7 @@ def plan_catalog(catalog: PathLike, client: Any, *, retries: int = 0, priority: 
     part's index to a Dask priority (e.g. the slowest parts first).
     """
     path = os.path.abspath(os.fspath(catalog))
-    parts = _fixel.catalog_ids(path)
+    parts = _fixel.Catalog(path).parts()
     futures = [
         client.submit(
             plan_part,

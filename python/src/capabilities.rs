@@ -322,47 +322,57 @@ pub fn read_mesh(py: Python<'_>, path: PathBuf) -> PyResult<(Vec<[f64; 2]>, Vec<
     Ok((m.nodes, m.tris))
 }
 
-/// The catalog's parts: `(id, name, planner)` in catalog order.
-#[pyfunction]
-pub fn catalog_ids(py: Python<'_>, path: PathBuf) -> PyResult<Vec<(u32, String, &'static str)>> {
-    let entries = released(py, || io::load_catalog(&path))?;
-    Ok(entries
-        .iter()
-        .map(|e| (e.id, e.name.clone(), e.planned.kind()))
-        .collect())
-}
-
-/// The row (`fixel plan`'s JSON line) of the catalog's part at `index`:
-/// what a worker of a distributed run computes.
-#[pyfunction]
-pub fn plan_catalog_entry(py: Python<'_>, path: PathBuf, index: usize) -> PyResult<String> {
-    let row = released(py, || {
-        let entries = io::load_catalog(&path)?;
-        let e = entries.get(index).ok_or_else(|| {
-            input_err(format!(
-                "{}: no part at index {index} ({} parts)",
-                path.display(),
-                entries.len()
-            ))
-        })?;
-        Ok(catalog::plan_row(e, index))
-    })?;
-    json_of(&row)
-}
-
-/// `fixel plan CATALOG`: every part's row, planned on `threads` threads.
-#[pyfunction]
-#[pyo3(signature = (path, *, threads=None))]
-pub fn plan_catalog(
-    py: Python<'_>,
+/// A catalog, read and checked once (every part file is read when it
+/// loads): what a worker of a distributed run keeps, so that a task per
+/// part does not read the whole catalog again.
+#[pyclass(frozen, module = "fixel._fixel")]
+pub struct Catalog {
     path: PathBuf,
-    threads: Option<usize>,
-) -> PyResult<Vec<String>> {
-    let threads =
-        threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let rows = released(py, || {
-        let entries = io::load_catalog(&path)?;
-        Ok(catalog::plan_all(&entries, threads, |_, _| {}))
-    })?;
-    rows.iter().map(json_of).collect()
+    entries: Vec<fixel_host::service::PartEntry>,
+}
+
+#[pymethods]
+impl Catalog {
+    /// Reads and checks the catalog (`fixel plan`'s reader).
+    #[new]
+    fn new(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
+        let entries = released(py, || io::load_catalog(&path))?;
+        Ok(Catalog { path, entries })
+    }
+
+    fn __len__(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// The parts: `(id, name, planner)` in catalog order.
+    fn parts(&self) -> Vec<(u32, String, &'static str)> {
+        self.entries
+            .iter()
+            .map(|e| (e.id, e.name.clone(), e.planned.kind()))
+            .collect()
+    }
+
+    /// The row (`fixel plan`'s JSON line) of the part at `index`.
+    fn plan(&self, py: Python<'_>, index: usize) -> PyResult<String> {
+        let row = released(py, || {
+            let e = self.entries.get(index).ok_or_else(|| {
+                input_err(format!(
+                    "{}: no part at index {index} ({} parts)",
+                    self.path.display(),
+                    self.entries.len()
+                ))
+            })?;
+            Ok(catalog::plan_row(e, index))
+        })?;
+        json_of(&row)
+    }
+
+    /// Every part's row, planned on `threads` threads (default: all cores).
+    #[pyo3(signature = (*, threads=None))]
+    fn plan_all(&self, py: Python<'_>, threads: Option<usize>) -> PyResult<Vec<String>> {
+        let threads =
+            threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+        let rows = py.detach(|| catalog::plan_all(&self.entries, threads, |_, _| {}));
+        rows.iter().map(json_of).collect()
+    }
 }

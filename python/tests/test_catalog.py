@@ -63,3 +63,18 @@ def test_a_bad_catalog_fails_before_any_task(tmp_path) -> None:
 
     with pytest.raises(fixel.InputError, match="nowhere.json"):
         fixel.distributed.plan_catalog(bad, NoClient())
+
+
+def test_a_worker_reads_a_changed_catalog_again(tmp_path) -> None:
+    import fixel.distributed
+
+    square = {"contacts": [{"p": [-1, 0.5], "n": [1, 0]}, {"p": [1, -0.5], "n": [-1, 0]},
+                           {"p": [0.5, -1], "n": [0, 1]}, {"p": [-0.5, 1], "n": [0, -1]}]}
+    path = tmp_path / "c.json"
+    path.write_text(json.dumps({"parts": [{"id": 1, "grasp": square}]}))
+    assert fixel.distributed.plan_part(str(path), 0)["id"] == 1
+    path.write_text(json.dumps({"parts": [{"id": 22, "name": "renamed", "grasp": square}]}))
+    row = fixel.distributed.plan_part(str(path), 0)
+    assert (row["id"], row["name"]) == (22, "renamed")
+    with pytest.raises(fixel.InputError, match="no part at index 1"):
+        fixel.distributed.plan_part(str(path), 1)
