@@ -567,6 +567,20 @@ pub fn centred_frame<C: Contact>(
             "field `contacts`: the contacts are {size:.3e} from the origin but at most {reach:.3e} apart: their coordinates cannot tell them apart (move the part near the origin)"
         )));
     }
+    let away = user
+        .reference
+        .iter()
+        .zip(&c)
+        .take(dim)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max);
+    // The spread is at least reach / √n (the farthest contact alone), so a
+    // reference nearer than FAR_REFERENCE times that (less a margin far
+    // above the rounding of either side) is not far: the common case skips
+    // the spread's pass and its divisions, with the same answer.
+    if away <= FAR_REFERENCE * reach / n.sqrt() * (1.0 - 1e-6) {
+        return Ok(None);
+    }
     let spread = reach
         * (cs
             .iter()
@@ -580,13 +594,6 @@ pub fn centred_frame<C: Contact>(
             .sum::<f64>()
             / n)
             .sqrt();
-    let away = user
-        .reference
-        .iter()
-        .zip(&c)
-        .take(dim)
-        .map(|(x, y)| (x - y).abs())
-        .fold(0.0, f64::max);
     if !(spread > 0.0 && spread.is_finite() && away > FAR_REFERENCE * spread) {
         return Ok(None);
     }
