@@ -3,14 +3,18 @@
 
 use crate::capabilities::grasp_in;
 use crate::inputs::Input;
-use crate::{input_error, py_err};
+use crate::{InternalError, input_error, py_err};
 use fixel_host::error::CliError;
 use fixel_host::rigid::analysis::{Only, Options};
-use fixel_host::rigid::batch::{Batch, Grasps, Row, analyse_batch};
+use fixel_host::rigid::batch::{Batch, Grasps, Row, analyse_batch_each};
 use fixel_host::rigid::grasp::{GraspError, ModelIn};
-use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray3, PyUntypedArrayMethods};
+use numpy::{
+    PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray3, PyReadwriteArray1, PyReadwriteArray2,
+    PyUntypedArrayMethods,
+};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
+use std::sync::Mutex;
 
 /// A C-contiguous array's numbers and shape, or an error naming `what`.
 fn numbers<'a>(a: &'a PyReadonlyArray3<'_, f64>, what: &str) -> PyResult<(&'a [f64], [usize; 3])> {
@@ -123,42 +127,145 @@ pub fn closure_batch<'py>(
     };
     let threads =
         threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    let rows = py
-        .detach(|| analyse_batch(&batch, &opts, only, threads))
-        .map_err(|e| match e.error {
-            GraspError::Invalid(_) => input_error(e.to_string()),
-            GraspError::Numerical(_) => py_err(CliError::Internal(e.to_string())),
-        })?;
     // The wrench space's dimension: 3 for planar contacts, 6 for spatial.
     let n = match batch.grasps {
         Grasps::Contacts { dim, .. } => 3 * (dim - 1),
         Grasps::Wrenches { dim, .. } => dim,
     };
-    rows_dict(py, &rows, n)
+    let out = Columns::new(py, batch.count, n);
+    {
+        let mut views = out.views()?;
+        let sink = Mutex::new(views.slices()?);
+        py.detach(|| {
+            analyse_batch_each(&batch, &opts, only, threads, |start, rows| {
+                if let Ok(mut s) = sink.lock() {
+                    s.put(start, rows);
+                }
+            })
+        })
+        .map_err(|e| match e.error {
+            GraspError::Invalid(_) => input_error(e.to_string()),
+            GraspError::Numerical(_) => py_err(CliError::Internal(e.to_string())),
+        })?;
+    }
+    out.into_dict(py)
 }
 
-/// The rows as a dict of numpy arrays.
-fn rows_dict<'py>(py: Python<'py>, rows: &[Row], n: usize) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    let col = |f: fn(&Row) -> f64| PyArray1::from_vec(py, rows.iter().map(f).collect());
-    d.set_item(
-        "verdict",
-        PyArray1::from_vec(py, rows.iter().map(verdict_code).collect()),
-    )?;
-    d.set_item(
-        "rank",
-        PyArray1::from_vec(py, rows.iter().map(|r| r.rank as i64).collect()),
-    )?;
-    d.set_item("margin", col(|r| r.margin))?;
-    d.set_item("epsilon", col(|r| r.epsilon))?;
-    d.set_item("sigma_min", col(|r| r.sigma_min))?;
-    let dirs: Vec<f64> = rows
-        .iter()
-        .flat_map(|r| r.direction.into_iter().take(n))
-        .collect();
-    let dirs = PyArray1::from_vec(py, dirs).reshape([rows.len(), n])?;
-    d.set_item("direction", dirs)?;
-    Ok(d)
+/// The batch's numpy arrays, allocated before the work (zeroed lazily by
+/// the allocator, so the workers' first writes fault their pages in, in
+/// parallel) and filled block by block: no array of rows in between (that
+/// copy took about 8 ms of a 60 ms batch of 100,000).
+struct Columns<'py> {
+    verdict: Bound<'py, PyArray1<i8>>,
+    rank: Bound<'py, PyArray1<i64>>,
+    margin: Bound<'py, PyArray1<f64>>,
+    epsilon: Bound<'py, PyArray1<f64>>,
+    sigma_min: Bound<'py, PyArray1<f64>>,
+    direction: Bound<'py, PyArray2<f64>>,
+    n: usize,
+}
+
+/// The arrays borrowed for writing.
+struct Views<'py> {
+    verdict: PyReadwriteArray1<'py, i8>,
+    rank: PyReadwriteArray1<'py, i64>,
+    margin: PyReadwriteArray1<'py, f64>,
+    epsilon: PyReadwriteArray1<'py, f64>,
+    sigma_min: PyReadwriteArray1<'py, f64>,
+    direction: PyReadwriteArray2<'py, f64>,
+    n: usize,
+}
+
+/// Their memory, which the workers write one block at a time, under a lock.
+struct Slices<'a> {
+    verdict: &'a mut [i8],
+    rank: &'a mut [i64],
+    margin: &'a mut [f64],
+    epsilon: &'a mut [f64],
+    sigma_min: &'a mut [f64],
+    direction: &'a mut [f64],
+    n: usize,
+}
+
+impl<'py> Columns<'py> {
+    fn new(py: Python<'py>, count: usize, n: usize) -> Self {
+        Columns {
+            verdict: PyArray1::zeros(py, count, false),
+            rank: PyArray1::zeros(py, count, false),
+            margin: PyArray1::zeros(py, count, false),
+            epsilon: PyArray1::zeros(py, count, false),
+            sigma_min: PyArray1::zeros(py, count, false),
+            direction: PyArray2::zeros(py, [count, n], false),
+            n,
+        }
+    }
+
+    fn views(&self) -> PyResult<Views<'py>> {
+        Ok(Views {
+            verdict: self.verdict.try_readwrite()?,
+            rank: self.rank.try_readwrite()?,
+            margin: self.margin.try_readwrite()?,
+            epsilon: self.epsilon.try_readwrite()?,
+            sigma_min: self.sigma_min.try_readwrite()?,
+            direction: self.direction.try_readwrite()?,
+            n: self.n,
+        })
+    }
+
+    /// The arrays by the names `fixel.ClosureBatch` reads.
+    fn into_dict(self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("verdict", self.verdict)?;
+        d.set_item("rank", self.rank)?;
+        d.set_item("margin", self.margin)?;
+        d.set_item("epsilon", self.epsilon)?;
+        d.set_item("sigma_min", self.sigma_min)?;
+        d.set_item("direction", self.direction)?;
+        Ok(d)
+    }
+}
+
+impl Views<'_> {
+    fn slices(&mut self) -> PyResult<Slices<'_>> {
+        let contiguous = |_| InternalError::new_err("a new numpy array is not contiguous");
+        Ok(Slices {
+            verdict: self.verdict.as_slice_mut().map_err(contiguous)?,
+            rank: self.rank.as_slice_mut().map_err(contiguous)?,
+            margin: self.margin.as_slice_mut().map_err(contiguous)?,
+            epsilon: self.epsilon.as_slice_mut().map_err(contiguous)?,
+            sigma_min: self.sigma_min.as_slice_mut().map_err(contiguous)?,
+            direction: self.direction.as_slice_mut().map_err(contiguous)?,
+            n: self.n,
+        })
+    }
+}
+
+impl Slices<'_> {
+    /// Writes the rows of grasps `start..start + rows.len()`.
+    fn put(&mut self, start: usize, rows: &[Row]) {
+        let n = self.n;
+        for (k, r) in rows.iter().enumerate() {
+            let i = start + k;
+            let (Some(v), Some(rk), Some(m), Some(e), Some(s)) = (
+                self.verdict.get_mut(i),
+                self.rank.get_mut(i),
+                self.margin.get_mut(i),
+                self.epsilon.get_mut(i),
+                self.sigma_min.get_mut(i),
+            ) else {
+                return;
+            };
+            *v = verdict_code(r);
+            *rk = r.rank as i64;
+            (*m, *e, *s) = (r.margin, r.epsilon, r.sigma_min);
+            if let (Some(d), Some(src)) = (
+                self.direction.get_mut(i * n..(i + 1) * n),
+                r.direction.get(..n),
+            ) {
+                d.copy_from_slice(src);
+            }
+        }
+    }
 }
 
 /// The wrench matrix fixel analyses for a grasp (`fixel closure

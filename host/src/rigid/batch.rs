@@ -14,7 +14,7 @@ use super::grasp::{
 };
 use fixel_core::{Contact2, Contact3, Frame, MAX_DIM, Wrenches};
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// The grasps' numbers: `count × per_grasp` contacts or wrenches, row-major.
 #[derive(Clone, Copy, Debug)]
@@ -121,23 +121,48 @@ pub fn analyse_batch(
     only: Option<Only>,
     threads: usize,
 ) -> Result<Vec<Row>, BatchError> {
+    let rows = Mutex::new(vec![Row::default(); b.count]);
+    analyse_batch_each(b, opts, only, threads, |start, block| {
+        if let Ok(mut rows) = rows.lock()
+            && let Some(dst) = rows.get_mut(start..start + block.len())
+        {
+            dst.copy_from_slice(block);
+        }
+    })?;
+    Ok(rows.into_inner().unwrap_or_default())
+}
+
+/// [`analyse_batch`] handing each block of rows to `each(first grasp,
+/// rows)` as it is done (from the worker that analysed it, in no set
+/// order), so that a caller can write them where they belong (the Python
+/// package: into numpy arrays, with no array of rows in between).
+pub fn analyse_batch_each(
+    b: &Batch<'_>,
+    opts: &Options,
+    only: Option<Only>,
+    threads: usize,
+    each: impl Fn(usize, &[Row]) + Sync,
+) -> Result<(), BatchError> {
     let frame = check(b).map_err(|error| BatchError { grasp: None, error })?;
-    let mut rows = vec![Row::default(); b.count];
-    let blocks = Mutex::new(rows.chunks_mut(BLOCK).enumerate());
+    let next = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
     let first_error = Mutex::new(None::<BatchError>);
     let work = || {
         let mut scratch = Scratch::default();
+        let mut block = Vec::with_capacity(BLOCK);
         loop {
+            // checked before a block is taken: a block taken is finished
             if failed.load(Ordering::Relaxed) {
                 return;
             }
-            let next = blocks.lock().map(|mut it| it.next()).ok().flatten();
-            let Some((k, block)) = next else { return };
-            for (i, row) in block.iter_mut().enumerate() {
-                let grasp = k * BLOCK + i;
+            let start = next.fetch_add(BLOCK, Ordering::Relaxed);
+            if start >= b.count {
+                return;
+            }
+            block.clear();
+            for grasp in start..(start + BLOCK).min(b.count) {
                 match scratch.analyse(b, frame, grasp, opts, only) {
-                    Ok(r) => *row = r,
+                    Ok(r) => block.push(r),
                     Err(error) => {
                         failed.store(true, Ordering::Relaxed);
                         if let Ok(mut e) = first_error.lock()
@@ -152,6 +177,7 @@ pub fn analyse_batch(
                     }
                 }
             }
+            each(start, &block);
         }
     };
     std::thread::scope(|s| {
@@ -165,7 +191,7 @@ pub fn analyse_batch(
     // lowest-numbered failure whichever worker saw it.
     match first_error.into_inner().ok().flatten() {
         Some(e) => Err(e),
-        None => Ok(rows),
+        None => Ok(()),
     }
 }
 
