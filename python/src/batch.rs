@@ -6,7 +6,7 @@ use crate::inputs::Input;
 use crate::{InternalError, input_error, py_err};
 use fixel_host::error::CliError;
 use fixel_host::rigid::analysis::{Only, Options};
-use fixel_host::rigid::batch::{Batch, Grasps, Row, analyse_batch_each};
+use fixel_host::rigid::batch::{Batch, Grasps, MAX_THREADS, Row, analyse_batch_each};
 use fixel_host::rigid::grasp::{GraspError, ModelIn};
 use numpy::{
     PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray3, PyReadwriteArray1, PyReadwriteArray2,
@@ -125,12 +125,22 @@ pub fn closure_batch<'py>(
         epsilon,
         epsilon_budget,
     };
-    let threads =
-        threads.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
-    // The wrench space's dimension: 3 for planar contacts, 6 for spatial.
+    let threads = match threads {
+        Some(t) if !(1..=MAX_THREADS).contains(&t) => {
+            return Err(input_error(format!(
+                "threads: must be 1..={MAX_THREADS}, got {t}"
+            )));
+        }
+        Some(t) => t,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    // The wrench space's dimension: 3 for planar contacts, 6 for spatial
+    // (0 for a dimension the batch's check refuses before any work).
     let n = match batch.grasps {
-        Grasps::Contacts { dim, .. } => 3 * (dim - 1),
-        Grasps::Wrenches { dim, .. } => dim,
+        Grasps::Contacts { dim: 2, .. } => 3,
+        Grasps::Contacts { dim: 3, .. } => 6,
+        Grasps::Wrenches { dim, .. } if dim <= fixel_core::MAX_DIM => dim,
+        _ => 0,
     };
     let out = Columns::new(py, batch.count, n);
     {

@@ -1,7 +1,7 @@
 """Shared helpers: the repository's examples and the `fixel` CLI to compare with.
 
-The CLI is ``$FIXEL_BIN`` when set, else the workspace's ``target/release/fixel``
-or ``target/debug/fixel`` (the newer one). The tests fail, not skip, when
+The CLI is ``$FIXEL_BIN`` when set, else the workspace's ``release/fixel`` or
+``debug/fixel`` (the newer one) under ``$CARGO_TARGET_DIR`` or ``target/``. The tests fail, not skip, when
 neither exists: they are the package's check against the CLI.
 """
 
@@ -22,7 +22,8 @@ EXAMPLES = ROOT / "examples"
 def fixel_bin() -> str:
     if os.environ.get("FIXEL_BIN"):
         return os.environ["FIXEL_BIN"]
-    found = [p for p in (ROOT / "target/release/fixel", ROOT / "target/debug/fixel") if p.exists()]
+    target = Path(os.environ.get("CARGO_TARGET_DIR") or ROOT / "target")
+    found = [p for p in (target / "release/fixel", target / "debug/fixel") if p.exists()]
     if not found:
         raise RuntimeError("no fixel CLI: build it (cargo build) or set FIXEL_BIN")
     return str(max(found, key=lambda p: p.stat().st_mtime))

@@ -59,6 +59,13 @@ def test_array_errors_name_the_grasp() -> None:
         fixel.closure(p[:2], n[:2], model={"coulomb": {"mu": 0.5, "edgez": 4}})
     with pytest.raises(fixel.InputError, match="not an array of numbers"):
         fixel.closure([["a"]], [["b"]])
+    with pytest.raises(fixel.InputError, match="2 or 3 numbers"):
+        fixel.closure(np.zeros((2, 3, 0)), np.zeros((2, 3, 0)))
+    with pytest.raises(fixel.InputError, match="1 to 6"):
+        fixel.closure(wrenches=np.zeros((2, 3, 7)))
+    for t in (0, 257):
+        with pytest.raises(fixel.InputError, match=r"threads: must be 1\.\.=256"):
+            fixel.closure(p[:2], n[:2], threads=t)
 
 
 def test_an_empty_batch_is_empty() -> None:

@@ -108,13 +108,18 @@ impl std::fmt::Display for BatchError {
 
 impl std::error::Error for BatchError {}
 
+/// The most worker threads a batch (or `--threads`) may ask for: each has
+/// its own stack and buffers, and more than this many cannot make a batch
+/// faster.
+pub const MAX_THREADS: usize = 256;
+
 /// Grasps a worker takes at a time: enough that taking them (one lock)
 /// costs nothing next to analysing them, few enough to share out a batch
 /// of slow grasps.
 const BLOCK: usize = 64;
 
-/// Analyses every grasp of `b` on `threads` threads (at least one), in
-/// order. The first failing grasp (by index) refuses the whole batch.
+/// Analyses every grasp of `b` on `threads` threads (at least one, at
+/// most [`MAX_THREADS`]), in order. The first failing grasp (by index) refuses the whole batch.
 pub fn analyse_batch(
     b: &Batch<'_>,
     opts: &Options,
@@ -181,7 +186,7 @@ pub fn analyse_batch_each(
         }
     };
     std::thread::scope(|s| {
-        for _ in 1..threads.clamp(1, b.count.div_ceil(BLOCK).max(1)) {
+        for _ in 1..threads.clamp(1, b.count.div_ceil(BLOCK).clamp(1, MAX_THREADS)) {
             s.spawn(work);
         }
         work();

@@ -92,7 +92,8 @@ pub fn plan_all(
         }
     };
     std::thread::scope(|s| {
-        for _ in 1..threads.clamp(1, entries.len().max(1)) {
+        let most = crate::rigid::batch::MAX_THREADS;
+        for _ in 1..threads.clamp(1, entries.len().clamp(1, most)) {
             s.spawn(work);
         }
         work();

@@ -125,9 +125,7 @@ fn emit<const W: usize, S: WrenchSource>(
     })?
 }
 
-/// The most worker threads `--threads` may ask for: each has its own stack
-/// and buffers, and more than this many cannot make a batch faster.
-pub const MAX_THREADS: usize = 256;
+pub use crate::rigid::batch::MAX_THREADS;
 
 fn check_args(args: &Args) -> Result<(), CliError> {
     if args.only == Some(OnlyArg::Epsilon) && args.no_epsilon {
