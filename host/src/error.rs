@@ -112,7 +112,9 @@ impl From<crate::deform::DeformError> for CliError {
             | E::NotAdmissible(..)
             | E::NoPositivePair
             | E::OffBoundary { .. }
-            | E::TooLarge { .. } => CliError::Input(e.to_string()),
+            | E::TooLarge { .. }
+            | E::ConvergeTooLarge { .. }
+            | E::NoMeshSize => CliError::Input(e.to_string()),
         }
     }
 }

@@ -4,7 +4,7 @@
 
 use crate::inputs::Input;
 use crate::{input_error, json_of, py_err};
-use fixel_host::deform::report::{Request, Source};
+use fixel_host::deform::report::Request;
 use fixel_host::deform::{Graph, Kind};
 use fixel_host::error::{CliError, input_err};
 use fixel_host::io::{self, Format, part_file};
@@ -70,11 +70,11 @@ pub fn analyse_grasp(
 #[pyfunction]
 #[pyo3(signature = (grasp, *, normalize=false))]
 pub fn elastic(py: Python<'_>, grasp: Bound<'_, PyAny>, normalize: bool) -> PyResult<String> {
-    use fixel_host::elastic::analysis::{analyse, parse_input};
+    use fixel_host::elastic::analysis::analyse;
     let input = Input::of(&grasp)?;
     let r = released(py, || {
         let (text, path) = input.text()?;
-        let e = parse_input(&text, &path)?;
+        let e = io::parse_elastic(&text, &path)?;
         analyse(&e, normalize).map_err(|e| CliError::from(e).at(&input.place()))
     })?;
     json_of(&r)
@@ -159,13 +159,11 @@ pub fn deform(
     (req.per_pair, req.converge, req.size, req.refine) = (per_pair, converge, size, refine);
     let r = released(py, || {
         let pf: PartFile = input.parse()?;
-        let (dir, place) = (input.dir(), input.place());
-        let source = Source {
-            part: &pf,
-            dir: &dir,
-            place: &place,
-        };
-        Ok(fixel_host::deform::report::deform(&source, &req, |_, _, _| {})?.report)
+        let dir = input.dir();
+        let pins: Vec<[f64; 2]> = req.pair.map(|p| p.to_vec()).unwrap_or_default();
+        let mesh_at = |size: Option<f64>| part_file::mesh_part(&pf, &dir, size, &pins);
+        let d = fixel_host::deform::report::deform(&pf, &req, mesh_at, |_, _, _| {});
+        Ok(d.map_err(|e: CliError| e.at(&input.place()))?.report)
     })?;
     json_of(&r)
 }

@@ -3,13 +3,14 @@
 
 use crate::cmd::{check_outputs, emit, write_output};
 use crate::deform::grasp::{DEFAULT_MAX_EXACT, DEFAULT_SAMPLES, Solved, Verdict};
-use crate::deform::report::{Report, Request, Source, deform};
+use crate::deform::report::{Report, Request, deform};
 use crate::deform::{AtSigma, Graph, Kind, Model, Options, PairData};
 use crate::error::{CliError, input_err};
 use crate::fem::max_abs_principal;
 use crate::geom::P2;
 use crate::geom::bounds;
 use crate::io::load;
+use crate::io::part_file::mesh_part;
 use crate::io::svg::{Canvas, Frame};
 use crate::io::vtu::{Field, Values, unstructured_grid};
 use crate::part::PartFile;
@@ -202,28 +203,30 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     };
     let part: PartFile = load(&args.part)?;
     let dir = args.part.parent().unwrap_or(Path::new("."));
-    let source = Source {
-        part: &part,
-        dir,
-        place: &name,
-    };
+    let pin_pts: Vec<P2> = pins.map(|p| p.to_vec()).unwrap_or_default();
+    let mesh_at = |size: Option<f64>| mesh_part(&part, dir, size, &pin_pts);
     let quiet = args.json || !std::io::IsTerminal::is_terminal(&std::io::stderr());
     let bar = if pins.is_none() {
         progress_bar(quiet)
     } else {
         None
     };
-    let d = deform(&source, &request(args, pins, at_list), |stage, k, n| {
-        if let Some(b) = &bar {
-            b.set_length(n as u64);
-            b.set_position(k as u64);
-            b.set_message(stage.to_string());
-        }
-    });
+    let d = deform(
+        &part,
+        &request(args, pins, at_list),
+        mesh_at,
+        |stage, k, n| {
+            if let Some(b) = &bar {
+                b.set_length(n as u64);
+                b.set_position(k as u64);
+                b.set_message(stage.to_string());
+            }
+        },
+    );
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    let d = d?;
+    let d = d.map_err(|e: CliError| e.at(&name))?;
     write_outputs(args, &d.solved, &d.report, &name)
 }
 

@@ -4,10 +4,10 @@
 //! by Gλ = −w (see [`fixel_core::elastic`]).
 
 use crate::cmd::{GraspOpts, check_outputs, emit, write_output};
-use crate::elastic::analysis::{ElasticIn, Report, analyse, parse_input};
+use crate::elastic::analysis::{ElasticIn, Report, analyse};
 use crate::elastic::slice_svg;
 use crate::error::{CliError, input_err};
-use crate::io::read_text;
+use crate::io::{parse_elastic, read_text};
 use std::path::{Path, PathBuf};
 
 /// Arguments of `fixel elastic`.
@@ -25,9 +25,9 @@ pub struct Args {
     pub svg: Option<PathBuf>,
 }
 
-/// Reads an elastic input file (JSON or TOML): [`parse_input`] of its text.
+/// Reads an elastic input file (JSON or TOML): [`parse_elastic`] of its text.
 pub fn load_input(path: &Path) -> Result<ElasticIn, CliError> {
-    parse_input(&read_text(path)?, path)
+    parse_elastic(&read_text(path)?, path)
 }
 
 /// Runs `fixel elastic`.

@@ -262,6 +262,21 @@ pub enum DeformError {
         /// refinement check ([`grasp::grasp_checked`]) would build.
         refining: bool,
     },
+    /// The mesh-convergence study's finest mesh would need more memory
+    /// than [`Options::memory_limit`] (refused before any work).
+    ConvergeTooLarge {
+        /// Levels asked for.
+        levels: usize,
+        /// Perimeter nodes of the finest mesh (estimated).
+        perimeter: usize,
+        /// Its estimated size (bytes).
+        need: u64,
+        /// The limit (bytes).
+        limit: u64,
+    },
+    /// The mesh-convergence study needs an element size to halve, and the
+    /// part gives none (a mesh given as nodes and triangles or a file).
+    NoMeshSize,
     /// A jaw point given for the pair is not on the part's boundary (bad
     /// input: it is not snapped to the nearest node silently).
     OffBoundary {
@@ -319,6 +334,21 @@ impl std::fmt::Display for DeformError {
                     ""
                 }
             ),
+            DeformError::ConvergeTooLarge {
+                levels,
+                perimeter,
+                need,
+                limit,
+            } => write!(
+                f,
+                "--converge {levels}: its finest mesh ({perimeter} perimeter nodes) needs about {:.3} GB; \
+                 the limit is {:.3} GB, set by --max-memory (or ask for fewer levels)",
+                *need as f64 / 1e9,
+                *limit as f64 / 1e9
+            ),
+            DeformError::NoMeshSize => {
+                f.write_str("--converge needs a mesh size (part file `mesh.size` or --size)")
+            }
             DeformError::OffBoundary {
                 point,
                 nearest,

@@ -6,14 +6,11 @@ use crate::deform::grasp::{
     Checked, DEFAULT_MAX_EXACT, DEFAULT_SAMPLES, Jaws, Refined, Rejected, Solved, Verdict,
     grasp_checked,
 };
-use crate::deform::{AtSigma, Graph, Kind, Options, SetupTimes};
-use crate::error::{CliError, input_err};
+use crate::deform::{AtSigma, DeformError, Graph, Kind, Options, SetupTimes};
 use crate::fem::mesh::Mesh;
 use crate::geom::P2;
-use crate::io::part_file::mesh_part;
 use crate::part::{Material, PartFile};
 use serde::Serialize;
-use std::path::Path;
 use std::time::Instant;
 
 /// What to compute for a part, beyond the [`Options`] of the model.
@@ -66,18 +63,6 @@ impl Default for Request {
     }
 }
 
-/// A part as read: the file's contents, the directory its relative paths
-/// (a Gmsh mesh) resolve against, and its name in messages.
-#[derive(Debug, Clone, Copy)]
-pub struct Source<'a> {
-    /// The part file.
-    pub part: &'a PartFile,
-    /// Where its relative paths start.
-    pub dir: &'a Path,
-    /// Its name in messages (the file's path).
-    pub place: &'a str,
-}
-
 /// The report and the grasp it describes (its model, for pictures).
 pub struct Deformed {
     /// The report.
@@ -89,23 +74,27 @@ pub struct Deformed {
 /// Solves the two-jaw grasp of a part: the mesh, the optimum (for the
 /// given pair or over all pairs, with `progress(stage, done, total)`),
 /// the refinement check, and what `req` asks for besides.
-pub fn deform(
-    source: &Source<'_>,
+///
+/// `mesh_at(size)` meshes the part (the jaw points of `req.pair` as
+/// nodes) at an element size, `None` for the part's own: the caller reads
+/// mesh files (`io::part_file::mesh_part`), the engine never does; its
+/// errors, like the engine's [`DeformError`]s, come back as `E`.
+pub fn deform<E: From<DeformError>>(
+    part: &PartFile,
     req: &Request,
+    mesh_at: impl Fn(Option<f64>) -> Result<Mesh, E>,
     progress: impl FnMut(&str, usize, usize),
-) -> Result<Deformed, CliError> {
+) -> Result<Deformed, E> {
     let total = Instant::now();
-    let at = |e: CliError| e.at(source.place);
-    let material = source.part.material().map_err(|e| at(e.into()))?;
-    let pins: Vec<P2> = req.pair.map(|p| p.to_vec()).unwrap_or_default();
+    let material = part.material().map_err(DeformError::Material)?;
     let t_mesh = Instant::now();
-    let mesh = mesh_part(source.part, source.dir, req.size, &pins).map_err(at)?;
+    let mesh = mesh_at(req.size)?;
     let mesh_secs = t_mesh.elapsed().as_secs_f64();
     if let Some(levels) = req.converge {
-        converge_fits(&mesh, levels, req.options.memory_limit).map_err(at)?;
+        converge_fits(&mesh, levels, req.options.memory_limit)?;
     }
-    let base_size = req.size.or(source.part.element_size());
-    let refine_on = base_size.filter(|_| req.refine).map(|h| (source.part, h));
+    let base_size = req.size.or(part.element_size());
+    let refine_on = base_size.filter(|_| req.refine).map(|h| (part, h));
     let jaws = match req.pair {
         Some(p) => Jaws::Pair(p),
         None => Jaws::AllPairs {
@@ -113,15 +102,12 @@ pub fn deform(
             max_exact: req.max_exact,
         },
     };
-    let c = grasp_checked(mesh, material, req.options, jaws, refine_on, progress)
-        .map_err(|e| at(e.into()))?;
+    let c = grasp_checked(mesh, material, req.options, jaws, refine_on, progress)?;
     let convergence = match req.converge {
         Some(levels) => {
-            let h0 = base_size.ok_or_else(|| {
-                input_err("--converge needs a mesh size (part file `mesh.size` or --size)")
-            })?;
+            let h0 = base_size.ok_or(DeformError::NoMeshSize)?;
             let jaws = req.pair.unwrap_or(c.solved.jaw_points());
-            Some(converge(source, material, req, (h0, levels), jaws)?)
+            Some(converge(&mesh_at, material, req, (h0, levels), jaws)?)
         }
         None => None,
     };
@@ -365,36 +351,33 @@ fn per_pair(s: &Solved) -> PerPairOut {
 /// Refuses `--converge LEVELS` before any work when its finest mesh (h0 /
 /// 2^(LEVELS-1): twice the perimeter nodes a level, four times the bytes)
 /// would go over the memory limit.
-fn converge_fits(mesh: &Mesh, levels: usize, limit: u64) -> Result<(), CliError> {
+fn converge_fits(mesh: &Mesh, levels: usize, limit: u64) -> Result<(), DeformError> {
     let (need, perimeter) = crate::deform::mesh_bytes(mesh)?;
     let grow = 4u64.saturating_pow(levels.saturating_sub(1) as u32);
     let need = need.saturating_mul(grow);
     if need > limit {
-        return Err(input_err(format!(
-            "--converge {levels}: its finest mesh ({} perimeter nodes) needs about {:.3} GB; \
-             the limit is {:.3} GB, set by --max-memory (or ask for fewer levels)",
-            perimeter.saturating_mul(1 << (levels - 1).min(60)),
-            need as f64 / 1e9,
-            limit as f64 / 1e9
-        )));
+        return Err(DeformError::ConvergeTooLarge {
+            levels,
+            perimeter: perimeter.saturating_mul(1 << (levels - 1).min(60)),
+            need,
+            limit,
+        });
     }
     Ok(())
 }
 
 /// `--converge L`: the same jaw points re-solved at element sizes h0 / 2^l.
-fn converge(
-    source: &Source<'_>,
+fn converge<E: From<DeformError>>(
+    mesh_at: &impl Fn(Option<f64>) -> Result<Mesh, E>,
     material: Material,
     req: &Request,
     (h0, levels): (f64, usize),
     jaws: [P2; 2],
-) -> Result<Vec<LevelOut>, CliError> {
-    let pin_pts: Vec<P2> = req.pair.map(|p| p.to_vec()).unwrap_or_default();
+) -> Result<Vec<LevelOut>, E> {
     let mut out: Vec<LevelOut> = Vec::new();
     for l in 0..levels {
         let h = h0 / 2f64.powi(l as i32);
-        let mesh = mesh_part(source.part, source.dir, Some(h), &pin_pts)
-            .map_err(|e| e.at(source.place))?;
+        let mesh = mesh_at(Some(h))?;
         let nodes = mesh.nodes.len();
         let sl = grasp_checked(
             mesh,

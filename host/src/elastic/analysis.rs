@@ -4,13 +4,11 @@
 
 use crate::elastic::polytope::PolyError;
 use crate::elastic::{HostElastic, PolytopeOut, Sets, SliceOut, axis_index, axis_names};
-use crate::error::CliError;
 use crate::rigid::grasp::{CAPACITY, GraspError, GraspIn, HostWrenches};
 use fixel_core::Error;
 use fixel_core::elastic::{Accuracy, Capacity, Elastic, Envelope, Limit, Membership};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
-use std::path::Path;
 
 /// Why an elastic grasp cannot be analysed.
 #[derive(Debug, Clone, PartialEq)]
@@ -129,7 +127,7 @@ pub struct ElasticIn {
     #[serde(default)]
     pub description: Option<String>,
     /// Every other key (serde's `deny_unknown_fields` does not work with
-    /// `flatten`): the CLI's file reader (`cmd::elastic::load_input`) rejects them.
+    /// `flatten`): the CLI's file reader (`io::parse_elastic`) rejects them.
     #[serde(flatten, skip_serializing)]
     pub unknown: BTreeMap<String, serde_json::Value>,
 }
@@ -349,24 +347,6 @@ fn check_stiffness_range(k: &[f64]) -> Result<(), ElasticError> {
         ))),
         None => Ok(()),
     }
-}
-
-/// Reads an elastic input (JSON or TOML, by `path`'s extension) from its text. Errors name the file and
-/// the field: the grasp is read on its own first, because behind serde's
-/// `flatten` an error inside it (`contacts[2].p`) would lose its path; keys
-/// that are not fields (a typo such as `stifness`) are errors, as in
-/// `fixel design` and `fixel unilateral` (`description` is for comments).
-pub fn parse_input(text: &str, path: &Path) -> Result<ElasticIn, CliError> {
-    let _: GraspIn = crate::io::parse(text, path)?;
-    let input: ElasticIn = crate::io::parse(text, path)?;
-    if let Some(k) = input.unknown.keys().next() {
-        return Err(crate::error::input_err(format!(
-            "{}: field `{k}`: unknown field, expected one of {}",
-            path.display(),
-            KEYS.map(|k| format!("`{k}`")).join(", ")
-        )));
-    }
-    Ok(input)
 }
 
 /// Analyses an elastic grasp input.

@@ -107,6 +107,29 @@ pub fn reject_unknown_keys(text: &str, format: Format, allowed: &[&str]) -> Resu
     }
 }
 
+/// Reads an elastic input (JSON or TOML, by `path`'s extension) from its text. Errors name the file and
+/// the field: the grasp is read on its own first, because behind serde's
+/// `flatten` an error inside it (`contacts[2].p`) would lose its path; keys
+/// that are not fields (a typo such as `stifness`) are errors, as in
+/// `fixel design` and `fixel unilateral` (`description` is for comments).
+pub fn parse_elastic(
+    text: &str,
+    path: &Path,
+) -> Result<crate::elastic::analysis::ElasticIn, CliError> {
+    let _: crate::rigid::grasp::GraspIn = parse(text, path)?;
+    let input: crate::elastic::analysis::ElasticIn = parse(text, path)?;
+    if let Some(k) = input.unknown.keys().next() {
+        return Err(input_err(format!(
+            "{}: field `{k}`: unknown field, expected one of {}",
+            path.display(),
+            crate::elastic::analysis::KEYS
+                .map(|k| format!("`{k}`"))
+                .join(", ")
+        )));
+    }
+    Ok(input)
+}
+
 /// [`load`], and every top-level key must be in `allowed`.
 pub fn load_known<T: DeserializeOwned>(path: &Path, allowed: &[&str]) -> Result<T, CliError> {
     let text = read_text(path)?;
