@@ -13,6 +13,8 @@
 //! - [`deform`]: deform closure: D-space, contact graph, escape energy, jaw optimum.
 //! - [`regions`]: independent regions of four frictionless fingers on a curved part.
 //! - [`vgrip`]: concave vertices, v-grips and vg-grips.
+//! - [`solid`]: 3-D parts on closed triangle meshes (STL, OBJ): checks, mass properties, surface queries.
+//! - [`sampling`]: grasps sampled on a solid's surface (antipodal jaws, 3–4 fingers), evaluated and ranked by robustness.
 //! - [`sheet`]: unilateral fixtures for sheet metal (jaws, then the fixture-tree search).
 //! - [`service`]: the planner service: plans for the controller over iceoryx2.
 //! - [`cmd`]: the `fixel` subcommands: clap arguments → library call → report.
@@ -28,8 +30,10 @@ pub mod io;
 pub mod part;
 pub mod regions;
 pub mod rigid;
+pub mod sampling;
 pub mod service;
 pub mod sheet;
+pub mod solid;
 pub mod vgrip;
 
 /// The README's Rust snippets (`fixel-host` and `fixel-core`), compiled and
