@@ -26,6 +26,8 @@ enum Command {
     Regions(cmd::regions::Args),
     /// Plan every part of a catalog on all cores: one JSON line per part.
     Plan(cmd::plan::Args),
+    /// Grasps sampled on a 3-D mesh (STL, OBJ) and ranked by robustness and epsilon.
+    Grasp(cmd::grasp::Args),
     /// Run the planner service (iceoryx2) until interrupted.
     Serve(cmd::serve::Args),
     /// Run the planner and the simulated controller on a bundled scenario and print the summary.
@@ -55,6 +57,7 @@ fn main() {
         Command::Deform(a) => cmd::deform::run(a),
         Command::Regions(a) => cmd::regions::run(a),
         Command::Plan(a) => cmd::plan::run(a),
+        Command::Grasp(a) => cmd::grasp::run(a),
         Command::Serve(a) => cmd::serve::run(a),
         Command::Demo(a) => cmd::demo::run(a),
         Command::BenchLink(a) => cmd::bench_link::run(a),

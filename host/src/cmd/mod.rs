@@ -13,6 +13,7 @@ pub mod deform;
 pub mod demo;
 pub mod design;
 pub mod elastic;
+pub mod grasp;
 pub mod plan;
 pub mod regions;
 pub mod serve;

@@ -1,0 +1,252 @@
+//! `fixel grasp`: grasps sampled on a 3-D mesh and ranked.
+
+use crate::cmd::emit;
+use crate::error::{CliError, input_err};
+use crate::rigid::grasp::ModelIn;
+use crate::sampling::rank::Stage;
+use crate::sampling::report::{Report, report};
+use crate::sampling::robust::Uncertainty;
+use crate::sampling::{Request, SampleError, sample};
+use crate::solid::{Solid, SolidError, Units};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+
+/// The contact models `--contact` names.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ContactArg {
+    /// Coulomb point contacts (the cone by `--edges` edges).
+    Coulomb,
+    /// fixel's soft fingers: torsion up to `--torsion` × the normal force.
+    SoftFinger,
+    /// Dex-Net's soft fingers: pure moments ±π r² μ n, r = `--radius`.
+    SoftPatch,
+}
+
+/// Arguments of `fixel grasp`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The part: a closed triangle mesh, STL (binary or ASCII) or OBJ.
+    pub mesh: PathBuf,
+    /// The mesh's length unit: mm, cm, m or in. Lengths in and out are in
+    /// it; it sets the defaults given in metres (the 5 mm finger radius).
+    #[arg(long, default_value = "mm")]
+    pub units: String,
+    /// Fingers: 2 (parallel jaws, antipodal sampling), 3 or 4 (contact sets).
+    #[arg(long, default_value_t = 2)]
+    pub fingers: usize,
+    /// Grasps to find: antipodal ones (2 fingers) or closed sets (3, 4).
+    #[arg(long, default_value_t = 100)]
+    pub samples: usize,
+    /// The most attempts spent finding them (default 100 × samples).
+    #[arg(long)]
+    pub attempts: Option<usize>,
+    /// Contact model (default: soft-patch for 2 fingers, as Dex-Net; coulomb for 3 and 4).
+    #[arg(long, value_enum)]
+    pub contact: Option<ContactArg>,
+    /// Friction coefficient.
+    #[arg(long, default_value_t = 0.5)]
+    pub mu: f64,
+    /// Friction cone edges, 3..=16.
+    #[arg(long, default_value_t = 8)]
+    pub edges: u8,
+    /// Soft-patch contact radius (default 5 mm, Dex-Net's).
+    #[arg(long)]
+    pub radius: Option<f64>,
+    /// Soft-finger torsion coefficient, a length (default 2/3 μ × 5 mm:
+    /// a uniformly pressed disc of that radius).
+    #[arg(long)]
+    pub torsion: Option<f64>,
+    /// The first cone edge leans along this direction's projection on each
+    /// tangent plane (`1,0,0` is Dex-Net's); default: fixel's basis.
+    #[arg(
+        long,
+        value_name = "X,Y,Z",
+        value_delimiter = ',',
+        num_args = 3,
+        allow_negative_numbers = true
+    )]
+    pub axis: Option<Vec<f64>>,
+    /// Widest jaw opening (2 fingers; default: any).
+    #[arg(long)]
+    pub max_width: Option<f64>,
+    /// Torque scale L: torques about the centre of mass are divided by it
+    /// (default: the farthest vertex from the centre of mass).
+    #[arg(long)]
+    pub torque_scale: Option<f64>,
+    /// Monte Carlo trials per grasp for the robustness score (0: none).
+    #[arg(long, default_value_t = 20)]
+    pub trials: usize,
+    /// Position error per axis of the jaws' centre or of each finger
+    /// (default: 1 % of the bounding-box diagonal).
+    #[arg(long)]
+    pub position_sigma: Option<f64>,
+    /// Tilt of the jaw line, radians.
+    #[arg(long, default_value_t = 0.05)]
+    pub rotation_sigma: f64,
+    /// Relative error of the friction coefficient.
+    #[arg(long, default_value_t = 0.1)]
+    pub mu_sigma: f64,
+    /// Also the mean epsilon over the trials (a hull a trial: about 20
+    /// times the cost of the closure test the robustness needs).
+    #[arg(long)]
+    pub robust_epsilon: bool,
+    /// Seed of every random stream (results do not depend on --threads).
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Worker threads, 1..=256 (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Grasps listed (default: all found; the text report shows 20 at most).
+    #[arg(long)]
+    pub top: Option<usize>,
+    /// Print one JSON object instead of a report.
+    #[arg(long)]
+    pub json: bool,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// Runs `fixel grasp`.
+pub fn run(args: &Args) -> Result<(), CliError> {
+    let units = Units::parse(&args.units).ok_or_else(|| {
+        input_err(format!(
+            "--units: `{}` is not one of mm, cm, m, in",
+            args.units
+        ))
+    })?;
+    let solid = Solid::load(&args.mesh, units).map_err(solid_err)?;
+    let req = request(args, &solid)?;
+    let bar = progress_bar(args.quiet);
+    let sampled = sample(&solid, &req, &|stage, done, of| {
+        let msg = match stage {
+            Stage::Sampling => "sampling attempts",
+            Stage::Evaluating => "evaluating trials",
+        };
+        bar.set_message(msg);
+        bar.set_length(of as u64);
+        bar.set_position(done as u64);
+    })
+    .map_err(|e| match e {
+        SampleError::Invalid(m) => input_err(m),
+        SampleError::Analysis(m) => CliError::Internal(m),
+    })?;
+    bar.finish_and_clear();
+    let name = args.mesh.display().to_string();
+    let r = report(
+        &solid,
+        &name,
+        &req,
+        &sampled,
+        args.top.unwrap_or(usize::MAX),
+    );
+    emit(args.json, &r, || human(&r))
+}
+
+fn solid_err(e: SolidError) -> CliError {
+    input_err(e.to_string())
+}
+
+fn progress_bar(quiet: bool) -> ProgressBar {
+    if quiet || !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        return ProgressBar::hidden();
+    }
+    ProgressBar::new(1).with_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    )
+}
+
+/// The request the arguments make for `solid`.
+fn request(args: &Args, solid: &Solid) -> Result<Request, CliError> {
+    let threads = match args.threads {
+        Some(t) if !(1..=crate::rigid::batch::MAX_THREADS).contains(&t) => {
+            return Err(input_err(format!(
+                "--threads: must be 1..={}, got {t}",
+                crate::rigid::batch::MAX_THREADS
+            )));
+        }
+        Some(t) => t,
+        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
+    };
+    let five_mm = 0.005 / solid.units.metres();
+    let axis = match args.axis.as_deref() {
+        None => None,
+        Some([x, y, z]) => Some([*x, *y, *z]),
+        Some(_) => return Err(input_err("--axis: give three numbers, x,y,z")),
+    };
+    let contact = args.contact.unwrap_or(if args.fingers == 2 {
+        ContactArg::SoftPatch
+    } else {
+        ContactArg::Coulomb
+    });
+    let (mu, edges) = (args.mu, args.edges);
+    let model = match contact {
+        ContactArg::Coulomb => ModelIn::Coulomb { mu, edges, axis },
+        ContactArg::SoftFinger => ModelIn::SoftFinger {
+            mu,
+            edges,
+            torsion: args.torsion.unwrap_or(2.0 / 3.0 * mu * five_mm),
+            axis,
+        },
+        ContactArg::SoftPatch => ModelIn::SoftPatch {
+            mu,
+            edges,
+            radius: args.radius.unwrap_or(five_mm),
+            axis,
+        },
+    };
+    Ok(Request {
+        fingers: args.fingers,
+        samples: args.samples,
+        attempts: args.attempts.unwrap_or(args.samples.saturating_mul(100)),
+        model,
+        max_width: args.max_width.unwrap_or(f64::INFINITY),
+        torque_scale: args.torque_scale.unwrap_or(solid.radius),
+        robust: Uncertainty {
+            trials: args.trials,
+            position_sigma: args.position_sigma.unwrap_or(0.01 * solid.diagonal),
+            rotation_sigma: args.rotation_sigma,
+            mu_sigma: args.mu_sigma,
+            epsilon: args.robust_epsilon,
+        },
+        seed: args.seed,
+        threads,
+    })
+}
+
+/// The text report: the mesh, then the best 20 grasps.
+pub fn human(r: &Report) -> String {
+    let m = &r.mesh;
+    let u = m.units.name();
+    let mut s = format!(
+        "{}: {} triangles, volume {:.6e} {u}³, area {:.6e} {u}², centre of mass ({:.6}, {:.6}, {:.6})\n",
+        m.file, m.triangles, m.volume, m.area, m.com[0], m.com[1], m.com[2]
+    );
+    s += &format!(
+        "{} grasps of {} fingers in {} attempts (wanted {}), torque scale {:.6} {u}\n",
+        r.found, r.fingers, r.attempts, r.samples, r.torque_scale
+    );
+    for g in r.grasps.iter().take(20) {
+        let pts: Vec<String> = g
+            .contacts
+            .iter()
+            .map(|c| format!("({:.4}, {:.4}, {:.4})", c.p[0], c.p[1], c.p[2]))
+            .collect();
+        s += &format!(
+            "{:>3}. {:<5} eps={:.5} robust={} {}{}\n",
+            g.rank,
+            g.closure,
+            g.epsilon,
+            g.robustness.map_or("-".into(), |x| format!("{x:.2}")),
+            pts.join(" "),
+            g.jaw
+                .as_ref()
+                .map_or(String::new(), |j| format!(" width={:.4}", j.width))
+        );
+    }
+    if r.grasps.len() > 20 {
+        s += &format!("... {} more (use --json)\n", r.grasps.len() - 20);
+    }
+    s
+}
