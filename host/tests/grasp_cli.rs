@@ -86,3 +86,55 @@ fn bad_meshes_and_options_exit_2_with_the_reason() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--svg` draws three views and the shown grasps; `--gltf` is a valid
+/// binary glTF (read back by the gltf crate) holding the part in metres
+/// and an octahedron per shown contact.
+#[test]
+fn pictures_and_gltf_are_written() {
+    let dir = std::env::temp_dir().join(format!("fixel-grasp-pics-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (svg, glb) = (dir.join("g.svg"), dir.join("g.glb"));
+    let out = fixel(&[
+        "grasp",
+        "examples/meshes/box.stl",
+        "--samples",
+        "10",
+        "--show",
+        "2",
+        "--quiet",
+        "--svg",
+        svg.to_str().unwrap(),
+        "--gltf",
+        glb.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(text.starts_with("<svg") && text.trim_end().ends_with("</svg>"));
+    for view in ["top", "front", "side"] {
+        assert!(text.contains(&format!(">{view} (")), "{view}");
+    }
+    assert_eq!(
+        text.matches("<polygon").count(),
+        2 * 3,
+        "2 grasps in 3 views"
+    );
+    let g = gltf::Gltf::from_slice(&std::fs::read(&glb).unwrap()).unwrap();
+    let mesh = g.meshes().next().unwrap();
+    let prims: Vec<_> = mesh.primitives().collect();
+    assert_eq!(prims.len(), 3, "part, contacts, lines");
+    let counts: Vec<u64> = prims
+        .iter()
+        .map(|p| p.get(&gltf::Semantic::Positions).unwrap().count() as u64)
+        .collect();
+    assert_eq!(counts, vec![8, 2 * 2 * 6, 4]);
+    // the box's 80 mm side is 0.08 m
+    let b = prims[0].bounding_box();
+    assert!((b.max[0] - b.min[0] - 0.08).abs() < 1e-6, "{:?}", b);
+    assert_eq!(prims[2].mode(), gltf::mesh::Mode::Lines);
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -90,7 +90,10 @@ fn through_centre(s: &Solid, axis: [f64; 3]) -> Candidate {
             (a.point, a.normal.map(|x| -x)),
             (b.point, b.normal.map(|x| -x)),
         ],
-        jaw: Some((axis, dot(axis, [0.0; 3]))),
+        jaw: Some((
+            axis,
+            dot(axis, std::array::from_fn(|k| b.point[k] - a.point[k])),
+        )),
     }
 }
 
@@ -273,7 +276,8 @@ fn batch_scores_equal_the_single_grasp_analysis() {
 #[test]
 fn bad_requests_name_the_field() {
     let s = solid(cuboid([1.0, 1.0, 1.0]));
-    let cases: Vec<(Box<dyn Fn(&mut Request)>, &str)> = vec![
+    type Change = Box<dyn Fn(&mut Request)>;
+    let cases: Vec<(Change, &str)> = vec![
         (Box::new(|r| r.fingers = 5), "fingers"),
         (Box::new(|r| r.samples = 0), "samples"),
         (Box::new(|r| r.attempts = 1), "attempts"),

@@ -67,8 +67,8 @@ fn box_mass_properties_match_closed_forms_and_move_with_it() {
         m * (a * a + c * c) / 12.0,
         m * (a * a + b * b) / 12.0,
     ];
-    for k in 0..3 {
-        assert!(close(s.inertia[k][k], want[k], 1e-9), "{:?}", s.inertia);
+    for (k, w) in want.iter().enumerate() {
+        assert!(close(s.inertia[k][k], *w, 1e-9), "{:?}", s.inertia);
         assert!(s.com[k].abs() < 1e-9);
     }
     assert!(close(s.radius, (a * a + b * b + c * c).sqrt() / 2.0, 1e-12));
@@ -80,8 +80,8 @@ fn box_mass_properties_match_closed_forms_and_move_with_it() {
     }
     let t = load(soup).unwrap();
     assert!(close(t.volume, m, 1e-9));
-    for k in 0..3 {
-        assert!(close(t.com[k], shift[k], 1e-9), "{:?}", t.com);
+    for (c, x) in t.com.iter().zip(shift) {
+        assert!(close(*c, x, 1e-9), "{:?}", t.com);
     }
     assert!(close(t.inertia[0][0], want[1], 1e-6));
     assert!(close(t.inertia[1][1], want[0], 1e-6));

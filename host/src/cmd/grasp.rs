@@ -1,7 +1,9 @@
 //! `fixel grasp`: grasps sampled on a 3-D mesh and ranked.
 
-use crate::cmd::emit;
+use crate::cmd::{check_outputs, emit, write_output};
 use crate::error::{CliError, input_err};
+use crate::io::gltf::glb;
+use crate::io::views::three_views;
 use crate::rigid::grasp::ModelIn;
 use crate::sampling::rank::Stage;
 use crate::sampling::report::{Report, report};
@@ -102,6 +104,15 @@ pub struct Args {
     /// Print one JSON object instead of a report.
     #[arg(long)]
     pub json: bool,
+    /// Write three views of the part with the best grasps (SVG).
+    #[arg(long, value_name = "FILE.svg")]
+    pub svg: Option<PathBuf>,
+    /// Write the part with the best grasps as binary glTF, in metres.
+    #[arg(long, value_name = "FILE.glb")]
+    pub gltf: Option<PathBuf>,
+    /// Grasps drawn in --svg and --gltf.
+    #[arg(long, default_value_t = 3)]
+    pub show: usize,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
@@ -109,6 +120,10 @@ pub struct Args {
 
 /// Runs `fixel grasp`.
 pub fn run(args: &Args) -> Result<(), CliError> {
+    check_outputs(&[
+        ("--svg", args.svg.as_deref()),
+        ("--gltf", args.gltf.as_deref()),
+    ])?;
     let units = Units::parse(&args.units).ok_or_else(|| {
         input_err(format!(
             "--units: `{}` is not one of mm, cm, m, in",
@@ -132,6 +147,20 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         SampleError::Analysis(m) => CliError::Internal(m),
     })?;
     bar.finish_and_clear();
+    let shown: Vec<_> = sampled
+        .grasps
+        .iter()
+        .take(args.show)
+        .map(|g| g.candidate.contacts.clone())
+        .collect();
+    if let Some(path) = &args.svg {
+        write_output(path, &three_views(&solid, &shown))?;
+    }
+    if let Some(path) = &args.gltf {
+        let bytes = glb(&solid, &shown).map_err(|e| CliError::Internal(e.to_string()))?;
+        std::fs::write(path, bytes)
+            .map_err(|e| input_err(format!("{}: cannot write: {e}", path.display())))?;
+    }
     let name = args.mesh.display().to_string();
     let r = report(
         &solid,

@@ -3,9 +3,11 @@
 
 pub mod batch_line;
 pub mod dxf;
+pub mod gltf;
 pub mod gmsh;
 pub mod part_file;
 pub mod svg;
+pub mod views;
 pub mod vtu;
 
 use crate::error::{CliError, input_err};
