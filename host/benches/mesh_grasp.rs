@@ -20,7 +20,12 @@ fn request(s: &Solid, trials: usize) -> Request {
         fingers: 2,
         samples: 1000,
         attempts: 100_000,
-        model: ModelIn::SoftPatch { mu: 0.5, edges: 8, radius: 5.0, axis: None },
+        model: ModelIn::SoftPatch {
+            mu: 0.5,
+            edges: 8,
+            radius: 5.0,
+            axis: None,
+        },
         max_width: f64::INFINITY,
         torque_scale: s.radius,
         robust: Uncertainty {
@@ -60,9 +65,19 @@ fn main() {
     }
     let _ = std::fs::remove_file(&path);
     let (l, a, b) = (median(load), median(bare), median(full));
-    println!("torus, {} triangles, 1000 antipodal grasps, medians of 5 alternated rounds:", soup.triangles.len());
+    println!(
+        "torus, {} triangles, 1000 antipodal grasps, medians of 5 alternated rounds:",
+        soup.triangles.len()
+    );
     println!("  read + check + BVH          {:8.1} ms", l * 1e3);
     println!("  sample + closure + epsilon  {:8.1} ms", a * 1e3);
-    println!("  ... + 20 robustness trials  {:8.1} ms  ({:.2}x the untried run)", b * 1e3, b / a);
-    println!("  whole run (read + trials)   {:8.1} ms  (target < 1000 ms)", (l + b) * 1e3);
+    println!(
+        "  ... + 20 robustness trials  {:8.1} ms  ({:.2}x the untried run)",
+        b * 1e3,
+        b / a
+    );
+    println!(
+        "  whole run (read + trials)   {:8.1} ms  (target < 1000 ms)",
+        (l + b) * 1e3
+    );
 }

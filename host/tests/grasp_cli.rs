@@ -138,3 +138,47 @@ fn pictures_and_gltf_are_written() {
     assert_eq!(prims[2].mode(), gltf::mesh::Mode::Lines);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `fixel design MESH`: the 3-2-1 fixture of the chamfered box as JSON,
+/// with its pictures; the plain box's refusal is a report, not an error.
+#[test]
+fn design_on_a_mesh_from_the_command_line() {
+    let dir = std::env::temp_dir().join(format!("fixel-design-mesh-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let (svg, glb) = (dir.join("d.svg"), dir.join("d.glb"));
+    let out = fixel(&[
+        "design",
+        "examples/meshes/chamfered_box.stl",
+        "--json",
+        "--svg",
+        svg.to_str().unwrap(),
+        "--gltf",
+        glb.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["found"], true);
+    assert_eq!(r["layout"], "3-2-1");
+    assert_eq!(r["locators"].as_array().unwrap().len(), 6);
+    assert_eq!(r["datums"].as_array().unwrap().len(), 3);
+    assert!(std::fs::read_to_string(&svg).unwrap().contains(">side ("));
+    assert!(gltf::Gltf::from_slice(&std::fs::read(&glb).unwrap()).is_ok());
+    let out = fixel(&["design", "examples/meshes/box.stl", "--json"]);
+    assert!(out.status.success());
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["found"], false);
+    let out = fixel(&[
+        "design",
+        "examples/meshes/box.stl",
+        "--sites",
+        "sample",
+        "--site-count",
+        "65",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

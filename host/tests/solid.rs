@@ -2,7 +2,7 @@
 //! readers agree, the checks refuse what is not a solid and state repairs,
 //! and mass properties match closed forms.
 
-use fixel_host::solid::shapes::{cuboid, cylinder, sphere, to_obj, to_stl, torus};
+use fixel_host::solid::shapes::{chamfered_box, cuboid, cylinder, sphere, to_obj, to_stl, torus};
 use fixel_host::solid::{Solid, SolidError, Soup, Units};
 use std::path::{Path, PathBuf};
 
@@ -14,6 +14,7 @@ fn examples() -> PathBuf {
 fn bundled() -> Vec<(&'static str, Soup)> {
     vec![
         ("box.stl", cuboid([40.0, 25.0, 15.0])),
+        ("chamfered_box.stl", chamfered_box([40.0, 25.0, 15.0], 12.0)),
         ("cylinder.stl", cylinder(20.0, 30.0, 64)),
         ("sphere.obj", sphere(25.0, 24, 48)),
         ("torus.stl", torus(40.0, 12.0, 64, 32)),

@@ -3,7 +3,7 @@
 use crate::cmd::{check_outputs, emit, write_output};
 use crate::error::{CliError, input_err};
 use crate::io::gltf::glb;
-use crate::io::views::three_views;
+use crate::io::views::{Marks, three_views};
 use crate::rigid::grasp::ModelIn;
 use crate::sampling::rank::Stage;
 use crate::sampling::report::{Report, report};
@@ -153,14 +153,12 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         .take(args.show)
         .map(|g| g.candidate.contacts.clone())
         .collect();
-    if let Some(path) = &args.svg {
-        write_output(path, &three_views(&solid, &shown))?;
-    }
-    if let Some(path) = &args.gltf {
-        let bytes = glb(&solid, &shown).map_err(|e| CliError::Internal(e.to_string()))?;
-        std::fs::write(path, bytes)
-            .map_err(|e| input_err(format!("{}: cannot write: {e}", path.display())))?;
-    }
+    write_pictures(
+        &solid,
+        &Marks::ranked(&shown),
+        args.svg.as_deref(),
+        args.gltf.as_deref(),
+    )?;
     let name = args.mesh.display().to_string();
     let r = report(
         &solid,
@@ -172,7 +170,26 @@ pub fn run(args: &Args) -> Result<(), CliError> {
     emit(args.json, &r, || human(&r))
 }
 
-fn solid_err(e: SolidError) -> CliError {
+/// Writes the three views and the glTF of `solid` with `marks`, where asked.
+pub fn write_pictures(
+    solid: &Solid,
+    marks: &[Marks],
+    svg: Option<&std::path::Path>,
+    gltf: Option<&std::path::Path>,
+) -> Result<(), CliError> {
+    if let Some(path) = svg {
+        write_output(path, &three_views(solid, marks))?;
+    }
+    if let Some(path) = gltf {
+        let bytes = glb(solid, marks).map_err(|e| CliError::Internal(e.to_string()))?;
+        std::fs::write(path, bytes)
+            .map_err(|e| input_err(format!("{}: cannot write: {e}", path.display())))?;
+    }
+    Ok(())
+}
+
+/// A mesh that cannot be used is the user's input to fix (exit 2).
+pub fn solid_err(e: SolidError) -> CliError {
     input_err(e.to_string())
 }
 

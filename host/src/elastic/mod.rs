@@ -17,6 +17,7 @@
 pub mod analysis;
 pub mod design;
 pub mod polytope;
+pub mod sites;
 
 use crate::geom::bounds;
 use crate::io::svg::{Canvas, Frame, escape};

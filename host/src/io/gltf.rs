@@ -1,8 +1,9 @@
 //! A binary glTF (`.glb`) of a solid and its grasps, for any 3-D viewer:
 //! the part in grey, each contact a small red octahedron, each grasp's
-//! contacts joined by lines. Coordinates are in metres, as glTF requires;
+//! contacts joined by lines (joined [`Marks`] only). Coordinates are in metres, as glTF requires;
 //! normals are left to the viewer (flat shading, by the glTF spec).
 
+use super::views::Marks;
 use crate::solid::{Solid, V3};
 use gltf_json as json;
 use json::validation::Checked::Valid;
@@ -29,8 +30,8 @@ struct Part {
     colour: [f32; 4],
 }
 
-/// The `.glb` bytes of `solid` and `grasps` (contacts: point, inward normal).
-pub fn glb(solid: &Solid, grasps: &[Vec<(V3, V3)>]) -> Result<Vec<u8>, GltfError> {
+/// The `.glb` bytes of `solid` and the `marks` (lines only for joined ones).
+pub fn glb(solid: &Solid, marks: &[Marks]) -> Result<Vec<u8>, GltfError> {
     let m = solid.units.metres();
     let to_m = |p: V3| p.map(|x| (x * m) as f32);
     let (verts, tris) = solid.mesh();
@@ -41,7 +42,7 @@ pub fn glb(solid: &Solid, grasps: &[Vec<(V3, V3)>]) -> Result<Vec<u8>, GltfError
         colour: [0.7, 0.72, 0.75, 1.0],
     };
     let size = 0.015 * solid.diagonal;
-    let mut marks = Part {
+    let mut dots = Part {
         positions: vec![],
         indices: vec![],
         mode: json::mesh::Mode::Triangles,
@@ -53,9 +54,13 @@ pub fn glb(solid: &Solid, grasps: &[Vec<(V3, V3)>]) -> Result<Vec<u8>, GltfError
         mode: json::mesh::Mode::Lines,
         colour: [0.1, 0.3, 0.9, 1.0],
     };
-    for contacts in grasps {
+    for m in marks {
+        let contacts = &m.contacts;
         for (p, _) in contacts {
-            octahedron(&mut marks, *p, size, &to_m);
+            octahedron(&mut dots, *p, size, &to_m);
+        }
+        if !m.joined {
+            continue;
         }
         let base = lines.positions.len() as u32;
         lines
@@ -69,7 +74,7 @@ pub fn glb(solid: &Solid, grasps: &[Vec<(V3, V3)>]) -> Result<Vec<u8>, GltfError
             lines.indices.extend([base + i, base + (i + 1) % n]);
         }
     }
-    let parts: Vec<Part> = [part, marks, lines]
+    let parts: Vec<Part> = [part, dots, lines]
         .into_iter()
         .filter(|p| !p.indices.is_empty())
         .collect();

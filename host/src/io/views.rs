@@ -2,9 +2,9 @@
 //! (looking down z), front (looking along +y) and side (looking along −x),
 //! shaded by the angle to the viewer, far triangles drawn first.
 //!
-//! Each grasp's contacts are dots with their inward normals as short
-//! strokes, joined by a line (a jaw axis for two fingers); the best grasp
-//! is red, the next ones orange, blue and green.
+//! Each group of [`Marks`] is drawn as dots with the inward normals as
+//! short strokes (the push), its contacts joined by a dashed line when
+//! asked (a grasp; a jaw axis for two fingers).
 
 use super::svg::{Canvas, Frame};
 use crate::solid::{Solid, V3};
@@ -39,15 +39,42 @@ const VIEWS: [View; 3] = [
     },
 ];
 
-const COLOURS: [&str; 4] = ["#d21", "#e80", "#16c", "#2a4"];
+/// Colours of ranked grasps: the best red, then orange, blue, green.
+pub const RANKED: [&str; 4] = ["#d21", "#e80", "#16c", "#2a4"];
+
+/// Contacts drawn in one colour.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Marks {
+    /// An SVG colour.
+    pub colour: String,
+    /// Points and inward normals.
+    pub contacts: Vec<(V3, V3)>,
+    /// Join the points with a dashed line (one grasp).
+    pub joined: bool,
+}
+
+impl Marks {
+    /// The best grasps, in [`RANKED`] colours (the rest in the last one).
+    pub fn ranked(grasps: &[Vec<(V3, V3)>]) -> Vec<Marks> {
+        grasps
+            .iter()
+            .enumerate()
+            .map(|(i, g)| Marks {
+                colour: RANKED[i.min(RANKED.len() - 1)].to_string(),
+                contacts: g.clone(),
+                joined: true,
+            })
+            .collect()
+    }
+}
 const PANEL: f64 = 420.0;
 
 fn dot(a: V3, b: V3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-/// The SVG of `solid` and `grasps` (each a list of contacts: point, inward normal).
-pub fn three_views(solid: &Solid, grasps: &[Vec<(V3, V3)>]) -> String {
+/// The SVG of `solid` and the `marks` (drawn last first: the first on top).
+pub fn three_views(solid: &Solid, marks: &[Marks]) -> String {
     let (verts, tris) = solid.mesh();
     let verts: Vec<V3> = verts.collect();
     let mut c = Canvas::new(3.0 * PANEL, PANEL + 24.0);
@@ -115,16 +142,18 @@ pub fn three_views(solid: &Solid, grasps: &[Vec<(V3, V3)>]) -> String {
             );
         }
         let stroke = 0.08 * solid.diagonal;
-        for (g, contacts) in grasps.iter().enumerate().rev() {
-            let col = COLOURS[g.min(COLOURS.len() - 1)];
-            let pts: Vec<(f64, f64)> = contacts.iter().map(|(p, _)| px(*p)).collect();
-            let line: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
-            let _ = write!(
-                c,
-                "<polygon points='{}' fill='none' stroke='{col}' stroke-width='1.5' stroke-dasharray='4 3'/>",
-                line.join(" ")
-            );
-            for ((p, n), (x, y)) in contacts.iter().zip(&pts) {
+        for m in marks.iter().rev() {
+            let col = &m.colour;
+            let pts: Vec<(f64, f64)> = m.contacts.iter().map(|(p, _)| px(*p)).collect();
+            if m.joined {
+                let line: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
+                let _ = write!(
+                    c,
+                    "<polygon points='{}' fill='none' stroke='{col}' stroke-width='1.5' stroke-dasharray='4 3'/>",
+                    line.join(" ")
+                );
+            }
+            for ((p, n), (x, y)) in m.contacts.iter().zip(&pts) {
                 let tail = px(std::array::from_fn(|i| p[i] - stroke * n[i]));
                 let _ = write!(
                     c,

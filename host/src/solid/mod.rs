@@ -96,23 +96,28 @@ impl std::fmt::Display for SolidError {
 
 impl std::error::Error for SolidError {}
 
-pub(crate) fn sub(a: V3, b: V3) -> V3 {
+/// a − b.
+pub fn sub(a: V3, b: V3) -> V3 {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
-pub(crate) fn add(a: V3, b: V3) -> V3 {
+/// a + b.
+pub fn add(a: V3, b: V3) -> V3 {
     [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
 }
 
-pub(crate) fn scale(a: V3, s: f64) -> V3 {
+/// a·s.
+pub fn scale(a: V3, s: f64) -> V3 {
     [a[0] * s, a[1] * s, a[2] * s]
 }
 
-pub(crate) fn dot(a: V3, b: V3) -> f64 {
+/// a · b.
+pub fn dot(a: V3, b: V3) -> f64 {
     a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 }
 
-pub(crate) fn cross(a: V3, b: V3) -> V3 {
+/// a × b.
+pub fn cross(a: V3, b: V3) -> V3 {
     [
         a[1] * b[2] - a[2] * b[1],
         a[2] * b[0] - a[0] * b[2],
@@ -120,12 +125,13 @@ pub(crate) fn cross(a: V3, b: V3) -> V3 {
     ]
 }
 
-pub(crate) fn norm(a: V3) -> f64 {
+/// |a|.
+pub fn norm(a: V3) -> f64 {
     dot(a, a).sqrt()
 }
 
 /// `a` scaled to unit length (zero stays zero).
-pub(crate) fn unit(a: V3) -> V3 {
+pub fn unit(a: V3) -> V3 {
     let n = norm(a);
     if n > 0.0 { scale(a, 1.0 / n) } else { a }
 }

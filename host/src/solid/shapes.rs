@@ -30,6 +30,40 @@ pub fn cuboid(h: V3) -> Soup {
     }
 }
 
+/// A box of half extents `h` on the origin with its (+x, +y, +z) corner
+/// cut by a chamfer `c` along each edge (a triangle face of normal
+/// (1, 1, 1)/√3), 16 triangles.
+pub fn chamfered_box(h: V3, c: f64) -> Soup {
+    // corners 0..7 by bits (x, y, z) without corner 7, then the chamfer's
+    // points on the edges from corner 7 along −x, −y and −z
+    let mut vertices: Vec<V3> = (0..7)
+        .map(|i| std::array::from_fn(|k| if (i >> k) & 1 == 1 { h[k] } else { -h[k] }))
+        .collect();
+    let (a, b, cc) = (7, 8, 9);
+    vertices.push([h[0] - c, h[1], h[2]]);
+    vertices.push([h[0], h[1] - c, h[2]]);
+    vertices.push([h[0], h[1], h[2] - c]);
+    let polygons: [&[u32]; 7] = [
+        &[0, 2, 3, 1],
+        &[0, 1, 5, 4],
+        &[0, 4, 6, 2],
+        &[4, 5, b, a, 6],
+        &[2, 6, a, cc, 3],
+        &[1, 3, cc, b, 5],
+        &[a, b, cc],
+    ];
+    let mut triangles = Vec::new();
+    for p in polygons {
+        for k in 1..p.len() - 1 {
+            triangles.push([p[0], p[k], p[k + 1]]);
+        }
+    }
+    Soup {
+        vertices,
+        triangles,
+    }
+}
+
 /// A cylinder about z of radius `r` and half height `h`, centred on the
 /// origin, with `n` sides (the rim's vertices on the circle) and caps
 /// fanned from their centres.

@@ -187,6 +187,18 @@ impl Solid {
         })
     }
 
+    /// The corners of triangle `face`.
+    pub fn corners(&self, face: usize) -> [V3; 3] {
+        let t = self.mesh.triangle(face as u32);
+        [t.a, t.b, t.c].map(|p| [p.x, p.y, p.z])
+    }
+
+    /// The area of triangle `face` (0 for a zero-area one).
+    pub fn face_area(&self, face: usize) -> f64 {
+        let before = face.checked_sub(1).and_then(|i| self.cdf.get(i)).copied();
+        self.cdf.get(face).copied().unwrap_or(0.0) - before.unwrap_or(0.0)
+    }
+
     /// Whether a triangle can carry a contact: it has an area (a normal).
     pub fn has_normal(&self, face: usize) -> bool {
         dot(self.normal(face), self.normal(face)) > 0.5
