@@ -536,3 +536,72 @@ fn the_cone_axis_sets_only_the_phase() {
         );
     }
 }
+
+/// Grasps sampled on a mesh (a box in metres, jaws on its ±y and ±z
+/// faces, whose tangent planes hold the x axis) score the epsilon that
+/// Dex-Net's formulas give for the same contacts: its soft fingers of
+/// r = 5 mm, torque_scaling = 1 / (farthest vertex from the centre of mass).
+#[test]
+fn mesh_sampled_grasps_match_dexnet_formulas() {
+    use fixel_host::sampling::rank::Stage;
+    use fixel_host::sampling::robust::Uncertainty;
+    use fixel_host::sampling::{Request, sample};
+    use fixel_host::solid::shapes::cuboid;
+    use fixel_host::solid::{Solid, Units};
+    let s = Solid::new(cuboid([0.04, 0.025, 0.015]), Units::M).unwrap();
+    let req = Request {
+        fingers: 2,
+        samples: 60,
+        attempts: 10_000,
+        model: ModelIn::SoftPatch {
+            mu: 0.5,
+            edges: 8,
+            radius: 0.005,
+            axis: Some([1.0, 0.0, 0.0]),
+        },
+        max_width: f64::INFINITY,
+        torque_scale: s.radius,
+        robust: Uncertainty {
+            trials: 0,
+            position_sigma: 0.0,
+            rotation_sigma: 0.0,
+            mu_sigma: 0.0,
+            epsilon: false,
+        },
+        seed: 3,
+        threads: 2,
+    };
+    let out = sample(&s, &req, &|_: Stage, _: usize, _: usize| {}).unwrap();
+    let mut checked = 0;
+    for g in out
+        .grasps
+        .iter()
+        .filter(|g| g.candidate.contacts.iter().all(|(_, n)| n[0] == 0.0))
+    {
+        let dex = DexGrasp {
+            contacts: g
+                .candidate
+                .contacts
+                .iter()
+                .map(|&(p, n)| (p, n.map(|x| -x)))
+                .collect(),
+            mu: 0.5,
+            faces: 8,
+            torque_scaling: 1.0 / s.radius,
+            com: s.com,
+            soft: Some(0.005),
+        };
+        let want = dexnet_epsilon(&dexnet_matrix(&dex));
+        assert!(
+            (g.epsilon - want).abs() <= 1e-9 * want.max(1e-300),
+            "attempt {}: fixel ε = {:e}, Dex-Net's formula {want:e}",
+            g.candidate.attempt,
+            g.epsilon
+        );
+        checked += 1;
+        if checked == 6 {
+            break;
+        }
+    }
+    assert_eq!(checked, 6, "too few grasps on the y and z faces");
+}
