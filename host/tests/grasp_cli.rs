@@ -75,7 +75,7 @@ fn bad_meshes_and_options_exit_2_with_the_reason() {
         ),
         (
             vec!["grasp", "examples/meshes/box.stl", "--threads", "0"],
-            "--threads",
+            "threads: must be",
         ),
         (vec!["grasp", "no/such.stl"], "cannot read"),
     ] {

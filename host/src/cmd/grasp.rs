@@ -4,11 +4,9 @@ use crate::cmd::{check_outputs, emit, write_output};
 use crate::error::{CliError, input_err};
 use crate::io::gltf::glb;
 use crate::io::views::{Marks, three_views};
-use crate::rigid::grasp::ModelIn;
 use crate::sampling::rank::Stage;
 use crate::sampling::report::{Report, report};
-use crate::sampling::robust::Uncertainty;
-use crate::sampling::{Request, SampleError, sample};
+use crate::sampling::{Ask, Contact, SampleError, sample};
 use crate::solid::{Solid, SolidError, Units};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
@@ -33,24 +31,24 @@ pub struct Args {
     /// it; it sets the defaults given in metres (the 5 mm finger radius).
     #[arg(long, default_value = "mm")]
     pub units: String,
-    /// Fingers: 2 (parallel jaws, antipodal sampling), 3 or 4 (contact sets).
-    #[arg(long, default_value_t = 2)]
-    pub fingers: usize,
-    /// Grasps to find: antipodal ones (2 fingers) or closed sets (3, 4).
-    #[arg(long, default_value_t = 100)]
-    pub samples: usize,
+    /// Fingers: 2 (parallel jaws, antipodal sampling; the default), 3 or 4 (contact sets).
+    #[arg(long)]
+    pub fingers: Option<usize>,
+    /// Grasps to find: antipodal ones (2 fingers) or closed sets (3, 4); default 100.
+    #[arg(long)]
+    pub samples: Option<usize>,
     /// The most attempts spent finding them (default 100 × samples).
     #[arg(long)]
     pub attempts: Option<usize>,
     /// Contact model (default: soft-patch for 2 fingers, as Dex-Net; coulomb for 3 and 4).
     #[arg(long, value_enum)]
     pub contact: Option<ContactArg>,
-    /// Friction coefficient.
-    #[arg(long, default_value_t = 0.5)]
-    pub mu: f64,
-    /// Friction cone edges, 3..=16.
-    #[arg(long, default_value_t = 8)]
-    pub edges: u8,
+    /// Friction coefficient (default 0.5).
+    #[arg(long)]
+    pub mu: Option<f64>,
+    /// Friction cone edges, 3..=16 (default 8).
+    #[arg(long)]
+    pub edges: Option<u8>,
     /// Soft-patch contact radius (default 5 mm, Dex-Net's).
     #[arg(long)]
     pub radius: Option<f64>,
@@ -75,26 +73,26 @@ pub struct Args {
     /// (default: the farthest vertex from the centre of mass).
     #[arg(long)]
     pub torque_scale: Option<f64>,
-    /// Monte Carlo trials per grasp for the robustness score (0: none).
-    #[arg(long, default_value_t = 20)]
-    pub trials: usize,
+    /// Monte Carlo trials per grasp for the robustness score (0: none; default 20).
+    #[arg(long)]
+    pub trials: Option<usize>,
     /// Position error per axis of the jaws' centre or of each finger
     /// (default: 1 % of the bounding-box diagonal).
     #[arg(long)]
     pub position_sigma: Option<f64>,
-    /// Tilt of the jaw line, radians.
-    #[arg(long, default_value_t = 0.05)]
-    pub rotation_sigma: f64,
-    /// Relative error of the friction coefficient.
-    #[arg(long, default_value_t = 0.1)]
-    pub mu_sigma: f64,
+    /// Tilt of the jaw line, radians (default 0.05).
+    #[arg(long)]
+    pub rotation_sigma: Option<f64>,
+    /// Relative error of the friction coefficient (default 0.1).
+    #[arg(long)]
+    pub mu_sigma: Option<f64>,
     /// Also the mean epsilon over the trials (a hull a trial: about 20
     /// times the cost of the closure test the robustness needs).
     #[arg(long)]
     pub robust_epsilon: bool,
-    /// Seed of every random stream (results do not depend on --threads).
-    #[arg(long, default_value_t = 0)]
-    pub seed: u64,
+    /// Seed of every random stream (default 0; results do not depend on --threads).
+    #[arg(long)]
+    pub seed: Option<u64>,
     /// Worker threads, 1..=256 (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -131,7 +129,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         ))
     })?;
     let solid = Solid::load(&args.mesh, units).map_err(solid_err)?;
-    let req = request(args, &solid)?;
+    let req = ask(args)?.request(&solid).map_err(sample_err)?;
     let bar = progress_bar(args.quiet);
     let sampled = sample(&solid, &req, &|stage, done, of| {
         let msg = match stage {
@@ -142,10 +140,7 @@ pub fn run(args: &Args) -> Result<(), CliError> {
         bar.set_length(of as u64);
         bar.set_position(done as u64);
     })
-    .map_err(|e| match e {
-        SampleError::Invalid(m) => input_err(m),
-        SampleError::Analysis(m) => CliError::Internal(m),
-    })?;
+    .map_err(sample_err)?;
     bar.finish_and_clear();
     let shown: Vec<_> = sampled
         .grasps
@@ -188,6 +183,14 @@ pub fn write_pictures(
     Ok(())
 }
 
+/// A bad request is the user's to fix (exit 2); a failed analysis is ours (1).
+pub fn sample_err(e: SampleError) -> CliError {
+    match e {
+        SampleError::Invalid(m) => input_err(m),
+        SampleError::Analysis(m) => CliError::Internal(m),
+    }
+}
+
 /// A mesh that cannot be used is the user's input to fix (exit 2).
 pub fn solid_err(e: SolidError) -> CliError {
     input_err(e.to_string())
@@ -203,61 +206,36 @@ fn progress_bar(quiet: bool) -> ProgressBar {
     )
 }
 
-/// The request the arguments make for `solid`.
-fn request(args: &Args, solid: &Solid) -> Result<Request, CliError> {
-    let threads = match args.threads {
-        Some(t) if !(1..=crate::rigid::batch::MAX_THREADS).contains(&t) => {
-            return Err(input_err(format!(
-                "--threads: must be 1..={}, got {t}",
-                crate::rigid::batch::MAX_THREADS
-            )));
-        }
-        Some(t) => t,
-        None => std::thread::available_parallelism().map_or(1, |n| n.get()),
-    };
-    let five_mm = 0.005 / solid.units.metres();
+/// What the arguments ask (the engine fills in the defaults).
+fn ask(args: &Args) -> Result<Ask, CliError> {
     let axis = match args.axis.as_deref() {
         None => None,
         Some([x, y, z]) => Some([*x, *y, *z]),
         Some(_) => return Err(input_err("--axis: give three numbers, x,y,z")),
     };
-    let contact = args.contact.unwrap_or(if args.fingers == 2 {
-        ContactArg::SoftPatch
-    } else {
-        ContactArg::Coulomb
-    });
-    let (mu, edges) = (args.mu, args.edges);
-    let model = match contact {
-        ContactArg::Coulomb => ModelIn::Coulomb { mu, edges, axis },
-        ContactArg::SoftFinger => ModelIn::SoftFinger {
-            mu,
-            edges,
-            torsion: args.torsion.unwrap_or(2.0 / 3.0 * mu * five_mm),
-            axis,
-        },
-        ContactArg::SoftPatch => ModelIn::SoftPatch {
-            mu,
-            edges,
-            radius: args.radius.unwrap_or(five_mm),
-            axis,
-        },
-    };
-    Ok(Request {
+    Ok(Ask {
         fingers: args.fingers,
         samples: args.samples,
-        attempts: args.attempts.unwrap_or(args.samples.saturating_mul(100)),
-        model,
-        max_width: args.max_width.unwrap_or(f64::INFINITY),
-        torque_scale: args.torque_scale.unwrap_or(solid.radius),
-        robust: Uncertainty {
-            trials: args.trials,
-            position_sigma: args.position_sigma.unwrap_or(0.01 * solid.diagonal),
-            rotation_sigma: args.rotation_sigma,
-            mu_sigma: args.mu_sigma,
-            epsilon: args.robust_epsilon,
-        },
+        attempts: args.attempts,
+        contact: args.contact.map(|c| match c {
+            ContactArg::Coulomb => Contact::Coulomb,
+            ContactArg::SoftFinger => Contact::SoftFinger,
+            ContactArg::SoftPatch => Contact::SoftPatch,
+        }),
+        mu: args.mu,
+        edges: args.edges,
+        radius: args.radius,
+        torsion: args.torsion,
+        axis,
+        max_width: args.max_width,
+        torque_scale: args.torque_scale,
+        trials: args.trials,
+        position_sigma: args.position_sigma,
+        rotation_sigma: args.rotation_sigma,
+        mu_sigma: args.mu_sigma,
+        robust_epsilon: args.robust_epsilon,
         seed: args.seed,
-        threads,
+        threads: args.threads,
     })
 }
 

@@ -9,6 +9,7 @@
 //! number of threads.
 
 pub mod antipodal;
+pub mod ask;
 pub mod fingers;
 pub mod rank;
 pub mod report;
@@ -21,6 +22,7 @@ use rand_chacha::ChaCha8Rng;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+pub use ask::{Ask, Contact};
 pub use rank::{Ranked, Sampled, sample, score};
 
 /// The most grasps one run may ask for (memory: about 1 kB each with
