@@ -34,6 +34,8 @@ from ._reports import (
     DeformReport,
     DesignReport,
     ElasticReport,
+    GraspReport,
+    MeshDesignReport,
     RegionsReport,
     Report,
     UnilateralReport,
@@ -54,6 +56,10 @@ __all__ = [
     "RegionsReport",
     "VGripReport",
     "UnilateralReport",
+    "GraspReport",
+    "MeshDesignReport",
+    "grasp",
+    "design_mesh",
     "closure",
     "analyse",
     "wrench_matrix",
@@ -281,6 +287,79 @@ def elastic(grasp: Source, *, normalize: bool = False) -> ElasticReport:
 def design(problem: Source, *, normalize: bool = False) -> DesignReport:
     """``fixel design``: locators, clamp and supports from candidate sites."""
     return DesignReport.from_json(_fixel.design(_source(problem), normalize=normalize))
+
+
+# --- 3-D parts on meshes --------------------------------------------------------
+
+
+def grasp(
+    mesh: Union[str, os.PathLike],
+    *,
+    units: str = "mm",
+    fingers: Optional[int] = None,
+    samples: Optional[int] = None,
+    attempts: Optional[int] = None,
+    contact: Optional[str] = None,
+    mu: Optional[float] = None,
+    edges: Optional[int] = None,
+    radius: Optional[float] = None,
+    torsion: Optional[float] = None,
+    axis: Optional[Sequence[float]] = None,
+    max_width: Optional[float] = None,
+    torque_scale: Optional[float] = None,
+    trials: Optional[int] = None,
+    position_sigma: Optional[float] = None,
+    rotation_sigma: Optional[float] = None,
+    mu_sigma: Optional[float] = None,
+    robust_epsilon: bool = False,
+    seed: Optional[int] = None,
+    threads: Optional[int] = None,
+    top: Optional[int] = None,
+) -> GraspReport:
+    """``fixel grasp``: grasps sampled on a closed STL or OBJ mesh (2 fingers:
+    antipodal jaws; 3 or 4: contact sets), ranked by Monte Carlo robustness,
+    then epsilon. Every option left None takes the CLI's default."""
+    return GraspReport.from_json(
+        _fixel.grasp_mesh(
+            os.fspath(mesh),
+            units=units,
+            robust_epsilon=robust_epsilon,
+            axis=None if axis is None else tuple(float(x) for x in axis),
+            **_given(
+                fingers=fingers, samples=samples, attempts=attempts, contact=contact, mu=mu,
+                edges=edges, radius=radius, torsion=torsion, max_width=max_width,
+                torque_scale=torque_scale, trials=trials, position_sigma=position_sigma,
+                rotation_sigma=rotation_sigma, mu_sigma=mu_sigma, seed=seed, threads=threads, top=top,
+            ),
+        )
+    )
+
+
+def design_mesh(
+    mesh: Union[str, os.PathLike],
+    *,
+    units: str = "mm",
+    sites: str = "321",
+    site_count: int = 40,
+    seed: int = 0,
+    loads: Optional[Sequence[Sequence[float]]] = None,
+    clamp_force: Optional[float] = None,
+    supports: Optional[int] = None,
+) -> MeshDesignReport:
+    """``fixel design MESH``: a fixture on a closed mesh, from 3-2-1 datum
+    sites on its flat faces (``sites="321"``) or ``site_count`` sites
+    sampled over its surface (``sites="sample"``)."""
+    return MeshDesignReport.from_json(
+        _fixel.design_mesh(
+            os.fspath(mesh),
+            units=units,
+            sites=sites,
+            site_count=site_count,
+            seed=seed,
+            loads=None if loads is None else [[float(x) for x in w] for w in loads],
+            **_given(clamp_force=clamp_force, supports=supports),
+        )
+    )
 
 
 # --- parts --------------------------------------------------------------------

@@ -91,3 +91,38 @@ class Catalog:
         """The JSON row of ``fixel plan`` for the part at ``index``."""
     def plan_all(self, *, threads: Optional[int] = ...) -> List[str]:
         """Every part's JSON row, on ``threads`` threads (default: all cores)."""
+def grasp_mesh(
+    mesh: str,
+    *,
+    units: str = ...,
+    fingers: Optional[int] = ...,
+    samples: Optional[int] = ...,
+    attempts: Optional[int] = ...,
+    contact: Optional[str] = ...,
+    mu: Optional[float] = ...,
+    edges: Optional[int] = ...,
+    radius: Optional[float] = ...,
+    torsion: Optional[float] = ...,
+    axis: Optional[Tuple[float, float, float]] = ...,
+    max_width: Optional[float] = ...,
+    torque_scale: Optional[float] = ...,
+    trials: Optional[int] = ...,
+    position_sigma: Optional[float] = ...,
+    rotation_sigma: Optional[float] = ...,
+    mu_sigma: Optional[float] = ...,
+    robust_epsilon: bool = ...,
+    seed: Optional[int] = ...,
+    threads: Optional[int] = ...,
+    top: Optional[int] = ...,
+) -> str: ...
+def design_mesh(
+    mesh: str,
+    *,
+    units: str = ...,
+    sites: str = ...,
+    site_count: int = ...,
+    seed: int = ...,
+    loads: Optional[List[List[float]]] = ...,
+    clamp_force: Optional[float] = ...,
+    supports: Optional[int] = ...,
+) -> str: ...

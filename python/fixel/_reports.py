@@ -226,6 +226,60 @@ class UnilateralReport(Report):
     converged: Any = None
 
 
+@dataclass(frozen=True)
+class GraspReport(Report):
+    """``fixel grasp MESH --json``: grasps sampled on a mesh, best first.
+
+    Each entry of ``grasps`` holds ``rank``, ``attempt``, ``contacts``
+    (``p``, inward ``n``), ``jaw`` (``axis``, ``width``; 2 fingers),
+    ``closure``, ``margin``, ``epsilon``, ``robustness`` (the fraction of
+    Monte Carlo trials that close) and ``robust_epsilon``.
+    """
+
+    mesh: Any = None
+    fingers: int = 0
+    model: Any = None
+    torque_scale: float = 0.0
+    max_width: Optional[float] = None
+    uncertainty: Any = None
+    seed: int = 0
+    samples: int = 0
+    attempts: int = 0
+    found: int = 0
+    grasps: Any = None
+
+
+@dataclass(frozen=True)
+class MeshDesignReport(Report):
+    """``fixel design MESH --json``: a fixture on a mesh; the design fields
+    are those of :class:`DesignReport`, indices into ``candidates``."""
+
+    mesh: Any = None
+    layout: str = ""
+    datums: Any = None
+    candidates: Any = None
+    found: bool = False
+    reason: Optional[str] = None
+    dim: int = 0
+    locators: Any = None
+    locating_score: Any = None
+    criterion: Any = None
+    locator_sets_scored: Any = None
+    locator_sets_skipped: Any = None
+    exhaustive: Any = None
+    clamp: Any = None
+    feasible_clamps: Any = None
+    inner_forces: Any = None
+    preload: Any = None
+    supports: Any = None
+    rejected_supports: Any = None
+    fixture: Any = None
+    closure: Any = None
+    c_determinate: Any = None
+    stiffness_matrix: Any = None
+    loads: Any = None
+
+
 VERDICTS = np.array(["none", "relative", "form"])
 
 

@@ -374,3 +374,144 @@ impl Catalog {
         rows.iter().map(json_of).collect()
     }
 }
+
+/// The length unit named `units`.
+fn units_of(units: &str) -> PyResult<fixel_host::solid::Units> {
+    fixel_host::solid::Units::parse(units)
+        .ok_or_else(|| input_error(format!("units: `{units}` is not one of mm, cm, m, in")))
+}
+
+/// `fixel grasp MESH --json`: grasps sampled on a closed STL/OBJ mesh,
+/// ranked (every option `None` takes the CLI's default).
+#[pyfunction]
+#[pyo3(signature = (mesh, *, units="mm", fingers=None, samples=None, attempts=None,
+    contact=None, mu=None, edges=None, radius=None, torsion=None, axis=None,
+    max_width=None, torque_scale=None, trials=None, position_sigma=None,
+    rotation_sigma=None, mu_sigma=None, robust_epsilon=false, seed=None,
+    threads=None, top=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn grasp_mesh(
+    py: Python<'_>,
+    mesh: PathBuf,
+    units: &str,
+    fingers: Option<usize>,
+    samples: Option<usize>,
+    attempts: Option<usize>,
+    contact: Option<&str>,
+    mu: Option<f64>,
+    edges: Option<u8>,
+    radius: Option<f64>,
+    torsion: Option<f64>,
+    axis: Option<[f64; 3]>,
+    max_width: Option<f64>,
+    torque_scale: Option<f64>,
+    trials: Option<usize>,
+    position_sigma: Option<f64>,
+    rotation_sigma: Option<f64>,
+    mu_sigma: Option<f64>,
+    robust_epsilon: bool,
+    seed: Option<u64>,
+    threads: Option<usize>,
+    top: Option<usize>,
+) -> PyResult<String> {
+    use fixel_host::cmd::grasp::{sample_err, solid_err};
+    use fixel_host::sampling::{Ask, Contact, report::report, sample};
+    let units = units_of(units)?;
+    let contact = match contact {
+        None => None,
+        Some(c) => Some(Contact::parse(c).ok_or_else(|| {
+            input_error(format!(
+                "contact: `{c}` is not one of coulomb, soft-finger, soft-patch"
+            ))
+        })?),
+    };
+    let ask = Ask {
+        fingers,
+        samples,
+        attempts,
+        contact,
+        mu,
+        edges,
+        radius,
+        torsion,
+        axis,
+        max_width,
+        torque_scale,
+        trials,
+        position_sigma,
+        rotation_sigma,
+        mu_sigma,
+        robust_epsilon,
+        seed,
+        threads,
+    };
+    let r = released(py, || {
+        let solid = fixel_host::solid::Solid::load(&mesh, units).map_err(solid_err)?;
+        let req = ask.request(&solid).map_err(sample_err)?;
+        let sampled = sample(&solid, &req, &|_, _, _| {}).map_err(sample_err)?;
+        let name = mesh.display().to_string();
+        Ok(report(
+            &solid,
+            &name,
+            &req,
+            &sampled,
+            top.unwrap_or(usize::MAX),
+        ))
+    })?;
+    json_of(&r)
+}
+
+/// `fixel design MESH --json`: a fixture on a closed STL/OBJ mesh, from
+/// 3-2-1 datum sites (`sites="321"`) or sites sampled over the surface.
+#[pyfunction]
+#[pyo3(signature = (mesh, *, units="mm", sites="321", site_count=40, seed=0,
+    loads=None, clamp_force=None, supports=None))]
+#[allow(clippy::too_many_arguments)]
+pub fn design_mesh(
+    py: Python<'_>,
+    mesh: PathBuf,
+    units: &str,
+    sites: &str,
+    site_count: usize,
+    seed: u64,
+    loads: Option<Vec<Vec<f64>>>,
+    clamp_force: Option<f64>,
+    supports: Option<usize>,
+) -> PyResult<String> {
+    use fixel_host::cmd::grasp::solid_err;
+    use fixel_host::elastic::sites::{Layout, MAX_SITES, MeshDesign, design_on_mesh};
+    let units = units_of(units)?;
+    let layout = match sites {
+        "321" => Layout::ThreeTwoOne,
+        "sample" if (7..=MAX_SITES).contains(&site_count) => Layout::Sampled(site_count),
+        "sample" => {
+            return Err(input_error(format!(
+                "site_count: must be 7..={MAX_SITES}, got {site_count}"
+            )));
+        }
+        s => {
+            return Err(input_error(format!(
+                "sites: `{s}` is not one of 321, sample"
+            )));
+        }
+    };
+    if let Some(w) = loads.iter().flatten().find(|w| w.len() != 6) {
+        return Err(input_error(format!(
+            "loads: every load has 6 numbers, got {}",
+            w.len()
+        )));
+    }
+    let ask = MeshDesign {
+        layout,
+        seed,
+        loads: loads.unwrap_or_default(),
+        clamp_force,
+        supports,
+    };
+    let r = released(py, || {
+        let solid = fixel_host::solid::Solid::load(&mesh, units).map_err(solid_err)?;
+        let place = mesh.display().to_string();
+        design_on_mesh(&solid, &place, &ask).map_err(|m| input_err(format!("{place}: {m}")))
+    })?;
+    json_of(&r)
+}

@@ -54,8 +54,8 @@ mod _fixel {
     use super::batch::{closure_batch, wrench_matrix};
     #[pymodule_export]
     use super::capabilities::{
-        Catalog, analyse_grasp, deform, design, elastic, read_mesh, read_polygon, regions,
-        unilateral, vgrip,
+        Catalog, analyse_grasp, deform, design, design_mesh, elastic, grasp_mesh, read_mesh,
+        read_polygon, regions, unilateral, vgrip,
     };
     #[pymodule_export]
     use super::{InputError, InternalError};

@@ -48,8 +48,8 @@ pub struct Args {
     pub seed: u64,
     /// Meshes: a task load, 6 numbers FX,FY,FZ,MX,MY,MZ (moments about the
     /// centre of mass, divided by the torque scale); repeat for more.
-    #[arg(long, value_name = "W", value_delimiter = ',', num_args = 6, allow_negative_numbers = true, action = clap::ArgAction::Append)]
-    pub load: Vec<f64>,
+    #[arg(long, value_name = "W", allow_hyphen_values = true)]
+    pub load: Vec<String>,
     /// Meshes: the clamp's force (default 1).
     #[arg(long)]
     pub clamp_force: Option<f64>,
@@ -158,7 +158,7 @@ fn on_mesh(args: &Args, place: &str) -> Result<(), CliError> {
     let ask = MeshDesign {
         layout,
         seed: args.seed,
-        loads: args.load.chunks(6).map(<[f64]>::to_vec).collect(),
+        loads: loads(&args.load)?,
         clamp_force: args.clamp_force,
         supports: args.supports,
     };
@@ -166,6 +166,23 @@ fn on_mesh(args: &Args, place: &str) -> Result<(), CliError> {
     let marks = fixture_marks(&r);
     write_pictures(&solid, &marks, args.svg.as_deref(), args.gltf.as_deref())?;
     emit(args.opts.json, &r, || human(&r.design, place))
+}
+
+/// The `--load` values: six numbers each.
+fn loads(given: &[String]) -> Result<Vec<Vec<f64>>, CliError> {
+    given
+        .iter()
+        .map(|w| {
+            let v: Vec<f64> = w.split(',').filter_map(|x| x.trim().parse().ok()).collect();
+            if v.len() == 6 && w.split(',').count() == 6 && v.iter().all(|x| x.is_finite()) {
+                Ok(v)
+            } else {
+                Err(input_err(format!(
+                    "--load: `{w}` is not 6 finite numbers FX,FY,FZ,MX,MY,MZ"
+                )))
+            }
+        })
+        .collect()
 }
 
 /// Locators blue, clamp red, supports green, unused sites grey.

@@ -62,8 +62,7 @@ pub struct Args {
         long,
         value_name = "X,Y,Z",
         value_delimiter = ',',
-        num_args = 3,
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     pub axis: Option<Vec<f64>>,
     /// Widest jaw opening (2 fingers; default: any).
