@@ -250,34 +250,15 @@ class GraspReport(Report):
 
 
 @dataclass(frozen=True)
-class MeshDesignReport(Report):
-    """``fixel design MESH --json``: a fixture on a mesh; the design fields
-    are those of :class:`DesignReport`, indices into ``candidates``."""
+class MeshDesignReport(DesignReport):
+    """``fixel design MESH --json``: a fixture on a mesh: the fields of
+    :class:`DesignReport` (indices into ``candidates``), then the mesh, the
+    layout (``"3-2-1"`` or ``"sampled"``), the datum faces and the sites."""
 
     mesh: Any = None
     layout: str = ""
     datums: Any = None
     candidates: Any = None
-    found: bool = False
-    reason: Optional[str] = None
-    dim: int = 0
-    locators: Any = None
-    locating_score: Any = None
-    criterion: Any = None
-    locator_sets_scored: Any = None
-    locator_sets_skipped: Any = None
-    exhaustive: Any = None
-    clamp: Any = None
-    feasible_clamps: Any = None
-    inner_forces: Any = None
-    preload: Any = None
-    supports: Any = None
-    rejected_supports: Any = None
-    fixture: Any = None
-    closure: Any = None
-    c_determinate: Any = None
-    stiffness_matrix: Any = None
-    loads: Any = None
 
 
 VERDICTS = np.array(["none", "relative", "form"])

@@ -43,8 +43,9 @@ def test_design_mesh_is_the_cli_report() -> None:
         got = fixel.design_mesh(path, **kw)
         assert got.to_dict() == want
         names = fixel.MeshDesignReport.field_names()
-        # a design not found has no design fields
-        assert names == list(want.keys()) if want["found"] else names[: len(want)] == list(want.keys())
+        # a design not found has none of the design's own fields
+        keys = list(want.keys())
+        assert names == keys if want["found"] else [n for n in names if n in want] == keys
     assert fixel.design_mesh(MESHES / "chamfered_box.stl").found
 
 

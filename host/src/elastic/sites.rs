@@ -237,17 +237,17 @@ pub struct MeshDesign {
 /// The report of a design on a mesh (the JSON of `fixel design MESH`).
 #[derive(Serialize, Debug)]
 pub struct MeshReport {
+    /// The design, as `fixel design` reports it (its fields first).
+    #[serde(flatten)]
+    pub design: super::design::Report,
     /// The mesh.
     pub mesh: crate::sampling::report::MeshInfo,
     /// `"3-2-1"` or `"sampled"`.
     pub layout: &'static str,
     /// The 3-2-1 datum faces (primary, secondary, tertiary).
     pub datums: Vec<Face>,
-    /// The candidate sites the design chose from (indices below refer to them).
+    /// The candidate sites the design chose from (the design's indices refer to them).
     pub candidates: Vec<CandidateIn>,
-    /// The design, as `fixel design` reports it.
-    #[serde(flatten)]
-    pub design: super::design::Report,
 }
 
 /// Designs a fixture on `solid`: sites by `ask.layout`, then Xiong's design

@@ -3,8 +3,7 @@
 //! model (most random sets do not: the attempts bound the search).
 
 use super::{Candidate, Request, stream};
-use crate::rigid::analysis::{Only, Options, Verdict};
-use crate::rigid::batch::{Batch, Grasps, analyse_batch};
+use crate::rigid::analysis::{Only, Verdict};
 use crate::solid::{Solid, norm, scale, sub};
 use rand::Rng;
 
@@ -30,29 +29,16 @@ pub fn attempt(solid: &Solid, req: &Request, k: usize) -> Option<Candidate> {
     closes(solid, req, &c).then_some(c)
 }
 
-/// Whether the contacts close the part (the closure LP alone).
+/// Whether the contacts close the part (the closure LP alone, on this thread).
 fn closes(solid: &Solid, req: &Request, c: &Candidate) -> bool {
-    let points: Vec<f64> = c.contacts.iter().flat_map(|(p, _)| *p).collect();
-    let normals: Vec<f64> = c.contacts.iter().flat_map(|(_, n)| *n).collect();
-    let batch = Batch {
-        grasps: Grasps::Contacts {
-            dim: 3,
-            points: &points,
-            normals: &normals,
-        },
-        count: 1,
-        per_grasp: c.contacts.len(),
-        model: super::in_units(req.model, solid.units),
-        torque_scale: Some(req.torque_scale),
-        reference_point: Some(&solid.com),
-        outward_normals: false,
+    let one = Request {
+        threads: 1,
+        ..req.clone()
     };
-    let opts = Options {
-        normalize: true,
-        ..Options::default()
-    };
-    analyse_batch(&batch, &opts, Some(Only::Closure), 1)
+    let sets = [Some(c.contacts.clone())];
+    super::rank::evaluate(solid, &one, req.model, &sets, Some(Only::Closure))
         .ok()
-        .and_then(|r| r.first().and_then(|r| r.verdict))
+        .and_then(|rows| rows.first().copied().flatten())
+        .and_then(|r| r.verdict)
         == Some(Verdict::Form)
 }

@@ -158,8 +158,8 @@ fn nan0(x: f64) -> f64 {
 }
 
 /// The analysis (all of it, or `only` a part) of every contact set that
-/// exists (`None` rows for the missing ones), on all threads.
-fn evaluate(
+/// exists (`None` rows for the missing ones), on `req.threads` threads.
+pub(super) fn evaluate(
     solid: &Solid,
     req: &Request,
     model: ModelIn,
