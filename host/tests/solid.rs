@@ -239,3 +239,29 @@ fn unknown_format_and_empty_files_are_refused() {
     assert!(e.contains("no triangles"), "{e}");
     let _ = (std::fs::remove_file(&p), std::fs::remove_file(&q));
 }
+
+/// A small part 3e9 from the origin, turned, keeps its orientation and its
+/// mass properties.
+#[test]
+fn a_part_far_from_the_origin_is_oriented_right() {
+    for inverted in [false, true] {
+        let mut far = cuboid([0.5, 0.25, 0.125]);
+        let (c, s) = (0.3f64.cos(), 0.3f64.sin());
+        for v in &mut far.vertices {
+            *v = [
+                c * v[0] - s * v[1] + 1.234567e9,
+                s * v[0] + c * v[1] - 3e9,
+                v[2] + 2e9,
+            ];
+        }
+        if inverted {
+            for t in &mut far.triangles {
+                t.swap(1, 2);
+            }
+        }
+        let s = load(far).unwrap();
+        assert_eq!(s.repairs.inverted, inverted);
+        assert!(close(s.volume, 0.125, 1e-4), "{}", s.volume);
+        assert!((s.com[0] - 1.234567e9).abs() < 1e-4 && (s.com[1] + 3e9).abs() < 1e-4);
+    }
+}

@@ -220,12 +220,16 @@ fn runs(t: [u32; 3], a: u32, b: u32) -> bool {
     (0..3).any(|k| t[k] == a && t[(k + 1) % 3] == b)
 }
 
-/// The signed volume (positive for outward normals), by the divergence theorem.
+/// The signed volume (positive for outward normals), by the divergence
+/// theorem about the first vertex (as parry3d takes its mass properties
+/// about the vertices' centre): about the origin, the terms of a part far
+/// from it are large and cancel.
 pub fn signed_volume(soup: &Soup) -> f64 {
+    let o = soup.vertices.first().copied().unwrap_or([0.0; 3]);
     soup.triangles
         .iter()
         .map(|t| {
-            let [a, b, c] = t.map(|i| soup.vertices[i as usize]);
+            let [a, b, c] = t.map(|i| sub(soup.vertices[i as usize], o));
             super::dot(a, cross(b, c)) / 6.0
         })
         .sum()
