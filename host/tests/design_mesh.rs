@@ -109,3 +109,55 @@ fn sampled_sites_stay_within_the_design_capacity() {
     assert_eq!(r.candidates.len(), 64);
     assert_eq!(r.layout, "sampled");
 }
+
+/// Sites on regions the user gives: locators on three datum patches, the
+/// clamp on the chamfer; every site lies on the surface within its
+/// region's radius, with its role; a bad region is named.
+#[test]
+fn user_regions_give_the_sites() {
+    use fixel_host::elastic::design::Role;
+    use fixel_host::elastic::sites::RegionIn;
+    let s = solid(chamfered_box([40.0, 25.0, 15.0], 12.0));
+    let region = |point: [f64; 3], radius: f64, role: Role, sites: usize| RegionIn {
+        point,
+        radius,
+        role,
+        sites,
+    };
+    let regions = vec![
+        region([0.0, 0.0, -15.0], 30.0, Role::Locator, 4),
+        region([0.0, -25.0, 0.0], 25.0, Role::Locator, 3),
+        region([-40.0, 0.0, 0.0], 15.0, Role::Locator, 2),
+        region([36.0, 21.0, 11.0], 4.0, Role::Clamp, 2),
+    ];
+    let mut q = ask();
+    q.layout = Layout::Regions(regions.clone());
+    let r = design_on_mesh(&s, "regions", &q).unwrap();
+    assert_eq!(r.layout, "regions");
+    assert_eq!(r.candidates.len(), 11);
+    let mut k = 0;
+    for g in &regions {
+        for c in &r.candidates[k..k + g.sites] {
+            assert_eq!(c.role, g.role);
+            let p = [c.p[0], c.p[1], c.p[2]];
+            let on = s.closest(p).unwrap();
+            assert!(on.distance < 1e-9, "{p:?} is off the surface");
+            let d: f64 = (0..3)
+                .map(|j| (p[j] - g.point[j]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            assert!(d <= g.radius + 12.0, "{p:?} is far from {:?}", g.point);
+        }
+        k += g.sites;
+    }
+    let d = r.design.design.expect("a fixture");
+    assert!(
+        d.clamp >= 9,
+        "the clamp is from the chamfer region: {}",
+        d.clamp
+    );
+    let mut bad = ask();
+    bad.layout = Layout::Regions(vec![region([0.0; 3], -1.0, Role::Any, 3)]);
+    let e = design_on_mesh(&s, "bad", &bad).err().unwrap();
+    assert!(e.contains("regions[0]"), "{e}");
+}

@@ -21,6 +21,7 @@ fixel itself raises :class:`InternalError` (a ``RuntimeError``).
 
 from __future__ import annotations
 
+import json
 import os
 from typing import Any, Dict, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
@@ -345,10 +346,12 @@ def design_mesh(
     loads: Optional[Sequence[Sequence[float]]] = None,
     clamp_force: Optional[float] = None,
     supports: Optional[int] = None,
+    regions: Optional[Sequence[Mapping[str, Any]]] = None,
 ) -> MeshDesignReport:
     """``fixel design MESH``: a fixture on a closed mesh, from 3-2-1 datum
     sites on its flat faces (``sites="321"``) or ``site_count`` sites
-    sampled over its surface (``sites="sample"``)."""
+    sampled over its surface (``sites="sample"``), or on ``regions`` (dicts of
+    ``point``, ``radius``, ``role``, ``sites``, as ``--regions`` reads)."""
     return MeshDesignReport.from_json(
         _fixel.design_mesh(
             os.fspath(mesh),
@@ -357,7 +360,11 @@ def design_mesh(
             site_count=site_count,
             seed=seed,
             loads=None if loads is None else [[float(x) for x in w] for w in loads],
-            **_given(clamp_force=clamp_force, supports=supports),
+            **_given(
+                clamp_force=clamp_force,
+                supports=supports,
+                regions=None if regions is None else json.dumps(_plain(list(regions))),
+            ),
         )
     )
 

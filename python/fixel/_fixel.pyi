@@ -125,4 +125,5 @@ def design_mesh(
     loads: Optional[List[List[float]]] = ...,
     clamp_force: Optional[float] = ...,
     supports: Optional[int] = ...,
+    regions: Optional[str] = ...,
 ) -> str: ...

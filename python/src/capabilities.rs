@@ -465,7 +465,7 @@ pub fn grasp_mesh(
 /// 3-2-1 datum sites (`sites="321"`) or sites sampled over the surface.
 #[pyfunction]
 #[pyo3(signature = (mesh, *, units="mm", sites="321", site_count=40, seed=0,
-    loads=None, clamp_force=None, supports=None))]
+    loads=None, clamp_force=None, supports=None, regions=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn design_mesh(
     py: Python<'_>,
@@ -477,23 +477,27 @@ pub fn design_mesh(
     loads: Option<Vec<Vec<f64>>>,
     clamp_force: Option<f64>,
     supports: Option<usize>,
+    regions: Option<String>,
 ) -> PyResult<String> {
     use fixel_host::cmd::grasp::solid_err;
     use fixel_host::elastic::sites::{Layout, MAX_SITES, MeshDesign, design_on_mesh};
     let units = units_of(units)?;
-    let layout = match sites {
-        "321" => Layout::ThreeTwoOne,
-        "sample" if (7..=MAX_SITES).contains(&site_count) => Layout::Sampled(site_count),
-        "sample" => {
-            return Err(input_error(format!(
-                "site_count: must be 7..={MAX_SITES}, got {site_count}"
-            )));
-        }
-        s => {
-            return Err(input_error(format!(
-                "sites: `{s}` is not one of 321, sample"
-            )));
-        }
+    let layout = match (regions, sites) {
+        (Some(text), _) => Layout::Regions(io::from_json_str(&text).map_err(py_err)?),
+        (None, sites) => match sites {
+            "321" => Layout::ThreeTwoOne,
+            "sample" if (7..=MAX_SITES).contains(&site_count) => Layout::Sampled(site_count),
+            "sample" => {
+                return Err(input_error(format!(
+                    "site_count: must be 7..={MAX_SITES}, got {site_count}"
+                )));
+            }
+            s => {
+                return Err(input_error(format!(
+                    "sites: `{s}` is not one of 321, sample"
+                )));
+            }
+        },
     };
     if let Some(w) = loads.iter().flatten().find(|w| w.len() != 6) {
         return Err(input_error(format!(

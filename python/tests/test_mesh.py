@@ -64,3 +64,21 @@ def test_bad_meshes_and_options_give_the_cli_messages(tmp_path) -> None:
         fixel.grasp(MESHES / "box.stl", contact="glue")
     with pytest.raises(fixel.InputError, match="6 numbers"):
         fixel.design_mesh(MESHES / "box.stl", loads=[[1, 2]])
+
+
+def test_design_on_regions_is_the_cli_report(tmp_path) -> None:
+    import json
+
+    regions = [
+        {"point": [0, 0, -15], "radius": 30, "role": "locator", "sites": 4},
+        {"point": [0, -25, 0], "radius": 25, "role": "locator", "sites": 3},
+        {"point": [-40, 0, 0], "radius": 15, "role": "locator", "sites": 2},
+        {"point": [36, 21, 11], "radius": 4, "role": "clamp", "sites": 2},
+    ]
+    f = tmp_path / "regions.json"
+    f.write_text(json.dumps(regions))
+    path = MESHES / "chamfered_box.stl"
+    want = cli_json("design", str(path), "--regions", str(f))
+    got = fixel.design_mesh(path, regions=regions)
+    assert got.to_dict() == want
+    assert got.found and got.layout == "regions"

@@ -40,6 +40,10 @@ pub struct Args {
     /// `sample` (--site-count sites drawn over the surface, any role).
     #[arg(long, default_value = "321")]
     pub sites: String,
+    /// Meshes: candidate sites on surface regions instead: a JSON list of
+    /// {"point": [x, y, z], "radius": r, "role": "any"|"locator"|"clamp"|"support", "sites": k}.
+    #[arg(long, value_name = "FILE.json")]
+    pub regions: Option<PathBuf>,
     /// Meshes: sites drawn with `--sites sample`.
     #[arg(long, default_value_t = 40)]
     pub site_count: usize,
@@ -139,20 +143,25 @@ fn on_mesh(args: &Args, place: &str) -> Result<(), CliError> {
             args.units
         ))
     })?;
-    let layout = match args.sites.as_str() {
-        "321" => Layout::ThreeTwoOne,
-        "sample" if (7..=MAX_SITES).contains(&args.site_count) => Layout::Sampled(args.site_count),
-        "sample" => {
-            return Err(input_err(format!(
-                "--site-count: must be 7..={MAX_SITES}, got {}",
-                args.site_count
-            )));
-        }
-        s => {
-            return Err(input_err(format!(
-                "--sites: `{s}` is not one of 321, sample"
-            )));
-        }
+    let layout = match (&args.regions, args.sites.as_str()) {
+        (Some(path), _) => Layout::Regions(crate::io::load(path)?),
+        (None, sites) => match sites {
+            "321" => Layout::ThreeTwoOne,
+            "sample" if (7..=MAX_SITES).contains(&args.site_count) => {
+                Layout::Sampled(args.site_count)
+            }
+            "sample" => {
+                return Err(input_err(format!(
+                    "--site-count: must be 7..={MAX_SITES}, got {}",
+                    args.site_count
+                )));
+            }
+            s => {
+                return Err(input_err(format!(
+                    "--sites: `{s}` is not one of 321, sample"
+                )));
+            }
+        },
     };
     let solid = Solid::load(&args.file, units).map_err(solid_err)?;
     let ask = MeshDesign {
