@@ -161,3 +161,15 @@ fn user_regions_give_the_sites() {
     let e = design_on_mesh(&s, "bad", &bad).err().unwrap();
     assert!(e.contains("regions[0]"), "{e}");
 }
+
+/// A UV sphere's facets are flat but too small to locate on: 3-2-1 is
+/// refused with what to do instead.
+#[test]
+fn a_sphere_has_no_3_2_1_datums() {
+    let s = solid(fixel_host::solid::shapes::sphere(25.0, 24, 48));
+    let e = design_on_mesh(&s, "sphere", &ask()).err().unwrap();
+    assert!(
+        e.contains("1 % of the surface") && e.contains("regions"),
+        "{e}"
+    );
+}

@@ -76,6 +76,9 @@ const DATUM_SITES: [usize; 3] = [5, 3, 2];
 const CLAMP_SITES: usize = 2;
 /// Faces smaller than this share of the area carry no clamp sites.
 const SMALL_FACE: f64 = 0.002;
+/// A datum face holds at least this share of the area (a sphere's facets
+/// are flat but no datum).
+const DATUM_FACE: f64 = 0.01;
 /// The most candidate sites: the design's wrench capacity.
 pub const MAX_SITES: usize = crate::rigid::grasp::CAPACITY;
 
@@ -195,13 +198,14 @@ fn three_two_one(solid: &Solid, seed: u64) -> Result<Sites, String> {
     let square = |a: &Face, b: &Face| crate::solid::dot(a.normal, b.normal).abs() < SQUARE;
     let mut datums: Vec<usize> = Vec::new();
     for (i, f) in faces.iter().enumerate() {
-        if datums.len() < 3 && datums.iter().all(|&d| square(&faces[d], f)) {
+        let large = f.area >= DATUM_FACE * solid.area;
+        if large && datums.len() < 3 && datums.iter().all(|&d| square(&faces[d], f)) {
             datums.push(i);
         }
     }
     if datums.len() < 3 {
         return Err(format!(
-            "no three mutually square flat faces for 3-2-1 locating ({} flat faces, {} square to each other): sample sites over the surface instead",
+            "no three mutually square flat faces of at least 1 % of the surface for 3-2-1 locating ({} flat faces, {} such): sample sites over the surface or give regions instead",
             faces.len(),
             datums.len()
         ));
