@@ -246,7 +246,7 @@ pub(crate) fn tangent_angle<T: Real>(k: u8, j: u8) -> (T, T) {
 /// An orthonormal tangent basis (t1, t2) of a unit normal `n`, with t1 × t2 = n.
 /// Deterministic: t1 is perpendicular to the coordinate axis along which `n`
 /// is smallest.
-pub(crate) fn tangent_basis<T: Real>(n: [T; 3]) -> ([T; 3], [T; 3]) {
+pub fn tangent_basis<T: Real>(n: [T; 3]) -> ([T; 3], [T; 3]) {
     let [x, y, z] = n;
     let (ax, ay, az) = (x.abs(), y.abs(), z.abs());
     // a = axis of the smallest component; t1 = normalize(a × n)

@@ -7,7 +7,7 @@
 //! asked (a grasp; a jaw axis for two fingers).
 
 use super::svg::{Canvas, Frame};
-use crate::solid::{Solid, V3};
+use crate::solid::{Solid, V3, dot};
 use std::fmt::Write as _;
 
 /// A view: the screen's right and up axes and the direction to the viewer.
@@ -68,10 +68,6 @@ impl Marks {
     }
 }
 const PANEL: f64 = 420.0;
-
-fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
 
 /// The SVG of `solid` and the `marks` (drawn last first: the first on top).
 pub fn three_views(solid: &Solid, marks: &[Marks]) -> String {

@@ -6,7 +6,7 @@
 //! contacts' friction cones and the opening fits the jaws.
 
 use super::{Candidate, Request, mu_of, stream};
-use crate::solid::{Hit, Solid, V3, add, cross, dot, norm, scale, sub, unit};
+use crate::solid::{Hit, Solid, V3, add, dot, norm, scale, sub, unit};
 use rand::Rng;
 
 /// One attempt: the grasp that attempt `k`'s random stream finds, if any.
@@ -69,13 +69,8 @@ pub fn in_cone(d: V3, half: f64, u: f64, v: f64) -> V3 {
     ))
 }
 
-/// Two unit vectors completing the unit `d` to an orthonormal basis.
+/// Two unit vectors completing the unit `d` to an orthonormal basis
+/// (fixel-core's, the one its friction cones are built on).
 pub fn tangents(d: V3) -> (V3, V3) {
-    let helper = if d[0].abs() < 0.9 {
-        [1.0, 0.0, 0.0]
-    } else {
-        [0.0, 1.0, 0.0]
-    };
-    let t1 = unit(cross(d, helper));
-    (t1, cross(d, t1))
+    fixel_core::contact::tangent_basis(d)
 }
