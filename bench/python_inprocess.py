@@ -50,7 +50,11 @@ def parse_args(argv=None) -> argparse.Namespace:
     ap.add_argument("-n", type=int, default=100_000, help="grasps (default 100000)")
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--repeat", type=int, default=5, help="alternated rounds (default 5)")
-    ap.add_argument("--contacts", type=int, default=7)
+    ap.add_argument("--contacts", type=int, default=None, help="contacts per grasp (default 7; 4 for --kind friction)")
+    ap.add_argument("--kind", choices=["frictionless", "friction"], default="frictionless",
+                    help="3-D frictionless (default) or 3-D Coulomb contacts")
+    ap.add_argument("--mu", type=float, default=0.5, help="friction coefficient for --kind friction")
+    ap.add_argument("--edges", type=int, default=8, help="cone edges for --kind friction (default 8)")
     ap.add_argument("--fixel", default="target/release/fixel", help="the CLI, for the batch-path comparison")
     ap.add_argument("--band", type=float, default=1e-7, help="closure-boundary band |t*| <= band not counted")
     ap.add_argument("--min-linprog-ratio", type=float, default=None)
@@ -60,7 +64,13 @@ def parse_args(argv=None) -> argparse.Namespace:
 
 def main(argv=None) -> int:
     args = parse_args(argv)
-    gen = ref.parse_args(["-n", str(args.n), "--seed", str(args.seed), "--contacts", str(args.contacts)])
+    gen_args = ["-n", str(args.n), "--seed", str(args.seed), "--kind", args.kind]
+    if args.contacts is not None:
+        gen_args += ["--contacts", str(args.contacts)]
+    if args.kind == "friction":
+        gen_args += ["--mu", str(args.mu), "--edges", str(args.edges)]
+    gen = ref.parse_args(gen_args)
+    args.contacts = gen.contacts
     rng = np.random.default_rng(args.seed)
     grasps, mu = ref.make_batch(gen, rng)
     P = np.ascontiguousarray([g[0] for g in grasps], dtype=np.float64)
@@ -71,12 +81,13 @@ def main(argv=None) -> int:
         batch = Path(tmp) / "batch.jsonl"
         batch.write_text("\n".join(ref.grasp_json(p, n, mu, gen.edges) for p, n in grasps) + "\n")
         have_cli = os.access(args.fixel, os.X_OK)
+        model = fixel.coulomb(mu, gen.edges) if mu > 0 else "frictionless"
         modes = {
-            "closure": lambda: fixel.closure(P, N, only="closure"),
-            "closure, 1 thread": lambda: fixel.closure(P, N, only="closure", threads=1),
-            "epsilon": lambda: fixel.closure(P, N, only="epsilon"),
-            "epsilon, 1 thread": lambda: fixel.closure(P, N, only="epsilon", threads=1),
-            "full report": lambda: fixel.closure(P, N),
+            "closure": lambda: fixel.closure(P, N, model=model, only="closure"),
+            "closure, 1 thread": lambda: fixel.closure(P, N, model=model, only="closure", threads=1),
+            "epsilon": lambda: fixel.closure(P, N, model=model, only="epsilon"),
+            "epsilon, 1 thread": lambda: fixel.closure(P, N, model=model, only="epsilon", threads=1),
+            "full report": lambda: fixel.closure(P, N, model=model),
         }
         if have_cli:
             out = Path(tmp) / "out.jsonl"
@@ -104,7 +115,7 @@ def main(argv=None) -> int:
     per = {k: statistics.median(v) / n * 1e6 for k, v in times.items()}
     lp_us, q_us = t_lp / n * 1e6, t_q / n * 1e6
     # agreement, on the full report
-    full = fixel.closure(P, N)
+    full = fixel.closure(P, N, model=model)
     bad = band = 0
     for i in range(n):
         r = lp_status[i]
@@ -119,7 +130,8 @@ def main(argv=None) -> int:
         e = q_eps[i]
         ok = ok and abs(full.epsilon[i] - e) <= 1e-6 * max(1.0, abs(e))
         bad += not ok
-    print(f"{n} grasps of {args.contacts} contacts, {args.repeat} alternated rounds, {os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}")
+    kind = f"{args.contacts} contacts" + (f", mu {mu}, {gen.edges} edges" if mu > 0 else "")
+    print(f"{n} grasps of {kind}, {args.repeat} alternated rounds, {os.cpu_count()} cores, load {os.getloadavg()[0]:.2f}")
     print(f"{'method':36s} {'us/grasp':>10s}")
     for k, v in per.items():
         print(f"fixel {k:30s} {v:10.3f}")

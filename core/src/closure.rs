@@ -24,7 +24,7 @@
 
 use crate::inner::{SimplexFacets, SimplexGrasp};
 use crate::linalg::{Qr, Span, dot};
-use crate::lp::{Basis, Columns, MAX_ROWS, Outcome, minimize};
+use crate::lp::{Basis, Columns, MAX_ROWS, Outcome, minimize_from};
 use crate::real::Tol;
 use crate::wrench::{MAX_DIM, Wrenches};
 use crate::{Error, Real};
@@ -191,10 +191,12 @@ impl<T: Real> Columns<T> for MarginLp<'_, T> {
     }
     fn dot(&self, j: usize, y: &[T; MAX_ROWS]) -> T {
         let (src, last) = self.source(j);
+        // All MAX_DIM entries, a loop of fixed length: entries r.. of a
+        // projected column are exact zeros, so y_r (the normalization row's
+        // dual) meets a zero there, and the sum is the r-term one.
         let head = y
             .iter()
             .zip(src.iter())
-            .take(self.r)
             .fold(T::zero(), |s, (a, b)| s + *a * *b);
         head + y.get(self.r).copied().unwrap_or(T::zero()) * last
     }
@@ -276,11 +278,10 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
             return Ok(done);
         }
     }
-    // The LP reads G in the explicit basis (Span::project), not R's columns:
-    // they agree to rounding, but the LP's optimal λ and its dual need not be
-    // unique, and this basis keeps them the ones [`projected`] has always given.
-    let basis = s.span();
-    let mut gr_all = projected(g, &basis);
+    // The LP reads G in coordinates of L[G]: R's columns, which the QR has
+    // already computed (projecting G on an explicit basis again cost a
+    // tenth of a 32-wrench closure).
+    let mut gr_all = s.coordinates();
     let gr = gr_all.get_mut(..m).ok_or(Error::Numerical)?;
     let lp = MarginLp::new(gr, r);
     let row_scale = lp.row_scale;
@@ -294,9 +295,13 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
         for ((zk, yk), sk) in z.iter_mut().zip(y.iter()).zip(row_scale.iter()).take(r) {
             *zk = -*yk * *sk;
         }
-        basis.lift(n, &z)
+        s.lift(&z)
     };
-    match minimize(&lp, b.get(..=r).ok_or(Error::Numerical)?)? {
+    // The QR's r pivot columns are independent in L[G] (R's leading block is
+    // triangular with a nonzero diagonal): with the normalization row's
+    // artificial they are a basis at μ = 0, which phase 1 starts from.
+    let start = s.perm().get(..r).ok_or(Error::Numerical)?;
+    match minimize_from(&lp, b.get(..=r).ok_or(Error::Numerical)?, start)? {
         Outcome::Optimal { basis, duals, .. } => {
             let (t, forces) = margin_forces::<T, W>(&basis, m);
             verify_equilibrium(g, &forces, tol_res)?;

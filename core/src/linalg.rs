@@ -190,6 +190,21 @@ impl<T: Real, const W: usize> Qr<T, W> {
         self.perm.get(..self.m).unwrap_or(&[])
     }
 
+    /// The columns in coordinates of the span's first `rank` basis
+    /// vectors, in the original order: column j is R's column of wrench j
+    /// with rows `rank..` (the residual that counted as zero) set to zero.
+    pub fn coordinates(&self) -> [[T; MAX_DIM]; W] {
+        let mut out = [[T::zero(); MAX_DIM]; W];
+        for (col, j) in self.pivoted().iter().zip(self.perm()) {
+            if let Some(o) = out.get_mut(*j) {
+                for (x, y) in o.iter_mut().zip(col.iter()).take(self.rank) {
+                    *x = *y;
+                }
+            }
+        }
+        out
+    }
+
     /// Q x = H_0 H_1 … H_{r−1} x.
     pub fn apply_q(&self, mut x: [T; MAX_DIM]) -> [T; MAX_DIM] {
         for (v, vtv) in self.v.iter().zip(self.vtv.iter()).take(self.rank).rev() {
@@ -416,8 +431,8 @@ fn eliminate<T: Real, const R: usize>(
 ) -> Option<([[T; R]; MAX_SQ], T)> {
     let k = k.min(MAX_SQ);
     let mut amax = T::zero();
-    for row in a.iter().take(k) {
-        for x in row.iter().take(k) {
+    for row in a.get(..k)? {
+        for x in row.get(..k)? {
             amax = amax.max(x.abs());
         }
     }
@@ -426,6 +441,9 @@ fn eliminate<T: Real, const R: usize>(
     }
     let tol = rel_tol * amax;
     let mut det = T::one();
+    // Loops run over sub-slices (`get(c..k)`), not `take(k).skip(c)`
+    // chains: the same operations in the same order, a third of the
+    // instructions (the LP inverts its basis several times per solve).
     for c in 0..k {
         let p = pivot_row(&a, k, c, tol)?;
         if p != c {
@@ -437,10 +455,12 @@ fn eliminate<T: Real, const R: usize>(
         let pb = *b.get(c)?;
         let piv = *prow.get(c)?;
         det *= piv;
-        for (row, br) in a.iter_mut().zip(b.iter_mut()).take(k).skip(c + 1) {
+        let ptail = prow.get(c..k)?;
+        let rows = a.get_mut(c + 1..k)?.iter_mut();
+        for (row, br) in rows.zip(b.get_mut(c + 1..k)?.iter_mut()) {
             let f = *row.get(c)? / piv;
             if f != T::zero() {
-                for (x, y) in row.iter_mut().zip(prow.iter()).take(k).skip(c) {
+                for (x, y) in row.get_mut(c..k)?.iter_mut().zip(ptail) {
                     *x -= f * *y;
                 }
                 for (x, y) in br.iter_mut().zip(pb.iter()) {
@@ -462,14 +482,14 @@ fn back_substitute<T: Real, const R: usize>(
     for r in (0..k).rev() {
         let row = u.get(r)?;
         let mut s = *b.get(r)?;
-        for (c, xc) in x.iter().enumerate().take(k).skip(r + 1) {
-            let a = *row.get(c)?;
+        let (done, later) = x.split_at_mut(r + 1);
+        for (a, xc) in row.get(r + 1..k)?.iter().zip(later.iter()) {
             for (si, xi) in s.iter_mut().zip(xc.iter()) {
-                *si -= a * *xi;
+                *si -= *a * *xi;
             }
         }
         let d = *row.get(r)?;
-        *x.get_mut(r)? = s.map(|v| v / d);
+        *done.last_mut()? = s.map(|v| v / d);
     }
     Some(x)
 }
@@ -902,11 +922,11 @@ fn tridiagonal_step<T: Real, const K: usize>(a: &mut [[T; MAX_DIM]; MAX_DIM], n:
 fn pivot_row<T: Real>(a: &[[T; MAX_SQ]; MAX_SQ], k: usize, c: usize, tol: T) -> Option<usize> {
     let mut p = c;
     let mut best = T::zero();
-    for (r, row) in a.iter().enumerate().take(k).skip(c) {
+    for (r, row) in a.get(c..k)?.iter().enumerate() {
         let v = row.get(c).copied().unwrap_or(T::zero()).abs();
         if v > best {
             best = v;
-            p = r;
+            p = c + r;
         }
     }
     (best > tol).then_some(p)

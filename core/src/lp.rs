@@ -106,6 +106,8 @@ struct Simplex<'a, T: Real, C: Columns<T>> {
     tol: T,
     iters: usize,
     max_iters: usize,
+    /// No pivot since the last [`Simplex::refactor`]: B⁻¹ and x_B are fresh.
+    fresh: bool,
 }
 
 fn is_art(j: usize) -> bool {
@@ -144,6 +146,33 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
                 let alpha = self.ftran(&self.column(q));
                 self.pivot(p, q, &alpha);
             }
+        }
+    }
+
+    /// Puts `start` in the basis (see [`minimize_from`]), or leaves the
+    /// all-artificial basis when that start is not a feasible basis.
+    fn crash(&mut self, start: &[usize]) {
+        let k = start.len().min(self.rows);
+        let fits = start.iter().all(|j| *j < self.a.cols())
+            && start
+                .iter()
+                .enumerate()
+                .all(|(i, j)| !start.iter().take(i).any(|p| p == j));
+        if k == 0 || !fits {
+            return;
+        }
+        let (basis, binv, xb) = (self.basis, self.binv, self.xb);
+        for (slot, j) in self.basis.iter_mut().zip(start.iter()).take(k) {
+            *slot = *j;
+        }
+        let feasible =
+            self.refactor().is_ok() && self.xb.iter().take(self.rows).all(|x| *x >= -self.tol);
+        if feasible {
+            for x in self.xb.iter_mut().take(self.rows) {
+                *x = x.max_num(T::zero());
+            }
+        } else {
+            (self.basis, self.binv, self.xb) = (basis, binv, xb);
         }
     }
 
@@ -219,6 +248,7 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
         }
         let b = self.b;
         self.xb = self.ftran(&b);
+        self.fresh = true;
         Ok(())
     }
 
@@ -256,6 +286,7 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
         if let Some(slot) = self.basis.get_mut(p) {
             *slot = q;
         }
+        self.fresh = false;
     }
 
     fn in_basis(&self, j: usize) -> bool {
@@ -283,7 +314,9 @@ impl<'a, T: Real, C: Columns<T>> Simplex<'a, T, C> {
             if j == just_left {
                 continue;
             }
-            let d = self.phase_cost(j, phase1) - self.a.dot(j, &ys);
+            // structural columns only: phase 1 costs them 0
+            let c = if phase1 { T::zero() } else { self.a.cost(j) };
+            let d = c - self.a.dot(j, &ys);
             // a basic column's reduced cost is 0 up to rounding: the scan
             // of the basis runs only for the rare column that beats `best`
             if d < best && !self.in_basis(j) {
@@ -424,6 +457,21 @@ fn data_scale<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<T, Error> {
 /// Solves `min cᵀx s.t. A x = b, x ≥ 0`. Rows with negative `b` are negated
 /// internally (the duals returned refer to the rows as given).
 pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Error> {
+    minimize_from(a, b, &[])
+}
+
+/// [`minimize`] from a crash basis: `start[k]` becomes the basic column of
+/// row k (the other rows keep their artificials). Phase 1 then skips the
+/// pivots that would bring those columns in; the closure LP's start is the
+/// QR's pivot columns, a basic solution at zero (see `closure`). A start
+/// that is singular, repeats a column or is not feasible (some basic value
+/// below −tol) is dropped for the all-artificial one, so the outcome is
+/// [`minimize`]'s in kind, whatever the start.
+pub fn minimize_from<T: Real, C: Columns<T>>(
+    a: &C,
+    b: &[T],
+    start: &[usize],
+) -> Result<Outcome<T>, Error> {
     let rows = a.rows();
     if rows == 0 || rows > MAX_ROWS || b.len() != rows {
         return Err(Error::Dimension {
@@ -464,7 +512,9 @@ pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Er
         tol: Tol::lp::<T>() * scale,
         iters: 0,
         max_iters: 64 + 16 * (rows + a.cols()),
+        fresh: true,
     };
+    s.crash(start);
     // Phase 1: minimize the sum of artificials.
     s.run(true)?;
     let infeas = s
@@ -484,7 +534,9 @@ pub fn minimize<T: Real, C: Columns<T>>(a: &C, b: &[T]) -> Result<Outcome<T>, Er
         return Ok(Outcome::Infeasible { farkas });
     }
     s.drive_out_artificials();
-    s.refactor()?;
+    if !s.fresh {
+        s.refactor()?;
+    }
     // Phase 2 (remaining artificials stay at zero: their rows are redundant).
     if !s.run(false)? {
         return Ok(Outcome::Unbounded);
