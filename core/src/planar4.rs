@@ -101,15 +101,136 @@ fn at<X: Copy>(a: &[X; 4], i: usize) -> X {
     }
 }
 
-/// The six unordered pairs {h, k} and their complements {i, j}.
-const SPLITS: [(usize, usize, usize, usize); 6] = [
-    (0, 1, 2, 3),
-    (0, 2, 1, 3),
-    (0, 3, 1, 2),
-    (1, 2, 0, 3),
-    (1, 3, 0, 2),
-    (2, 3, 0, 1),
-];
+/// The higher-scoring of two labellings, the first on a tie (as a scan in
+/// split order keeps the first best). A score of −∞ marks no labelling.
+#[inline(always)]
+fn better<T: Real>(a: (T, u8), b: (T, u8)) -> (T, u8) {
+    if b.0 > a.0 { b } else { a }
+}
+
+/// The six cross products `f_u × f_v` of four force directions: each
+/// split's β numerators and D are among them (up to sign, which is exact),
+/// so the six labellings are scored without recomputing any.
+struct Crosses<T> {
+    /// `f_0×f_1, f_0×f_2, f_0×f_3, f_1×f_2, f_1×f_3, f_2×f_3`.
+    c: [T; 6],
+}
+
+impl<T: Real> Crosses<T> {
+    /// The products, or an error when one overflows (forces of finite but
+    /// huge length: the test is invariant under scaling them down).
+    #[inline(always)]
+    fn of(f: &[[T; 2]; 4]) -> Result<Self, Error> {
+        let c = [
+            cross(f[0], f[1]),
+            cross(f[0], f[2]),
+            cross(f[0], f[3]),
+            cross(f[1], f[2]),
+            cross(f[1], f[3]),
+            cross(f[2], f[3]),
+        ];
+        if c.iter().all(|x| x.finite()) {
+            Ok(Crosses { c })
+        } else {
+            Err(Error::Parameter(
+                "force directions so long that their cross products overflow",
+            ))
+        }
+    }
+
+    /// The split {h, k} = {A, B}, {i, j} = {I, J}, number `id` of six: its
+    /// score min(−β) and code `2·id` (h = A, k = B) or `2·id + 1` (h and k
+    /// swapped so that D = f_h × f_k > 0); a score of −∞ when D is 0 or
+    /// the score is not finite. Small codes, not [`Labels`], travel through
+    /// the comparisons: on the Cortex-M4F moving four `usize`s per split
+    /// cost more than scoring it.
+    #[inline(always)]
+    fn split<const A: usize, const B: usize, const I: usize, const J: usize>(
+        &self,
+        id: u8,
+    ) -> (T, u8) {
+        let none = (T::c(f64::NEG_INFINITY), 0);
+        let d0 = self.get(A, B);
+        let (h, k, d, code) = if d0 >= T::zero() {
+            (A, B, d0, 2 * id)
+        } else {
+            (B, A, -d0, 2 * id + 1)
+        };
+        if !(d > T::zero()) {
+            return none;
+        }
+        // min(−β) = min(−numerator) / D: dividing by D > 0 is monotone in
+        // rounding too, so this is the four quotients' minimum, bit for bit,
+        // for one division instead of four. The products are finite
+        // ([`Crosses::of`] checked), so a plain comparison is `min_num`.
+        let min = |a: T, b: T| if a < b { a } else { b };
+        let score = min(
+            min(-self.get(I, k), -self.get(h, I)),
+            min(-self.get(J, k), -self.get(h, J)),
+        ) / d;
+        if score.finite() { (score, code) } else { none }
+    }
+
+    /// `f_u × f_v` (0 for u = v or an index past 3); inlined with constant
+    /// indices, a read of a fixed slot.
+    #[inline(always)]
+    fn get(&self, u: usize, v: usize) -> T {
+        let (lo, hi, sign) = if u < v {
+            (u, v, T::one())
+        } else {
+            (v, u, -T::one())
+        };
+        let slot = match (lo, hi) {
+            (0, 1) => 0,
+            (0, 2) => 1,
+            (0, 3) => 2,
+            (1, 2) => 3,
+            (1, 3) => 4,
+            (2, 3) => 5,
+            _ => return T::zero(),
+        };
+        sign * self.c.get(slot).copied().unwrap_or(T::zero())
+    }
+
+    /// The labelling of a split's code (see [`Crosses::split`]) and its β,
+    /// each arm with constant indices (a runtime labelling would pick the
+    /// products by index: more instructions on the Cortex-M4F than the
+    /// arms' flash).
+    #[inline(always)]
+    fn labelled(&self, code: u8) -> (Labels, [[T; 2]; 2]) {
+        match code {
+            0 => self.beta::<0, 1, 2, 3>(),
+            1 => self.beta::<1, 0, 2, 3>(),
+            2 => self.beta::<0, 2, 1, 3>(),
+            3 => self.beta::<2, 0, 1, 3>(),
+            4 => self.beta::<0, 3, 1, 2>(),
+            5 => self.beta::<3, 0, 1, 2>(),
+            6 => self.beta::<1, 2, 0, 3>(),
+            7 => self.beta::<2, 1, 0, 3>(),
+            8 => self.beta::<1, 3, 0, 2>(),
+            9 => self.beta::<3, 1, 0, 2>(),
+            10 => self.beta::<2, 3, 0, 1>(),
+            _ => self.beta::<3, 2, 0, 1>(),
+        }
+    }
+
+    /// β_{ρ,hk} = (f_ρ × f_k) / D and β_{ρ,kh} = (f_h × f_ρ) / D, D = f_h × f_k,
+    /// for ρ = i (row 0) and ρ = j (row 1).
+    #[inline(always)]
+    fn beta<const H: usize, const K: usize, const I: usize, const J: usize>(
+        &self,
+    ) -> (Labels, [[T; 2]; 2]) {
+        let d = self.get(H, K);
+        let row = |r: usize| [self.get(r, K) / d, self.get(H, r) / d];
+        let l = Labels {
+            h: H,
+            k: K,
+            i: I,
+            j: J,
+        };
+        (l, [row(I), row(J)])
+    }
+}
 
 /// The test on four contacts (points and inward unit normals, |n| within 1e-3 of 1).
 pub fn planar4<T: Real>(contacts: &[Contact2<T>; 4]) -> Result<Planar4<T>, Error> {
@@ -143,15 +264,18 @@ pub fn planar4<T: Real>(contacts: &[Contact2<T>; 4]) -> Result<Planar4<T>, Error
     let mut tau = [T::zero(); 4];
     // the largest |r|², then one square root (sqrt is monotone: the same number)
     let mut spread2 = T::one();
-    for ((t, pp), ff) in tau.iter_mut().zip(p.iter()).zip(f.iter()) {
+    for (idx, ((t, pp), ff)) in tau.iter_mut().zip(p.iter()).zip(f.iter()).enumerate() {
         let r = [pp[0] - cx, pp[1] - cy];
         *t = cross(r, *ff);
+        if !t.finite() {
+            return Err(Error::NonFinite { index: idx });
+        }
         let r2 = r[0] * r[0] + r[1] * r[1];
         if r2 > spread2 {
             spread2 = r2;
         }
     }
-    let mut out = planar4_forces(f, tau)?;
+    let mut out = test(f, tau)?;
     out.scale = spread2.root();
     Ok(out)
 }
@@ -178,39 +302,34 @@ pub fn planar4_forces<T: Real>(f: [[T; 2]; 4], tau: [T; 4]) -> Result<Planar4<T>
             return Err(Error::NonFinite { index: idx });
         }
     }
+    test(f, tau)
+}
+
+/// [`planar4_forces`] on inputs already known finite ([`planar4`] checks
+/// its contacts and torques itself). Inlined, so that [`planar4`] builds
+/// the report in place: returned through a second call it was copied
+/// twice (75 instructions on the Cortex-M4F).
+#[inline(always)]
+fn test<T: Real>(f: [[T; 2]; 4], tau: [T; 4]) -> Result<Planar4<T>, Error> {
     // Choose the labelling: D = f_h × f_k > 0 and all four β ≤ 0, the one with
     // the largest min(−β) (robust where two labellings are valid: a tie
     // happens only when two forces are antiparallel).
     let tie = T::eps() * T::c(64.0);
-    let mut best: Option<(T, Labels, [[T; 2]; 2])> = None;
-    for &(a, b, i, j) in SPLITS.iter() {
-        let (fa, fb) = (at(&f, a), at(&f, b));
-        let d0 = cross(fa, fb);
-        let (h, k, d) = if d0 >= T::zero() {
-            (a, b, d0)
-        } else {
-            (b, a, -d0)
-        };
-        if !(d > T::zero()) {
-            continue;
-        }
-        let (fh, fk) = (at(&f, h), at(&f, k));
-        let beta_of = |r: usize| {
-            let fr = at(&f, r);
-            [cross(fr, fk) / d, cross(fh, fr) / d]
-        };
-        let beta = [beta_of(i), beta_of(j)];
-        let score = (-beta[0][0])
-            .min_num(-beta[0][1])
-            .min_num(-beta[1][0])
-            .min_num(-beta[1][1]);
-        if !score.finite() {
-            continue;
-        }
-        if best.is_none_or(|(s, _, _)| score > s) {
-            best = Some((score, Labels { h, k, i, j }, beta));
-        }
-    }
+    let x = Crosses::of(&f)?;
+    // The six splits, each with constant indices: the cross products are
+    // then read from fixed slots (a loop over the splits would pick them
+    // by runtime index, half the test's instructions on the Cortex-M4F).
+    let mut best = x.split::<0, 1, 2, 3>(0);
+    best = better(best, x.split::<0, 2, 1, 3>(1));
+    best = better(best, x.split::<0, 3, 1, 2>(2));
+    best = better(best, x.split::<1, 2, 0, 3>(3));
+    best = better(best, x.split::<1, 3, 0, 2>(4));
+    best = better(best, x.split::<2, 3, 0, 1>(5));
+    let best = (best.0 > T::c(f64::NEG_INFINITY)).then_some(best);
+    let best = best.map(|(s, code)| {
+        let (l, beta) = x.labelled(code);
+        (s, l, beta)
+    });
     let Some((_, labels, beta)) = best.filter(|(s, _, _)| *s >= -tie) else {
         // Some β is positive for every labelling (or every pair is parallel):
         // the forces lie in a closed half-plane.

@@ -294,6 +294,29 @@ fn bad_input_is_an_error_not_a_panic() {
     // All forces parallel: not spanning, no panic.
     let r = planar4_forces([[1.0, 0.0]; 4], [0.0, 1.0, 2.0, 3.0]).unwrap();
     assert!(!r.spanning && !r.form_closed);
+    // Finite forces whose cross products overflow: an error, not a verdict
+    // from infinities. Scaled down (the test is invariant) they are closed.
+    let f = [[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]];
+    let tau = [0.5, -0.5, 0.5, 0.5];
+    assert!(planar4_forces(f, tau).unwrap().spanning);
+    let huge = f.map(|v| v.map(|x| x * 1e200));
+    assert_eq!(
+        planar4_forces(huge, tau).unwrap_err(),
+        fixel_core::Error::Parameter("force directions so long that their cross products overflow")
+    );
+    // Points so far out that the torques overflow: NonFinite, as before.
+    let mut far = cs;
+    far[2].n = [0.0, 1.0];
+    for (c, x) in far
+        .iter_mut()
+        .zip([-f64::MAX, f64::MAX, -f64::MAX, -f64::MAX])
+    {
+        c.p = [x, 0.0];
+    }
+    assert!(matches!(
+        planar4(&far),
+        Err(fixel_core::Error::NonFinite { .. })
+    ));
 }
 
 #[test]
