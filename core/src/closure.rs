@@ -168,7 +168,7 @@ impl<T: Real> MarginLp<'_, T> {
     fn source(&self, j: usize) -> (&[T; MAX_DIM], T) {
         match self.gr.get(j) {
             Some(c) => (c, T::one()),
-            None => (&self.sum, T::c(self.gr.len() as f64)),
+            None => (&self.sum, T::count(self.gr.len())),
         }
     }
 }
@@ -270,7 +270,8 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
         return Ok(out);
     }
     let scale = s.scale();
-    let tol_res = Tol::lp::<T>() * T::c(10.0 * (m as f64 + 1.0)) * scale.max_num(T::one());
+    let tol_res =
+        Tol::lp::<T>() * (T::c(10.0) * (T::count(m) + T::one())) * scale.max_num(T::one());
     if let Some((sg, facets)) = simplex {
         // A nearly singular G̃ (near-duplicate wrenches) can give a certificate
         // that fails its check: then the LP below decides instead.

@@ -230,17 +230,41 @@ const ROOTS: [(f64, f64); 17] = {
     t
 };
 
+/// [`ROOTS`] rounded to f32 at compile time.
+// Evaluated by the compiler: an index out of range would be a compile
+// error, never a panic at run time.
+#[allow(clippy::indexing_slicing)]
+const ROOTS_F32: [(f32, f32); 17] = {
+    let mut t = [(1.0f32, 0.0f32); 17];
+    let mut k = 0;
+    while k < 17 {
+        t[k] = (ROOTS[k].0 as f32, ROOTS[k].1 as f32);
+        k += 1;
+    }
+    t
+};
+
 /// The `j`-th of `k` unit directions in the tangent plane: (cos 2πj/k, sin 2πj/k),
-/// by repeated exact rotation (no trigonometry).
+/// by repeated rotation in T (no trigonometry). In f32 the rotation and its
+/// constants are f32 (the Cortex-M4F has no double-precision hardware: an
+/// f64 step is a software call).
 pub(crate) fn tangent_angle<T: Real>(k: u8, j: u8) -> (T, T) {
-    let (c, s) = ROOTS.get(usize::from(k)).copied().unwrap_or((1.0, 0.0));
-    let (mut x, mut y) = (1.0f64, 0.0f64);
+    let k = usize::from(k);
+    // a constant branch, as in [`crate::real::Tol`]
+    let (c, s) = if T::eps().to_f64() < 1e-10 {
+        let (c, s) = ROOTS.get(k).copied().unwrap_or((1.0, 0.0));
+        (T::c(c), T::c(s))
+    } else {
+        let (c, s) = ROOTS_F32.get(k).copied().unwrap_or((1.0, 0.0));
+        (T::c(f64::from(c)), T::c(f64::from(s)))
+    };
+    let (mut x, mut y) = (T::one(), T::zero());
     for _ in 0..j {
         let nx = x * c - y * s;
         y = x * s + y * c;
         x = nx;
     }
-    (T::c(x), T::c(y))
+    (x, y)
 }
 
 /// An orthonormal tangent basis (t1, t2) of a unit normal `n`, with t1 × t2 = n.

@@ -481,7 +481,7 @@ impl<T: Real, const W: usize> Elastic<T, W> {
                 *x += *l * *gi;
             }
         }
-        let tol = Tol::lp::<T>() * T::c(10.0 * (self.len as f64 + 1.0)) * mag;
+        let tol = Tol::lp::<T>() * (T::c(10.0) * (T::count(self.len) + T::one())) * mag;
         let mut worst = None;
         let mut worst_val = tol;
         for (row, x) in res.iter().enumerate().take(n) {
@@ -537,7 +537,7 @@ impl<T: Real, const W: usize> Elastic<T, W> {
         // Sums of wrenches carry rounding noise of order eps·Σ‖g_i‖; entries
         // below it are zeroed so that the LP does not pivot on noise (for
         // G 1 = 0, as in a balanced simplex grasp, the answer is λ = 1).
-        let noise = T::eps() * T::c(16.0 * m as f64) * self.scale;
+        let noise = T::eps() * (T::c(16.0) * T::count(m)) * self.scale;
         let mut set = LevelSets {
             r,
             count: 0,

@@ -288,13 +288,16 @@ pub(crate) fn simplex_facets<T: Real, const W: usize>(
             min = *l;
         }
     }
-    // r! (r ≤ 6; exact).
-    let fact = T::c(
-        [1.0, 1.0, 2.0, 6.0, 24.0, 120.0, 720.0]
-            .get(r)
-            .copied()
-            .unwrap_or(720.0),
-    );
+    // r! (r ≤ 6; exact), each arm a constant: picking an f64 by runtime
+    // index would convert it in software on a Cortex-M4F.
+    let fact = match r {
+        0 | 1 => T::one(),
+        2 => T::c(2.0),
+        3 => T::c(6.0),
+        4 => T::c(24.0),
+        5 => T::c(120.0),
+        _ => T::c(720.0),
+    };
     Some((
         SimplexGrasp {
             lambda,

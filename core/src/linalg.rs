@@ -135,7 +135,7 @@ impl<T: Real, const W: usize> Qr<T, W> {
             perm: qr.perm.get_mut(..m).unwrap_or(&mut []),
             sq: sq.get_mut(..m).unwrap_or(&mut []),
             scale: T::zero(),
-            tol_factor: Tol::rank::<T>() * T::c(n.max(m) as f64),
+            tol_factor: Tol::rank::<T>() * T::count(n.max(m)),
             recompute_below: Tol::sqrt_eps::<T>(),
         };
         for (k, (vk, vtvk)) in qr.v.iter_mut().zip(qr.vtv.iter_mut()).enumerate().take(n) {

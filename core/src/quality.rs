@@ -170,7 +170,7 @@ pub fn epsilon_of_closed<T: Real, const W: usize>(
         .map(|w| dot(n, w, w))
         .fold(T::zero(), |m, x| m.max(x))
         .root();
-    let tol_dist = T::c(8.0 * n as f64) * T::eps() * wmax;
+    let tol_dist = (T::c(8.0) * T::count(n)) * T::eps() * wmax;
     let mut best: Option<(T, [T; MAX_DIM])> = None; // (‖a‖², a)
     let mut idx = [0usize; MAX_DIM];
     for (k, x) in idx.iter_mut().enumerate().take(n) {

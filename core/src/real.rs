@@ -23,6 +23,15 @@ pub trait Real: RealField + Copy + core::fmt::Debug + Default {
     /// √x, correctly rounded. In f32 it is [`fixel_fpu::sqrt`], the FPU's
     /// instruction on a Cortex-M4F (where `sqrt` would be libm's software).
     fn root(self) -> Self;
+    /// A count as a number (exact below 2^24 in f32). `T::c(n as f64)`
+    /// would run two software conversions on a Cortex-M4F, whose FPU has
+    /// no doubles.
+    fn count(n: usize) -> Self;
+    /// `(m, e)` with `x = m·2^e`, `|m|` in [0.5, 1) (libm's `frexp`), in
+    /// the type's own bits: the same `e` as of `x` widened to f64.
+    fn frexp(self) -> (Self, i32);
+    /// `x·2^e`, rounded once (libm's `ldexp`).
+    fn ldexp(self, e: i32) -> Self;
     /// IEEE 754-2008 maxNum, as `max` (libm's `fmax`) computes it, by one
     /// comparison: on a Cortex-M4F `max` is a call into libm.
     #[inline]
@@ -61,6 +70,18 @@ impl Real for f32 {
     fn root(self) -> Self {
         fixel_fpu::sqrt(self)
     }
+    #[inline]
+    fn count(n: usize) -> Self {
+        n as f32
+    }
+    #[inline]
+    fn frexp(self) -> (Self, i32) {
+        libm::frexpf(self)
+    }
+    #[inline]
+    fn ldexp(self, e: i32) -> Self {
+        libm::ldexpf(self, e)
+    }
 }
 
 impl Real for f64 {
@@ -87,6 +108,18 @@ impl Real for f64 {
     #[inline]
     fn root(self) -> Self {
         nalgebra::ComplexField::sqrt(self)
+    }
+    #[inline]
+    fn count(n: usize) -> Self {
+        n as f64
+    }
+    #[inline]
+    fn frexp(self) -> (Self, i32) {
+        libm::frexp(self)
+    }
+    #[inline]
+    fn ldexp(self, e: i32) -> Self {
+        libm::ldexp(self, e)
     }
 }
 

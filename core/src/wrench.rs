@@ -400,15 +400,19 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
         if self.rotational().is_empty() {
             return None;
         }
-        let ratio = self.reach.to_f64() / self.torque_scale.to_f64();
-        if !(ratio > 0.0 && ratio.is_finite()) {
+        // In T: on a Cortex-M4F an f64 quotient is a software division
+        // (≈ 120 instructions). In f32 the quotient is the f64 one rounded
+        // (double rounding through 53 ≥ 2·24 + 2 bits is innocuous), so the
+        // factor is the same; the slack test sees T's quotient.
+        let ratio = self.reach / self.torque_scale;
+        if !(ratio > T::zero() && ratio.finite()) {
             return None;
         }
-        let (_, e) = libm::frexp(ratio);
+        let (_, e) = ratio.frexp();
         if (-ROW_SLACK..=ROW_SLACK).contains(&(e - 1)) {
             return None;
         }
-        Some(pow2_near_inverse(T::c(ratio)))
+        Some(pow2_near_inverse(ratio))
     }
 
     /// A copy of G times one power of two c that brings its largest entry
@@ -417,9 +421,9 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
     /// volume by c^r), so entries near the ends of the float range (1e±300)
     /// are analysed without overflow or underflow.
     pub(crate) fn uniformly_scaled(&self) -> Option<(Self, T)> {
-        // The largest |entry| in T, widened once: in f32 on a Cortex-M4F an
-        // f64 per entry is a software conversion and comparison each.
-        // (Entries are finite, so a plain comparison is an exact max.)
+        // The largest |entry| and its exponent, in T: on a Cortex-M4F every
+        // f64 step is software. (Entries are finite, so a plain comparison
+        // is an exact max.)
         let mx = self
             .columns()
             .iter()
@@ -427,13 +431,12 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
             .fold(T::zero(), |m, x| {
                 let a = x.abs();
                 if a > m { a } else { m }
-            })
-            .to_f64();
-        let (_, e) = libm::frexp(mx);
-        if !(mx > 0.0 && mx.is_finite()) || (-64..=64).contains(&(e - 1)) {
+            });
+        let (_, e) = mx.frexp();
+        if !(mx > T::zero() && mx.finite()) || (-64..=64).contains(&(e - 1)) {
             return None;
         }
-        let c = pow2_near_inverse(T::c(mx));
+        let c = pow2_near_inverse(mx);
         let mut out = self.clone();
         for col in out.cols.iter_mut().take(self.len) {
             for x in col.iter_mut() {
@@ -495,12 +498,11 @@ impl<T: Real, const W: usize> Wrenches<T, W> {
 /// The power of two 2^k with x·2^k in [1, 2) (exact scaling), or 1 where
 /// x is not a positive finite number or 2^k is not representable in T.
 pub(crate) fn pow2_near_inverse<T: Real>(x: T) -> T {
-    let x = x.to_f64();
-    if !(x > 0.0 && x.is_finite()) {
+    if !(x > T::zero() && x.finite()) {
         return T::one();
     }
-    let (_, e) = libm::frexp(x);
-    let s = T::c(libm::ldexp(1.0, 1 - e));
+    let (_, e) = x.frexp();
+    let s = T::one().ldexp(1 - e);
     if s.finite() && s > T::zero() {
         s
     } else {
