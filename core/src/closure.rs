@@ -213,20 +213,28 @@ impl<T: Real> Columns<T> for MarginLp<'_, T> {
 pub fn closure<T: Real, const W: usize>(g: &Wrenches<T, W>) -> Result<Closure<T, W>, Error> {
     match g.equilibrated() {
         Some((gs, d)) => {
-            let c = closure_of_qr(&gs, &Qr::<T, W>::new(gs.columns(), gs.dim()))?;
-            Ok(c.unscaled(g, &d))
+            let mut c = factored_closure(&gs)?;
+            c.unscale(g, &d);
+            Ok(c)
         }
-        None => closure_of_qr(g, &Qr::<T, W>::new(g.columns(), g.dim())),
+        None => factored_closure(g),
     }
 }
 
+/// [`closure_of_qr`] of G's own factorization. Not inlined: each arm of
+/// [`closure`] would keep a factorization of its own in one frame (400
+/// bytes of a controller's 4 KiB stack at W = 8).
+#[inline(never)]
+fn factored_closure<T: Real, const W: usize>(g: &Wrenches<T, W>) -> Result<Closure<T, W>, Error> {
+    closure_of_qr(g, &Qr::<T, W>::new(g.columns(), g.dim()))
+}
+
 impl<T: Real, const W: usize> Closure<T, W> {
-    /// The closure of G from that of D G (`scales` = D, see
+    /// Turns the closure of D G into that of G (`scales` = D, see
     /// [`Wrenches::equilibrated`]): the same verdict, rank, margin and
     /// forces; the escape twist mapped back.
-    pub(crate) fn unscaled(mut self, g: &Wrenches<T, W>, scales: &[T; MAX_DIM]) -> Self {
+    pub(crate) fn unscale(&mut self, g: &Wrenches<T, W>, scales: &[T; MAX_DIM]) {
         self.escape_twist = self.escape_twist.map(|t| g.unscaled_twist(t, scales));
-        self
     }
 }
 

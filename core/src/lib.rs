@@ -136,6 +136,31 @@ pub fn analyze<T: Real, const W: usize>(
     Ok(a)
 }
 
+/// The closure and simplex measures of G from D G (`gs`, `d` from
+/// [`Wrenches::equilibrated`]), with G's simplex `volume`. Not inlined:
+/// D G's factorization then lives in this frame only while it is needed,
+/// not in [`analyze_in_range`]'s through the epsilon (on a controller's
+/// stack, 5 KiB → under 4 KiB at W = 8).
+#[inline(never)]
+fn equilibrated_closure<T: Real, const W: usize>(
+    g: &Wrenches<T, W>,
+    gs: &Wrenches<T, W>,
+    d: &[T; MAX_DIM],
+    volume: T,
+) -> Result<(Closure<T, W>, Option<SimplexGrasp<T, W>>), Error> {
+    let ss = linalg::Qr::<T, W>::new(gs.columns(), gs.dim());
+    let fs = inner::simplex_facets(&ss);
+    let mut c = closure::closure_from(gs, &ss, fs.as_ref())?;
+    c.unscale(g, d);
+    // λ is the same for D G; the volume is G's (when G's own QR still sees
+    // the simplex)
+    let simplex = fs.map(|(mut sg, _)| {
+        sg.volume = volume;
+        sg
+    });
+    Ok((c, simplex))
+}
+
 /// [`analyze`] of wrenches whose entries are within 2^±64 of 1.
 fn analyze_in_range<T: Real, const W: usize>(
     g: &Wrenches<T, W>,
@@ -149,16 +174,8 @@ fn analyze_in_range<T: Real, const W: usize>(
             facets.map(|(sg, _)| sg),
         ),
         Some((gs, d)) => {
-            let ss = linalg::Qr::<T, W>::new(gs.columns(), gs.dim());
-            let fs = inner::simplex_facets(&ss);
-            let c = closure::closure_from(&gs, &ss, fs.as_ref())?.unscaled(g, &d);
-            // λ is the same for D G; the volume is G's (when G's own QR
-            // still sees the simplex)
-            let simplex = fs.map(|(mut sg, _)| {
-                sg.volume = facets.map_or(T::c(f64::NAN), |(o, _)| o.volume);
-                sg
-            });
-            (c, simplex)
+            let volume = facets.as_ref().map_or(T::c(f64::NAN), |(o, _)| o.volume);
+            equilibrated_closure(g, &gs, &d, volume)?
         }
     };
     let singular = quality::singular_from(&s)?;
