@@ -287,6 +287,22 @@ pub(crate) fn closure_from<T: Real, const W: usize>(
             return Ok(done);
         }
     }
+    margin_lp(g, s, out, complement, tol_res)
+}
+
+/// The margin LP's decision, for grasps the closed form did not decide.
+/// Not inlined: its arrays (G's coordinates, the LP's basis) then take
+/// stack only when it runs, not in every simplex grasp's
+/// [`closure_from`] frame (a controller's 4 KiB).
+#[inline(never)]
+fn margin_lp<T: Real, const W: usize>(
+    g: &Wrenches<T, W>,
+    s: &Qr<T, W>,
+    mut out: Closure<T, W>,
+    complement: Option<[T; MAX_DIM]>,
+    tol_res: T,
+) -> Result<Closure<T, W>, Error> {
+    let (n, m, r) = (g.dim(), g.len(), s.rank());
     // The LP reads G in coordinates of L[G]: R's columns, which the QR has
     // already computed (projecting G on an explicit basis again cost a
     // tenth of a 32-wrench closure).
