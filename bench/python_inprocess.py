@@ -3,7 +3,8 @@
 
 On one seeded numpy batch of random grasps (the generator of
 closure_vs_scipy.py: 7 frictionless contacts on a sphere by default, about
-3/4 form closed) this script times, in alternation over --repeat rounds:
+3/4 form closed; with --kind friction 4 Coulomb contacts, --mu 0.5,
+--edges 8) this script times, in alternation over --repeat rounds:
 
 - ``fixel.closure(points, normals, only="closure")`` and ``only="epsilon"``
   and the full report, in this process, on all cores (and on one thread);
@@ -17,7 +18,7 @@ It checks that the verdicts, margins and epsilons agree with scipy's
 (outside a band of --band around the closure boundary) and prints the
 ratios. Exit 1 on a disagreement, or when a --min-* target is missed.
 
-Usage: python3 bench/python_inprocess.py [-n N] [--repeat R] [--fixel PATH]
+Usage: python3 bench/python_inprocess.py [-n N] [--repeat R] [--kind friction] [--fixel PATH]
 """
 
 from __future__ import annotations

@@ -165,6 +165,32 @@ impl Tol {
 mod tests {
     use super::*;
 
+    /// f32's frexp and ldexp give what the f64 path gave for every f32
+    /// (the exponent of the widened value; 2^k rounded to f32), subnormals
+    /// and range ends included: the f32 code no longer widens, and its
+    /// results are the same.
+    #[test]
+    fn f32_exponents_are_the_widened_ones() {
+        let mut bits: u32 = 0x1234_5678;
+        let specials = [1, 2, 0x007f_ffff, 0x0080_0000, 0x3f80_0000, 0x7f7f_ffff];
+        for i in 0..200_000u32 {
+            bits ^= bits << 13;
+            bits ^= bits >> 17;
+            bits ^= bits << 5;
+            let b = specials.get(i as usize).copied().unwrap_or(bits) & 0x7fff_ffff;
+            let x = f32::from_bits(b);
+            if x == 0.0 || !x.is_finite() {
+                continue;
+            }
+            assert_eq!(Real::frexp(x).1, libm::frexp(f64::from(x)).1, "{x:e}");
+        }
+        for k in -200..200 {
+            let want = libm::ldexp(1.0, k) as f32;
+            assert_eq!(Real::ldexp(1.0f32, k).to_bits(), want.to_bits(), "2^{k}");
+        }
+        assert_eq!(<f32 as Real>::count(4096), 4096.0);
+    }
+
     /// √eps, written out, is the square root of eps in both types.
     #[test]
     fn sqrt_eps_is_the_root_of_eps() {
