@@ -127,7 +127,7 @@ impl<T: Real, const W: usize> Qr<T, W> {
         {
             *dst = *src;
             *p = j;
-            let e = partial_sq::<T, 0>(src);
+            let e = partial_sq(src, 0);
             *s = (e, e);
         }
         let mut f = Factor {
@@ -139,16 +139,23 @@ impl<T: Real, const W: usize> Qr<T, W> {
             recompute_below: Tol::sqrt_eps::<T>(),
         };
         for (k, (vk, vtvk)) in qr.v.iter_mut().zip(qr.vtv.iter_mut()).enumerate().take(n) {
-            // One monomorphized step per k: its row loops start at the
-            // constant k, so they unroll over rows k..6 only (the skipped
-            // rows of v are exact zeros, so no sum changes).
-            let step = match k {
-                0 => f.step::<0>(),
-                1 => f.step::<1>(),
-                2 => f.step::<2>(),
-                3 => f.step::<3>(),
-                4 => f.step::<4>(),
-                _ => f.step::<5>(),
+            // The step's row loops run over rows k..6 only (the skipped rows
+            // of v are exact zeros, so no sum changes). By default there are
+            // six inlined copies with constant k, whose loops have fixed
+            // length (a third fewer instructions in the host's QR); the
+            // `compact` feature takes one copy with k at run time (2.7 KB
+            // less flash on a Cortex-M4F, ~400 more instructions a QR).
+            let step = if cfg!(feature = "compact") {
+                f.step(k)
+            } else {
+                match k {
+                    0 => f.step(0),
+                    1 => f.step(1),
+                    2 => f.step(2),
+                    3 => f.step(3),
+                    4 => f.step(4),
+                    _ => f.step(5),
+                }
             };
             if k == 0 {
                 qr.scale = f.scale;
@@ -209,7 +216,7 @@ impl<T: Real, const W: usize> Qr<T, W> {
     pub fn apply_q(&self, mut x: [T; MAX_DIM]) -> [T; MAX_DIM] {
         for (v, vtv) in self.v.iter().zip(self.vtv.iter()).take(self.rank).rev() {
             if *vtv > T::zero() {
-                reflect_from::<T, 0>(v, *vtv, &mut x);
+                reflect_from(v, *vtv, &mut x, 0);
             }
         }
         x
@@ -294,43 +301,39 @@ impl<T: Real> Factor<'_, T> {
     /// reflection to the later columns (rows K..6), downdating their norms.
     /// Returns the Householder vector and its vᵀv, or `None` to stop.
     #[inline(always)]
-    fn step<const K: usize>(&mut self) -> Option<([T; MAX_DIM], T)> {
+    fn step(&mut self, k: usize) -> Option<([T; MAX_DIM], T)> {
         let mut best = T::zero();
         let mut piv = None;
-        for (j, (s, _)) in self.sq.get(K..).unwrap_or(&[]).iter().enumerate() {
+        for (j, (s, _)) in self.sq.get(k..).unwrap_or(&[]).iter().enumerate() {
             if *s > best {
                 best = *s;
-                piv = Some(K + j);
+                piv = Some(k + j);
             }
         }
         let piv = piv?;
-        swap(self.a, K, piv);
-        swap(self.perm, K, piv);
-        swap(self.sq, K, piv);
-        let (col, rest) = self.a.get_mut(K..)?.split_first_mut()?;
-        // The pivot's own norm is summed exactly (at K = 0 it already is):
+        swap(self.a, k, piv);
+        swap(self.perm, k, piv);
+        swap(self.sq, k, piv);
+        let (col, rest) = self.a.get_mut(k..)?.split_first_mut()?;
+        // The pivot's own norm is summed exactly (at k = 0 it already is):
         // it sets alpha and the rank decision.
-        let pivot_sq = if K == 0 {
-            best
-        } else {
-            partial_sq::<T, K>(col)
-        };
+        let pivot_sq = if k == 0 { best } else { partial_sq(col, k) };
         let norm = pivot_sq.root();
-        if K == 0 {
+        if k == 0 {
             self.scale = norm;
         }
         if norm <= self.tol_factor * self.scale {
             return None;
         }
-        // Householder vector for column K, rows K..n; H_K col = alpha e_K.
-        let xk = col.get(K).copied().unwrap_or(T::zero());
+        // Householder vector for column k, rows k..n; H_K col = alpha e_K.
+        let xk = col.get(k).copied().unwrap_or(T::zero());
         let alpha = if xk >= T::zero() { -norm } else { norm };
         let mut v = [T::zero(); MAX_DIM];
         for (i, (vi, ci)) in v.iter_mut().zip(col.iter_mut()).enumerate() {
-            if i == K {
+            if i == k {
                 *vi = *ci - alpha;
                 *ci = alpha;
-            } else if i > K {
+            } else if i > k {
                 *vi = *ci;
                 *ci = T::zero();
             }
@@ -338,14 +341,14 @@ impl<T: Real> Factor<'_, T> {
         // vᵀv = ‖x‖² − 2·alpha·x_k + alpha² = 2·norm·(norm + |x_k|).
         let vtv = T::c(2.0) * norm * (norm + xk.abs());
         if vtv > T::zero() {
-            let downdate = self.sq.get_mut(K + 1..).unwrap_or(&mut []);
+            let downdate = self.sq.get_mut(k + 1..).unwrap_or(&mut []);
             for (colj, (s, e)) in rest.iter_mut().zip(downdate.iter_mut()) {
-                reflect_from::<T, K>(&v, vtv, colj);
-                let rkj = colj.get(K).copied().unwrap_or(T::zero());
+                reflect_from(&v, vtv, colj, k);
+                let rkj = colj.get(k).copied().unwrap_or(T::zero());
                 *s -= rkj * rkj;
                 if *s <= self.recompute_below * *e {
                     *s = colj
-                        .get(K + 1..)
+                        .get(k + 1..)
                         .unwrap_or(&[])
                         .iter()
                         .fold(T::zero(), |acc, x| acc + *x * *x);
@@ -359,8 +362,8 @@ impl<T: Real> Factor<'_, T> {
 
 /// Σ_{i ≥ K} x_i², the squared norm of rows K..6.
 #[inline(always)]
-fn partial_sq<T: Real, const K: usize>(x: &[T; MAX_DIM]) -> T {
-    x.get(K..)
+fn partial_sq<T: Real>(x: &[T; MAX_DIM], k: usize) -> T {
+    x.get(k..)
         .unwrap_or(&[])
         .iter()
         .fold(T::zero(), |acc, v| acc + *v * *v)
@@ -375,8 +378,8 @@ fn partial_sq<T: Real, const K: usize>(x: &[T; MAX_DIM]) -> T {
 /// near-duplicate wrenches in `tests/closure_oracle.rs` (duplicates #475)
 /// to a nearly singular LP basis and an `Error::Numerical`.
 #[inline(always)]
-fn reflect_from<T: Real, const K: usize>(v: &[T; MAX_DIM], vtv: T, x: &mut [T; MAX_DIM]) {
-    let (Some(v), Some(x)) = (v.get(K..), x.get_mut(K..)) else {
+fn reflect_from<T: Real>(v: &[T; MAX_DIM], vtv: T, x: &mut [T; MAX_DIM], k: usize) {
+    let (Some(v), Some(x)) = (v.get(k..), x.get_mut(k..)) else {
         return;
     };
     let s = v
@@ -846,57 +849,63 @@ fn tridiagonalize<T: Real>(n: usize, a: [[T; MAX_DIM]; MAX_DIM]) -> ([T; MAX_DIM
     let mut d = [T::zero(); MAX_DIM];
     let mut e = [T::zero(); MAX_DIM];
     for (k, (dk, ek)) in d.iter_mut().zip(e.iter_mut()).enumerate().take(n) {
-        // One monomorphized step per k: the loops run over the trailing
-        // block k+1..6 only (v and w vanish elsewhere, so no sum changes).
-        (*dk, *ek) = match k {
-            0 => tridiagonal_step::<T, 0>(&mut a, n),
-            1 => tridiagonal_step::<T, 1>(&mut a, n),
-            2 => tridiagonal_step::<T, 2>(&mut a, n),
-            3 => tridiagonal_step::<T, 3>(&mut a, n),
-            4 => tridiagonal_step::<T, 4>(&mut a, n),
-            _ => tridiagonal_step::<T, 5>(&mut a, n),
+        // The loops run over the trailing block k+1..6 only (v and w vanish
+        // elsewhere, so no sum changes): six inlined copies with constant k
+        // by default, one with k at run time under `compact` (as in
+        // [`Qr::new`]).
+        (*dk, *ek) = if cfg!(feature = "compact") {
+            tridiagonal_step(&mut a, n, k)
+        } else {
+            match k {
+                0 => tridiagonal_step(&mut a, n, 0),
+                1 => tridiagonal_step(&mut a, n, 1),
+                2 => tridiagonal_step(&mut a, n, 2),
+                3 => tridiagonal_step(&mut a, n, 3),
+                4 => tridiagonal_step(&mut a, n, 4),
+                _ => tridiagonal_step(&mut a, n, 5),
+            }
         };
     }
     (d, e)
 }
 
-/// Step `K` of [`tridiagonalize`]: (d_K, e_K), reflecting the trailing
-/// block of `a` when rows K+2.. have anything to eliminate.
+/// Step `k` of [`tridiagonalize`]: (d_k, e_k), reflecting the trailing
+/// block of `a` when rows k+2.. have anything to eliminate.
 #[inline(always)]
-fn tridiagonal_step<T: Real, const K: usize>(a: &mut [[T; MAX_DIM]; MAX_DIM], n: usize) -> (T, T) {
-    let row = a.get(K).copied().unwrap_or([T::zero(); MAX_DIM]);
-    let dk = row.get(K).copied().unwrap_or(T::zero());
-    let x1 = row.get(K + 1).copied().unwrap_or(T::zero());
-    let Some(tail) = row.get(K + 1..) else {
+fn tridiagonal_step<T: Real>(a: &mut [[T; MAX_DIM]; MAX_DIM], n: usize, k: usize) -> (T, T) {
+    let row = a.get(k).copied().unwrap_or([T::zero(); MAX_DIM]);
+    let dk = row.get(k).copied().unwrap_or(T::zero());
+    let x1 = row.get(k + 1).copied().unwrap_or(T::zero());
+    let Some(tail) = row.get(k + 1..) else {
         return (dk, x1);
     };
-    // x = column K below the diagonal (= row K right of it).
+    // x = column k below the diagonal (= row k right of it).
     let norm2 = tail.iter().fold(T::zero(), |s, x| s + *x * *x);
-    if K + 2 >= n || norm2 == T::zero() {
+    if k + 2 >= n || norm2 == T::zero() {
         return (dk, x1);
     }
     let norm = norm2.root();
     let alpha = if x1 >= T::zero() { -norm } else { norm };
-    // v, p and w in rows K+1..6 (entry 0 is row K + 1).
+    // v, p and w in rows k+1..6 (entry 0 is row k + 1).
     let mut v = [T::zero(); MAX_DIM];
     for (j, (vj, x)) in v.iter_mut().zip(tail.iter()).enumerate() {
         *vj = if j == 0 { *x - alpha } else { *x };
     }
     // vᵀv = 2·norm·(norm + |x1|), as in [`Qr::new`].
     let beta = T::one() / (norm * (norm + x1.abs()));
-    let Some(block) = a.get_mut(K + 1..) else {
+    let Some(block) = a.get_mut(k + 1..) else {
         return (dk, alpha);
     };
     let mut p = [T::zero(); MAX_DIM];
     for (pi, ai) in p.iter_mut().zip(block.iter()) {
         *pi = beta
-            * ai.get(K + 1..)
+            * ai.get(k + 1..)
                 .unwrap_or(&[])
                 .iter()
                 .zip(v.iter())
                 .fold(T::zero(), |s, (x, y)| s + *x * *y);
     }
-    let len = MAX_DIM - (K + 1);
+    let len = MAX_DIM.saturating_sub(k + 1);
     let kk = T::c(0.5)
         * beta
         * p.iter()
@@ -907,7 +916,7 @@ fn tridiagonal_step<T: Real, const K: usize>(a: &mut [[T; MAX_DIM]; MAX_DIM], n:
         p.get(i).copied().unwrap_or(T::zero()) - kk * v.get(i).copied().unwrap_or(T::zero())
     });
     for (ai, (vi, wi)) in block.iter_mut().zip(v.iter().zip(w.iter())) {
-        let Some(ai) = ai.get_mut(K + 1..) else {
+        let Some(ai) = ai.get_mut(k + 1..) else {
             continue;
         };
         for (x, (vj, wj)) in ai.iter_mut().zip(v.iter().zip(w.iter())) {
