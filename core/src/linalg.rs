@@ -295,10 +295,10 @@ struct Factor<'a, T> {
 }
 
 impl<T: Real> Factor<'_, T> {
-    /// Householder step `K`: pivots the first column (K..m) of largest
-    /// downdated norm into place K, and unless its exactly summed norm is at
-    /// or below `tol_factor·scale` reflects it onto α e_K and applies the
-    /// reflection to the later columns (rows K..6), downdating their norms.
+    /// Householder step `k`: pivots the first column (k..m) of largest
+    /// downdated norm into place k, and unless its exactly summed norm is at
+    /// or below `tol_factor·scale` reflects it onto α e_k and applies the
+    /// reflection to the later columns (rows k..6), downdating their norms.
     /// Returns the Householder vector and its vᵀv, or `None` to stop.
     #[inline(always)]
     fn step(&mut self, k: usize) -> Option<([T; MAX_DIM], T)> {
@@ -325,7 +325,7 @@ impl<T: Real> Factor<'_, T> {
         if norm <= self.tol_factor * self.scale {
             return None;
         }
-        // Householder vector for column k, rows k..n; H_K col = alpha e_K.
+        // Householder vector for column k, rows k..n; H_k col = alpha e_k.
         let xk = col.get(k).copied().unwrap_or(T::zero());
         let alpha = if xk >= T::zero() { -norm } else { norm };
         let mut v = [T::zero(); MAX_DIM];
@@ -360,7 +360,7 @@ impl<T: Real> Factor<'_, T> {
     }
 }
 
-/// Σ_{i ≥ K} x_i², the squared norm of rows K..6.
+/// Σ_{i ≥ k} x_i², the squared norm of rows k..6.
 #[inline(always)]
 fn partial_sq<T: Real>(x: &[T; MAX_DIM], k: usize) -> T {
     x.get(k..)
@@ -369,9 +369,9 @@ fn partial_sq<T: Real>(x: &[T; MAX_DIM], k: usize) -> T {
         .fold(T::zero(), |acc, v| acc + *v * *v)
 }
 
-/// x ← (I − 2 v vᵀ / vᵀv) x for a Householder vector zero in rows < K
+/// x ← (I − 2 v vᵀ / vᵀv) x for a Householder vector zero in rows < k
 /// (those rows of x are left as they are: the sums skip only zero terms;
-/// K = 0 reflects the whole vector).
+/// k = 0 reflects the whole vector).
 ///
 /// The division stays in the loop on purpose: taking β = 2 / vᵀv once per
 /// vector was 5 % faster, but its different rounding sent one grasp of
