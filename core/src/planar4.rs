@@ -296,6 +296,8 @@ pub fn planar4_angles<T: Real>(theta: [T; 4], tau: [T; 4]) -> Result<Planar4<T>,
 /// The test on force directions `f_ν` (any positive lengths: the verdict is
 /// invariant under positive scaling of each contact's force; Γ and the margin
 /// are lengths only for unit forces) and torques `τ_ν = (p_ν − c) × f_ν`.
+/// Non-finite input is [`Error::NonFinite`]; forces so long that a cross
+/// product `f_u × f_v` overflows are [`Error::Parameter`] (scale them down).
 pub fn planar4_forces<T: Real>(f: [[T; 2]; 4], tau: [T; 4]) -> Result<Planar4<T>, Error> {
     for (idx, (ff, t)) in f.iter().zip(tau.iter()).enumerate() {
         if !(ff[0].finite() && ff[1].finite() && t.finite()) {

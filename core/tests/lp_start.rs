@@ -33,8 +33,8 @@ fn col(v: &[f64]) -> [f64; MAX_ROWS] {
     c
 }
 
-/// min −x3 s.t. x0 + x3 = 1, x1 + x3 = 2, x2 + x3 = 3 (x ≥ 0): x3 = 1,
-/// objective −1, with a 2-D face of alternatives nowhere (unique optimum).
+/// min −x3 s.t. x0 + x3 + x4 = 1, x1 + x3 + x4 = 2, x2 + x3 = 3, x ≥ 0:
+/// the unique optimum is x3 = 1 (x0 = x4 = 0, x1 = 1, x2 = 2), objective −1.
 fn lp() -> (Dense, [f64; 3]) {
     let a = Dense {
         rows: 3,
